@@ -1,0 +1,9 @@
+//! Readers and writers: logs, trajectories, clouds and images (feature `io`).
+//!
+//! Every reader reports the file and the line of a malformed record through
+//! [`crate::Error::Parse`]. Files ending in `.gz` are decompressed transparently.
+
+pub mod jsonl;
+mod text;
+
+pub use text::{create_text, open_text, read_text_lines};
