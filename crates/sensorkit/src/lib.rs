@@ -33,6 +33,7 @@ pub mod geometry;
 pub mod log;
 pub mod numdiff;
 pub mod testdata;
+pub mod trajectory;
 pub mod uncertainty;
 
 #[cfg(feature = "io")]

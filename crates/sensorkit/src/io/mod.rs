@@ -5,5 +5,6 @@
 
 pub mod jsonl;
 mod text;
+pub mod trajectory;
 
 pub use text::{create_text, open_text, read_text_lines};

@@ -1,0 +1,52 @@
+//! The pose calculator through the real binary: JSON keys, negative arguments, exit codes.
+
+use std::process::Command;
+
+fn sensorkit(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
+}
+
+fn json(out: &std::process::Output) -> serde_json::Value {
+    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
+}
+
+#[test]
+fn compose_prints_pose_covariance_and_both_jacobians() {
+    let out =
+        sensorkit(&["pose", "compose", "1,2,1.5707963267948966", "3,4,0", "--cov-a", "0.01,0,0,0,0.01,0,0,0,0.001"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v = json(&out);
+    let pose: Vec<f64> = v["pose"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!((pose[0] + 3.0).abs() < 1e-12 && (pose[1] - 5.0).abs() < 1e-12);
+    // J1⊕ (0,2) = −x₂ sin φ₁ − y₂ cos φ₁ = −3.
+    assert!((v["jacobians"]["wrt_a"][0][2].as_f64().unwrap() + 3.0).abs() < 1e-12);
+    assert!((v["jacobians"]["wrt_b"][0][1].as_f64().unwrap() + 1.0).abs() < 1e-12);
+    // Heading variance 0.001 becomes x variance 0.01 + 0.001·(−3)² = 0.019.
+    assert!((v["cov"][0][0].as_f64().unwrap() - 0.019).abs() < 1e-12);
+}
+
+#[test]
+fn negative_values_work_without_double_dash() {
+    let out = sensorkit(&["pose", "inverse", "-1,2,-0.3"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v = json(&out);
+    assert!(v.get("jacobian").is_some() && v.get("cov").is_some());
+    let out = sensorkit(&["pose", "between", "-1,-2,-3", "-0.5,2,-0.1"]);
+    assert!(out.status.success());
+    assert!(json(&out)["jacobians"]["wrt_a"].is_array());
+}
+
+#[test]
+fn bad_input_exits_3_and_usage_errors_exit_2() {
+    assert_eq!(sensorkit(&["pose", "compose", "1,2", "3,4,0"]).status.code(), Some(3));
+    assert_eq!(sensorkit(&["pose", "compose", "nan,2,0", "3,4,0"]).status.code(), Some(3));
+    assert_eq!(
+        sensorkit(&["pose", "compose", "1,2,0", "3,4,0", "--cov-a", "1,0,0,0,-1,0,0,0,1"]).status.code(),
+        Some(3)
+    );
+    assert_eq!(sensorkit(&["pose", "compose", "1,2,0"]).status.code(), Some(2));
+    assert_eq!(sensorkit(&["pose", "spin", "1,2,0"]).status.code(), Some(2));
+    assert_eq!(sensorkit(&["pose", "inverse", "1,2,0", "1,1,1"]).status.code(), Some(2));
+    let out = sensorkit(&["pose", "compose", "1,2", "3,4,0"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("pose A"));
+}
