@@ -31,6 +31,8 @@ pub struct Log {
     pub warnings: Vec<String>,
     /// Lines with a `type` this version does not know.
     pub unknown_records: usize,
+    /// Malformed lines skipped by a lenient reader of a real log.
+    pub skipped_lines: usize,
 }
 
 /// Reads a JSON Lines log (`.jsonl` or `.jsonl.gz`).

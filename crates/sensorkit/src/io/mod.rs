@@ -3,8 +3,15 @@
 //! Every reader reports the file and the line of a malformed record through
 //! [`crate::Error::Parse`]. Files ending in `.gz` are decompressed transparently.
 
+pub mod any;
+pub mod breezyslam;
 pub mod jsonl;
+pub mod mrpt;
+mod real_log;
 mod text;
 pub mod trajectory;
+pub mod victoria;
 
+pub use any::{detect_log_format, read_any_log, LogFormat};
+pub use real_log::ReadOptions;
 pub use text::{create_text, open_text, read_text_lines};

@@ -1,0 +1,322 @@
+//! Dead reckoning: compounding odometry increments with their covariance.
+//!
+//! ```text
+//! x_k = x_{k−1} ⊕ u_k
+//! P_k = J1⊕ P_{k−1} J1⊕ᵀ + J2⊕ Q_k J2⊕ᵀ
+//! ```
+//!
+//! The covariance grows without bound: nothing but an external observation can shrink it.
+//! [`dead_reckon`] takes increments that already carry their covariance; [`dead_reckon_log`]
+//! builds them from the `encoders`, `odometry` or `control` records of a log with the error
+//! models of [`crate::odometry::noise`], validating every input once on entry.
+
+use super::differential::{increment_from_wheels, DifferentialDrive, PoseUpdateForm};
+use super::noise::{
+    increment_covariance_ackermann, increment_covariance_from_wheels, increment_covariance_rtr,
+    increment_covariance_synchro, ControlNoise, ThrunAlphas,
+};
+use super::ticks::{tick_delta, CounterWidth};
+use super::velocity::{ackermann_motion, synchro_motion};
+use crate::error::{ensure_finite, ensure_positive, Error, Result};
+use crate::geometry::Pose2;
+use crate::log::{OdometryNoise, Record, RobotParams, Stamped};
+use crate::trajectory::{Trajectory, TrajectoryPoint};
+use crate::uncertainty::covariance::validate_covariance;
+use crate::uncertainty::UncertainPose2;
+use nalgebra::Matrix3;
+
+/// One odometry increment `prev_from_next` with its covariance, at the time it ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimedIncrement {
+    /// Time at the end of the increment (s).
+    pub t: f64,
+    /// The increment and its covariance Q.
+    pub increment: UncertainPose2,
+}
+
+/// Compounds increments from `start` at time `t0`: one trajectory point at `t0` and one after
+/// each increment.
+///
+/// Increments must be finite with valid covariances and non-decreasing times; they are checked
+/// once here, and the loop then uses [`UncertainPose2::compose_unchecked`].
+///
+/// ```
+/// use sensorkit::geometry::Pose2;
+/// use sensorkit::odometry::{dead_reckon, TimedIncrement};
+/// use sensorkit::uncertainty::UncertainPose2;
+/// use nalgebra::Matrix3;
+/// let step = UncertainPose2::new(Pose2::new(1.0, 0.0, 0.0), Matrix3::from_diagonal_element(1e-4))?;
+/// let steps: Vec<_> = (1..=4).map(|k| TimedIncrement { t: k as f64, increment: step }).collect();
+/// let traj = dead_reckon(&UncertainPose2::certain(Pose2::identity()), 0.0, &steps)?;
+/// assert_eq!(traj.len(), 5);
+/// assert!((traj.points[4].pose.x - 4.0).abs() < 1e-15);
+/// # Ok::<(), sensorkit::Error>(())
+/// ```
+pub fn dead_reckon(start: &UncertainPose2, t0: f64, increments: &[TimedIncrement]) -> Result<Trajectory> {
+    let start = UncertainPose2::new(start.mean, start.cov)?;
+    ensure_finite(t0, "start time")?;
+    for (i, inc) in increments.iter().enumerate() {
+        inc.increment.mean.checked(&format!("increment {i}"))?;
+        validate_covariance(&inc.increment.cov, &format!("increment {i}"))?;
+        ensure_finite(inc.t, "increment time")?;
+    }
+    let mut points = Vec::with_capacity(increments.len() + 1);
+    points.push(TrajectoryPoint { t: t0, pose: start.mean, cov: Some(start.cov) });
+    let mut pose = start;
+    for inc in increments {
+        pose = pose.compose_unchecked(&inc.increment);
+        points.push(TrajectoryPoint { t: inc.t, pose: pose.mean, cov: Some(pose.cov) });
+    }
+    Trajectory::new(points)
+}
+
+/// Which records drive the dead reckoning of a log.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OdometrySource {
+    /// `encoders` records with the `robot` parameters (differential drive).
+    Encoders,
+    /// `odometry` increments.
+    Odometry,
+    /// `control` records: speed with steering (Ackermann) or turn rate (synchro drive).
+    Control,
+}
+
+impl OdometrySource {
+    /// The record type name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            OdometrySource::Encoders => "encoders",
+            OdometrySource::Odometry => "odometry",
+            OdometrySource::Control => "control",
+        }
+    }
+}
+
+/// How to dead-reckon a log.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeadReckoningParams {
+    /// Pose-update form for encoders. Default [`PoseUpdateForm::Arc`].
+    pub form: PoseUpdateForm,
+    /// Source; `None` picks `encoders`, else `odometry`, else `control`, whichever the log has.
+    pub source: Option<OdometrySource>,
+    /// Per-wheel noise when the `robot` record has no `odometry_noise`.
+    /// Default `k_left = k_right = 1e-3` m²/m (σ ≈ 3.2 cm after 1 m on each wheel).
+    pub default_wheel_noise: OdometryNoise,
+    /// Noise of `odometry` increments that carry no `cov`. Default [`ThrunAlphas::default`].
+    pub increment_noise: ThrunAlphas,
+    /// Noise of `control` records. Default [`ControlNoise::default`].
+    pub control_noise: ControlNoise,
+}
+
+impl Default for DeadReckoningParams {
+    fn default() -> Self {
+        DeadReckoningParams {
+            form: PoseUpdateForm::Arc,
+            source: None,
+            default_wheel_noise: OdometryNoise { k_left: 1e-3, k_right: 1e-3 },
+            increment_noise: ThrunAlphas::default(),
+            control_noise: ControlNoise::default(),
+        }
+    }
+}
+
+/// The result of [`dead_reckon_log`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeadReckoning {
+    /// The trajectory with covariance.
+    pub trajectory: Trajectory,
+    /// The source that was used.
+    pub source: OdometrySource,
+    /// Number of motion records integrated.
+    pub steps: usize,
+    /// What was assumed or skipped, for the user.
+    pub warnings: Vec<String>,
+}
+
+/// The source a log would use by default: `encoders`, else `odometry`, else `control`.
+pub fn default_source(records: &[Stamped]) -> Option<OdometrySource> {
+    let has = |f: fn(&Record) -> bool| records.iter().any(|s| f(&s.record));
+    if has(|r| matches!(r, Record::Encoders { .. })) {
+        Some(OdometrySource::Encoders)
+    } else if has(|r| matches!(r, Record::Odometry { .. })) {
+        Some(OdometrySource::Odometry)
+    } else if has(|r| matches!(r, Record::Control { .. })) {
+        Some(OdometrySource::Control)
+    } else {
+        None
+    }
+}
+
+/// Builds the increments of a log and dead-reckons them.
+///
+/// - `encoders`: tick increments (unwrapped for `encoder_bits`) through the course's model and
+///   the per-wheel noise of the `robot` record (or `default_wheel_noise`). The `robot` record
+///   must come before the first `encoders` record and have positive diameter, resolution,
+///   gear ratio and wheelbase.
+/// - `odometry`: the increments, with their `cov` or the rotate-translate-rotate model.
+/// - `control`: each record applied from its time until the next `control` record, with a
+///   pose at every record in between; `steering` needs a `robot` record with a positive
+///   wheelbase, and the speed is that of the reference point (the rear-axle centre).
+///
+/// The trajectory starts at the `start` record (default `[0,0,0]` with zero covariance) at the
+/// time of the first record of the source.
+pub fn dead_reckon_log(records: &[Stamped], params: &DeadReckoningParams) -> Result<DeadReckoning> {
+    let source = match params.source.or_else(|| default_source(records)) {
+        Some(s) => s,
+        None => return Err(Error::invalid("the log has no encoders, odometry or control records")),
+    };
+    let mut warnings = Vec::new();
+    let mut start = UncertainPose2::certain(Pose2::identity());
+    let mut robot: Option<RobotParams> = None;
+    let mut increments = Vec::new();
+    let mut t0: Option<f64> = None;
+    let mut motion_seen = false;
+    // Encoders state.
+    let mut drive: Option<(DifferentialDrive, CounterWidth, OdometryNoise)> = None;
+    let mut last_ticks: Option<(i64, i64)> = None;
+    let mut warned_noise = false;
+    // Control state: the control in force and its start time.
+    let mut pending_control: Option<(f64, f64, Option<f64>, Option<f64>)> = None;
+
+    for (index, s) in records.iter().enumerate() {
+        let at = || format!("record {} (t = {})", index + 1, s.t);
+        ensure_finite(s.t, "record time")?;
+        // A control applies until the next record of any type.
+        // A control stays in force until the next control record; other records in between
+        // split its interval so that the trajectory has a pose at their times.
+        if let Some((tc, speed, steering, omega)) = pending_control {
+            let dt = s.t - tc;
+            if dt < 0.0 {
+                warnings.push(format!("{}: time goes back by {} s; the interval is skipped", at(), -dt));
+            } else if dt > 0.0 || matches!(s.record, Record::Control { .. }) {
+                increments.push(control_increment(
+                    speed,
+                    steering,
+                    omega,
+                    dt,
+                    s.t,
+                    robot.as_ref(),
+                    &params.control_noise,
+                )?);
+            }
+            pending_control = Some((tc.max(s.t), speed, steering, omega));
+        }
+        match &s.record {
+            Record::Robot(r) => {
+                robot = Some(*r);
+                if source == OdometrySource::Encoders {
+                    let dd = DifferentialDrive::from_robot(r).map_err(|e| Error::invalid(format!("{}: {e}", at())))?;
+                    let width = CounterWidth::from_bits(r.encoder_bits)?;
+                    let noise = match r.odometry_noise {
+                        Some(n) => {
+                            for (k, name) in
+                                [(n.k_left, "odometry_noise.k_left"), (n.k_right, "odometry_noise.k_right")]
+                            {
+                                if !(k >= 0.0 && k.is_finite()) {
+                                    return Err(Error::invalid(format!("{}: {name} is {k}, expected ≥ 0", at())));
+                                }
+                            }
+                            n
+                        }
+                        None => {
+                            if !warned_noise {
+                                warnings.push(format!(
+                                    "the robot record has no odometry_noise; assuming k_left = {}, k_right = {} m²/m",
+                                    params.default_wheel_noise.k_left, params.default_wheel_noise.k_right
+                                ));
+                                warned_noise = true;
+                            }
+                            params.default_wheel_noise
+                        }
+                    };
+                    drive = Some((dd, width, noise));
+                }
+            }
+            Record::Start { pose, cov } => {
+                if motion_seen {
+                    warnings.push(format!("{}: a start record after motion is ignored", at()));
+                } else {
+                    start = UncertainPose2::new(*pose, cov.unwrap_or_else(Matrix3::zeros))
+                        .map_err(|e| Error::invalid(format!("{}: start: {e}", at())))?;
+                }
+            }
+            Record::Encoders { left, right } if source == OdometrySource::Encoders => {
+                let Some((dd, width, noise)) = drive else {
+                    return Err(Error::invalid(format!(
+                        "{}: encoders record before any robot record (wheel_diameter, encoder_resolution, gear_ratio, wheelbase are needed)",
+                        at()
+                    )));
+                };
+                motion_seen = true;
+                t0.get_or_insert(s.t);
+                if let Some((l0, r0)) = last_ticks {
+                    let wheels = dd.wheel_distances(tick_delta(l0, *left, width), tick_delta(r0, *right, width));
+                    let mean = increment_from_wheels(&wheels, dd.wheelbase, params.form);
+                    let cov = increment_covariance_from_wheels(&wheels, dd.wheelbase, params.form, &noise);
+                    increments.push(TimedIncrement { t: s.t, increment: UncertainPose2 { mean, cov } });
+                }
+                last_ticks = Some((*left, *right));
+            }
+            Record::Odometry { delta, cov } if source == OdometrySource::Odometry => {
+                motion_seen = true;
+                t0.get_or_insert(s.t);
+                let mean = delta.checked("odometry delta").map_err(|e| Error::invalid(format!("{}: {e}", at())))?;
+                let cov = match cov {
+                    Some(c) => {
+                        validate_covariance(c, "odometry cov").map_err(|e| Error::invalid(format!("{}: {e}", at())))?
+                    }
+                    None => increment_covariance_rtr(&mean, &params.increment_noise),
+                };
+                increments.push(TimedIncrement { t: s.t, increment: UncertainPose2 { mean, cov } });
+            }
+            Record::Control { speed, steering, omega } if source == OdometrySource::Control => {
+                motion_seen = true;
+                t0.get_or_insert(s.t);
+                ensure_finite(*speed, "control speed").map_err(|e| Error::invalid(format!("{}: {e}", at())))?;
+                if steering.is_none() && omega.is_none() {
+                    return Err(Error::invalid(format!("{}: control has neither steering nor omega", at())));
+                }
+                if steering.is_some() && !robot.is_some_and(|r| r.wheelbase > 0.0 && r.wheelbase.is_finite()) {
+                    return Err(Error::invalid(format!(
+                        "{}: control with steering needs a robot record with a positive wheelbase before it",
+                        at()
+                    )));
+                }
+                pending_control = Some((s.t, *speed, *steering, *omega));
+            }
+            _ => {}
+        }
+    }
+    let Some(t0) = t0 else {
+        return Err(Error::invalid(format!("the log has no {} records", source.name())));
+    };
+    let steps = increments.len();
+    let trajectory = dead_reckon(&start, t0, &increments)?;
+    Ok(DeadReckoning { trajectory, source, steps, warnings })
+}
+
+fn control_increment(
+    speed: f64,
+    steering: Option<f64>,
+    omega: Option<f64>,
+    dt: f64,
+    t_end: f64,
+    robot: Option<&RobotParams>,
+    noise: &ControlNoise,
+) -> Result<TimedIncrement> {
+    let (mean, cov) = match (steering, omega, robot) {
+        (Some(a), _, Some(r)) => {
+            let l = ensure_positive(r.wheelbase, "wheelbase")?;
+            let a = ensure_finite(a, "steering")?;
+            let m = ackermann_motion(speed, a, l, dt);
+            (m.increment(), increment_covariance_ackermann(speed, a, l, dt, &m, noise))
+        }
+        (_, Some(w), _) => {
+            let w = ensure_finite(w, "omega")?;
+            let m = synchro_motion(speed, w, dt);
+            (m.increment(), increment_covariance_synchro(dt, &m, noise))
+        }
+        _ => return Err(Error::invalid("control needs steering with a wheelbase, or omega")),
+    };
+    Ok(TimedIncrement { t: t_end, increment: UncertainPose2 { mean, cov } })
+}
