@@ -40,12 +40,44 @@ impl UncertainPose2 {
 
     /// [`UncertainPose2::compose`] without the finiteness checks, for hot loops over data that
     /// was validated on entry.
+    ///
+    /// The products are expanded by hand using the structure of the Jacobians
+    /// (`J1⊕ = I + [a, b, 0]ᵀ e₃ᵀ` and `J2⊕ = diag(R(φ₁), 1)`), which is about 30 flops instead
+    /// of four dense 3×3 products; a test checks it against the dense form.
     pub fn compose_unchecked(&self, b: &UncertainPose2) -> UncertainPose2 {
-        let j = self.mean.compose_jacobians(&b.mean);
-        UncertainPose2 {
-            mean: self.mean.compose(&b.mean),
-            cov: symmetrize(&(j.wrt_a * self.cov * j.wrt_a.transpose() + j.wrt_b * b.cov * j.wrt_b.transpose())),
-        }
+        let (s, c) = self.mean.theta.sin_cos();
+        let (x2, y2) = (b.mean.x, b.mean.y);
+        // Column 3 of J1⊕: (−x₂ sin φ₁ − y₂ cos φ₁, x₂ cos φ₁ − y₂ sin φ₁).
+        let (ja, jb) = (-x2 * s - y2 * c, x2 * c - y2 * s);
+        let p = &self.cov;
+        let (p00, p01, p02, p11, p12, p22) = (p[(0, 0)], p[(0, 1)], p[(0, 2)], p[(1, 1)], p[(1, 2)], p[(2, 2)]);
+        // J1 P J1ᵀ.
+        let a02 = p02 + ja * p22;
+        let a12 = p12 + jb * p22;
+        let m00 = p00 + ja * (p02 + a02);
+        let m01 = p01 + ja * p12 + jb * a02;
+        let m11 = p11 + jb * (p12 + a12);
+        // J2 Q J2ᵀ: R Q_xy Rᵀ, R Q_xθ, Q_θθ.
+        let q = &b.cov;
+        let (q00, q01, q02, q11, q12, q22) = (q[(0, 0)], q[(0, 1)], q[(0, 2)], q[(1, 1)], q[(1, 2)], q[(2, 2)]);
+        let (r00, r01) = (c * q00 - s * q01, c * q01 - s * q11); // row 0 of R Q_xy
+        let (r10, r11) = (s * q00 + c * q01, s * q01 + c * q11); // row 1 of R Q_xy
+        let n00 = r00 * c - r01 * s;
+        let n01 = r00 * s + r01 * c;
+        let n11 = r10 * s + r11 * c;
+        let n02 = c * q02 - s * q12;
+        let n12 = s * q02 + c * q12;
+        let (c00, c01, c02, c11, c12, c22) = (m00 + n00, m01 + n01, a02 + n02, m11 + n11, a12 + n12, p22 + q22);
+        #[rustfmt::skip]
+        let cov = Matrix3::new(
+            c00, c01, c02,
+            c01, c11, c12,
+            c02, c12, c22,
+        );
+        // The mean a ⊕ b, reusing sin φ₁ and cos φ₁.
+        let a = &self.mean;
+        let mean = Pose2::new(a.x + x2 * c - y2 * s, a.y + x2 * s + y2 * c, a.theta + b.mean.theta);
+        UncertainPose2 { mean, cov }
     }
 
     /// `⊖a`, with `P = J⊖ P J⊖ᵀ`.
@@ -115,6 +147,26 @@ mod tests {
         // Sampling error of a covariance from 10⁶ samples is ~√(2/10⁶) ≈ 0.14%; the
         // linearization error at σθ ≤ 0.5° is ~σθ² ≈ 1e-4. 1% is the bound.
         assert!(rel < 0.01, "relative error {rel}");
+    }
+
+    #[test]
+    fn expanded_compose_equals_the_dense_jacobian_products() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..1000 {
+            let mut random_cov = || {
+                let l = Matrix3::from_fn(|_, _| rand::Rng::random_range(&mut rng, -1.0..1.0));
+                l * l.transpose()
+            };
+            let (pa, pb) = (random_cov(), random_cov());
+            let a = UncertainPose2 { mean: Pose2::new(3.0, -2.0, 2.9), cov: pa };
+            let b = UncertainPose2 { mean: Pose2::new(-1.5, 4.0, -0.7), cov: pb };
+            let j = a.mean.compose_jacobians(&b.mean);
+            let dense = j.wrt_a * pa * j.wrt_a.transpose() + j.wrt_b * pb * j.wrt_b.transpose();
+            let fast = a.compose_unchecked(&b).cov;
+            assert_eq!(a.compose_unchecked(&b).mean, a.mean.compose(&b.mean));
+            // Same arithmetic reordered: round-off is ~1e-15 of the entries (which are O(10)).
+            assert!((fast - dense).abs().max() < 1e-12, "{fast}\n{dense}");
+        }
     }
 
     #[test]
