@@ -32,6 +32,8 @@ pub mod error;
 pub mod geometry;
 pub mod log;
 pub mod numdiff;
+pub mod plot;
+pub mod sim;
 pub mod testdata;
 pub mod trajectory;
 pub mod uncertainty;

@@ -1,0 +1,489 @@
+//! Figures as SVG, without dependencies: paths, points, segments, poses, covariance ellipses.
+//!
+//! Commands write `--plot FILE.svg` figures with it, and the README's figures come from it. The
+//! canvas is in world coordinates (metres, y up) with equal scale on both axes; its bounds are
+//! the extent of what was added, unless [`SvgPlot::set_bounds`] fixes them. Widths and marker
+//! sizes are in pixels ([`Style`]), positions in metres.
+//!
+//! [`SvgPlot`] is a builder: every `add_*` method returns `&mut Self`, and [`SvgPlot::write`]
+//! (or [`SvgPlot::to_svg`]) renders. Non-finite points are dropped, so a plot never holds NaN.
+//!
+//! ```
+//! use sensorkit::geometry::Point2;
+//! use sensorkit::plot::{Color, Style, SvgPlot};
+//! use nalgebra::Matrix2;
+//!
+//! let mut plot = SvgPlot::new(600.0, 400.0);
+//! plot.set_title("Dead reckoning")
+//!     .add_polyline(&[Point2::new(0.0, 0.0), Point2::new(2.0, 1.0)], Style::stroke(Color::BLUE))
+//!     .add_covariance_ellipse(Point2::new(2.0, 1.0), &Matrix2::new(0.04, 0.01, 0.01, 0.02), 0.95, Style::stroke(Color::RED))?
+//!     .add_legend("odometry", Color::BLUE);
+//! let svg = plot.to_svg();
+//! assert!(svg.starts_with("<svg") && svg.contains("Dead reckoning"));
+//! # Ok::<(), sensorkit::Error>(())
+//! ```
+
+mod style;
+
+pub use style::{Color, Style};
+
+use crate::error::{Error, Result};
+use crate::geometry::{Point2, Pose2, Segment2};
+use crate::uncertainty::{ConfidenceEllipse, Gaussian};
+use nalgebra::{Matrix2, Vector2};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Number of vertices of a drawn ellipse.
+const ELLIPSE_VERTICES: usize = 72;
+
+#[derive(Debug, Clone)]
+enum Shape {
+    Polyline { points: Vec<Point2>, closed: bool },
+    Markers { points: Vec<Point2>, radius_px: f64 },
+    Text { at: Point2, text: String, size_px: f64 },
+}
+
+#[derive(Debug, Clone)]
+struct Element {
+    shape: Shape,
+    style: Style,
+}
+
+/// An SVG figure in world coordinates; see the module documentation.
+#[derive(Debug, Clone)]
+pub struct SvgPlot {
+    width_px: f64,
+    height_px: f64,
+    title: Option<String>,
+    bounds: Option<(Point2, Point2)>,
+    axes: bool,
+    elements: Vec<Element>,
+    legend: Vec<(String, Color)>,
+}
+
+/// The map from world (metres, y up) to pixels (y down).
+#[derive(Debug, Clone, Copy)]
+struct Canvas {
+    min: Point2,
+    max: Point2,
+    scale: f64,
+    offset: Vector2<f64>,
+}
+
+impl Canvas {
+    fn px(&self, p: &Point2) -> (f64, f64) {
+        (self.offset.x + (p.x - self.min.x) * self.scale, self.offset.y + (self.max.y - p.y) * self.scale)
+    }
+}
+
+fn finite(p: &Point2) -> bool {
+    p.x.is_finite() && p.y.is_finite()
+}
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// A "nice" tick step (1, 2 or 5 × 10ᵏ) giving about `n` ticks over `span`.
+fn tick_step(span: f64, n: f64) -> f64 {
+    let raw = span / n;
+    let mag = 10f64.powf(raw.log10().floor());
+    let r = raw / mag;
+    let nice = if r < 1.5 {
+        1.0
+    } else if r < 3.5 {
+        2.0
+    } else if r < 7.5 {
+        5.0
+    } else {
+        10.0
+    };
+    nice * mag
+}
+
+impl SvgPlot {
+    /// An empty figure of `width_px` × `height_px` pixels, with axes.
+    pub fn new(width_px: f64, height_px: f64) -> Self {
+        let w = if width_px.is_finite() && width_px >= 50.0 { width_px } else { 640.0 };
+        let h = if height_px.is_finite() && height_px >= 50.0 { height_px } else { 480.0 };
+        SvgPlot {
+            width_px: w,
+            height_px: h,
+            title: None,
+            bounds: None,
+            axes: true,
+            elements: Vec::new(),
+            legend: Vec::new(),
+        }
+    }
+
+    /// Sets the title written above the figure.
+    pub fn set_title(&mut self, title: &str) -> &mut Self {
+        self.title = Some(title.to_string());
+        self
+    }
+
+    /// Fixes the world rectangle shown (corners in metres) instead of the automatic extent.
+    /// Ignored when a corner is not finite or the rectangle is empty.
+    pub fn set_bounds(&mut self, min: Point2, max: Point2) -> &mut Self {
+        if finite(&min) && finite(&max) && max.x > min.x && max.y > min.y {
+            self.bounds = Some((min, max));
+        }
+        self
+    }
+
+    /// Draws or hides the axes, ticks and grid (drawn by default).
+    pub fn set_axes(&mut self, show: bool) -> &mut Self {
+        self.axes = show;
+        self
+    }
+
+    fn push(&mut self, shape: Shape, style: Style) -> &mut Self {
+        self.elements.push(Element { shape, style });
+        self
+    }
+
+    /// An open path through `points` (a trajectory). Non-finite points are dropped.
+    pub fn add_polyline(&mut self, points: &[Point2], style: Style) -> &mut Self {
+        let points: Vec<Point2> = points.iter().copied().filter(finite).collect();
+        if points.len() < 2 {
+            return self;
+        }
+        self.push(Shape::Polyline { points, closed: false }, style)
+    }
+
+    /// A closed polygon through `points`; give the style a fill to shade it.
+    pub fn add_polygon(&mut self, points: &[Point2], style: Style) -> &mut Self {
+        let points: Vec<Point2> = points.iter().copied().filter(finite).collect();
+        if points.len() < 2 {
+            return self;
+        }
+        self.push(Shape::Polyline { points, closed: true }, style)
+    }
+
+    /// The path through the positions of `poses`.
+    pub fn add_path(&mut self, poses: &[Pose2], style: Style) -> &mut Self {
+        let points: Vec<Point2> = poses.iter().map(|p| Point2::new(p.x, p.y)).collect();
+        self.add_polyline(&points, style)
+    }
+
+    /// Round markers of radius `radius_px` at `points` (filled with the stroke colour unless the
+    /// style has a fill).
+    pub fn add_points(&mut self, points: &[Point2], radius_px: f64, style: Style) -> &mut Self {
+        let points: Vec<Point2> = points.iter().copied().filter(finite).collect();
+        if points.is_empty() {
+            return self;
+        }
+        let style = Style { fill: style.fill.or(style.stroke), ..style };
+        self.push(Shape::Markers { points, radius_px: radius_px.max(0.1) }, style)
+    }
+
+    /// One segment.
+    pub fn add_segment(&mut self, segment: &Segment2, style: Style) -> &mut Self {
+        self.add_polyline(&[segment.start, segment.end], style)
+    }
+
+    /// Several segments in the same style (walls, extracted lines).
+    pub fn add_segments(&mut self, segments: &[Segment2], style: Style) -> &mut Self {
+        for s in segments {
+            self.add_segment(s, style);
+        }
+        self
+    }
+
+    /// A pose as a dot and a heading tick `length` metres long.
+    pub fn add_pose(&mut self, pose: &Pose2, length: f64, style: Style) -> &mut Self {
+        let p = Point2::new(pose.x, pose.y);
+        let tip = p + Vector2::new(pose.theta.cos(), pose.theta.sin()) * length;
+        self.add_polyline(&[p, tip], style);
+        self.add_points(&[p], 1.5 * style.width_px.max(1.0), style)
+    }
+
+    /// A confidence ellipse, as returned by [`Gaussian::confidence_ellipse`].
+    pub fn add_ellipse(&mut self, ellipse: &ConfidenceEllipse, style: Style) -> &mut Self {
+        let points: Vec<Point2> = ellipse.boundary(ELLIPSE_VERTICES).into_iter().map(Point2::from).collect();
+        self.add_polygon(&points, style)
+    }
+
+    /// The ellipse that holds probability `p` of `N(center, cov)` (for example `p = 0.95`; its
+    /// scale is √χ²₂(p) = 2.448σ, not 2σ).
+    ///
+    /// # Errors
+    /// `InvalidInput` or `NotPositiveDefinite` when `cov` is not a finite symmetric positive
+    /// semidefinite matrix or `p` is not in (0, 1).
+    pub fn add_covariance_ellipse(
+        &mut self,
+        center: Point2,
+        cov: &Matrix2<f64>,
+        p: f64,
+        style: Style,
+    ) -> Result<&mut Self> {
+        let ellipse = Gaussian::new(center.coords, *cov)?.confidence_ellipse(p)?;
+        Ok(self.add_ellipse(&ellipse, style))
+    }
+
+    /// Text whose lower-left corner is at `at` (metres), `size_px` pixels high; the style's
+    /// fill (or stroke) colour is the text colour.
+    pub fn add_text(&mut self, at: Point2, text: &str, size_px: f64, style: Style) -> &mut Self {
+        if !finite(&at) {
+            return self;
+        }
+        let colour = style.fill.or(style.stroke).unwrap_or(Color::BLACK);
+        let style = Style { stroke: None, fill: Some(colour), ..style };
+        self.push(Shape::Text { at, text: text.to_string(), size_px: size_px.max(1.0) }, style)
+    }
+
+    /// An entry of the legend (top-left corner of the figure).
+    pub fn add_legend(&mut self, label: &str, colour: Color) -> &mut Self {
+        self.legend.push((label.to_string(), colour));
+        self
+    }
+
+    /// The world rectangle the figure shows: the fixed bounds, or the extent of every element
+    /// padded by 5% (1 m around a single point; the unit square when empty).
+    pub fn bounds(&self) -> (Point2, Point2) {
+        if let Some(b) = self.bounds {
+            return b;
+        }
+        let mut min = Point2::new(f64::INFINITY, f64::INFINITY);
+        let mut max = Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let mut grow = |p: &Point2| {
+            min = Point2::new(min.x.min(p.x), min.y.min(p.y));
+            max = Point2::new(max.x.max(p.x), max.y.max(p.y));
+        };
+        for e in &self.elements {
+            match &e.shape {
+                Shape::Polyline { points, .. } | Shape::Markers { points, .. } => points.iter().for_each(&mut grow),
+                Shape::Text { at, .. } => grow(at),
+            }
+        }
+        if !(min.x <= max.x) {
+            return (Point2::new(-1.0, -1.0), Point2::new(1.0, 1.0));
+        }
+        let pad = 0.05 * (max.x - min.x).max(max.y - min.y);
+        let pad = if pad > 0.0 { pad } else { 1.0 };
+        (Point2::new(min.x - pad, min.y - pad), Point2::new(max.x + pad, max.y + pad))
+    }
+
+    fn canvas(&self) -> Canvas {
+        let (min, max) = self.bounds();
+        let (left, right, top, bottom) = (60.0, 20.0, if self.title.is_some() { 40.0 } else { 20.0 }, 45.0);
+        let (aw, ah) = ((self.width_px - left - right).max(10.0), (self.height_px - top - bottom).max(10.0));
+        let scale = (aw / (max.x - min.x)).min(ah / (max.y - min.y));
+        // Centre the world rectangle in the drawing area.
+        let offset =
+            Vector2::new(left + 0.5 * (aw - (max.x - min.x) * scale), top + 0.5 * (ah - (max.y - min.y) * scale));
+        Canvas { min, max, scale, offset }
+    }
+
+    fn write_axes(&self, out: &mut String, c: &Canvas) {
+        let (x0, y1) = c.px(&c.min);
+        let (x1, y0) = c.px(&c.max);
+        let step = tick_step((c.max.x - c.min.x).max(c.max.y - c.min.y), 8.0);
+        let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
+        let mut grid = String::new();
+        let mut labels = String::new();
+        let mut v = (c.min.x / step).ceil() * step;
+        while v <= c.max.x {
+            let (x, _) = c.px(&Point2::new(v, c.min.y));
+            let _ = write!(grid, "M{x:.2},{y0:.2}V{y1:.2}");
+            let _ = writeln!(
+                labels,
+                "<text x=\"{x:.2}\" y=\"{:.2}\" text-anchor=\"middle\">{v:.decimals$}</text>",
+                y1 + 14.0
+            );
+            v += step;
+        }
+        let mut v = (c.min.y / step).ceil() * step;
+        while v <= c.max.y {
+            let (_, y) = c.px(&Point2::new(c.min.x, v));
+            let _ = write!(grid, "M{x0:.2},{y:.2}H{x1:.2}");
+            let _ = writeln!(
+                labels,
+                "<text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"end\">{v:.decimals$}</text>",
+                x0 - 4.0,
+                y + 4.0
+            );
+            v += step;
+        }
+        let _ = writeln!(
+            out,
+            "<path d=\"{grid}\" stroke=\"{}\" stroke-width=\"0.5\" fill=\"none\"/>",
+            Color::LIGHT_GREY.hex()
+        );
+        let _ = writeln!(
+            out,
+            "<rect x=\"{x0:.2}\" y=\"{y0:.2}\" width=\"{:.2}\" height=\"{:.2}\" stroke=\"{}\" fill=\"none\"/>",
+            x1 - x0,
+            y1 - y0,
+            Color::GREY.hex()
+        );
+        let _ = writeln!(out, "<g font-family=\"sans-serif\" font-size=\"11\" fill=\"#333333\">\n{labels}</g>");
+        let _ = writeln!(
+            out,
+            "<text x=\"{:.2}\" y=\"{:.2}\" font-family=\"sans-serif\" font-size=\"12\" text-anchor=\"middle\">x (m)</text>",
+            0.5 * (x0 + x1),
+            y1 + 32.0
+        );
+        let _ = writeln!(
+            out,
+            "<text x=\"14\" y=\"{:.2}\" font-family=\"sans-serif\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 14 {:.2})\">y (m)</text>",
+            0.5 * (y0 + y1),
+            0.5 * (y0 + y1)
+        );
+    }
+
+    /// The figure as an SVG document.
+    pub fn to_svg(&self) -> String {
+        let c = self.canvas();
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" viewBox=\"0 0 {w:.0} {h:.0}\">",
+            w = self.width_px,
+            h = self.height_px
+        );
+        let _ = writeln!(out, "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>");
+        if let Some(t) = &self.title {
+            let _ = writeln!(
+                out,
+                "<text x=\"{:.1}\" y=\"24\" font-family=\"sans-serif\" font-size=\"16\" text-anchor=\"middle\">{}</text>",
+                0.5 * self.width_px,
+                escape(t)
+            );
+        }
+        if self.axes {
+            self.write_axes(&mut out, &c);
+        }
+        for e in &self.elements {
+            let attrs = e.style.attributes();
+            match &e.shape {
+                Shape::Polyline { points, closed } => {
+                    let mut d = String::new();
+                    for (i, p) in points.iter().enumerate() {
+                        let (x, y) = c.px(p);
+                        let _ = write!(d, "{}{x:.2},{y:.2}", if i == 0 { "M" } else { "L" });
+                    }
+                    if *closed {
+                        d.push('Z');
+                    }
+                    let _ = writeln!(out, "<path d=\"{d}\"{attrs} stroke-linejoin=\"round\"/>");
+                }
+                Shape::Markers { points, radius_px } => {
+                    let _ = writeln!(out, "<g{attrs}>");
+                    for p in points {
+                        let (x, y) = c.px(p);
+                        let _ = writeln!(out, "<circle cx=\"{x:.2}\" cy=\"{y:.2}\" r=\"{radius_px:.2}\"/>");
+                    }
+                    let _ = writeln!(out, "</g>");
+                }
+                Shape::Text { at, text, size_px } => {
+                    let (x, y) = c.px(at);
+                    let _ = writeln!(
+                        out,
+                        "<text x=\"{x:.2}\" y=\"{y:.2}\" font-family=\"sans-serif\" font-size=\"{size_px:.1}\"{attrs}>{}</text>",
+                        escape(text)
+                    );
+                }
+            }
+        }
+        for (i, (label, colour)) in self.legend.iter().enumerate() {
+            let (x, y) = (c.offset.x + 10.0, c.offset.y + 16.0 + 16.0 * i as f64);
+            let _ = writeln!(
+                out,
+                "<path d=\"M{x:.1},{y:.1}h18\" stroke=\"{}\" stroke-width=\"3\"/><text x=\"{:.1}\" y=\"{:.1}\" font-family=\"sans-serif\" font-size=\"12\">{}</text>",
+                colour.hex(),
+                x + 24.0,
+                y + 4.0,
+                escape(label)
+            );
+        }
+        out.push_str("</svg>\n");
+        out
+    }
+
+    /// Writes the figure to `path`.
+    ///
+    /// # Errors
+    /// `Io` when the file cannot be written.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        std::fs::write(path, self.to_svg()).map_err(|source| Error::Io { path: path.into(), source })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn world_y_up_becomes_pixel_y_down_with_equal_scale() {
+        let mut plot = SvgPlot::new(400.0, 400.0);
+        plot.set_bounds(Point2::new(0.0, 0.0), Point2::new(10.0, 5.0));
+        let c = plot.canvas();
+        let (x0, y0) = c.px(&Point2::new(0.0, 0.0));
+        let (x1, y1) = c.px(&Point2::new(10.0, 5.0));
+        assert!(x1 > x0 && y1 < y0, "x grows right, y grows up");
+        // Equal aspect: 10 m wide and 5 m high take pixel spans in the ratio 2:1.
+        assert!(((x1 - x0) / (y0 - y1) - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn automatic_bounds_hold_every_element_with_padding() {
+        let mut plot = SvgPlot::new(300.0, 300.0);
+        plot.add_polyline(&[Point2::new(-2.0, 1.0), Point2::new(4.0, 3.0)], Style::default()).add_points(
+            &[Point2::new(0.0, -5.0), Point2::new(f64::NAN, 0.0)],
+            2.0,
+            Style::default(),
+        );
+        let (min, max) = plot.bounds();
+        // Extent x −2..4, y −5..3 (the NaN point is dropped); padding 5% of the larger span 8.
+        assert!((min.x + 2.4).abs() < 1e-12 && (min.y + 5.4).abs() < 1e-12);
+        assert!((max.x - 4.4).abs() < 1e-12 && (max.y - 3.4).abs() < 1e-12);
+        assert!(!plot.to_svg().contains("NaN"));
+    }
+
+    #[test]
+    fn a_95_percent_ellipse_has_semi_axes_of_2_448_sigma() {
+        let mut plot = SvgPlot::new(300.0, 300.0);
+        plot.add_covariance_ellipse(Point2::new(1.0, 2.0), &Matrix2::new(4.0, 0.0, 0.0, 1.0), 0.95, Style::default())
+            .unwrap();
+        let (min, max) = plot.bounds();
+        // Semi-axes √5.991·2 = 4.895 along x and √5.991 = 2.448 along y, then 5% padding.
+        let pad = 0.05 * 2.0 * 4.895_2;
+        assert!((max.x - (1.0 + 4.895_2 + pad)).abs() < 1e-3, "{max:?}");
+        assert!((min.y - (2.0 - 2.447_6 - pad)).abs() < 1e-3, "{min:?}");
+        let bad =
+            plot.add_covariance_ellipse(Point2::origin(), &Matrix2::new(-1.0, 0.0, 0.0, 1.0), 0.95, Style::default());
+        assert!(bad.is_err());
+    }
+
+    #[test]
+    fn svg_has_each_shape_and_escapes_text() {
+        let mut plot = SvgPlot::new(300.0, 200.0);
+        plot.set_title("a < b & c")
+            .add_segment(&Segment2::new(Point2::new(0.0, 0.0), Point2::new(1.0, 1.0)), Style::stroke(Color::RED))
+            .add_pose(&Pose2::new(0.5, 0.5, 1.0), 0.2, Style::stroke(Color::BLUE))
+            .add_text(Point2::new(0.2, 0.8), "wall \"A\"", 10.0, Style::default())
+            .add_legend("truth", Color::GREEN);
+        let svg = plot.to_svg();
+        assert!(svg.contains("a &lt; b &amp; c"));
+        assert!(svg.contains("wall &quot;A&quot;"));
+        assert!(svg.contains("<circle") && svg.contains("<path") && svg.contains("truth"));
+        assert!(svg.trim_end().ends_with("</svg>"));
+    }
+
+    #[test]
+    fn tick_steps_are_one_two_or_five_times_a_power_of_ten() {
+        // Powers of ten come from powf, so compare with a relative tolerance of 1e-12.
+        for (span, step) in [(10.0, 1.0), (25.0, 2.0), (40.0, 5.0), (0.3, 0.05), (150.0, 20.0)] {
+            assert!((tick_step(span, 8.0) - step).abs() < 1e-12 * step, "{span}");
+        }
+    }
+
+    #[test]
+    fn writing_to_a_missing_folder_is_an_io_error() {
+        let plot = SvgPlot::new(100.0, 100.0);
+        assert!(matches!(plot.write(Path::new("/nonexistent-folder/x.svg")), Err(Error::Io { .. })));
+    }
+}

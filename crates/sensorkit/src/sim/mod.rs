@@ -1,0 +1,25 @@
+//! The simulator: a world, a robot that drives through it, and sensors, all seeded and
+//! deterministic, with ground truth for every estimator and feature extractor to be measured
+//! against.
+//!
+//! - [`World`] holds polygons whose edges are walls ([`Polygon`]: rooms, pillars, furniture,
+//!   open wall chains) and point landmarks ([`Landmark`]: corners, trees, beacons). Its
+//!   ground-truth features are queried with [`World::walls`], [`World::wall_lines`],
+//!   [`World::corners`] and [`World::planes`]; sensors use [`World::raycast`].
+//! - [`Scenario`] is a world with a start pose, waypoints and sensors.
+//! - [`SimSensor`] is the plug point for simulated sensors; each one lives in its own file here.
+//! - [`plot_world`] draws a world into an [`SvgPlot`](crate::plot::SvgPlot).
+//!
+//! Everything random takes a seed and uses `ChaCha8Rng`: the same seed gives the same records.
+
+mod features;
+mod scenario;
+mod sensor;
+mod world;
+mod world_plot;
+
+pub use features::{Corner, CornerKind, PlaneKind, Wall, WorldPlane};
+pub use scenario::Scenario;
+pub use sensor::SimSensor;
+pub use world::{FreeSide, HitTarget, Landmark, LandmarkKind, ObstacleKind, Polygon, RayHit, World};
+pub use world_plot::plot_world;
