@@ -32,6 +32,7 @@ pub mod error;
 pub mod geometry;
 pub mod log;
 pub mod numdiff;
+pub mod robust;
 pub mod testdata;
 pub mod trajectory;
 pub mod uncertainty;

@@ -1,0 +1,61 @@
+//! The estimator contract that the RANSAC engine is generic over.
+
+/// The score of one model hypothesis on a data set.
+///
+/// `inliers` counts the points with `|residual| ≤ threshold`; `cost` is the MSAC cost
+/// `Σ min(r², t²)` (only filled when MSAC scoring is asked for; 0 otherwise).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Score {
+    /// Number of points within the threshold.
+    pub inliers: usize,
+    /// MSAC cost `Σ min(r², t²)` over all points (0 under plain RANSAC scoring).
+    pub cost: f64,
+}
+
+/// A model family that RANSAC can hypothesise from minimal samples and refine from inliers.
+///
+/// The engine only draws sample indices, asks for a model, scores it with
+/// [`Estimator::residual`] and, at the end, asks for a least-squares refit from the inliers.
+/// `fit_minimal` returns `None` for a degenerate sample (two identical points for a line,
+/// three collinear points for a plane); the engine counts the trial and moves on.
+///
+/// [`Estimator::score`] has a default built on `residual`; estimators over large clouds
+/// override it with a vectorised kernel. An override must count exactly the points whose
+/// `|residual| ≤ threshold`, so that the numbers do not depend on the kernel.
+pub trait Estimator {
+    /// One data point (a 2D point, a 3D point, …).
+    type Point;
+    /// The fitted model.
+    type Model: Clone;
+
+    /// Number of points in a minimal sample (2 for a line, 3 for a plane or a circle).
+    fn sample_size(&self) -> usize;
+
+    /// The model through the points `points[sample[i]]`, or `None` when the sample is degenerate.
+    /// `sample.len() == self.sample_size()` and its indices are distinct.
+    fn fit_minimal(&self, points: &[Self::Point], sample: &[usize]) -> Option<Self::Model>;
+
+    /// The residual of one point (a distance, in the data's units; its sign is ignored).
+    fn residual(&self, model: &Self::Model, point: &Self::Point) -> f64;
+
+    /// The least-squares model through `points[inliers[i]]`, or `None` when they are degenerate.
+    fn refit(&self, points: &[Self::Point], inliers: &[usize]) -> Option<Self::Model>;
+
+    /// The score of `model` on `points` with inlier threshold `threshold`.
+    ///
+    /// The MSAC cost is accumulated only when `msac` is true.
+    fn score(&self, model: &Self::Model, points: &[Self::Point], threshold: f64, msac: bool) -> Score {
+        let t2 = threshold * threshold;
+        let mut score = Score::default();
+        for p in points {
+            let r = self.residual(model, p).abs();
+            if r <= threshold {
+                score.inliers += 1;
+            }
+            if msac {
+                score.cost += (r * r).min(t2);
+            }
+        }
+        score
+    }
+}
