@@ -33,6 +33,7 @@ pub mod geometry;
 pub mod log;
 pub mod numdiff;
 pub mod plot;
+pub mod robust;
 pub mod sim;
 pub mod testdata;
 pub mod trajectory;
