@@ -33,6 +33,7 @@ pub mod geometry;
 pub mod log;
 pub mod numdiff;
 pub mod plot;
+pub mod report;
 pub mod robust;
 pub mod sim;
 pub mod testdata;
