@@ -17,6 +17,10 @@ struct Cli {
 enum Command {
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
+    /// Dead reckoning with covariance from encoders, odometry or controls.
+    Odometry(commands::odometry::OdometryArgs),
+    /// Converts any supported log to JSON Lines.
+    Convert(commands::convert::ConvertArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -24,6 +28,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pose(args) => commands::pose::run(args),
+        Command::Odometry(args) => commands::odometry::run(args),
+        Command::Convert(args) => commands::convert::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -1,5 +1,7 @@
 //! Subcommands and the helpers they share: argument parsing, JSON output, exit codes.
 
+pub mod convert;
+pub mod odometry;
 pub mod pose;
 
 use serde_json::Value;

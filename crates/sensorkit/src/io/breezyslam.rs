@@ -8,7 +8,8 @@
 //!
 //! Scan geometry (Hokuyo URG-04LX as BreezySLAM configures it): 682 beams over 240°,
 //! counter-clockwise from −120°, so `angle_increment = 240°/681`; the laser is 145 mm ahead
-//! of the axle centre. A range of 0 is no return and becomes +∞ (REP 117). Readings reach
+//! of the axle centre. A range of 0 is no return and becomes +∞ (REP 117); values of 1–19 mm
+//! are the URG's error codes and fall below `range_min = 0.02`, so they are invalid. Readings reach
 //! 5.6 m, the sensor's reading limit (4 m is its guaranteed range), so `range_max = 5.6`.
 
 use super::jsonl::Log;

@@ -10,7 +10,7 @@
 //! builds them from the `encoders`, `odometry` or `control` records of a log with the error
 //! models of [`crate::odometry::noise`], validating every input once on entry.
 
-use super::differential::{increment_from_wheels, DifferentialDrive, PoseUpdateForm};
+use super::differential::{increment_from_wheels, DifferentialDrive, PoseUpdateForm, WheelDistances};
 use super::noise::{
     increment_covariance_ackermann, increment_covariance_from_wheels, increment_covariance_rtr,
     increment_covariance_synchro, ControlNoise, ThrunAlphas,
@@ -68,6 +68,21 @@ pub fn dead_reckon(start: &UncertainPose2, t0: f64, increments: &[TimedIncrement
         points.push(TrajectoryPoint { t: inc.t, pose: pose.mean, cov: Some(pose.cov) });
     }
     Trajectory::new(points)
+}
+
+/// One dead-reckoning step from wheel distances under the per-wheel noise model: the
+/// increment, its covariance `Q = Jw Σ_wheels Jwᵀ`, and `pose ⊕ increment` with
+/// `P = J1 P J1ᵀ + J2 Q J2ᵀ`. No checks: for hot loops over validated data.
+pub fn wheel_odometry_step(
+    pose: &UncertainPose2,
+    wheels: &WheelDistances,
+    wheelbase: f64,
+    form: PoseUpdateForm,
+    noise: &OdometryNoise,
+) -> UncertainPose2 {
+    let mean = increment_from_wheels(wheels, wheelbase, form);
+    let cov = increment_covariance_from_wheels(wheels, wheelbase, form, noise);
+    pose.compose_unchecked(&UncertainPose2 { mean, cov })
 }
 
 /// Which records drive the dead reckoning of a log.

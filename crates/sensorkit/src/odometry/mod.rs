@@ -24,7 +24,8 @@ pub mod velocity;
 
 pub use calibration::{drive_square_by_odometry, umbmark_calibration, SquareDirection, UmbmarkCalibration};
 pub use dead_reckoning::{
-    dead_reckon, dead_reckon_log, default_source, DeadReckoning, DeadReckoningParams, OdometrySource, TimedIncrement,
+    dead_reckon, dead_reckon_log, default_source, wheel_odometry_step, DeadReckoning, DeadReckoningParams,
+    OdometrySource, TimedIncrement,
 };
 pub use diagnostics::{
     fraction_inside_vs_heading_noise, linearization_check_path, linearization_check_step, HeadingNoiseSweepParams,

@@ -1,0 +1,181 @@
+//! `sensorkit odometry LOG`: dead reckoning with covariance, as a trajectory.
+
+use super::{CliError, CliResult};
+use clap::{Args, ValueEnum};
+use sensorkit::geometry::Point2;
+use sensorkit::io::jsonl::{matrix_json, pose_json};
+use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
+use sensorkit::io::{read_any_log, ReadOptions};
+use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams, OdometrySource, PoseUpdateForm};
+use sensorkit::plot::{Color, Style, SvgPlot};
+use sensorkit::trajectory::Trajectory;
+use serde_json::json;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The pose-update form of the differential drive.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Model {
+    /// The course's form: ΔU along the new heading (error ≈ ΔU|Δθ|/2).
+    Slide,
+    /// ΔU along the mean heading (error ≈ ΔU Δθ²/24).
+    Midpoint,
+    /// The exact arc.
+    Arc,
+}
+
+/// Which records to integrate.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Source {
+    /// `encoders` records with the `robot` parameters.
+    Encoders,
+    /// `odometry` increments.
+    Odometry,
+    /// `control` records (speed with steering or omega).
+    Control,
+}
+
+/// Output format.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Format {
+    /// JSON Lines `{"t", "pose", "cov"}`.
+    Jsonl,
+    /// TUM `t x y z qx qy qz qw`.
+    Tum,
+}
+
+/// Arguments of `sensorkit odometry`.
+#[derive(Args, Debug)]
+#[command(
+    after_help = "Examples:\n  sensorkit odometry exp1.dat.gz --out exp1.jsonl --plot exp1.svg --ellipse-every 50\n  sensorkit odometry intel_odom_scans.txt.gz --format tum --out intel.tum\n  sensorkit odometry sim.jsonl --model slide --source odometry\n\nLOG is a JSON Lines log or any supported real log (BreezySLAM .dat, MRPT text, Victoria Park).\nBy default the source is encoders, else odometry, else control, whichever the log has.\nWheel noise comes from the robot record's odometry_noise (default k = 1e-3 m²/m); odometry\nincrements without cov use the rotate-translate-rotate model. Prints the trajectory as JSON Lines\n{\"t\", \"pose\": [x, y, theta], \"cov\": 3×3} unless --out names a file. Exit 3 on bad input."
+)]
+pub struct OdometryArgs {
+    /// The log.
+    log: PathBuf,
+    /// Pose-update form for encoders.
+    #[arg(long, value_enum, default_value = "arc")]
+    model: Model,
+    /// Records to integrate (default: encoders, else odometry, else control).
+    #[arg(long, value_enum)]
+    source: Option<Source>,
+    /// Output format (default: from the --out name, JSON Lines on stdout).
+    #[arg(long, value_enum)]
+    format: Option<Format>,
+    /// Output file (default stdout).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// SVG plot of the path with 95 % confidence ellipses.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Draw an ellipse every N poses (default: about 20 ellipses).
+    #[arg(long)]
+    ellipse_every: Option<usize>,
+    /// Stop at a decreasing time stamp instead of warning.
+    #[arg(long)]
+    strict: bool,
+    /// Skip malformed lines of real logs (counted) instead of stopping.
+    #[arg(long)]
+    lenient: bool,
+}
+
+/// Runs dead reckoning.
+pub fn run(args: OdometryArgs) -> CliResult {
+    let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, lenient: args.lenient })?;
+    for w in &log.warnings {
+        eprintln!("warning: {w}");
+    }
+    let params = DeadReckoningParams {
+        form: match args.model {
+            Model::Slide => PoseUpdateForm::Slide,
+            Model::Midpoint => PoseUpdateForm::Midpoint,
+            Model::Arc => PoseUpdateForm::Arc,
+        },
+        source: args.source.map(|s| match s {
+            Source::Encoders => OdometrySource::Encoders,
+            Source::Odometry => OdometrySource::Odometry,
+            Source::Control => OdometrySource::Control,
+        }),
+        ..Default::default()
+    };
+    let dr =
+        dead_reckon_log(&log.records, &params).map_err(|e| CliError::Input(format!("{}: {e}", args.log.display())))?;
+    for w in &dr.warnings {
+        eprintln!("warning: {w}");
+    }
+    if args.ellipse_every == Some(0) {
+        return Err(CliError::Usage("--ellipse-every must be at least 1".into()));
+    }
+    let format = match (args.format, &args.out) {
+        (Some(Format::Jsonl), _) => TrajectoryFormat::JsonLines,
+        (Some(Format::Tum), _) => TrajectoryFormat::Tum,
+        (None, Some(out)) => TrajectoryFormat::from_path(out),
+        (None, None) => TrajectoryFormat::JsonLines,
+    };
+    match &args.out {
+        Some(out) => write_trajectory(out, &dr.trajectory, format)?,
+        None => print_trajectory(&dr.trajectory, format)?,
+    }
+    if let Some(plot) = &args.plot {
+        let every = args.ellipse_every.unwrap_or((dr.trajectory.len() / 20).max(1));
+        write_plot(plot, &dr.trajectory, every, &args.log)?;
+    }
+    if let Some(last) = dr.trajectory.points.last() {
+        let sd = last.cov.map(|c| [c[(0, 0)].sqrt(), c[(1, 1)].sqrt(), c[(2, 2)].sqrt()]).unwrap_or_default();
+        eprintln!(
+            "{} {} steps; final pose [{:.3}, {:.3}, {:.4}], σ = [{:.3} m, {:.3} m, {:.4} rad]",
+            dr.steps,
+            dr.source.name(),
+            last.pose.x,
+            last.pose.y,
+            last.pose.theta,
+            sd[0],
+            sd[1],
+            sd[2]
+        );
+    }
+    Ok(())
+}
+
+fn print_trajectory(trajectory: &Trajectory, format: TrajectoryFormat) -> CliResult {
+    let stdout = std::io::stdout();
+    let mut w = std::io::BufWriter::new(stdout.lock());
+    let io = |e: std::io::Error| CliError::Input(format!("stdout: {e}"));
+    for p in &trajectory.points {
+        match format {
+            TrajectoryFormat::JsonLines => {
+                let mut v = json!({"t": p.t, "pose": pose_json(&p.pose)});
+                if let Some(c) = &p.cov {
+                    v["cov"] = matrix_json(c);
+                }
+                writeln!(w, "{v}").map_err(io)?;
+            }
+            TrajectoryFormat::Tum => {
+                let (s, c) = (0.5 * p.pose.theta).sin_cos();
+                writeln!(w, "{:.9} {} {} 0 0 0 {} {}", p.t, p.pose.x, p.pose.y, s, c).map_err(io)?;
+            }
+        }
+    }
+    w.flush().map_err(io)
+}
+
+fn write_plot(path: &Path, trajectory: &Trajectory, every: usize, log: &Path) -> CliResult {
+    let mut plot = SvgPlot::new(800.0, 600.0);
+    let name = log.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    plot.set_title(&format!("Dead reckoning: {name}"));
+    let points: Vec<Point2> = trajectory.points.iter().map(|p| Point2::new(p.pose.x, p.pose.y)).collect();
+    plot.add_polyline(&points, Style::stroke(Color::BLUE).with_width(1.5));
+    for p in trajectory.points.iter().step_by(every).skip(1).chain(trajectory.points.last()) {
+        if let Some(c) = &p.cov {
+            let xy = c.fixed_view::<2, 2>(0, 0).into_owned();
+            if xy.trace() > 0.0 {
+                // A degenerate ellipse is skipped rather than failing the plot.
+                let _ =
+                    plot.add_covariance_ellipse(Point2::new(p.pose.x, p.pose.y), &xy, 0.95, Style::stroke(Color::RED));
+            }
+        }
+    }
+    plot.add_legend("dead-reckoned path", Color::BLUE);
+    plot.add_legend(&format!("95 % ellipse of x, y (χ²₂, 2.45σ), every {every} poses"), Color::RED);
+    plot.write(path)?;
+    Ok(())
+}

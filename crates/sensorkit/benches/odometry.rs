@@ -1,0 +1,45 @@
+//! Odometry benches: one dead-reckoning step from wheel distances with covariance, and the
+//! BreezySLAM exp1 log end to end (parse every line, then integrate with covariance).
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use nalgebra::Matrix3;
+use sensorkit::geometry::Pose2;
+use sensorkit::io::{read_any_log, ReadOptions};
+use sensorkit::log::OdometryNoise;
+use sensorkit::odometry::{dead_reckon_log, wheel_odometry_step, DeadReckoningParams, PoseUpdateForm, WheelDistances};
+use sensorkit::uncertainty::UncertainPose2;
+
+fn odometry_step(c: &mut Criterion) {
+    let noise = OdometryNoise { k_left: 1e-3, k_right: 1e-3 };
+    let wheels = WheelDistances { left: 0.099, right: 0.101 };
+    for (name, form) in [
+        ("odometry_step_arc_with_covariance", PoseUpdateForm::Arc),
+        ("odometry_step_slide_with_covariance", PoseUpdateForm::Slide),
+    ] {
+        c.bench_function(name, |b| {
+            let mut pose = UncertainPose2 { mean: Pose2::new(1.0, 2.0, 0.3), cov: Matrix3::identity() * 1e-4 };
+            b.iter(|| {
+                pose = wheel_odometry_step(black_box(&pose), black_box(&wheels), 0.5, form, &noise);
+                pose
+            })
+        });
+    }
+}
+
+fn breezyslam_end_to_end(c: &mut Criterion) {
+    let Some(dir) = sensorkit::testdata::dataset("mines-paristech-breezyslam") else { return };
+    let path = dir.join("exp1.dat.gz");
+    let mut group = c.benchmark_group("breezyslam");
+    group.sample_size(20);
+    group.bench_function("breezyslam_exp1_parse_and_integrate", |b| {
+        b.iter(|| {
+            let log = read_any_log(&path, &ReadOptions::default()).expect("exp1 reads");
+            dead_reckon_log(&log.records, &DeadReckoningParams::default()).expect("exp1 integrates")
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, odometry_step, breezyslam_end_to_end);
+criterion_main!(benches);
