@@ -192,29 +192,36 @@ pub fn dead_reckon_log(records: &[Stamped], params: &DeadReckoningParams) -> Res
     let mut warned_noise = false;
     // Control state: the control in force and its start time.
     let mut pending_control: Option<(f64, f64, Option<f64>, Option<f64>)> = None;
+    let mut latest_t = f64::NEG_INFINITY;
+    let mut warned_time = false;
 
     for (index, s) in records.iter().enumerate() {
         let at = || format!("record {} (t = {})", index + 1, s.t);
         ensure_finite(s.t, "record time")?;
-        // A control applies until the next record of any type.
+        // A time that goes back (the reader has warned about it) is held at the latest time,
+        // so that the trajectory keeps the file order with non-decreasing stamps.
+        let t = s.t.max(latest_t);
+        if s.t < latest_t && !warned_time {
+            warnings.push(format!("{}: time goes back; such records are placed at the latest earlier time", at()));
+            warned_time = true;
+        }
+        latest_t = t;
         // A control stays in force until the next control record; other records in between
         // split its interval so that the trajectory has a pose at their times.
         if let Some((tc, speed, steering, omega)) = pending_control {
-            let dt = s.t - tc;
-            if dt < 0.0 {
-                warnings.push(format!("{}: time goes back by {} s; the interval is skipped", at(), -dt));
-            } else if dt > 0.0 || matches!(s.record, Record::Control { .. }) {
+            let dt = t - tc;
+            if dt > 0.0 || matches!(s.record, Record::Control { .. }) {
                 increments.push(control_increment(
                     speed,
                     steering,
                     omega,
                     dt,
-                    s.t,
+                    t,
                     robot.as_ref(),
                     &params.control_noise,
                 )?);
             }
-            pending_control = Some((tc.max(s.t), speed, steering, omega));
+            pending_control = Some((t, speed, steering, omega));
         }
         match &s.record {
             Record::Robot(r) => {
@@ -263,18 +270,18 @@ pub fn dead_reckon_log(records: &[Stamped], params: &DeadReckoningParams) -> Res
                     )));
                 };
                 motion_seen = true;
-                t0.get_or_insert(s.t);
+                t0.get_or_insert(t);
                 if let Some((l0, r0)) = last_ticks {
                     let wheels = dd.wheel_distances(tick_delta(l0, *left, width), tick_delta(r0, *right, width));
                     let mean = increment_from_wheels(&wheels, dd.wheelbase, params.form);
                     let cov = increment_covariance_from_wheels(&wheels, dd.wheelbase, params.form, &noise);
-                    increments.push(TimedIncrement { t: s.t, increment: UncertainPose2 { mean, cov } });
+                    increments.push(TimedIncrement { t: t, increment: UncertainPose2 { mean, cov } });
                 }
                 last_ticks = Some((*left, *right));
             }
             Record::Odometry { delta, cov } if source == OdometrySource::Odometry => {
                 motion_seen = true;
-                t0.get_or_insert(s.t);
+                t0.get_or_insert(t);
                 let mean = delta.checked("odometry delta").map_err(|e| Error::invalid(format!("{}: {e}", at())))?;
                 let cov = match cov {
                     Some(c) => {
@@ -282,11 +289,11 @@ pub fn dead_reckon_log(records: &[Stamped], params: &DeadReckoningParams) -> Res
                     }
                     None => increment_covariance_rtr(&mean, &params.increment_noise),
                 };
-                increments.push(TimedIncrement { t: s.t, increment: UncertainPose2 { mean, cov } });
+                increments.push(TimedIncrement { t: t, increment: UncertainPose2 { mean, cov } });
             }
             Record::Control { speed, steering, omega } if source == OdometrySource::Control => {
                 motion_seen = true;
-                t0.get_or_insert(s.t);
+                t0.get_or_insert(t);
                 ensure_finite(*speed, "control speed").map_err(|e| Error::invalid(format!("{}: {e}", at())))?;
                 if steering.is_none() && omega.is_none() {
                     return Err(Error::invalid(format!("{}: control has neither steering nor omega", at())));
@@ -297,7 +304,7 @@ pub fn dead_reckon_log(records: &[Stamped], params: &DeadReckoningParams) -> Res
                         at()
                     )));
                 }
-                pending_control = Some((s.t, *speed, *steering, *omega));
+                pending_control = Some((t, *speed, *steering, *omega));
             }
             _ => {}
         }
@@ -334,4 +341,90 @@ fn control_increment(
         _ => return Err(Error::invalid("control needs steering with a wheelbase, or omega")),
     };
     Ok(TimedIncrement { t: t_end, increment: UncertainPose2 { mean, cov } })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn stamped(t: f64, record: Record) -> Stamped {
+        Stamped { t, record }
+    }
+
+    #[test]
+    fn synchro_controls_drive_a_circle_with_a_pose_at_every_record() {
+        // v = 1 m/s, ω = 2π/10 rad/s: a circle of radius 10/(2π) m in 10 s, with a truth
+        // record between controls that splits an interval.
+        let omega = 2.0 * PI / 10.0;
+        let mut log: Vec<Stamped> = (0..=10)
+            .map(|k| stamped(k as f64, Record::Control { speed: 1.0, steering: None, omega: Some(omega) }))
+            .collect();
+        log.insert(3, stamped(2.5, Record::Truth { pose: Pose2::identity() }));
+        let dr = dead_reckon_log(&log, &DeadReckoningParams::default()).unwrap();
+        assert_eq!(dr.source, OdometrySource::Control);
+        assert_eq!(dr.trajectory.len(), 12);
+        let last = dr.trajectory.points[11];
+        assert_eq!(last.t, 10.0);
+        // Exact arcs: back at the start up to round-off.
+        assert!(last.pose.translation().norm() < 1e-12 && last.pose.theta.abs() < 1e-12, "{:?}", last.pose);
+        let quarter = dr.trajectory.pose_at(2.5).unwrap();
+        let r = 10.0 / (2.0 * PI);
+        assert!((quarter.x - r).abs() < 1e-12 && (quarter.y - r).abs() < 1e-12);
+        assert!(last.cov.unwrap()[(2, 2)] > 0.0);
+    }
+
+    #[test]
+    fn ackermann_controls_need_a_wheelbase_and_odometry_increments_get_the_rtr_covariance() {
+        let control = stamped(0.0, Record::Control { speed: 2.0, steering: Some(0.1), omega: None });
+        let end = stamped(1.0, Record::Control { speed: 0.0, steering: Some(0.1), omega: None });
+        assert!(dead_reckon_log(&[control.clone(), end.clone()], &DeadReckoningParams::default()).is_err());
+        let robot = RobotParams {
+            wheel_diameter: 0.0,
+            encoder_resolution: 0.0,
+            gear_ratio: 0.0,
+            wheelbase: 2.83,
+            odometry_noise: None,
+            encoder_bits: None,
+        };
+        let dr = dead_reckon_log(&[stamped(0.0, Record::Robot(robot)), control, end], &DeadReckoningParams::default())
+            .unwrap();
+        let p = dr.trajectory.points[1].pose;
+        assert!((p.theta - 2.0 * 0.1f64.tan() / 2.83).abs() < 1e-15);
+
+        let delta = Pose2::new(1.0, 0.0, 0.0);
+        let log = vec![
+            stamped(0.0, Record::Start { pose: Pose2::new(0.0, 0.0, PI / 2.0), cov: None }),
+            stamped(1.0, Record::Odometry { delta, cov: None }),
+            stamped(2.0, Record::Odometry { delta, cov: Some(Matrix3::identity() * 1e-4) }),
+        ];
+        let dr = dead_reckon_log(&log, &DeadReckoningParams::default()).unwrap();
+        let p1 = dr.trajectory.points[1];
+        assert!((p1.pose.y - 1.0).abs() < 1e-15);
+        // Facing +y, the increment's along-track variance α₃ d² = 1e-3 lands on y.
+        assert!((p1.cov.unwrap()[(1, 1)] - 1e-3).abs() < 1e-15);
+        let bad = vec![stamped(0.0, Record::Odometry { delta, cov: Some(-Matrix3::identity()) })];
+        assert!(dead_reckon_log(&bad, &DeadReckoningParams::default()).is_err());
+    }
+
+    #[test]
+    fn time_that_goes_back_is_held_and_warned() {
+        let robot = RobotParams {
+            wheel_diameter: 0.1,
+            encoder_resolution: 100.0,
+            gear_ratio: 1.0,
+            wheelbase: 0.3,
+            odometry_noise: None,
+            encoder_bits: None,
+        };
+        let log = vec![
+            stamped(0.0, Record::Robot(robot)),
+            stamped(2.0, Record::Encoders { left: 0, right: 0 }),
+            stamped(1.0, Record::Encoders { left: 10, right: 10 }),
+        ];
+        let dr = dead_reckon_log(&log, &DeadReckoningParams::default()).unwrap();
+        assert_eq!(dr.trajectory.points[1].t, 2.0);
+        assert!(dr.warnings.iter().any(|w| w.contains("time goes back")));
+        assert!(dr.warnings.iter().any(|w| w.contains("no odometry_noise")));
+    }
 }
