@@ -1,4 +1,6 @@
 //! `sensorkit odometry` and `sensorkit convert` through the real binary.
+// Helpers outside the #[test] functions unwrap too: a failure there is a test failure.
+#![allow(clippy::unwrap_used)]
 
 use std::path::PathBuf;
 use std::process::{Command, Output};

@@ -1,5 +1,7 @@
 //! Dead reckoning: hand-computed numbers through a whole log, and Monte Carlo consistency of
 //! the covariance against the per-wheel noise model it linearizes.
+// Helpers outside the #[test] functions unwrap too: a failure there is a test failure.
+#![allow(clippy::unwrap_used)]
 
 use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;

@@ -1,5 +1,7 @@
 //! Golden numbers of the real-log readers, computed independently from the raw files (awk and
 //! Python over the text), and the readers' handling of malformed lines.
+// Helpers outside the #[test] functions unwrap too: a failure there is a test failure.
+#![allow(clippy::unwrap_used)]
 
 use sensorkit::io::{detect_log_format, read_any_log, LogFormat, ReadOptions};
 use sensorkit::log::{Record, Stamped};
@@ -88,18 +90,20 @@ fn breezyslam_files_give_ticks_and_urg_scans() {
         assert_eq!(s.first_scan_t, Some(first.0));
         // Zero means no return: +∞, which is never valid.
         let Record::Scan(scan) = &log.records[2].record else { panic!() };
-        assert!(scan.ranges.iter().any(|r| *r == f64::INFINITY));
+        assert!(scan.ranges.contains(&f64::INFINITY));
         assert!((scan.sensor_pose.x - 0.145).abs() < 1e-15 && (scan.angle_min + 2.0943951023931953).abs() < 1e-15);
         assert!(log.warnings.is_empty() && log.skipped_lines == 0, "{:?}", log.warnings);
     }
 }
 
+type MrptGolden = (PathBuf, usize, usize, usize, f64, [f64; 3], f64, f64, f64, f64);
+
 #[test]
 fn mrpt_files_give_increments_and_scans_with_invalid_beams_as_nan() {
     let intel = dataset("intel-lab-mrpt");
     let malaga = dataset("malaga-2006-mrpt");
-    let mut cases: Vec<(PathBuf, usize, usize, usize, f64, [f64; 3], f64, f64, f64, f64)> = Vec::new();
     // (path, steps, beams, valid, Σ valid ranges, Σ increments, first odometry t, first scan t, last scan t, sensor x)
+    let mut cases: Vec<MrptGolden> = Vec::new();
     if let Some(d) = &intel {
         cases.push((
             d.join("intel_odom_scans.txt.gz"),
@@ -108,9 +112,9 @@ fn mrpt_files_give_increments_and_scans_with_invalid_beams_as_nan() {
             476929,
             1348261.220,
             [498.201905, -3.475750, 52.806038],
-            1155923634.713750,
-            1155923634.713750,
-            1155923828.932500,
+            1155923634.71375,
+            1155923634.71375,
+            1155923828.9325,
             0.0,
         ));
     }
@@ -123,7 +127,7 @@ fn mrpt_files_give_increments_and_scans_with_invalid_beams_as_nan() {
             764339.130,
             [76.310422, -1.431512, -8.145520],
             1137834225.843573,
-            1137834225.973760,
+            1137834225.97376,
             1137834284.788331,
             0.78,
         ));
@@ -150,9 +154,9 @@ fn mrpt_files_give_increments_and_scans_with_invalid_beams_as_nan() {
         assert_eq!(s.valid_beams, valid, "{name}");
         // Ranges have 3 decimals; the sums of 10⁴–10⁵ of them agree to ~1e-12 relative.
         assert!(close(s.range_sum, sum, 1e-9), "{name}: {}", s.range_sum);
-        for k in 0..3 {
+        for (got, want) in s.odometry_sum.iter().zip(inc) {
             // The file's 6-decimal values, summed by awk and here: ~1e-9 apart.
-            assert!((s.odometry_sum[k] - inc[k]).abs() < 1e-6, "{name}: {:?}", s.odometry_sum);
+            assert!((got - want).abs() < 1e-6, "{name}: {:?}", s.odometry_sum);
         }
         assert!((log.records[0].t - t_odom).abs() < 1e-6, "{name}: {}", log.records[0].t);
         assert!((s.first_scan_t.unwrap() - t_first).abs() < 1e-6 && (s.last_scan_t - t_last).abs() < 1e-6, "{name}");

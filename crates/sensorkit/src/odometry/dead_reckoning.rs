@@ -275,7 +275,7 @@ pub fn dead_reckon_log(records: &[Stamped], params: &DeadReckoningParams) -> Res
                     let wheels = dd.wheel_distances(tick_delta(l0, *left, width), tick_delta(r0, *right, width));
                     let mean = increment_from_wheels(&wheels, dd.wheelbase, params.form);
                     let cov = increment_covariance_from_wheels(&wheels, dd.wheelbase, params.form, &noise);
-                    increments.push(TimedIncrement { t: t, increment: UncertainPose2 { mean, cov } });
+                    increments.push(TimedIncrement { t, increment: UncertainPose2 { mean, cov } });
                 }
                 last_ticks = Some((*left, *right));
             }
@@ -289,7 +289,7 @@ pub fn dead_reckon_log(records: &[Stamped], params: &DeadReckoningParams) -> Res
                     }
                     None => increment_covariance_rtr(&mean, &params.increment_noise),
                 };
-                increments.push(TimedIncrement { t: t, increment: UncertainPose2 { mean, cov } });
+                increments.push(TimedIncrement { t, increment: UncertainPose2 { mean, cov } });
             }
             Record::Control { speed, steering, omega } if source == OdometrySource::Control => {
                 motion_seen = true;
