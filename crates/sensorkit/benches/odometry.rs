@@ -11,7 +11,7 @@ use sensorkit::odometry::{dead_reckon_log, wheel_odometry_step, DeadReckoningPar
 use sensorkit::uncertainty::UncertainPose2;
 
 fn odometry_step(c: &mut Criterion) {
-    let noise = OdometryNoise { k_left: 1e-3, k_right: 1e-3 };
+    let noise = OdometryNoise { k_left: 1e-4, k_right: 1e-4 };
     let wheels = WheelDistances { left: 0.099, right: 0.101 };
     for (name, form) in [
         ("odometry_step_arc_with_covariance", PoseUpdateForm::Arc),
@@ -27,11 +27,29 @@ fn odometry_step(c: &mut Criterion) {
     }
 }
 
+fn odometry_step_independent(c: &mut Criterion) {
+    // The same step on a fixed pose: throughput without the loop-carried dependency on θ.
+    let noise = OdometryNoise { k_left: 1e-4, k_right: 1e-4 };
+    let wheels = WheelDistances { left: 0.099, right: 0.101 };
+    let pose = UncertainPose2 { mean: Pose2::new(1.0, 2.0, 0.3), cov: Matrix3::identity() * 1e-4 };
+    c.bench_function("odometry_step_arc_with_covariance_independent", |b| {
+        b.iter(|| wheel_odometry_step(black_box(&pose), black_box(&wheels), 0.5, PoseUpdateForm::Arc, &noise))
+    });
+}
+
 fn breezyslam_end_to_end(c: &mut Criterion) {
     let Some(dir) = sensorkit::testdata::dataset("mines-paristech-breezyslam") else { return };
     let path = dir.join("exp1.dat.gz");
     let mut group = c.benchmark_group("breezyslam");
     group.sample_size(20);
+    group.bench_function("breezyslam_exp1_gunzip_only", |b| {
+        b.iter(|| {
+            let mut text = String::new();
+            std::io::Read::read_to_string(&mut sensorkit::io::open_text(&path).expect("opens"), &mut text)
+                .expect("reads");
+            text.len()
+        })
+    });
     group.bench_function("breezyslam_exp1_parse_and_integrate", |b| {
         b.iter(|| {
             let log = read_any_log(&path, &ReadOptions::default()).expect("exp1 reads");
@@ -41,5 +59,5 @@ fn breezyslam_end_to_end(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, odometry_step, breezyslam_end_to_end);
+criterion_group!(benches, odometry_step, odometry_step_independent, breezyslam_end_to_end);
 criterion_main!(benches);

@@ -4,7 +4,7 @@
 The same work as sensorkit's `breezyslam_exp1_parse_and_integrate`: decompress and parse every
 line of exp1.dat.gz (time, ticks and 682 ranges, 0 mm -> inf, mm -> m), then dead-reckon the
 encoder ticks with the exact-arc differential-drive model and propagate the 3x3 covariance
-P = J1 P J1^T + J2 Q J2^T with Q from per-wheel variances k|dU| (k = 1e-3 m^2/m).
+P = J1 P J1^T + J2 Q J2^T with Q from per-wheel variances k|dU| (k = 1e-4 m^2/m).
 
 Usage: python3 crates/sensorkit/benches/peers/breezyslam_odometry.py [path/to/exp1.dat.gz] [repeats]
 Prints the median, min and max wall time of `repeats` runs (default 5).
@@ -16,7 +16,7 @@ import statistics
 import sys
 import time
 
-D, TICKS, B, K = 0.154, 4000.0, 0.33, 1e-3
+D, TICKS, B, K = 0.154, 4000.0, 0.33, 1e-4
 CM = math.pi * D / TICKS
 
 

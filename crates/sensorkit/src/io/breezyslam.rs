@@ -13,12 +13,12 @@
 //! 5.6 m, the sensor's reading limit (4 m is its guaranteed range), so `range_max = 5.6`.
 
 use super::jsonl::Log;
-use super::real_log::{parse_fields, LogBuilder, ReadOptions};
+use super::real_log::{LogBuilder, ReadOptions};
 use super::text::open_text;
 use crate::error::{Error, Result};
 use crate::geometry::Pose2;
 use crate::log::{Record, RobotParams, ScanData};
-use std::io::BufRead;
+use std::io::Read;
 use std::path::Path;
 
 /// Number of laser beams per line.
@@ -55,51 +55,79 @@ pub fn breezyslam_scan_geometry() -> ScanData {
 
 /// Reads a BreezySLAM `.dat` (or `.dat.gz`) file.
 pub fn read_breezyslam(path: &Path, options: &ReadOptions) -> Result<Log> {
-    let reader = open_text(path)?;
+    let mut text = String::new();
+    open_text(path)?.read_to_string(&mut text).map_err(|e| Error::Parse {
+        path: path.into(),
+        line: 0,
+        message: format!("unreadable file: {e}"),
+    })?;
     let mut b = LogBuilder::new(path, options);
     let geometry = breezyslam_scan_geometry();
     let mut robot_written = false;
-    for (i, line) in reader.lines().enumerate() {
+    for (i, line) in text.lines().enumerate() {
         let lineno = i + 1;
-        let line = line.map_err(|e| Error::Parse {
-            path: path.into(),
-            line: lineno,
-            message: format!("unreadable line: {e}"),
-        })?;
-        let fields: Vec<&str> = line.split_ascii_whitespace().collect();
-        if fields.is_empty() || fields[0].starts_with('#') {
+        let trimmed = line.trim_start();
+        if trimmed.is_empty() || trimmed.starts_with('#') {
             continue;
         }
-        if fields.len() < FIRST_RANGE + BEAMS {
-            b.malformed(lineno, format!("{} fields, expected at least {}", fields.len(), FIRST_RANGE + BEAMS))?;
-            continue;
-        }
-        let head = match parse_fields::<i64>(&fields[..4], 0) {
-            Ok(h) => h,
-            Err(m) => {
-                b.malformed(lineno, m)?;
-                continue;
+        match parse_line(line) {
+            Ok((t, left, right, ranges)) => {
+                if !robot_written {
+                    b.push(lineno, t, Record::Robot(breezyslam_robot()))?;
+                    robot_written = true;
+                }
+                b.push(lineno, t, Record::Encoders { left, right })?;
+                b.push(lineno, t, Record::Scan(ScanData { ranges, ..geometry.clone() }))?;
             }
-        };
-        let ranges_mm = match parse_fields::<f64>(&fields[FIRST_RANGE..FIRST_RANGE + BEAMS], FIRST_RANGE) {
-            Ok(r) => r,
-            Err(m) => {
-                b.malformed(lineno, m)?;
-                continue;
-            }
-        };
-        if let Some(r) = ranges_mm.iter().find(|r| !(r.is_finite() && **r >= 0.0)) {
-            b.malformed(lineno, format!("range {r} mm is negative or not finite"))?;
-            continue;
+            Err(m) => b.malformed(lineno, m)?,
         }
-        let t = head[0] as f64 * 1e-6;
-        if !robot_written {
-            b.push(lineno, t, Record::Robot(breezyslam_robot()))?;
-            robot_written = true;
-        }
-        b.push(lineno, t, Record::Encoders { left: head[2], right: head[3] })?;
-        let ranges = ranges_mm.iter().map(|&mm| if mm == 0.0 { f64::INFINITY } else { mm * 1e-3 }).collect();
-        b.push(lineno, t, Record::Scan(ScanData { ranges, ..geometry.clone() }))?;
     }
     Ok(b.finish())
+}
+
+/// One line: (time s, left ticks, right ticks, ranges m with 0 → +∞).
+fn parse_line(line: &str) -> std::result::Result<(f64, i64, i64, Vec<f64>), String> {
+    let mut fields = line.split_ascii_whitespace();
+    let mut head = [0i64; 4];
+    for (k, h) in head.iter_mut().enumerate() {
+        let f = fields.next().ok_or_else(|| format!("{k} fields, expected at least {}", FIRST_RANGE + BEAMS))?;
+        *h = f.parse().map_err(|_| format!("field {} \"{f}\" is not an integer", k + 1))?;
+    }
+    let mut fields = fields.skip(FIRST_RANGE - 4);
+    let mut ranges = Vec::with_capacity(BEAMS);
+    for k in 0..BEAMS {
+        let f = fields
+            .next()
+            .ok_or_else(|| format!("{} fields, expected at least {}", FIRST_RANGE + k, FIRST_RANGE + BEAMS))?;
+        let mm = parse_millimetres(f)
+            .ok_or_else(|| format!("field {} \"{f}\" is not a range in mm", FIRST_RANGE + k + 1))?;
+        ranges.push(if mm == 0.0 { f64::INFINITY } else { mm * 1e-3 });
+    }
+    Ok((head[0] as f64 * 1e-6, head[2], head[3], ranges))
+}
+
+/// A non-negative range in mm: the fast path for plain digits (what the files hold), else a
+/// general number. Negative or non-finite values are `None`.
+fn parse_millimetres(field: &str) -> Option<f64> {
+    let bytes = field.as_bytes();
+    if !bytes.is_empty() && bytes.len() <= 9 && bytes.iter().all(u8::is_ascii_digit) {
+        return Some(bytes.iter().fold(0u32, |acc, d| acc * 10 + u32::from(d - b'0')) as f64);
+    }
+    field.parse::<f64>().ok().filter(|v| v.is_finite() && *v >= 0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_parse_as_millimetres_with_zero_as_no_return() {
+        assert_eq!(parse_millimetres("0"), Some(0.0));
+        assert_eq!(parse_millimetres("5562"), Some(5562.0));
+        assert_eq!(parse_millimetres("12.5"), Some(12.5));
+        assert_eq!(parse_millimetres("-3"), None);
+        assert_eq!(parse_millimetres("nan"), None);
+        assert_eq!(parse_millimetres("1e400"), None);
+        assert_eq!(parse_millimetres("x1"), None);
+    }
 }

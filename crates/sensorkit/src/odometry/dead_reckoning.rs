@@ -10,7 +10,9 @@
 //! builds them from the `encoders`, `odometry` or `control` records of a log with the error
 //! models of [`crate::odometry::noise`], validating every input once on entry.
 
-use super::differential::{increment_from_wheels, DifferentialDrive, PoseUpdateForm, WheelDistances};
+use super::differential::{
+    increment_from_wheels, increment_with_jacobian_wrt_motion, DifferentialDrive, PoseUpdateForm, WheelDistances,
+};
 use super::noise::{
     increment_covariance_ackermann, increment_covariance_from_wheels, increment_covariance_rtr,
     increment_covariance_synchro, ControlNoise, ThrunAlphas,
@@ -72,7 +74,9 @@ pub fn dead_reckon(start: &UncertainPose2, t0: f64, increments: &[TimedIncrement
 
 /// One dead-reckoning step from wheel distances under the per-wheel noise model: the
 /// increment, its covariance `Q = Jw Σ_wheels Jwᵀ`, and `pose ⊕ increment` with
-/// `P = J1 P J1ᵀ + J2 Q J2ᵀ`. No checks: for hot loops over validated data.
+/// `P = J1 P J1ᵀ + J2 Q J2ᵀ`. No checks: for hot loops over validated data. The products are
+/// expanded by hand (one `sin_cos` for the increment, one for the pose); a test checks it
+/// against the dense form.
 pub fn wheel_odometry_step(
     pose: &UncertainPose2,
     wheels: &WheelDistances,
@@ -80,8 +84,27 @@ pub fn wheel_odometry_step(
     form: PoseUpdateForm,
     noise: &OdometryNoise,
 ) -> UncertainPose2 {
-    let mean = increment_from_wheels(wheels, wheelbase, form);
-    let cov = increment_covariance_from_wheels(wheels, wheelbase, form, noise);
+    let (mean, ju) = increment_with_jacobian_wrt_motion(wheels.forward(), wheels.rotation(wheelbase), form);
+    // Q = σ_L² j_L j_Lᵀ + σ_R² j_R j_Rᵀ with the columns of Jw = J_u [[1/2, 1/2], [−1/b, 1/b]]
+    // (the third row of J_u is [0, 1], so the third entries are ∓1/b).
+    let inv_b = 1.0 / wheelbase;
+    let (a0, a1) = (0.5 * ju[(0, 0)], inv_b * ju[(0, 1)]);
+    let (b0, b1) = (0.5 * ju[(1, 0)], inv_b * ju[(1, 1)]);
+    let (l0, l1, l2) = (a0 - a1, b0 - b1, -inv_b);
+    let (r0, r1, r2) = (a0 + a1, b0 + b1, inv_b);
+    let (sl, sr) = (noise.k_left * wheels.left.abs(), noise.k_right * wheels.right.abs());
+    let q00 = sl * l0 * l0 + sr * r0 * r0;
+    let q01 = sl * l0 * l1 + sr * r0 * r1;
+    let q02 = sl * l0 * l2 + sr * r0 * r2;
+    let q11 = sl * l1 * l1 + sr * r1 * r1;
+    let q12 = sl * l1 * l2 + sr * r1 * r2;
+    let q22 = sl * l2 * l2 + sr * r2 * r2;
+    #[rustfmt::skip]
+    let cov = Matrix3::new(
+        q00, q01, q02,
+        q01, q11, q12,
+        q02, q12, q22,
+    );
     pose.compose_unchecked(&UncertainPose2 { mean, cov })
 }
 
@@ -115,7 +138,7 @@ pub struct DeadReckoningParams {
     /// Source; `None` picks `encoders`, else `odometry`, else `control`, whichever the log has.
     pub source: Option<OdometrySource>,
     /// Per-wheel noise when the `robot` record has no `odometry_noise`.
-    /// Default `k_left = k_right = 1e-3` m²/m (σ ≈ 3.2 cm after 1 m on each wheel).
+    /// Default `k_left = k_right = 1e-4` m²/m (σ = 1 cm after 1 m on each wheel).
     pub default_wheel_noise: OdometryNoise,
     /// Noise of `odometry` increments that carry no `cov`. Default [`ThrunAlphas::default`].
     pub increment_noise: ThrunAlphas,
@@ -128,7 +151,7 @@ impl Default for DeadReckoningParams {
         DeadReckoningParams {
             form: PoseUpdateForm::Arc,
             source: None,
-            default_wheel_noise: OdometryNoise { k_left: 1e-3, k_right: 1e-3 },
+            default_wheel_noise: OdometryNoise { k_left: 1e-4, k_right: 1e-4 },
             increment_noise: ThrunAlphas::default(),
             control_noise: ControlNoise::default(),
         }
@@ -405,6 +428,27 @@ mod tests {
         assert!((p1.cov.unwrap()[(1, 1)] - 1e-3).abs() < 1e-15);
         let bad = vec![stamped(0.0, Record::Odometry { delta, cov: Some(-Matrix3::identity()) })];
         assert!(dead_reckon_log(&bad, &DeadReckoningParams::default()).is_err());
+    }
+
+    #[test]
+    fn fused_wheel_step_matches_the_dense_products() {
+        let noise = OdometryNoise { k_left: 1e-3, k_right: 3e-3 };
+        let pose = UncertainPose2 {
+            mean: Pose2::new(1.0, -2.0, 2.5),
+            cov: Matrix3::new(1e-2, 1e-3, 2e-3, 1e-3, 2e-2, -1e-3, 2e-3, -1e-3, 5e-3),
+        };
+        for form in [PoseUpdateForm::Slide, PoseUpdateForm::Midpoint, PoseUpdateForm::Arc] {
+            for w in [WheelDistances { left: 0.1, right: 0.13 }, WheelDistances { left: -0.2, right: 0.05 }] {
+                let fused = wheel_odometry_step(&pose, &w, 0.45, form, &noise);
+                let inc = UncertainPose2 {
+                    mean: increment_from_wheels(&w, 0.45, form),
+                    cov: increment_covariance_from_wheels(&w, 0.45, form, &noise),
+                };
+                let dense = pose.compose_unchecked(&inc);
+                assert!((fused.mean.to_vector() - dense.mean.to_vector()).norm() < 1e-15);
+                assert!((fused.cov - dense.cov).norm() < 1e-16, "{}", fused.cov - dense.cov);
+            }
+        }
     }
 
     #[test]

@@ -197,6 +197,30 @@ pub fn increment_jacobian_wrt_motion(delta_u: f64, delta_theta: f64, form: PoseU
     }
 }
 
+/// The increment and its Jacobian with respect to `(ΔU, Δθ)` together, sharing one `sin_cos`:
+/// the same values as [`increment_from_motion`] and [`increment_jacobian_wrt_motion`].
+pub fn increment_with_jacobian_wrt_motion(
+    delta_u: f64,
+    delta_theta: f64,
+    form: PoseUpdateForm,
+) -> (Pose2, Matrix3x2<f64>) {
+    let (dx, dy, j) = match form {
+        PoseUpdateForm::Slide => {
+            let (s, c) = delta_theta.sin_cos();
+            (delta_u * c, delta_u * s, Matrix3x2::new(c, -delta_u * s, s, delta_u * c, 0.0, 1.0))
+        }
+        PoseUpdateForm::Midpoint => {
+            let (s, c) = (0.5 * delta_theta).sin_cos();
+            (delta_u * c, delta_u * s, Matrix3x2::new(c, -0.5 * delta_u * s, s, 0.5 * delta_u * c, 0.0, 1.0))
+        }
+        PoseUpdateForm::Arc => {
+            let a = ArcFactors::new(delta_theta);
+            (delta_u * a.f, delta_u * a.g, Matrix3x2::new(a.f, delta_u * a.df, a.g, delta_u * a.dg, 0.0, 1.0))
+        }
+    };
+    (Pose2::new(dx, dy, delta_theta), j)
+}
+
 /// `∂(ΔU, Δθ)/∂(ΔU_L, ΔU_R) = [[1/2, 1/2], [−1/b, 1/b]]`.
 pub fn motion_jacobian_wrt_wheels(wheelbase: f64) -> Matrix2<f64> {
     Matrix2::new(0.5, 0.5, -1.0 / wheelbase, 1.0 / wheelbase)
@@ -338,6 +362,13 @@ mod tests {
             // The factors are smooth; both sides differ by ~1e-11 from the 1e-9 step itself.
             for (a, b) in [(below.f, above.f), (below.g, above.g), (below.df, above.df), (below.dg, above.dg)] {
                 assert!((a - b).abs() < 1e-10, "{t}: {a} {b}");
+            }
+        }
+        for form in FORMS {
+            for (du, dth) in [(0.3, 0.2), (1.0, 0.0), (-0.5, -3.0)] {
+                let (inc, j) = increment_with_jacobian_wrt_motion(du, dth, form);
+                assert_eq!(inc, increment_from_motion(du, dth, form));
+                assert_eq!(j, increment_jacobian_wrt_motion(du, dth, form));
             }
         }
         let inc = increment_from_motion(2.0, 1e-9, PoseUpdateForm::Arc);

@@ -33,7 +33,8 @@ pub use diagnostics::{
 };
 pub use differential::{
     increment_from_motion, increment_from_wheels, increment_jacobian_wrt_motion, increment_jacobian_wrt_wheels,
-    meters_per_tick, motion_jacobian_wrt_wheels, DifferentialDrive, PoseUpdateForm, WheelDistances,
+    increment_with_jacobian_wrt_motion, meters_per_tick, motion_jacobian_wrt_wheels, DifferentialDrive, PoseUpdateForm,
+    WheelDistances,
 };
 pub use noise::{
     dead_reckon_1d, increment_covariance_ackermann, increment_covariance_from_wheels, increment_covariance_rtr,
