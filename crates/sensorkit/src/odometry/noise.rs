@@ -85,7 +85,7 @@ pub fn dead_reckon_1d(distances: &[f64], fraction: f64) -> Vec<(f64, f64)> {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThrunAlphas {
-    /// Rotation variance per squared rotation (rad²/rad²). Default 0.01 (σ = 10 % of a turn).
+    /// Rotation variance per squared rotation (rad²/rad²). Default 0.0025 (σ = 5 % of a turn).
     pub alpha1: f64,
     /// Rotation variance per squared translation (rad²/m²). Default 1e-4 (0.01 rad per m).
     pub alpha2: f64,
@@ -97,7 +97,7 @@ pub struct ThrunAlphas {
 
 impl Default for ThrunAlphas {
     fn default() -> Self {
-        ThrunAlphas { alpha1: 0.01, alpha2: 1e-4, alpha3: 1e-3, alpha4: 1e-4 }
+        ThrunAlphas { alpha1: 0.0025, alpha2: 1e-4, alpha3: 1e-3, alpha4: 1e-4 }
     }
 }
 
