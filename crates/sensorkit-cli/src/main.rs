@@ -17,6 +17,8 @@ struct Cli {
 enum Command {
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
+    /// Simulate a built-in scenario and write its sensor log with ground truth.
+    Simulate(commands::simulate::SimulateArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -24,6 +26,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pose(args) => commands::pose::run(args),
+        Command::Simulate(args) => commands::simulate::run(args),
         // ---- dispatch ----
     };
     match result {

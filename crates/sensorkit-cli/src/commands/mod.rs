@@ -1,6 +1,7 @@
 //! Subcommands and the helpers they share: argument parsing, JSON output, exit codes.
 
 pub mod pose;
+pub mod simulate;
 
 use serde_json::Value;
 use std::fmt;

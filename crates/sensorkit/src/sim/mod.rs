@@ -7,19 +7,30 @@
 //!   ground-truth features are queried with [`World::walls`], [`World::wall_lines`],
 //!   [`World::corners`] and [`World::planes`]; sensors use [`World::raycast`].
 //! - [`Scenario`] is a world with a start pose, waypoints and sensors.
+//! - [`simulate`] drives a differential-drive robot along the waypoints by pure pursuit, with
+//!   exact kinematics for `truth` and wheel encoders with quantization, wheel-diameter and
+//!   wheelbase errors and random slip for `encoders` and `odometry` ([`RobotSimParams`]).
+//! - [`scenario`] gives the built-in scenarios by name ([`SCENARIO_NAMES`]).
 //! - [`SimSensor`] is the plug point for simulated sensors; each one lives in its own file here.
 //! - [`plot_world`] draws a world into an [`SvgPlot`](crate::plot::SvgPlot).
 //!
 //! Everything random takes a seed and uses `ChaCha8Rng`: the same seed gives the same records.
 
+mod controller;
 mod features;
+mod robot;
 mod scenario;
+mod scenarios;
 mod sensor;
+mod simulate;
 mod world;
 mod world_plot;
 
 pub use features::{Corner, CornerKind, PlaneKind, Wall, WorldPlane};
+pub use robot::RobotSimParams;
 pub use scenario::Scenario;
+pub use scenarios::{corridor, office, park, scenario, SCENARIO_NAMES};
 pub use sensor::SimSensor;
+pub use simulate::{simulate, SimParams};
 pub use world::{FreeSide, HitTarget, Landmark, LandmarkKind, ObstacleKind, Polygon, RayHit, World};
 pub use world_plot::plot_world;

@@ -1,0 +1,144 @@
+//! `sensorkit simulate --scenario NAME --seed N --out LOG [--duration S]`.
+
+use super::{emit_json, CliError, CliResult};
+use clap::Args;
+use sensorkit::geometry::{Point2, Pose2};
+use sensorkit::io::jsonl::{record_json, write_log};
+use sensorkit::log::{Record, Stamped};
+use sensorkit::plot::{Color, Style, SvgPlot};
+use sensorkit::sim::{plot_world, scenario, simulate, RobotSimParams, SimParams, SCENARIO_NAMES};
+use serde_json::json;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `sensorkit simulate`.
+#[derive(Args, Debug)]
+#[command(
+    after_help = "Examples:\n  sensorkit simulate --scenario office --seed 42 --out office.jsonl.gz\n  sensorkit simulate --scenario corridor --seed 1 --duration 60 --encoder-bits 16 --out corridor.jsonl --plot corridor.svg\n  sensorkit simulate --list\n\nWrites a JSON Lines sensor log (gzipped when LOG ends in .gz; stdout without --out): robot, start,\nthen truth, encoders and odometry at --rate Hz, plus the records of the scenario's sensors.\nWithout --duration the robot drives its route once. The same seed gives the same bytes.\nWith --out, prints a JSON summary {\"scenario\", \"seed\", \"records\", \"duration\", \"distance\", \"out\"}."
+)]
+pub struct SimulateArgs {
+    /// Built-in scenario: office, corridor or park.
+    #[arg(long, required_unless_present = "list")]
+    scenario: Option<String>,
+    /// Seed of every random draw.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output log (.jsonl or .jsonl.gz); stdout when absent.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Simulated time (s); the route is driven again when it ends early.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Rate of truth, encoders and odometry (Hz).
+    #[arg(long, default_value_t = 10.0)]
+    rate: f64,
+    /// Width of wrapping unsigned encoder counters (e.g. 16 or 32).
+    #[arg(long)]
+    encoder_bits: Option<u32>,
+    /// Per-wheel slip variance per metre, k_left = k_right (m²/m); default 1e-4.
+    #[arg(long)]
+    slip: Option<f64>,
+    /// No systematic error (nominal diameters and wheelbase): the only noise is the slip that
+    /// the robot record's odometry_noise declares.
+    #[arg(long)]
+    no_systematic: bool,
+    /// Also draw the world, the true path and dead-reckoned odometry as an SVG file.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// List the scenarios and exit.
+    #[arg(long)]
+    list: bool,
+}
+
+fn unknown(name: &str) -> CliError {
+    CliError::Usage(format!("unknown scenario \"{name}\"; the scenarios are: {}", SCENARIO_NAMES.join(", ")))
+}
+
+fn draw(path: &Path, name: &str, world: &sensorkit::sim::World, log: &[Stamped]) -> CliResult {
+    let mut truth = Vec::new();
+    let mut odometry: Vec<Pose2> = Vec::new();
+    for s in log {
+        match &s.record {
+            Record::Truth { pose } => truth.push(Point2::new(pose.x, pose.y)),
+            Record::Start { pose, .. } => odometry.push(*pose),
+            Record::Odometry { delta, .. } => {
+                if let Some(last) = odometry.last().copied() {
+                    odometry.push(last.compose(delta));
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut plot = SvgPlot::new(900.0, 640.0);
+    plot.set_title(&format!("scenario {name}"));
+    plot_world(&mut plot, world);
+    plot.add_polyline(&truth, Style::stroke(Color::BLUE).with_width(1.5))
+        .add_path(&odometry, Style::stroke(Color::ORANGE).with_width(1.5).dashed())
+        .add_legend("truth", Color::BLUE)
+        .add_legend("odometry (dead reckoning)", Color::ORANGE);
+    plot.write(path)?;
+    Ok(())
+}
+
+/// Runs the simulator.
+pub fn run(args: SimulateArgs) -> CliResult {
+    if args.list {
+        let list: Vec<_> = SCENARIO_NAMES
+            .iter()
+            .filter_map(|n| scenario(n))
+            .map(|s| json!({"name": s.name, "description": s.description}))
+            .collect();
+        return emit_json(&json!({ "scenarios": list }), None);
+    }
+    let name = args.scenario.as_deref().ok_or_else(|| CliError::Usage("--scenario NAME is needed".into()))?;
+    let sc = scenario(name).ok_or_else(|| unknown(name))?;
+    let mut robot = if args.no_systematic { RobotSimParams::model_matched(1e-4) } else { RobotSimParams::default() };
+    if let Some(k) = args.slip {
+        robot.k_left = k;
+        robot.k_right = k;
+    }
+    robot.rate_hz = args.rate;
+    robot.encoder_bits = args.encoder_bits;
+    let params = SimParams { robot, duration: args.duration, ..SimParams::default() };
+    robot.validate().map_err(|e| CliError::Usage(e.to_string()))?;
+    if let Some(d) = args.duration {
+        if !(d > 0.0 && d.is_finite()) {
+            return Err(CliError::Usage(format!("--duration is {d}, expected a number of seconds > 0")));
+        }
+    }
+    let log = simulate(&sc, args.seed, &params)?;
+    let duration = log.last().map_or(0.0, |s| s.t);
+    let mut distance = 0.0;
+    let mut last: Option<Pose2> = None;
+    for s in &log {
+        if let Record::Truth { pose } = s.record {
+            if let Some(l) = last {
+                distance += (pose.translation() - l.translation()).norm();
+            }
+            last = Some(pose);
+        }
+    }
+    if let Some(p) = &args.plot {
+        draw(p, name, &sc.world, &log)?;
+    }
+    match &args.out {
+        Some(path) => {
+            write_log(path, &log)?;
+            emit_json(
+                &json!({
+                    "scenario": name, "seed": args.seed, "records": log.len(), "duration": duration,
+                    "distance": distance, "out": path.display().to_string(),
+                }),
+                None,
+            )
+        }
+        None => {
+            let stdout = std::io::stdout();
+            let mut w = std::io::BufWriter::new(stdout.lock());
+            for s in &log {
+                writeln!(w, "{}", record_json(s)).map_err(|e| CliError::Input(format!("stdout: {e}")))?;
+            }
+            w.flush().map_err(|e| CliError::Input(format!("stdout: {e}")))
+        }
+    }
+}
