@@ -19,6 +19,10 @@ enum Command {
     Pose(commands::pose::PoseArgs),
     /// Simulate a built-in scenario and write its sensor log with ground truth.
     Simulate(commands::simulate::SimulateArgs),
+    /// Dead reckoning with covariance from encoders, odometry or controls.
+    Odometry(commands::odometry::OdometryArgs),
+    /// Converts any supported log to JSON Lines.
+    Convert(commands::convert::ConvertArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -27,6 +31,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Pose(args) => commands::pose::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
+        Command::Odometry(args) => commands::odometry::run(args),
+        Command::Convert(args) => commands::convert::run(args),
         // ---- dispatch ----
     };
     match result {
