@@ -28,6 +28,7 @@
 //! ```
 
 pub mod angle;
+pub mod cloud;
 pub mod error;
 pub mod geometry;
 pub mod log;

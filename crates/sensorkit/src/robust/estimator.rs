@@ -19,8 +19,9 @@ pub struct Score {
 /// `fit_minimal` returns `None` for a degenerate sample (two identical points for a line,
 /// three collinear points for a plane); the engine counts the trial and moves on.
 ///
-/// [`Estimator::score`] has a default built on `residual`; estimators over large clouds
-/// override it with a vectorised kernel. An override must count exactly the points whose
+/// [`Estimator::score`] and [`Estimator::score_batch`] have defaults built on `residual`;
+/// estimators over large clouds override `score_batch` with a kernel that scores several
+/// hypotheses in one pass over the data. An override must count exactly the points whose
 /// `|residual| ≤ threshold`, so that the numbers do not depend on the kernel.
 pub trait Estimator {
     /// One data point (a 2D point, a 3D point, …).
@@ -57,5 +58,26 @@ pub trait Estimator {
             }
         }
         score
+    }
+
+    /// The scores of several hypotheses, `out[k] = score(models[k])`.
+    ///
+    /// The default scores them one after the other (and in parallel with the `parallel`
+    /// feature); the numbers are the same either way.
+    fn score_batch(&self, models: &[Self::Model], points: &[Self::Point], threshold: f64, msac: bool) -> Vec<Score>
+    where
+        Self: Sync,
+        Self::Model: Sync,
+        Self::Point: Sync,
+    {
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            models.par_iter().map(|m| self.score(m, points, threshold, msac)).collect()
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            models.iter().map(|m| self.score(m, points, threshold, msac)).collect()
+        }
     }
 }

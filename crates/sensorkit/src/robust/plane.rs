@@ -17,6 +17,9 @@ pub struct PlaneFit {
     pub centroid: Point3,
     /// Eigenvalues of the scatter matrix `Σ (p − c)(p − c)ᵀ`, increasing (m²).
     pub eigenvalues: [f64; 3],
+    /// Unit principal axes along the two largest eigenvalues (middle, then largest), spanning
+    /// the plane, with `tangents[0] × tangents[1] = normal`.
+    pub tangents: [Vector3<f64>; 2],
     /// Number of points.
     pub count: usize,
 }
@@ -55,7 +58,9 @@ pub fn plane_from_scatter(centroid: Vector3<f64>, scatter: Matrix3<f64>, count: 
     }
     let normal: Vector3<f64> = eig.eigenvectors.column(order[0]).into_owned();
     let plane = Plane3::new(normal, -normal.dot(&centroid))?;
-    Some(PlaneFit { plane, centroid: Point3::from(centroid), eigenvalues, count })
+    let t0: Vector3<f64> = eig.eigenvectors.column(order[1]).normalize();
+    let t1 = plane.normal.cross(&t0);
+    Some(PlaneFit { plane, centroid: Point3::from(centroid), eigenvalues, tangents: [t0, t1], count })
 }
 
 impl Estimator for PlaneEstimator {

@@ -148,29 +148,17 @@ fn draw_sample<R: Rng + ?Sized>(rng: &mut R, len: usize, n: usize, out: &mut Vec
     }
 }
 
-/// Scores a batch of hypotheses (in parallel with the `parallel` feature; same numbers).
-fn score_batch<E>(
-    est: &E,
-    models: &[Option<E::Model>],
-    points: &[E::Point],
-    params: &RansacParams,
-) -> Vec<Option<Score>>
+/// Scores the non-degenerate hypotheses of a batch through [`Estimator::score_batch`].
+fn score_batch<E>(est: &E, models: &[Option<E::Model>], points: &[E::Point], params: &RansacParams) -> Vec<Option<Score>>
 where
     E: Estimator + Sync,
     E::Model: Send + Sync,
     E::Point: Sync,
 {
     let msac = params.scoring == Scoring::Msac;
-    let one = |m: &Option<E::Model>| m.as_ref().map(|m| est.score(m, points, params.threshold, msac));
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        models.par_iter().map(one).collect()
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        models.iter().map(one).collect()
-    }
+    let valid: Vec<E::Model> = models.iter().flatten().cloned().collect();
+    let mut scores = est.score_batch(&valid, points, params.threshold, msac).into_iter();
+    models.iter().map(|m| m.as_ref().and_then(|_| scores.next())).collect()
 }
 
 /// Indices of the points within `threshold` of `model`.

@@ -1,0 +1,29 @@
+#![allow(missing_docs)]
+//! RANSAC planes and voxel grid on the 307 200-point Kinect-like cloud of the peer benchmarks
+//! (`bench_pointcloud_ransac.py`, `run_pcl_plane.sh`): 1 cm threshold, 3-point samples.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use sensorkit::cloud::{synthetic_room_cloud, voxel_downsample, CloudPlaneEstimator};
+use sensorkit::robust::{ransac, RansacParams};
+use std::hint::black_box;
+
+fn planes(c: &mut Criterion) {
+    let room = synthetic_room_cloud(0);
+    let points = room.cloud.points.clone();
+    let fixed = RansacParams { threshold: 0.01, max_trials: 1000, adaptive: false, ..Default::default() };
+    let adaptive = RansacParams { threshold: 0.01, max_trials: 1000, adaptive: true, confidence: 0.99, ..Default::default() };
+    for (name, params) in [("ransac_plane_1000_hypotheses", &fixed), ("ransac_plane_adaptive_p0.99", &adaptive)] {
+        let r = ransac(&points, &CloudPlaneEstimator, params, &mut ChaCha8Rng::seed_from_u64(0)).unwrap();
+        println!("{name}: {} trials, {} inliers", r.trials, r.inliers.len());
+        c.bench_function(name, |b| {
+            b.iter(|| black_box(ransac(black_box(&points), &CloudPlaneEstimator, params, &mut ChaCha8Rng::seed_from_u64(0))))
+        });
+    }
+    println!("voxel 2 cm: {} points", voxel_downsample(&points, 0.02).unwrap().len());
+    c.bench_function("voxel_grid_2cm", |b| b.iter(|| black_box(voxel_downsample(black_box(&points), 0.02))));
+}
+
+criterion_group!(benches, planes);
+criterion_main!(benches);

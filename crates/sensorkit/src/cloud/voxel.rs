@@ -1,0 +1,129 @@
+//! Voxel-grid downsampling, and the voxel hash table it shares with connectivity.
+
+use crate::error::{ensure_positive, Result};
+
+/// An open-addressing hash table from voxel keys to dense slot numbers, in insertion order.
+pub(crate) struct VoxelTable {
+    keys: Vec<[i64; 3]>,
+    table: Vec<u32>,
+    mask: usize,
+}
+
+const EMPTY: u32 = u32::MAX;
+
+impl VoxelTable {
+    /// A table for up to `capacity` distinct voxels.
+    pub(crate) fn with_capacity(capacity: usize) -> Self {
+        let size = (capacity.max(8) * 2).next_power_of_two();
+        VoxelTable { keys: Vec::with_capacity(capacity), table: vec![EMPTY; size], mask: size - 1 }
+    }
+
+    fn hash(key: &[i64; 3]) -> usize {
+        let h = (key[0] as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            ^ (key[1] as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
+            ^ (key[2] as u64).wrapping_mul(0x1656_67B1_9E37_79F9);
+        (h ^ (h >> 29)) as usize
+    }
+
+    /// The slot of `key`, inserting it when new.
+    pub(crate) fn slot(&mut self, key: [i64; 3]) -> usize {
+        let mut i = Self::hash(&key) & self.mask;
+        loop {
+            let s = self.table[i];
+            if s == EMPTY {
+                if self.keys.len() * 2 >= self.table.len() {
+                    self.grow();
+                    return self.slot(key);
+                }
+                self.table[i] = self.keys.len() as u32;
+                self.keys.push(key);
+                return self.keys.len() - 1;
+            }
+            if self.keys[s as usize] == key {
+                return s as usize;
+            }
+            i = (i + 1) & self.mask;
+        }
+    }
+
+    /// The slot of `key` when present.
+    pub(crate) fn get(&self, key: &[i64; 3]) -> Option<usize> {
+        let mut i = Self::hash(key) & self.mask;
+        loop {
+            let s = self.table[i];
+            if s == EMPTY {
+                return None;
+            }
+            if self.keys[s as usize] == *key {
+                return Some(s as usize);
+            }
+            i = (i + 1) & self.mask;
+        }
+    }
+
+    /// The keys in slot order.
+    pub(crate) fn keys(&self) -> &[[i64; 3]] {
+        &self.keys
+    }
+
+    fn grow(&mut self) {
+        let size = self.table.len() * 2;
+        self.table = vec![EMPTY; size];
+        self.mask = size - 1;
+        for (s, key) in self.keys.iter().enumerate() {
+            let mut i = Self::hash(key) & self.mask;
+            while self.table[i] != EMPTY {
+                i = (i + 1) & self.mask;
+            }
+            self.table[i] = s as u32;
+        }
+    }
+}
+
+/// The voxel of a point, `⌊p / leaf⌋` per axis; `None` for non-finite points or beyond ±2⁶².
+pub(crate) fn voxel_key(p: &[f32; 3], inv_leaf: f64) -> Option<[i64; 3]> {
+    let mut key = [0i64; 3];
+    for k in 0..3 {
+        let v = (f64::from(p[k]) * inv_leaf).floor();
+        if !(v.abs() < 4.6e18) {
+            return None;
+        }
+        key[k] = v as i64;
+    }
+    Some(key)
+}
+
+/// Voxel-grid downsampling: one point per occupied cube of side `leaf` (m), the centroid of
+/// the points in it (as PCL's `VoxelGrid`).
+///
+/// Cells are `⌊x/leaf⌋, ⌊y/leaf⌋, ⌊z/leaf⌋`; non-finite points are skipped. The output is in
+/// the order in which the cells are first met, so it is deterministic. Errors unless `leaf`
+/// is finite and > 0.
+///
+/// ```
+/// use sensorkit::cloud::voxel_downsample;
+/// let pts = vec![[0.001, 0.0, 0.0], [0.009, 0.0, 0.0], [0.5, 0.5, 0.5]];
+/// let out = voxel_downsample(&pts, 0.02)?;
+/// assert_eq!(out.len(), 2);
+/// assert!((out[0][0] - 0.005).abs() < 1e-7);
+/// # Ok::<(), sensorkit::Error>(())
+/// ```
+pub fn voxel_downsample(points: &[[f32; 3]], leaf: f64) -> Result<Vec<[f32; 3]>> {
+    ensure_positive(leaf, "voxel leaf size")?;
+    let inv = 1.0 / leaf;
+    let mut table = VoxelTable::with_capacity(points.len() / 8 + 16);
+    let mut sums: Vec<[f64; 4]> = Vec::new();
+    for p in points {
+        let Some(key) = voxel_key(p, inv) else { continue };
+        let s = table.slot(key);
+        if s == sums.len() {
+            sums.push([0.0; 4]);
+        }
+        let acc = &mut sums[s];
+        acc[0] += f64::from(p[0]);
+        acc[1] += f64::from(p[1]);
+        acc[2] += f64::from(p[2]);
+        acc[3] += 1.0;
+    }
+    Ok(sums.iter().map(|a| [(a[0] / a[3]) as f32, (a[1] / a[3]) as f32, (a[2] / a[3]) as f32]).collect())
+}
