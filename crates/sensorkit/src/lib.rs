@@ -29,6 +29,7 @@
 
 pub mod angle;
 pub mod error;
+pub mod filters;
 pub mod geometry;
 pub mod log;
 pub mod numdiff;

@@ -1,0 +1,139 @@
+//! Consistency checks for any filter: NEES, NIS, ANEES bands, time-averaged NIS, whiteness.
+//!
+//! A filter is consistent when its errors are as large as it claims (Bar-Shalom, Li and
+//! Kirubarajan, ch. 5). With estimation error `e = x ⊖ x̂` and innovation `ν`:
+//!
+//! ```text
+//! NEES = eᵀ P⁻¹ e ~ χ²(n),   NIS = νᵀ S⁻¹ ν ~ χ²(m)
+//! ANEES over N Monte Carlo runs:  (1/N) Σ NEESᵢ,  N·ANEES ~ χ²(N n)
+//! two-sided band at probability p:  [χ²_{N n}((1 − p)/2), χ²_{N n}((1 + p)/2)] / N
+//! time-averaged NIS over K steps:   (1/K) Σ NISₖ,  K·avg ~ χ²(Σ mₖ)
+//! whiteness: ρ(j) = Σₖ νₖᵀ νₖ₊ⱼ / √(Σₖ νₖᵀνₖ · Σₖ νₖ₊ⱼᵀνₖ₊ⱼ) ≈ N(0, 1/(K m)) for white normalized ν
+//! ```
+//!
+//! Compute the NIS before gating (the update functions do): gating first would hide exactly
+//! the large innovations that reveal an inconsistent filter.
+
+use crate::error::{Error, Result};
+use crate::uncertainty::chi2_quantile;
+use crate::uncertainty::covariance::cholesky;
+use nalgebra::{SMatrix, SVector};
+
+/// The normalized estimation error squared `eᵀ P⁻¹ e`, with `e` the error (angles already
+/// differenced on the circle). P must be positive definite.
+pub fn nees<const N: usize>(error: &SVector<f64, N>, cov: &SMatrix<f64, N, N>) -> Result<f64> {
+    quadratic_form(error, cov, "state covariance P")
+}
+
+/// The normalized innovation squared `νᵀ S⁻¹ ν`.
+pub fn nis<const M: usize>(innovation: &SVector<f64, M>, cov: &SMatrix<f64, M, M>) -> Result<f64> {
+    quadratic_form(innovation, cov, "innovation covariance S")
+}
+
+fn quadratic_form<const N: usize>(v: &SVector<f64, N>, cov: &SMatrix<f64, N, N>, name: &str) -> Result<f64> {
+    if !v.iter().all(|x| x.is_finite()) {
+        return Err(Error::invalid(format!("error vector for {name} is not finite")));
+    }
+    let chol = cholesky(cov, name)?;
+    Ok(v.dot(&chol.solve(v)))
+}
+
+/// A statistic and its two-sided χ² acceptance band.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BandCheck {
+    /// The averaged statistic (ANEES, time-averaged NIS…).
+    pub value: f64,
+    /// Lower end of the band.
+    pub lower: f64,
+    /// Upper end of the band.
+    pub upper: f64,
+    /// `lower ≤ value ≤ upper`.
+    pub inside: bool,
+}
+
+/// The two-sided band at probability `p` for the mean of `count` values whose sum is
+/// χ²(`total_dof`): `[χ²((1 − p)/2), χ²((1 + p)/2)] / count`.
+pub fn chi2_band(total_dof: f64, count: usize, p: f64) -> Result<(f64, f64)> {
+    if count == 0 {
+        return Err(Error::invalid("a χ² band needs at least one sample"));
+    }
+    if !(p > 0.0 && p < 1.0) {
+        return Err(Error::invalid(format!("band probability {p} is not in (0, 1)")));
+    }
+    let n = count as f64;
+    Ok((chi2_quantile((1.0 - p) / 2.0, total_dof)? / n, chi2_quantile((1.0 + p) / 2.0, total_dof)? / n))
+}
+
+/// ANEES: the mean of NEES values of `dof` states over Monte Carlo runs (at one time step),
+/// checked against its two-sided band at probability `p`.
+pub fn anees(nees_values: &[f64], dof: usize, p: f64) -> Result<BandCheck> {
+    averaged(nees_values, (dof * nees_values.len()) as f64, p)
+}
+
+/// The time-averaged NIS of one run: `samples` are `(nis, measurement size)`; the band uses
+/// the sum of the measurement sizes as degrees of freedom.
+pub fn time_averaged_nis(samples: &[(f64, usize)], p: f64) -> Result<BandCheck> {
+    let dof: usize = samples.iter().map(|s| s.1).sum();
+    let values: Vec<f64> = samples.iter().map(|s| s.0).collect();
+    averaged(&values, dof as f64, p)
+}
+
+fn averaged(values: &[f64], total_dof: f64, p: f64) -> Result<BandCheck> {
+    let (lower, upper) = chi2_band(total_dof, values.len(), p)?;
+    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+        return Err(Error::invalid(format!("consistency statistic {v} is not finite")));
+    }
+    let value = values.iter().sum::<f64>() / values.len() as f64;
+    Ok(BandCheck { value, lower, upper, inside: lower <= value && value <= upper })
+}
+
+/// The result of the innovation whiteness test.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Whiteness {
+    /// ρ(j) for lags j = 1 … max_lag.
+    pub autocorrelation: Vec<f64>,
+    /// The bound `z / √(K M)` for each lag, with the two-sided normal quantile Bonferroni-corrected
+    /// over the lags.
+    pub bound: f64,
+    /// True when every |ρ(j)| is within the bound.
+    pub white: bool,
+}
+
+/// Tests an innovation sequence for whiteness: the normalized autocorrelation at lags
+/// 1 … `max_lag`, each against `z/√(K M)` where `z` is the two-sided normal quantile at
+/// probability `1 − (1 − p)/max_lag` (Bonferroni over the lags).
+///
+/// The bound assumes normalized innovations (`S^{-1/2} ν`, identity covariance), for which
+/// ρ(j) has variance `1/(K M)`; the bound is then `z/√(K M)`.
+pub fn innovation_whiteness<const M: usize>(
+    innovations: &[SVector<f64, M>],
+    max_lag: usize,
+    p: f64,
+) -> Result<Whiteness> {
+    let k = innovations.len();
+    if max_lag == 0 || max_lag >= k {
+        return Err(Error::invalid(format!("whiteness test needs 0 < max_lag < {k} samples, got {max_lag}")));
+    }
+    if !(p > 0.0 && p < 1.0) {
+        return Err(Error::invalid(format!("whiteness probability {p} is not in (0, 1)")));
+    }
+    let per_lag = 1.0 - (1.0 - p) / max_lag as f64;
+    let z = chi2_quantile(per_lag, 1.0)?.sqrt();
+    let mut autocorrelation = Vec::with_capacity(max_lag);
+    for j in 1..=max_lag {
+        let (mut num, mut a, mut b) = (0.0, 0.0, 0.0);
+        for i in 0..k - j {
+            num += innovations[i].dot(&innovations[i + j]);
+            a += innovations[i].norm_squared();
+            b += innovations[i + j].norm_squared();
+        }
+        let den = (a * b).sqrt();
+        if !(den > 0.0 && den.is_finite()) {
+            return Err(Error::invalid("whiteness test of a zero or non-finite innovation sequence"));
+        }
+        autocorrelation.push(num / den);
+    }
+    let bound = z / ((k * M) as f64).sqrt();
+    let white = autocorrelation.iter().all(|r| r.abs() <= bound);
+    Ok(Whiteness { autocorrelation, bound, white })
+}

@@ -1,0 +1,115 @@
+//! What an update returns, the gate, and the covariance forms behind every update path.
+//!
+//! ```text
+//! ν = z ⊖ ẑ,   S = H P Hᵀ + R,   NIS = νᵀ S⁻¹ ν,   K = P Hᵀ S⁻¹
+//! Joseph form:  P⁺ = (I − K H) P (I − K H)ᵀ + K R Kᵀ      (valid for any gain K)
+//! short form:   P⁺ = (I − K H) P                           (valid only for the optimal K)
+//! ```
+//!
+//! The Joseph form is a sum of positive semidefinite terms, so P⁺ stays symmetric positive
+//! semidefinite under round-off and under a suboptimal gain; the short form does neither. The
+//! short form is public only so that this can be shown (see the tests).
+
+use crate::error::{Error, Result};
+use crate::uncertainty::chi2_quantile;
+use crate::uncertainty::covariance::{cholesky, symmetrize, validate_covariance};
+use crate::uncertainty::Gaussian;
+use nalgebra::{Cholesky, Const, SMatrix, SVector};
+
+/// Options of an update.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct UpdateParams {
+    /// χ² gate on the NIS: a measurement with NIS above it is rejected and the state is left
+    /// unchanged (default `None`: every measurement is applied).
+    pub gate: Option<f64>,
+}
+
+impl UpdateParams {
+    /// A gate that accepts a consistent measurement of size `dof` with probability `p`:
+    /// threshold `χ²_dof(p)` (e.g. 9.21 for p = 0.99, dof = 2).
+    pub fn with_gate_probability(p: f64, dof: usize) -> Result<Self> {
+        Ok(UpdateParams { gate: Some(chi2_quantile(p, dof as f64)?) })
+    }
+}
+
+/// The result of one measurement update, with the statistics consistency checks need.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Update<const N: usize, const M: usize> {
+    /// The posterior (the prior unchanged when the gate rejected the measurement).
+    pub state: Gaussian<N>,
+    /// The innovation ν = z ⊖ ẑ (angles differenced on the circle).
+    pub innovation: SVector<f64, M>,
+    /// The innovation covariance S.
+    pub innovation_cov: SMatrix<f64, M, M>,
+    /// The normalized innovation squared νᵀ S⁻¹ ν, computed before gating.
+    pub nis: f64,
+    /// The Kalman gain K.
+    pub gain: SMatrix<f64, N, M>,
+    /// The gate decision: `true` when the measurement was applied.
+    pub accepted: bool,
+}
+
+/// The Joseph-form posterior covariance `(I − K H) P (I − K H)ᵀ + K R Kᵀ`, symmetrized.
+/// Correct for any gain K.
+pub fn joseph_covariance<const N: usize, const M: usize>(
+    p: &SMatrix<f64, N, N>,
+    k: &SMatrix<f64, N, M>,
+    h: &SMatrix<f64, M, N>,
+    r: &SMatrix<f64, M, M>,
+) -> SMatrix<f64, N, N> {
+    let a = SMatrix::<f64, N, N>::identity() - k * h;
+    symmetrize(&(a * p * a.transpose() + k * r * k.transpose()))
+}
+
+/// The short-form posterior covariance `(I − K H) P`: correct only for the optimal gain, and
+/// not symmetric under round-off. For comparison only; the filters use the Joseph form.
+pub fn short_form_covariance<const N: usize, const M: usize>(
+    p: &SMatrix<f64, N, N>,
+    k: &SMatrix<f64, N, M>,
+    h: &SMatrix<f64, M, N>,
+) -> SMatrix<f64, N, N> {
+    (SMatrix::<f64, N, N>::identity() - k * h) * p
+}
+
+/// The posterior covariance for any gain K when only the cross-covariance `P_xz` and `S` are
+/// known (UKF): `P − K P_xzᵀ − P_xz Kᵀ + K S Kᵀ`, symmetrized. With `P_xz = P Hᵀ` and
+/// `S = H P Hᵀ + R` this is exactly the Joseph form.
+pub fn general_gain_covariance<const N: usize, const M: usize>(
+    p: &SMatrix<f64, N, N>,
+    k: &SMatrix<f64, N, M>,
+    p_xz: &SMatrix<f64, N, M>,
+    s: &SMatrix<f64, M, M>,
+) -> SMatrix<f64, N, N> {
+    let kx = k * p_xz.transpose();
+    symmetrize(&(p - kx - kx.transpose() + k * s * k.transpose()))
+}
+
+/// Checks `S` (finite, symmetric positive definite) and returns its Cholesky factor and the NIS.
+pub(crate) fn innovation_statistics<const M: usize>(
+    nu: &SVector<f64, M>,
+    s: &SMatrix<f64, M, M>,
+) -> Result<(Cholesky<f64, Const<M>>, f64)> {
+    if !nu.iter().all(|v| v.is_finite()) {
+        return Err(Error::invalid("innovation has a non-finite entry (measurement or prediction)"));
+    }
+    let chol = cholesky(s, "innovation covariance S")?;
+    let nis = nu.dot(&chol.solve(nu));
+    if !nis.is_finite() {
+        return Err(Error::not_pd("innovation covariance S is numerically singular (NIS not finite)"));
+    }
+    Ok((chol, nis))
+}
+
+/// Checks a posterior: finite mean, and a finite, symmetric, positive semidefinite covariance
+/// (Cholesky first, an eigenvalue test when it is singular).
+pub(crate) fn checked_state<const N: usize>(mean: SVector<f64, N>, cov: &SMatrix<f64, N, N>) -> Result<Gaussian<N>> {
+    if !mean.iter().all(|v| v.is_finite()) {
+        return Err(Error::invalid("filter state became non-finite"));
+    }
+    Ok(Gaussian { mean, cov: validate_covariance(&symmetrize(cov), "P")? })
+}
+
+/// Checks a noise covariance given by a model (finite, symmetric, positive semidefinite).
+pub(crate) fn checked_noise<const N: usize>(cov: &SMatrix<f64, N, N>, name: &str) -> Result<SMatrix<f64, N, N>> {
+    validate_covariance(cov, name)
+}
