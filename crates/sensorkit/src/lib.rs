@@ -31,6 +31,7 @@ pub mod angle;
 pub mod error;
 pub mod filters;
 pub mod geometry;
+pub mod localization;
 pub mod log;
 pub mod numdiff;
 pub mod testdata;

@@ -1,0 +1,305 @@
+//! The map-based localizer: one EKF or UKF over the robot pose, fed by odometry and by
+//! observations of known landmarks, with gated association.
+//!
+//! Association: an observation with a known id is matched to the map landmark of that id
+//! (an id that is not in the map, or of the wrong kind, is a counted no-op). A range-bearing
+//! observation without id goes to the point landmark with the smallest NIS, if that NIS is
+//! inside the χ² gate (nearest neighbour; the candidates' NIS uses the EKF linearization also
+//! when the UKF updates). Every update is then gated at the same χ² probability, which rejects
+//! outliers (NIS is recorded before gating, for consistency checks).
+//!
+//! Landmark covariances in the map are added to R through the landmark Jacobian:
+//! `R' = R + H_l Σ_l H_lᵀ`.
+
+use super::map::{Landmark, LandmarkKind, LandmarkMap};
+use super::measurements::{RangeBearing, RangeOnly, WallLine};
+use super::motion::{OdometryMotion, OdometryStep};
+use crate::error::Result;
+use crate::filters::{ekf_predict, ekf_update, ukf_predict, ukf_update, MeasurementModel, UpdateParams};
+use crate::geometry::{Line2, Point2};
+use crate::uncertainty::chi2_quantile;
+use crate::uncertainty::unscented::UnscentedParams;
+use crate::uncertainty::Gaussian;
+use nalgebra::{Matrix2, Matrix3, SVector, Vector1, Vector2};
+
+/// Which filter runs the localization.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FilterKind {
+    /// Extended Kalman filter (default).
+    #[default]
+    Ekf,
+    /// Unscented Kalman filter.
+    Ukf,
+}
+
+/// Noise assumed for `odometry` records that carry no covariance, as variances growing with
+/// the distance and the turn of the increment `(d, φ)`:
+///
+/// ```text
+/// Σ_u = diag(k_d |d|, k_lat |d|, k_θd |d| + k_θ |φ|) + floor·I
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OdometryNoiseDefaults {
+    /// `k_d`, forward variance per metre (m²/m).
+    pub forward_variance_per_m: f64,
+    /// `k_lat`, lateral variance per metre (m²/m).
+    pub lateral_variance_per_m: f64,
+    /// `k_θd`, heading variance per metre travelled (rad²/m).
+    pub heading_variance_per_m: f64,
+    /// `k_θ`, heading variance per radian turned (rad²/rad).
+    pub heading_variance_per_rad: f64,
+    /// A small variance added to every component so that a standing robot stays uncertain.
+    pub floor: f64,
+}
+
+impl Default for OdometryNoiseDefaults {
+    /// `k_d = 0.01`, `k_lat = 0.002`, `k_θd = 0.002`, `k_θ = 0.01`, `floor = 1e-8`.
+    fn default() -> Self {
+        OdometryNoiseDefaults {
+            forward_variance_per_m: 0.01,
+            lateral_variance_per_m: 0.002,
+            heading_variance_per_m: 0.002,
+            heading_variance_per_rad: 0.01,
+            floor: 1e-8,
+        }
+    }
+}
+
+impl OdometryNoiseDefaults {
+    /// `Σ_u` of an increment.
+    pub fn covariance(&self, delta: &crate::geometry::Pose2) -> Matrix3<f64> {
+        let d = delta.x.hypot(delta.y);
+        let phi = delta.theta.abs();
+        Matrix3::from_diagonal(&nalgebra::Vector3::new(
+            self.forward_variance_per_m * d + self.floor,
+            self.lateral_variance_per_m * d + self.floor,
+            self.heading_variance_per_m * d + self.heading_variance_per_rad * phi + self.floor,
+        ))
+    }
+}
+
+/// Parameters of map-based localization.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalizationParams {
+    /// EKF or UKF (default EKF).
+    pub filter: FilterKind,
+    /// Probability of the χ² gate for association and outlier rejection (default 0.999).
+    pub gate_probability: f64,
+    /// Range σ (m) when a record gives none (default 0.1).
+    pub range_sigma: f64,
+    /// Bearing σ (rad) when a record gives none (default 0.01).
+    pub bearing_sigma: f64,
+    /// Noise of `odometry` records without covariance.
+    pub odometry_noise: OdometryNoiseDefaults,
+    /// Noise of `control` records.
+    pub velocity_noise: super::motion::VelocityNoise,
+    /// Sigma-point parameters of the UKF (α = 0.1, β = 2, κ = 0).
+    pub unscented: UnscentedParams,
+}
+
+impl Default for LocalizationParams {
+    fn default() -> Self {
+        LocalizationParams {
+            filter: FilterKind::Ekf,
+            gate_probability: 0.999,
+            range_sigma: 0.1,
+            bearing_sigma: 0.01,
+            odometry_noise: OdometryNoiseDefaults::default(),
+            velocity_noise: super::motion::VelocityNoise::default(),
+            unscented: UnscentedParams::default(),
+        }
+    }
+}
+
+/// What happened to one observation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Observation {
+    /// Associated and applied.
+    Applied {
+        /// The landmark id.
+        id: u64,
+        /// NIS before gating.
+        nis: f64,
+    },
+    /// Associated, but the update's gate rejected it (an outlier).
+    Rejected {
+        /// The landmark id.
+        id: u64,
+        /// NIS before gating.
+        nis: f64,
+    },
+    /// The id is not in the map, or names a landmark of another kind: a no-op.
+    Unknown,
+    /// No landmark inside the gate (nearest-neighbour association): a no-op.
+    Unassociated,
+}
+
+/// Counts and statistics of a localization run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LocalizationStats {
+    /// Predictions made.
+    pub predictions: usize,
+    /// Observations applied.
+    pub applied: usize,
+    /// Observations rejected by the gate.
+    pub rejected: usize,
+    /// Observations of ids not in the map.
+    pub unknown: usize,
+    /// Observations that no landmark explains.
+    pub unassociated: usize,
+    /// `(NIS, measurement size)` of every associated observation, before gating.
+    pub nis: Vec<(f64, usize)>,
+}
+
+/// A localizer over a known map: the state, the map, the parameters and the counts.
+#[derive(Debug, Clone)]
+pub struct Localizer<'a> {
+    map: &'a LandmarkMap,
+    params: LocalizationParams,
+    gates: [f64; 2],
+    /// The current estimate of `world_from_robot` as `(x, y, θ)`.
+    pub state: Gaussian<3>,
+    /// What happened so far.
+    pub stats: LocalizationStats,
+}
+
+impl<'a> Localizer<'a> {
+    /// A localizer starting at `start`.
+    pub fn new(map: &'a LandmarkMap, params: LocalizationParams, start: Gaussian<3>) -> Result<Self> {
+        let gates = [chi2_quantile(params.gate_probability, 1.0)?, chi2_quantile(params.gate_probability, 2.0)?];
+        for (v, name) in [(params.range_sigma, "range σ"), (params.bearing_sigma, "bearing σ")] {
+            crate::error::ensure_positive(v, name)?;
+        }
+        Ok(Localizer { map, params, gates, state: Gaussian::new(start.mean, start.cov)?, stats: Default::default() })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &LocalizationParams {
+        &self.params
+    }
+
+    /// Moves by an odometry increment.
+    pub fn predict(&mut self, step: &OdometryStep) -> Result<()> {
+        self.state = match self.params.filter {
+            FilterKind::Ekf => ekf_predict(&self.state, &OdometryMotion, step)?,
+            FilterKind::Ukf => ukf_predict(&self.state, &OdometryMotion, step, &self.params.unscented)?,
+        };
+        self.stats.predictions += 1;
+        Ok(())
+    }
+
+    fn apply<const M: usize, Me: MeasurementModel<3, M>>(
+        &mut self,
+        id: u64,
+        z: &SVector<f64, M>,
+        model: &Me,
+    ) -> Result<Observation> {
+        let params = UpdateParams { gate: Some(self.gates[M - 1]) };
+        let up = match self.params.filter {
+            FilterKind::Ekf => ekf_update(&self.state, z, model, &params)?,
+            FilterKind::Ukf => ukf_update(&self.state, z, model, &params, &self.params.unscented)?,
+        };
+        self.stats.nis.push((up.nis, M));
+        self.state = up.state;
+        if up.accepted {
+            self.stats.applied += 1;
+            Ok(Observation::Applied { id, nis: up.nis })
+        } else {
+            self.stats.rejected += 1;
+            Ok(Observation::Rejected { id, nis: up.nis })
+        }
+    }
+
+    fn landmark(&mut self, id: u64, kind: LandmarkKind) -> Option<Landmark> {
+        match self.map.get(id) {
+            Some(l) if l.kind == kind => Some(*l),
+            _ => {
+                self.stats.unknown += 1;
+                None
+            }
+        }
+    }
+
+    fn range_bearing_model(&self, l: &Landmark, noise: &Matrix2<f64>) -> RangeBearing {
+        let m = RangeBearing { landmark: Point2::new(l.mean.x, l.mean.y), noise: *noise };
+        let jl = m.jacobian_wrt_landmark(&self.state.mean);
+        RangeBearing { noise: noise + jl * l.cov * jl.transpose(), ..m }
+    }
+
+    /// Observes a point landmark at `range`, `bearing` with noise covariance `noise`; by id
+    /// when given, else by gated nearest neighbour among the map's points.
+    pub fn observe_point(
+        &mut self,
+        range: f64,
+        bearing: f64,
+        id: Option<u64>,
+        noise: &Matrix2<f64>,
+    ) -> Result<Observation> {
+        let z = Vector2::new(range, bearing);
+        let landmark = match id {
+            Some(id) => match self.landmark(id, LandmarkKind::Point) {
+                Some(l) => l,
+                None => return Ok(Observation::Unknown),
+            },
+            None => {
+                let mut best: Option<(f64, Landmark)> = None;
+                for l in self.map.of_kind(LandmarkKind::Point) {
+                    let m = self.range_bearing_model(l, noise);
+                    let h = m.jacobian(&self.state.mean);
+                    let s = h * self.state.cov * h.transpose() + m.noise;
+                    let nu = m.residual(&z, &m.predict(&self.state.mean));
+                    if let Ok(d) = crate::filters::consistency::nis(&nu, &s) {
+                        if best.map_or(true, |(b, _)| d < b) {
+                            best = Some((d, *l));
+                        }
+                    }
+                }
+                match best {
+                    Some((d, l)) if d <= self.gates[1] => l,
+                    _ => {
+                        self.stats.unassociated += 1;
+                        return Ok(Observation::Unassociated);
+                    }
+                }
+            }
+        };
+        let model = self.range_bearing_model(&landmark, noise);
+        self.apply(landmark.id, &z, &model)
+    }
+
+    /// Observes the range to beacon `id` with variance `variance`.
+    pub fn observe_range(&mut self, id: u64, range: f64, variance: f64) -> Result<Observation> {
+        let Some(l) = self.landmark(id, LandmarkKind::Beacon) else {
+            return Ok(Observation::Unknown);
+        };
+        let m = RangeOnly { beacon: Point2::new(l.mean.x, l.mean.y), variance };
+        let jl = m.jacobian_wrt_landmark(&self.state.mean);
+        let variance = variance + (jl * l.cov * jl.transpose())[0];
+        self.apply(id, &Vector1::new(range), &RangeOnly { variance, ..m })
+    }
+
+    /// Observes a line (in the robot frame) of the known wall `id` with noise covariance `noise`
+    /// over `(ρ, α)`.
+    pub fn observe_line(&mut self, id: u64, line_in_robot: &Line2, noise: &Matrix2<f64>) -> Result<Observation> {
+        let Some(l) = self.landmark(id, LandmarkKind::Line) else {
+            return Ok(Observation::Unknown);
+        };
+        let m = WallLine { line_in_world: Line2::new(l.mean.x, l.mean.y), noise: *noise };
+        let jl = m.jacobian_wrt_landmark(&self.state.mean);
+        let noise = noise + jl * l.cov * jl.transpose();
+        self.apply(id, &Vector2::new(line_in_robot.rho, line_in_robot.alpha), &WallLine { noise, ..m })
+    }
+
+    /// The range noise variance of a record (its σ, else the default).
+    pub fn range_variance(&self, sigma: Option<f64>) -> Result<f64> {
+        let s = sigma.unwrap_or(self.params.range_sigma);
+        Ok(crate::error::ensure_positive(s, "range σ")?.powi(2))
+    }
+
+    /// The range-bearing noise covariance of a record.
+    pub fn range_bearing_noise(&self, range_sigma: Option<f64>, bearing_sigma: Option<f64>) -> Result<Matrix2<f64>> {
+        let b = bearing_sigma.unwrap_or(self.params.bearing_sigma);
+        crate::error::ensure_positive(b, "bearing σ")?;
+        Ok(Matrix2::new(self.range_variance(range_sigma)?, 0.0, 0.0, b * b))
+    }
+}

@@ -1,0 +1,20 @@
+//! Map-based localization: the course's answer to unbounded odometry drift.
+//!
+//! Given the map M, the odometry U and the measurements Z, estimate the poses X. The parts:
+//!
+//! - [`measurements`]: range-bearing, range-only, bearing-only and wall-line models of a pose
+//!   `(x, y, θ)` with their Jacobians, and the inverse models (landmark from measurement).
+//! - [`motion`]: odometry composition `x ⊕ u` and velocity commands.
+//! - [`map`]: the known landmarks (points, beacons, lines) with covariances.
+//! - [`Localizer`]: one EKF or UKF step at a time, with gated association.
+//! - [`localize`]: a whole log, with trajectory, counts, NIS and errors against truth.
+
+pub mod localizer;
+pub mod map;
+pub mod measurements;
+pub mod motion;
+pub mod run;
+
+pub use localizer::{FilterKind, LocalizationParams, LocalizationStats, Localizer, Observation, OdometryNoiseDefaults};
+pub use map::{Landmark, LandmarkKind, LandmarkMap};
+pub use run::{localize, Localization, TruthError};
