@@ -4,6 +4,8 @@
 //! [`crate::Error::Parse`]. Files ending in `.gz` are decompressed transparently.
 
 pub mod jsonl;
+pub mod map;
+pub mod plaza;
 mod text;
 pub mod trajectory;
 

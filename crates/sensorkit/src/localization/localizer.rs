@@ -53,13 +53,14 @@ pub struct OdometryNoiseDefaults {
 }
 
 impl Default for OdometryNoiseDefaults {
-    /// `k_d = 0.01`, `k_lat = 0.002`, `k_θd = 0.002`, `k_θ = 0.01`, `floor = 1e-8`.
+    /// `k_d = 0.005`, `k_lat = 0.001`, `k_θd = 0.001`, `k_θ = 0.005`, `floor = 1e-8`
+    /// (σ ≈ 7 cm forward and 1.8° of heading per 1 m; 4° per full turn).
     fn default() -> Self {
         OdometryNoiseDefaults {
-            forward_variance_per_m: 0.01,
-            lateral_variance_per_m: 0.002,
-            heading_variance_per_m: 0.002,
-            heading_variance_per_rad: 0.01,
+            forward_variance_per_m: 0.005,
+            lateral_variance_per_m: 0.001,
+            heading_variance_per_m: 0.001,
+            heading_variance_per_rad: 0.005,
             floor: 1e-8,
         }
     }

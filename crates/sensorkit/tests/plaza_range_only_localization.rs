@@ -1,0 +1,31 @@
+//! Range-only localization on the real CMU Plaza logs: EKF and UKF against dead reckoning.
+
+use sensorkit::io::plaza::{read_plaza, PlazaOptions};
+use sensorkit::localization::{localize, FilterKind, LocalizationParams};
+use sensorkit::log::Record;
+use sensorkit::testdata::dataset;
+
+#[test]
+fn filters_beat_dead_reckoning_threefold_on_both_plaza_logs_with_default_parameters() {
+    let Some(dir) = dataset("plaza-range-only-cmu") else { return };
+    let mut failures = Vec::new();
+    for name in ["Plaza1", "Plaza2"] {
+        let log = read_plaza(&dir, name, &PlazaOptions::default()).unwrap();
+        let dr_records: Vec<_> =
+            log.records.iter().filter(|s| !matches!(s.record, Record::Ranges { .. })).cloned().collect();
+        let dr = localize(&dr_records, &log.map, &LocalizationParams::default()).unwrap();
+        let dr_ate = dr.ate_rmse().unwrap();
+        for filter in [FilterKind::Ekf, FilterKind::Ukf] {
+            let params = LocalizationParams { filter, ..Default::default() };
+            let out = localize(&log.records, &log.map, &params).unwrap();
+            let ate = out.ate_rmse().unwrap();
+            println!(
+                "{name} {filter:?}: ATE {ate:.3} m, dead reckoning {dr_ate:.3} m, applied {}, rejected {}",
+                out.stats.applied, out.stats.rejected
+            );
+            failures
+                .extend((ate > dr_ate / 3.0).then(|| format!("{name} {filter:?}: {ate} vs dead reckoning {dr_ate}")));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
