@@ -29,6 +29,7 @@
 
 pub mod angle;
 pub mod error;
+pub mod eval;
 pub mod filters;
 pub mod geometry;
 pub mod localization;
