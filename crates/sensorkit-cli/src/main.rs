@@ -17,6 +17,10 @@ struct Cli {
 enum Command {
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
+    /// Map-based localization (EKF or UKF) against a known map.
+    Localize(commands::localize::LocalizeArgs),
+    /// Trajectory error: ATE or RPE against a reference.
+    Eval(commands::eval::EvalArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -24,6 +28,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pose(args) => commands::pose::run(args),
+        Command::Localize(args) => commands::localize::run(args),
+        Command::Eval(args) => commands::eval::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -1,5 +1,7 @@
 //! Subcommands and the helpers they share: argument parsing, JSON output, exit codes.
 
+pub mod eval;
+pub mod localize;
 pub mod pose;
 
 use serde_json::Value;

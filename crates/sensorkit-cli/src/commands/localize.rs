@@ -1,0 +1,131 @@
+//! `sensorkit localize LOG --map MAP --out DIR [--filter ekf|ukf]`.
+
+use super::{emit_json, CliError, CliResult};
+use clap::{Args, ValueEnum};
+use sensorkit::filters::consistency::{chi2_band, time_averaged_nis};
+use sensorkit::io::jsonl::{read_log, LogReadOptions};
+use sensorkit::io::map::{read_map, write_map};
+use sensorkit::io::plaza::{read_plaza, PlazaOptions};
+use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
+use sensorkit::localization::{localize, FilterKind, LocalizationParams};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The filter.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Filter {
+    /// Extended Kalman filter.
+    Ekf,
+    /// Unscented Kalman filter.
+    Ukf,
+}
+
+/// Arguments of `sensorkit localize`.
+#[derive(Args, Debug)]
+#[command(
+    after_help = "Examples:\n  sensorkit localize run.jsonl --map map.json --out out/\n  sensorkit localize ../shared/data/plaza-range-only-cmu/Plaza1 --out out/ --filter ukf\n\nLOG is a JSON Lines log (odometry, control, landmarks, ranges, truth records), or the prefix of a\nCMU Plaza data set (PREFIX_DR.txt.gz ... exist), whose beacons are the map when --map is not given.\nWrites DIR/trajectory.jsonl (pose and covariance), DIR/trajectory.tum and DIR/summary.json\n(counts, timings, NIS, and with truth records ate_rmse and NEES statistics)."
+)]
+pub struct LocalizeArgs {
+    /// The log.
+    log: PathBuf,
+    /// The map (JSON, {"landmarks": [...]}).
+    #[arg(long)]
+    map: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// The filter.
+    #[arg(long, value_enum, default_value_t = Filter::Ekf)]
+    filter: Filter,
+    /// Stop at a decreasing time stamp instead of warning.
+    #[arg(long)]
+    strict: bool,
+}
+
+fn plaza_prefix(log: &Path) -> Option<(PathBuf, String)> {
+    let name = log.file_name()?.to_str()?.to_string();
+    let dir = log.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+    dir.join(format!("{name}_DR.txt.gz")).is_file().then_some((dir, name))
+}
+
+/// Runs the localization.
+pub fn run(args: LocalizeArgs) -> CliResult {
+    let started = Instant::now();
+    let mut warnings = Vec::new();
+    let (records, map) = match plaza_prefix(&args.log) {
+        Some((dir, name)) => {
+            let plaza = read_plaza(&dir, &name, &PlazaOptions::default())?;
+            let map = match &args.map {
+                Some(m) => read_map(m)?,
+                None => plaza.map,
+            };
+            (plaza.records, map)
+        }
+        None => {
+            let map_path = args
+                .map
+                .as_ref()
+                .ok_or_else(|| CliError::Usage("--map MAP is required for a JSON Lines log".into()))?;
+            let log = read_log(&args.log, &LogReadOptions { strict: args.strict })?;
+            warnings = log.warnings;
+            (log.records, read_map(map_path)?)
+        }
+    };
+    let read_s = started.elapsed().as_secs_f64();
+    let filter = match args.filter {
+        Filter::Ekf => FilterKind::Ekf,
+        Filter::Ukf => FilterKind::Ukf,
+    };
+    let params = LocalizationParams { filter, ..Default::default() };
+    let t0 = Instant::now();
+    let out = localize(&records, &map, &params)?;
+    let run_s = t0.elapsed().as_secs_f64();
+    std::fs::create_dir_all(&args.out).map_err(|e| CliError::Input(format!("{}: {e}", args.out.display())))?;
+    write_trajectory(&args.out.join("trajectory.jsonl"), &out.trajectory, TrajectoryFormat::JsonLines)?;
+    write_trajectory(&args.out.join("trajectory.tum"), &out.trajectory, TrajectoryFormat::Tum)?;
+    if args.map.is_none() {
+        write_map(&args.out.join("map.json"), &map)?;
+    }
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    let s = &out.stats;
+    let mut summary = json!({
+        "command": "localize",
+        "filter": match filter { FilterKind::Ekf => "ekf", FilterKind::Ukf => "ukf" },
+        "records": records.len(),
+        "landmarks_in_map": map.landmarks.len(),
+        "poses": out.trajectory.len(),
+        "predictions": s.predictions,
+        "updates_applied": s.applied,
+        "updates_rejected_by_gate": s.rejected,
+        "observations_of_unknown_landmarks": s.unknown,
+        "observations_unassociated": s.unassociated,
+        "skipped_records": out.skipped_records,
+        "warnings": warnings.len(),
+        "gate_probability": params.gate_probability,
+        "timing_s": { "read": read_s, "localize": run_s, "per_record_us": 1e6 * run_s / records.len().max(1) as f64 },
+    });
+    if !s.nis.is_empty() {
+        let band = time_averaged_nis(&s.nis, 0.95)?;
+        summary["nis"] = json!({
+            "count": s.nis.len(), "time_averaged": band.value, "band_95": [band.lower, band.upper], "inside_band": band.inside,
+        });
+    }
+    if let Some(ate) = out.ate_rmse() {
+        let nees: Vec<f64> = out.truth_errors.iter().filter_map(|e| e.nees).collect();
+        summary["ate_rmse"] = json!(ate);
+        summary["truth_poses"] = json!(out.truth_errors.len());
+        if !nees.is_empty() {
+            let mean = nees.iter().sum::<f64>() / nees.len() as f64;
+            let (lo, hi) = chi2_band(3.0, 1, 0.95)?;
+            let inside = nees.iter().filter(|&&v| lo <= v && v <= hi).count() as f64 / nees.len() as f64;
+            summary["nees"] = json!({
+                "count": nees.len(), "mean": mean, "expected_mean": 3.0,
+                "fraction_inside_95": inside, "band_95_per_pose": [lo, hi],
+            });
+        }
+    }
+    emit_json(&summary, Some(&args.out.join("summary.json")))
+}

@@ -1,0 +1,114 @@
+//! `sensorkit localize` and `sensorkit eval` through the real binary.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn sensorkit(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sensorkit-cli-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn eval_data(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../sensorkit/tests/data/eval").join(name).display().to_string()
+}
+
+#[test]
+fn localize_writes_trajectories_and_a_summary_with_truth_errors() {
+    let dir = tmp("localize");
+    let map = dir.join("map.json");
+    std::fs::write(
+        &map,
+        r#"{"landmarks":[{"id":1,"kind":"point","mean":[5,0]},{"id":2,"kind":"point","mean":[5,5],"cov":[[0.01,0],[0,0.01]]}]}"#,
+    )
+    .unwrap();
+    let mut log =
+        String::from("{\"t\":0,\"type\":\"start\",\"pose\":[0,0,0],\"cov\":[[0.01,0,0],[0,0.01,0],[0,0,0.001]]}\n");
+    for k in 1..=20 {
+        let x = 0.2 * k as f64;
+        log += &format!(
+            "{{\"t\":{k},\"type\":\"odometry\",\"delta\":[0.2,0,0],\"cov\":[[1e-4,0,0],[0,1e-4,0],[0,0,1e-5]]}}\n"
+        );
+        let (r1, b1) = ((5.0 - x), 0.0);
+        let (r2, b2) = ((5.0 - x).hypot(5.0), 5.0f64.atan2(5.0 - x));
+        log += &format!("{{\"t\":{k},\"type\":\"landmarks\",\"range_sigma\":0.05,\"bearing_sigma\":0.01,\"observations\":[{{\"range\":{r1},\"bearing\":{b1},\"id\":1}},{{\"range\":{r2},\"bearing\":{b2}}},{{\"range\":3,\"bearing\":0,\"id\":99}}]}}\n");
+        log += &format!("{{\"t\":{k},\"type\":\"truth\",\"pose\":[{x},0,0]}}\n");
+    }
+    let log_path = dir.join("log.jsonl");
+    std::fs::write(&log_path, log).unwrap();
+    let out = dir.join("out");
+    for filter in ["ekf", "ukf"] {
+        let o = sensorkit(&[
+            "localize",
+            log_path.to_str().unwrap(),
+            "--map",
+            map.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--filter",
+            filter,
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(s["filter"], filter);
+        assert_eq!(s["updates_applied"], 40, "{s}");
+        assert_eq!(s["observations_of_unknown_landmarks"], 20);
+        assert!(s["ate_rmse"].as_f64().unwrap() < 0.01, "{s}");
+        assert!(s["nees"]["mean"].as_f64().is_some());
+        assert_eq!(std::fs::read_to_string(out.join("trajectory.tum")).unwrap().lines().count(), 21);
+        let first = std::fs::read_to_string(out.join("trajectory.jsonl")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(first.lines().next().unwrap()).unwrap();
+        assert!(v["cov"].is_array() && v["pose"].is_array());
+    }
+    // The estimate against itself through eval.
+    let tum = out.join("trajectory.tum");
+    let o = sensorkit(&[
+        "eval",
+        "ate",
+        "--reference",
+        tum.to_str().unwrap(),
+        "--estimate",
+        out.join("trajectory.jsonl").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["ate_rmse"].as_f64().unwrap() < 1e-9 && v["matched"] == 21);
+    // Usage and input errors.
+    assert_eq!(
+        sensorkit(&["localize", log_path.to_str().unwrap(), "--out", out.to_str().unwrap()]).status.code(),
+        Some(2)
+    );
+    std::fs::write(dir.join("bad.jsonl"), "{\"t\":0,\"type\":\"odometry\",\"delta\":[1,2]}\n").unwrap();
+    let o = sensorkit(&[
+        "localize",
+        dir.join("bad.jsonl").to_str().unwrap(),
+        "--map",
+        map.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.jsonl:1"));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn eval_prints_evo_compatible_ate_and_rpe() {
+    let (r, e) = (eval_data("pair1_reference.tum"), eval_data("pair1_estimate.tum"));
+    let o = sensorkit(&["eval", "ate", "--reference", &r, "--estimate", &e, "--align"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // evo_ape with --align on the same files.
+    assert!((v["ate_rmse"].as_f64().unwrap() - 0.1218207307027009).abs() < 1e-6);
+    assert_eq!(v["matched"], 115);
+    let o = sensorkit(&["eval", "rpe", "--reference", &r, "--estimate", &e, "--delta", "2", "--delta-unit", "m"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((v["rpe_rmse"].as_f64().unwrap() - 0.10137789775181057).abs() < 1e-6);
+    assert_eq!(sensorkit(&["eval", "rpe", "--reference", &r, "--estimate", &e, "--align"]).status.code(), Some(2));
+    assert_eq!(sensorkit(&["eval", "ate", "--reference", "/nonexistent.tum", "--estimate", &e]).status.code(), Some(3));
+}
