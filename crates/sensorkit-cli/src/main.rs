@@ -23,6 +23,10 @@ enum Command {
     Odometry(commands::odometry::OdometryArgs),
     /// Converts any supported log to JSON Lines.
     Convert(commands::convert::ConvertArgs),
+    /// Map-based localization (EKF or UKF) against a known map.
+    Localize(commands::localize::LocalizeArgs),
+    /// Trajectory error: ATE or RPE against a reference.
+    Eval(commands::eval::EvalArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -33,6 +37,8 @@ fn main() -> ExitCode {
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Odometry(args) => commands::odometry::run(args),
         Command::Convert(args) => commands::convert::run(args),
+        Command::Localize(args) => commands::localize::run(args),
+        Command::Eval(args) => commands::eval::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -30,7 +30,10 @@
 pub mod angle;
 pub mod cloud;
 pub mod error;
+pub mod eval;
+pub mod filters;
 pub mod geometry;
+pub mod localization;
 pub mod log;
 pub mod numdiff;
 pub mod odometry;

@@ -2,6 +2,8 @@
 
 pub mod convert;
 pub mod odometry;
+pub mod eval;
+pub mod localize;
 pub mod pose;
 pub mod simulate;
 

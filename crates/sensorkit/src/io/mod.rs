@@ -8,6 +8,8 @@ pub mod breezyslam;
 pub mod jsonl;
 pub mod mrpt;
 mod real_log;
+pub mod map;
+pub mod plaza;
 mod text;
 pub mod trajectory;
 pub mod victoria;
