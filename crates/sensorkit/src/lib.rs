@@ -30,6 +30,7 @@
 pub mod angle;
 pub mod error;
 pub mod geometry;
+pub mod laser;
 pub mod log;
 pub mod numdiff;
 pub mod testdata;

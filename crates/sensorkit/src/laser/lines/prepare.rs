@@ -1,0 +1,167 @@
+//! The first stage shared by all extractors: isolated-point removal, breakpoints at range jumps,
+//! clusters, and the seam of 360° scans.
+
+use super::LineExtractionParams;
+use crate::laser::scan::{ScanPoint, ScanPoints};
+use std::ops::Range;
+
+/// The points of a scan ready for a method: in working order, cut into clusters.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Prepared {
+    /// The kept points in working order: beam order, rotated for a 360° scan so that it starts
+    /// right after a breakpoint.
+    pub points: Vec<ScanPoint>,
+    /// Runs of `points` without a breakpoint, in order; they cover `points`.
+    pub clusters: Vec<Range<usize>>,
+    /// True for a 360° scan without any breakpoint: the last point neighbours the first.
+    pub closed_loop: bool,
+    /// Points dropped as isolated.
+    pub isolated: usize,
+    /// The distance threshold (m) for this scan's noise.
+    pub threshold: f64,
+    /// The breakpoint rule of this scan.
+    pub breaks: BreakRule,
+}
+
+/// The adaptive breakpoint rule of one scan.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BreakRule {
+    /// Beam step (rad).
+    pub angle_increment: f64,
+    /// Number of beams, for the gap across the seam.
+    pub beams: usize,
+    /// λ (rad).
+    pub lambda: f64,
+    /// `breakpoint_sigmas · σ_range` (m).
+    pub noise: f64,
+    /// Whether the beams close the circle.
+    pub full_circle: bool,
+}
+
+impl BreakRule {
+    /// True when `b` does not continue the surface of `a` (with `a` before `b` in scan order):
+    ///
+    /// ```text
+    /// |p_b − p_a| > r_a sin Δφ / sin(λ − Δφ) + k σ_r,  Δφ = (beam gap) · step;  always when Δφ ≥ λ
+    /// ```
+    pub fn is_break(&self, a: &ScanPoint, b: &ScanPoint) -> bool {
+        let gap = if b.index >= a.index {
+            b.index - a.index
+        } else if self.full_circle {
+            b.index + self.beams - a.index
+        } else {
+            a.index - b.index
+        };
+        let dphi = gap as f64 * self.angle_increment;
+        if !(dphi < self.lambda) {
+            return true;
+        }
+        let limit = a.range.min(b.range) * dphi.sin() / (self.lambda - dphi).sin() + self.noise;
+        (b.point - a.point).norm_squared() > limit * limit
+    }
+}
+
+/// Prepares the points of a scan: drops isolated points, finds breakpoints and clusters.
+pub fn prepare(points: &ScanPoints, params: &LineExtractionParams) -> Prepared {
+    let rule = BreakRule {
+        angle_increment: points.angle_increment,
+        beams: points.beams,
+        lambda: params.breakpoint_lambda,
+        noise: params.breakpoint_sigmas * points.range_sigma,
+        full_circle: points.full_circle,
+    };
+    let threshold = params.distance_threshold(points.range_sigma);
+    let src = &points.points;
+    let n = src.len();
+    let circular = points.full_circle && n >= 3;
+    let mut kept = Vec::with_capacity(n);
+    let mut isolated = 0;
+    for i in 0..n {
+        let neighbours = if i > 0 && i + 1 < n {
+            Some((i - 1, i + 1))
+        } else if circular {
+            Some(((i + n - 1) % n, (i + 1) % n))
+        } else {
+            None
+        };
+        if params.remove_isolated {
+            if let Some((p, q)) = neighbours {
+                let (a, b, c) = (&src[p], &src[i], &src[q]);
+                if rule.is_break(a, b) && rule.is_break(b, c) && !rule.is_break(a, c) {
+                    isolated += 1;
+                    continue;
+                }
+            }
+        }
+        kept.push(src[i]);
+    }
+    let m = kept.len();
+    let mut closed_loop = false;
+    if points.full_circle && m >= 2 {
+        // Start right after the first breakpoint in circular order, if there is one.
+        match (0..m).find(|&i| rule.is_break(&kept[(i + m - 1) % m], &kept[i])) {
+            Some(start) => kept.rotate_left(start),
+            None => closed_loop = true,
+        }
+    }
+    let mut clusters = Vec::new();
+    let mut start = 0;
+    for i in 1..m {
+        if rule.is_break(&kept[i - 1], &kept[i]) {
+            clusters.push(start..i);
+            start = i;
+        }
+    }
+    if m > 0 {
+        clusters.push(start..m);
+    }
+    Prepared { points: kept, clusters, closed_loop, isolated, threshold, breaks: rule }
+}
+
+/// Splits sorted positions of `prep.points` (a method's inliers) into runs of neighbours: two
+/// consecutive inliers stay in one run unless the breakpoint rule separates them. In a closed
+/// loop the last run joins the first when they meet across the seam.
+pub fn runs(prep: &Prepared, positions: &[usize]) -> Vec<Vec<usize>> {
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for &i in positions {
+        match out.last_mut() {
+            Some(run) if run.last().is_some_and(|&j| !prep.breaks.is_break(&prep.points[j], &prep.points[i])) => {
+                run.push(i)
+            }
+            _ => out.push(vec![i]),
+        }
+    }
+    if prep.closed_loop && out.len() >= 2 {
+        let (first, last) = (out[0][0], *out[out.len() - 1].last().unwrap_or(&0));
+        if !prep.breaks.is_break(&prep.points[last], &prep.points[first]) {
+            let head = out.remove(0);
+            if let Some(tail) = out.last_mut() {
+                tail.extend(head);
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Pose2;
+    use crate::laser::presets::LaserPreset;
+
+    #[test]
+    fn a_spike_is_isolated_and_a_jump_is_a_breakpoint() {
+        let preset = LaserPreset::full_circle(8, 10.0).with_beams(8);
+        let mut ranges = vec![2.0; 8];
+        ranges[3] = 1.0; // a spike: both neighbours at 2 m agree
+        let scan = LaserPreset { angle_min: 0.0, angle_increment: 0.01, ..preset }.scan(ranges, Pose2::identity());
+        let prep = prepare(&scan.points_in_sensor(), &LineExtractionParams::default());
+        assert_eq!(prep.isolated, 1);
+        assert_eq!(prep.clusters, vec![0..7]);
+        let mut ranges = vec![2.0; 8];
+        ranges[4..].iter_mut().for_each(|r| *r = 3.0);
+        let scan = LaserPreset { angle_min: 0.0, angle_increment: 0.01, ..preset }.scan(ranges, Pose2::identity());
+        let prep = prepare(&scan.points_in_sensor(), &LineExtractionParams::default());
+        assert_eq!(prep.clusters, vec![0..4, 4..8]);
+    }
+}
