@@ -109,7 +109,7 @@ pub fn score_scan(segments: &[LineSegment], walls: &[VisibleWall], params: &Scor
             if overlap(s, &w.wall) < params.min_overlap * s.length() {
                 continue;
             }
-            if best.is_none_or(|b| dr.abs() < b.1.abs()) {
+            if best.map_or(true, |b| dr.abs() < b.1.abs()) {
                 best = Some((k, dr, da));
             }
         }
@@ -216,4 +216,67 @@ impl EvaluationSummary {
             f64::INFINITY
         }
     }
+}
+
+/// The office room of the peer benchmark (`bench-peers/_common.py`): an 8 m × 5 m room with a
+/// niche, and a free-standing 1 m × 0.8 m box. Walls in the world frame.
+pub fn office_room() -> Vec<Segment2> {
+    let s = |a: (f64, f64), b: (f64, f64)| Segment2::new(Point2::new(a.0, a.1), Point2::new(b.0, b.1));
+    vec![
+        s((-3.0, -1.0), (5.0, -1.0)),
+        s((5.0, -1.0), (5.0, 2.0)),
+        s((5.0, 2.0), (4.0, 2.0)),
+        s((4.0, 2.0), (4.0, 3.0)),
+        s((4.0, 3.0), (5.0, 3.0)),
+        s((5.0, 3.0), (5.0, 4.0)),
+        s((5.0, 4.0), (-3.0, 4.0)),
+        s((-3.0, 4.0), (-3.0, -1.0)),
+        s((1.0, 1.5), (2.0, 1.5)),
+        s((2.0, 1.5), (2.0, 2.3)),
+        s((2.0, 2.3), (1.0, 2.3)),
+        s((1.0, 2.3), (1.0, 1.5)),
+    ]
+}
+
+/// `count` seeded sensor poses in the office room, at least 0.3 m from every wall and outside
+/// the box, with uniform heading.
+pub fn office_room_poses(count: usize, seed: u64) -> Vec<Pose2> {
+    use rand::{Rng, SeedableRng};
+    let walls = office_room();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut out = Vec::with_capacity(count);
+    while out.len() < count {
+        let p = Point2::new(rng.random_range(-2.7..4.7), rng.random_range(-0.7..3.7));
+        let inside_box = (1.0..=2.0).contains(&p.x) && (1.5..=2.3).contains(&p.y);
+        if inside_box || walls.iter().any(|w| w.distance_to_point(&p) < 0.3) {
+            continue;
+        }
+        out.push(Pose2::new(p.x, p.y, rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)));
+    }
+    out
+}
+
+/// Simulates one scan per pose (seeded), extracts lines with `params` and scores them; the time
+/// is that of the extraction alone (points included).
+pub fn evaluate_simulated(
+    walls: &[Segment2],
+    preset: &LaserPreset,
+    world_from_laser: &[Pose2],
+    sim: &super::simulate::LaserSimParams,
+    params: &super::lines::LineExtractionParams,
+    score: &ScoreParams,
+    seed: u64,
+) -> EvaluationSummary {
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut scores = Vec::with_capacity(world_from_laser.len());
+    let mut seconds = 0.0;
+    for pose in world_from_laser {
+        let s = super::simulate::simulate_scan(walls, preset, pose, &Pose2::identity(), sim, &mut rng);
+        let t0 = std::time::Instant::now();
+        let lines = super::lines::extract_lines(&s.scan, params);
+        seconds += t0.elapsed().as_secs_f64();
+        scores.push(score_scan(&lines.segments, &visible_walls(walls, preset, pose), score));
+    }
+    EvaluationSummary::from_scores(&scores, seconds)
 }

@@ -17,7 +17,7 @@ pub fn ray_cast(walls: &[Segment2], origin: &Point2, direction: &Vector2<f64>, m
     let mut best: Option<(f64, usize)> = None;
     for (k, w) in walls.iter().enumerate() {
         if let Some(r) = w.ray_intersection(origin, direction) {
-            if r > 1e-9 && r <= max_range && best.is_none_or(|(b, _)| r < b) {
+            if r > 1e-9 && r <= max_range && best.map_or(true, |(b, _)| r < b) {
                 best = Some((r, k));
             }
         }

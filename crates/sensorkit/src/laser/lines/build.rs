@@ -1,6 +1,6 @@
 //! The last stage shared by all extractors: fit, prune, merge at the seam, and diagnostics.
 
-use super::fit::fit_line;
+use super::fit::{fit_line, Moments};
 use super::prepare::Prepared;
 use super::{DropDiagnostics, LineExtraction, LineExtractionParams, LineSegment};
 use crate::laser::scan::ScanPoints;
@@ -32,14 +32,46 @@ pub fn build(
     if prep.closed_loop && candidates.len() >= 2 {
         merge_across_seam(prep, &mut candidates);
     }
+    refine_boundaries(prep, &mut candidates);
     let mut segments = Vec::with_capacity(candidates.len());
-    for c in candidates {
-        match segment(prep, &c, params) {
+    for mut c in candidates {
+        let mut trimmed = 0;
+        match segment(prep, &mut c, params, &mut trimmed) {
             Some(s) => segments.push(s),
             None => dropped.pruned += c.len(),
         }
+        dropped.unsupported += trimmed;
     }
     LineExtraction { segments, dropped }
+}
+
+/// Moves the points at the boundary of two touching candidates (consecutive positions) to the
+/// line they are nearer to: at a corner, the point of the next wall that a method took in is
+/// handed over.
+fn refine_boundaries(prep: &Prepared, candidates: &mut [Vec<usize>]) {
+    let line = |c: &[usize]| {
+        let mut m = Moments::default();
+        c.iter().for_each(|&i| m.add(&prep.points[i].point));
+        m.line()
+    };
+    let dist = |l: &crate::geometry::Line2, i: usize| l.signed_distance(&prep.points[i].point).abs();
+    for k in 1..candidates.len() {
+        let (left, right) = candidates.split_at_mut(k);
+        let (a, b) = (&mut left[k - 1], &mut right[0]);
+        let (Some(&ea), Some(&sb)) = (a.last(), b.first()) else { continue };
+        if ea + 1 != sb || a.len() < 3 || b.len() < 3 {
+            continue;
+        }
+        let (Some(la), Some(lb)) = (line(a), line(b)) else { continue };
+        while a.len() > 2 && a.last().is_some_and(|&i| dist(&lb, i) < dist(&la, i)) {
+            if let Some(i) = a.pop() {
+                b.insert(0, i);
+            }
+        }
+        while b.len() > 2 && b.first().is_some_and(|&i| dist(&la, i) < dist(&lb, i)) {
+            a.push(b.remove(0));
+        }
+    }
 }
 
 /// Merges the last candidate into the first when they meet across the seam and one line fits.
@@ -57,15 +89,41 @@ fn merge_across_seam(prep: &Prepared, candidates: &mut Vec<Vec<usize>>) {
     }
 }
 
-/// The segment of one candidate, or `None` when it is pruned.
-fn segment(prep: &Prepared, c: &[usize], params: &LineExtractionParams) -> Option<LineSegment> {
-    if c.len() < params.min_points.max(2) {
+/// The segment of one candidate, or `None` when it is pruned. End points farther than
+/// `trim_fraction · threshold` from the fitted line (the foot of the next wall at a corner) are
+/// trimmed one at a time, worst end first, refitting each time.
+fn segment(
+    prep: &Prepared,
+    c: &mut Vec<usize>,
+    params: &LineExtractionParams,
+    trimmed: &mut usize,
+) -> Option<LineSegment> {
+    let min_points = params.min_points.max(2);
+    if c.len() < min_points {
         return None;
     }
-    let fit = fit_line(&prep.points, c)?;
+    let mut fit = fit_line(&prep.points, c)?;
+    let limit = params.trim_fraction * prep.threshold;
+    while c.len() > min_points {
+        let res = |i: usize| fit.line.signed_distance(&prep.points[i].point).abs();
+        let (head, tail) = (res(c[0]), res(c[c.len() - 1]));
+        if head.max(tail) <= limit {
+            break;
+        }
+        if head > tail {
+            c.remove(0);
+        } else {
+            c.pop();
+        }
+        *trimmed += 1;
+        fit = fit_line(&prep.points, c)?;
+    }
     let start = fit.line.project(&prep.points[c[0]].point);
     let end = fit.line.project(&prep.points[c[c.len() - 1]].point);
-    if !((end - start).norm() >= params.min_length) {
+    if !((end - start).norm() >= params.min_length
+        && fit.cov[(1, 1)] <= params.max_alpha_sigma.powi(2)
+        && fit.cov[(0, 0)] <= params.max_rho_sigma.powi(2))
+    {
         return None;
     }
     Some(LineSegment {

@@ -161,6 +161,9 @@ pub struct LineExtractionParams {
     pub breakpoint_lambda: f64,
     /// See `breakpoint_lambda`. Default 3.
     pub breakpoint_sigmas: f64,
+    /// Gaps between consecutive points up to this (m) never break, so that walls seen at a
+    /// grazing angle stay whole. Default 0.1 m.
+    pub breakpoint_min_gap: f64,
     /// Drop single points that jump away from both neighbours while the neighbours agree.
     /// Default true.
     pub remove_isolated: bool,
@@ -168,6 +171,15 @@ pub struct LineExtractionParams {
     pub min_points: usize,
     /// Shortest segment (m). Default 0.15 m.
     pub min_length: f64,
+    /// Largest standard deviation of α (rad) of a kept segment: a segment whose orientation the
+    /// points do not fix to better than this (short, far, few points) is pruned. Default 1°.
+    pub max_alpha_sigma: f64,
+    /// Largest standard deviation of ρ (m) of a kept segment, for the same reason: short
+    /// segments far from the foot of the perpendicular have a poorly known ρ. Default 0.035 m.
+    pub max_rho_sigma: f64,
+    /// End points of a segment farther than `trim_fraction · threshold` from its fitted line are
+    /// trimmed (counted as unsupported). Default 0.6 (3σ at the default 4σ threshold).
+    pub trim_fraction: f64,
     /// Split-and-merge parameters.
     pub split_merge: split_merge::SplitMergeParams,
     /// Incremental parameters.
@@ -188,9 +200,13 @@ impl Default for LineExtractionParams {
             error_sigmas: 4.0,
             breakpoint_lambda: 10f64.to_radians(),
             breakpoint_sigmas: 3.0,
+            breakpoint_min_gap: 0.1,
             remove_isolated: true,
             min_points: 6,
             min_length: 0.15,
+            max_alpha_sigma: 1f64.to_radians(),
+            max_rho_sigma: 0.035,
+            trim_fraction: 0.6,
             split_merge: Default::default(),
             incremental: Default::default(),
             regression: Default::default(),

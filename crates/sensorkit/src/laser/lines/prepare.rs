@@ -36,6 +36,8 @@ pub struct BreakRule {
     pub noise: f64,
     /// Whether the beams close the circle.
     pub full_circle: bool,
+    /// Gaps up to this (m) never break.
+    pub min_gap: f64,
 }
 
 impl BreakRule {
@@ -45,6 +47,11 @@ impl BreakRule {
     /// |p_b − p_a| > r_a sin Δφ / sin(λ − Δφ) + k σ_r,  Δφ = (beam gap) · step;  always when Δφ ≥ λ
     /// ```
     pub fn is_break(&self, a: &ScanPoint, b: &ScanPoint) -> bool {
+        self.exceeds(a, b, self.min_gap)
+    }
+
+    /// The adaptive rule alone, with `floor` in place of `min_gap`.
+    fn exceeds(&self, a: &ScanPoint, b: &ScanPoint, floor: f64) -> bool {
         let gap = if b.index >= a.index {
             b.index - a.index
         } else if self.full_circle {
@@ -56,12 +63,13 @@ impl BreakRule {
         if !(dphi < self.lambda) {
             return true;
         }
-        let limit = a.range.min(b.range) * dphi.sin() / (self.lambda - dphi).sin() + self.noise;
+        let limit = (a.range.min(b.range) * dphi.sin() / (self.lambda - dphi).sin() + self.noise).max(floor);
         (b.point - a.point).norm_squared() > limit * limit
     }
 }
 
-/// Prepares the points of a scan: drops isolated points, finds breakpoints and clusters.
+/// Prepares the points of a scan: drops isolated points (a jump by the adaptive rule, without
+/// the `min_gap` floor, from both neighbours that do not break from each other), finds breakpoints and clusters.
 pub fn prepare(points: &ScanPoints, params: &LineExtractionParams) -> Prepared {
     let rule = BreakRule {
         angle_increment: points.angle_increment,
@@ -69,6 +77,7 @@ pub fn prepare(points: &ScanPoints, params: &LineExtractionParams) -> Prepared {
         lambda: params.breakpoint_lambda,
         noise: params.breakpoint_sigmas * points.range_sigma,
         full_circle: points.full_circle,
+        min_gap: params.breakpoint_min_gap,
     };
     let threshold = params.distance_threshold(points.range_sigma);
     let src = &points.points;
@@ -87,7 +96,7 @@ pub fn prepare(points: &ScanPoints, params: &LineExtractionParams) -> Prepared {
         if params.remove_isolated {
             if let Some((p, q)) = neighbours {
                 let (a, b, c) = (&src[p], &src[i], &src[q]);
-                if rule.is_break(a, b) && rule.is_break(b, c) && !rule.is_break(a, c) {
+                if rule.exceeds(a, b, 0.0) && rule.exceeds(b, c, 0.0) && !rule.is_break(a, c) {
                     isolated += 1;
                     continue;
                 }

@@ -12,11 +12,14 @@ pub struct SplitMergeParams {
     /// Merge consecutive segments whose common chord keeps every point within the threshold.
     /// Default true.
     pub merge: bool,
+    /// Segments up to this many points apart still count as consecutive for the merge (the
+    /// points between are left out). Default 2.
+    pub max_skipped: usize,
 }
 
 impl Default for SplitMergeParams {
     fn default() -> Self {
-        SplitMergeParams { merge: true }
+        SplitMergeParams { merge: true, max_skipped: 2 }
     }
 }
 
@@ -57,7 +60,6 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
         if cluster.len() < 2 {
             continue;
         }
-        let first = leaves.len();
         stack.push((cluster.start, cluster.end));
         while let Some((a, b)) = stack.pop() {
             if b - a <= 2 {
@@ -76,27 +78,66 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
                 leaves.push((a, b));
             }
         }
-        if params.split_merge.merge {
-            merge(pts, &mut leaves, first, thr);
-        }
     }
-    leaves.into_iter().map(|(a, b)| (a..b).collect()).collect()
+    let mut parts: Vec<Vec<(usize, usize)>> = leaves.into_iter().map(|l| vec![l]).collect();
+    if params.split_merge.merge {
+        parts = merge(pts, parts, thr, params.split_merge.max_skipped);
+    }
+    parts.into_iter().map(|p| p.into_iter().flat_map(|(a, b)| a..b).collect()).collect()
 }
 
-/// Merges consecutive leaves of one cluster (from `first` on) when their common chord fits.
-fn merge(pts: &[ScanPoint], leaves: &mut Vec<(usize, usize)>, first: usize, thr: f64) {
-    let mut out = first;
-    for i in first..leaves.len() {
-        let cur = leaves[i];
-        if out > first {
-            let prev = leaves[out - 1];
-            if prev.1 == cur.0 && farthest_from_chord(pts, prev.0, cur.1).1 <= thr {
-                leaves[out - 1] = (prev.0, cur.1);
-                continue;
+/// The farthest distance of the points of `parts` from the chord between their first and last.
+fn chord_distance(pts: &[ScanPoint], parts: &[(usize, usize)]) -> f64 {
+    let (Some(first), Some(last)) = (parts.first(), parts.last()) else { return 0.0 };
+    let (p, q) = (pts[first.0].point, pts[last.1 - 1].point);
+    let (ex, ey) = (q.x - p.x, q.y - p.y);
+    let len = ex.hypot(ey);
+    if len < 1e-12 {
+        return f64::INFINITY;
+    }
+    let mut best = 0.0f64;
+    for &(a, b) in parts {
+        for s in &pts[a..b] {
+            best = best.max(((s.point.x - p.x) * ey - (s.point.y - p.y) * ex).abs());
+        }
+    }
+    best / len
+}
+
+/// Merges consecutive segments whose common chord keeps every point within `thr`. Segments
+/// separated by at most `max_skipped` points (a spurious return, a breakpoint it caused) are
+/// consecutive too; the skipped points stay unsupported.
+fn merge(pts: &[ScanPoint], parts: Vec<Vec<(usize, usize)>>, thr: f64, max_skipped: usize) -> Vec<Vec<(usize, usize)>> {
+    let mut out: Vec<Vec<(usize, usize)>> = Vec::with_capacity(parts.len());
+    for cur in parts {
+        if let Some(prev) = out.last_mut() {
+            let (pe, cs) = (prev.last().map_or(0, |r| r.1), cur.first().map_or(0, |r| r.0));
+            let small = |p: &Vec<(usize, usize)>| p.iter().map(|r| r.1 - r.0).sum::<usize>() <= 2;
+            if cs >= pe && cs - pe <= max_skipped && !small(prev) && !small(&cur) {
+                let mut joined = prev.clone();
+                joined.extend_from_slice(&cur);
+                if chord_distance(pts, &joined) <= thr {
+                    *prev = joined;
+                    continue;
+                }
             }
         }
-        leaves[out] = cur;
-        out += 1;
+        // A tiny leaf (a spike, a corner point) between two parts of one wall: try to bridge it.
+        if out.len() >= 2 {
+            let n = out.len();
+            let tiny = out[n - 1].iter().map(|r| r.1 - r.0).sum::<usize>() <= max_skipped;
+            let (pe, cs) = (out[n - 2].last().map_or(0, |r| r.1), cur.first().map_or(0, |r| r.0));
+            if tiny && cs >= pe && cs - pe <= max_skipped {
+                let mut joined = out[n - 2].clone();
+                joined.extend_from_slice(&cur);
+                if chord_distance(pts, &joined) <= thr {
+                    out.pop();
+                    out[n - 2] = joined;
+                    continue;
+                }
+            }
+        }
+        out.push(cur);
     }
-    leaves.truncate(out);
+    out
 }
