@@ -28,11 +28,23 @@ pub fn ray_cast(walls: &[Segment2], origin: &Point2, direction: &Vector2<f64>, m
 /// The exact ranges of every beam of `preset` from `world_from_laser`, with the wall each beam
 /// hits (`None` for no return, range +∞).
 pub fn ideal_ranges(walls: &[Segment2], preset: &LaserPreset, world_from_laser: &Pose2) -> Vec<(f64, Option<usize>)> {
+    ideal_ranges_with(preset, world_from_laser, |origin, direction, max_range| {
+        ray_cast(walls, origin, direction, max_range)
+    })
+}
+
+/// The exact ranges of every beam, with any ray caster `cast(origin, unit direction, max_range)
+/// -> Option<(range, target index)>` (e.g. [`crate::sim::World::raycast`]).
+pub fn ideal_ranges_with(
+    preset: &LaserPreset,
+    world_from_laser: &Pose2,
+    cast: impl Fn(&Point2, &Vector2<f64>, f64) -> Option<(f64, usize)>,
+) -> Vec<(f64, Option<usize>)> {
     let origin = Point2::new(world_from_laser.x, world_from_laser.y);
     (0..preset.beams)
         .map(|i| {
             let phi = world_from_laser.theta + preset.angle_min + i as f64 * preset.angle_increment;
-            match ray_cast(walls, &origin, &Vector2::new(phi.cos(), phi.sin()), preset.range_max) {
+            match cast(&origin, &Vector2::new(phi.cos(), phi.sin()), preset.range_max) {
                 Some((r, k)) => (r, Some(k)),
                 None => (f64::INFINITY, None),
             }
@@ -89,7 +101,18 @@ pub fn simulate_scan(
     rng: &mut impl Rng,
 ) -> SimulatedScan {
     let world_from_laser = world_from_robot.compose(robot_from_laser);
-    let ideal = ideal_ranges(walls, preset, &world_from_laser);
+    corrupt(&ideal_ranges(walls, preset, &world_from_laser), preset, robot_from_laser, params, rng)
+}
+
+/// Turns exact ranges (from [`ideal_ranges`] or [`ideal_ranges_with`]) into a sensor's readings,
+/// with the noise model of [`simulate_scan`].
+pub fn corrupt(
+    ideal: &[(f64, Option<usize>)],
+    preset: &LaserPreset,
+    robot_from_laser: &Pose2,
+    params: &LaserSimParams,
+    rng: &mut impl Rng,
+) -> SimulatedScan {
     let sigma = params.range_sigma.unwrap_or(preset.range_sigma).max(0.0);
     let step = params.quantization.unwrap_or(preset.range_resolution);
     let noise = Normal::new(0.0, sigma).ok();

@@ -13,12 +13,14 @@
 //! Everything random takes a seed and uses `ChaCha8Rng`: the same seed gives the same records.
 
 mod features;
+mod laser_sensor;
 mod scenario;
 mod sensor;
 mod world;
 mod world_plot;
 
 pub use features::{Corner, CornerKind, PlaneKind, Wall, WorldPlane};
+pub use laser_sensor::LaserSensor;
 pub use scenario::Scenario;
 pub use sensor::SimSensor;
 pub use world::{FreeSide, HitTarget, Landmark, LandmarkKind, ObstacleKind, Polygon, RayHit, World};
