@@ -3,6 +3,7 @@
 //! Every reader reports the file and the line of a malformed record through
 //! [`crate::Error::Parse`]. Files ending in `.gz` are decompressed transparently.
 
+pub mod carmen;
 pub mod jsonl;
 mod text;
 pub mod trajectory;
