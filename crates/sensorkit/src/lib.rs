@@ -34,6 +34,7 @@ pub mod eval;
 pub mod filters;
 pub mod geometry;
 pub mod localization;
+pub mod laser;
 pub mod log;
 pub mod numdiff;
 pub mod odometry;

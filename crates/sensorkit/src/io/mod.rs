@@ -5,6 +5,7 @@
 
 pub mod any;
 pub mod breezyslam;
+pub mod carmen;
 pub mod jsonl;
 pub mod mrpt;
 mod real_log;

@@ -19,6 +19,7 @@
 mod controller;
 mod features;
 mod robot;
+mod laser_sensor;
 mod scenario;
 mod scenarios;
 mod sensor;
@@ -28,6 +29,7 @@ mod world_plot;
 
 pub use features::{Corner, CornerKind, PlaneKind, Wall, WorldPlane};
 pub use robot::RobotSimParams;
+pub use laser_sensor::LaserSensor;
 pub use scenario::Scenario;
 pub use scenarios::{corridor, office, park, scenario, SCENARIO_NAMES};
 pub use sensor::SimSensor;
