@@ -2,7 +2,10 @@
 
 pub mod convert;
 pub mod odometry;
+pub mod eval;
+pub mod localize;
 pub mod pose;
+pub mod simulate;
 
 use serde_json::Value;
 use std::fmt;

@@ -5,9 +5,12 @@
 
 pub mod any;
 pub mod breezyslam;
+pub mod carmen;
 pub mod jsonl;
 pub mod mrpt;
 mod real_log;
+pub mod map;
+pub mod plaza;
 mod text;
 pub mod trajectory;
 pub mod victoria;
