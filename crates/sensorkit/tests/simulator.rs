@@ -208,8 +208,8 @@ fn dead_reckon(log: &[Stamped]) -> UncertainPose2 {
         match &s.record {
             Record::Start { pose: p, .. } => pose = UncertainPose2::certain(*p),
             Record::Odometry { delta, cov } => {
-                let step = UncertainPose2::new(*delta, cov.unwrap_or_else(Matrix3::zeros)).unwrap();
-                pose = pose.compose(&step).unwrap();
+                let step = UncertainPose2::new(*delta, cov.unwrap_or_else(Matrix3::zeros)).expect("valid step");
+                pose = pose.compose(&step).expect("finite pose");
             }
             _ => {}
         }

@@ -35,7 +35,7 @@ pub struct SimulateArgs {
     /// Width of wrapping unsigned encoder counters (e.g. 16 or 32).
     #[arg(long)]
     encoder_bits: Option<u32>,
-    /// Per-wheel slip variance per metre, k_left = k_right (m²/m); default 1e-4.
+    /// Per-wheel slip variance per metre, k_left = k_right (m²/m); default 1e-5.
     #[arg(long)]
     slip: Option<f64>,
     /// No systematic error (nominal diameters and wheelbase): the only noise is the slip that
@@ -92,7 +92,11 @@ pub fn run(args: SimulateArgs) -> CliResult {
     }
     let name = args.scenario.as_deref().ok_or_else(|| CliError::Usage("--scenario NAME is needed".into()))?;
     let sc = scenario(name).ok_or_else(|| unknown(name))?;
-    let mut robot = if args.no_systematic { RobotSimParams::model_matched(1e-4) } else { RobotSimParams::default() };
+    let mut robot = if args.no_systematic {
+        RobotSimParams::model_matched(RobotSimParams::default().k_left)
+    } else {
+        RobotSimParams::default()
+    };
     if let Some(k) = args.slip {
         robot.k_left = k;
         robot.k_right = k;

@@ -26,10 +26,11 @@ use rand_distr::StandardNormal;
 /// Parameters of the simulated robot, its encoders and its errors.
 ///
 /// The defaults are a small indoor robot: 0.1 m wheels, 512-tick encoders behind a 30:1
-/// gearbox (c_m = 20.45 µm per tick), a 0.4 m wheelbase, diameters 0.2% off in opposite
-/// directions (UMBmark's type-A error, `E_d = D_R/D_L = 0.996`), a 2 mm wheelbase error, and
-/// slip `k = 1e-4 m²/m` per wheel (1 cm standard deviation after 1 m), at 10 Hz, up to
-/// 0.5 m/s and 1 rad/s.
+/// gearbox (c_m = 20.45 µm per tick), a 0.4 m wheelbase, diameters 0.05% off in opposite
+/// directions (UMBmark's type-A error, `E_d = D_R/D_L = 0.999`), a 1 mm wheelbase error
+/// (type B), and slip `k = 1e-5 m²/m` per wheel (3.2 mm standard deviation after 1 m), at
+/// 10 Hz, up to 0.5 m/s and 1 rad/s. With these, dead reckoning on the built-in routes ends
+/// 1–8% of the distance travelled off (office, park) and 5–12% (corridor), depending on the seed.
 ///
 /// For consistency tests use [`RobotSimParams::model_matched`]: no systematic error, so the
 /// only noise is what a filter with `odometry_noise = {k_left, k_right}` models.
@@ -45,15 +46,15 @@ pub struct RobotSimParams {
     pub wheelbase: f64,
     /// Width of the unsigned encoder counters; `None` (default) for counters that do not wrap.
     pub encoder_bits: Option<u32>,
-    /// Relative error of the true left wheel diameter: `D_L = D_n (1 + e_L)`. Default +0.002.
+    /// Relative error of the true left wheel diameter: `D_L = D_n (1 + e_L)`. Default +0.0005.
     pub diameter_error_left: f64,
-    /// Relative error of the true right wheel diameter: `D_R = D_n (1 + e_R)`. Default −0.002.
+    /// Relative error of the true right wheel diameter: `D_R = D_n (1 + e_R)`. Default −0.0005.
     pub diameter_error_right: f64,
-    /// Error of the true wheelbase (m): `b = b_n + e_b`. Default 0.002.
+    /// Error of the true wheelbase (m): `b = b_n + e_b`. Default 0.001.
     pub wheelbase_error: f64,
-    /// Left wheel slip variance per metre travelled (m²/m). Default 1e-4.
+    /// Left wheel slip variance per metre travelled (m²/m). Default 1e-5.
     pub k_left: f64,
-    /// Right wheel slip variance per metre travelled (m²/m). Default 1e-4.
+    /// Right wheel slip variance per metre travelled (m²/m). Default 1e-5.
     pub k_right: f64,
     /// Control and integration rate (Hz); `truth`, `encoders` and `odometry` come at this rate.
     /// Default 10.
@@ -76,11 +77,11 @@ impl Default for RobotSimParams {
             gear_ratio: 30.0,
             wheelbase: 0.4,
             encoder_bits: None,
-            diameter_error_left: 0.002,
-            diameter_error_right: -0.002,
-            wheelbase_error: 0.002,
-            k_left: 1e-4,
-            k_right: 1e-4,
+            diameter_error_left: 0.0005,
+            diameter_error_right: -0.0005,
+            wheelbase_error: 0.001,
+            k_left: 1e-5,
+            k_right: 1e-5,
             rate_hz: 10.0,
             max_speed: 0.5,
             max_turn_rate: 1.0,
@@ -320,8 +321,8 @@ mod tests {
         let u = n as f64 * p.meters_per_tick();
         assert!((d.x - u).abs() < 1e-15 && d.y.abs() < 1e-15 && d.theta.abs() < 1e-15);
         // σx² = (k u + k u)/4, σθ² = 2 k u / b².
-        assert!((cov[(0, 0)] - 0.5 * 1e-4 * u).abs() < 1e-15);
-        assert!((cov[(2, 2)] - 2.0 * 1e-4 * u / 0.16).abs() < 1e-15);
+        assert!((cov[(0, 0)] - 0.5 * 1e-5 * u).abs() < 1e-15);
+        assert!((cov[(2, 2)] - 2.0 * 1e-5 * u / 0.16).abs() < 1e-15);
     }
 
     #[test]

@@ -68,12 +68,14 @@ impl Polygon {
 
     /// The edges, in vertex order (the closing edge last).
     pub fn edges(&self) -> Vec<Segment2> {
+        self.edge_iter().collect()
+    }
+
+    /// The edges without allocating.
+    fn edge_iter(&self) -> impl Iterator<Item = Segment2> + '_ {
         let n = self.vertices.len();
-        let mut out: Vec<Segment2> = self.vertices.windows(2).map(|w| Segment2::new(w[0], w[1])).collect();
-        if self.closed && n >= 3 {
-            out.push(Segment2::new(self.vertices[n - 1], self.vertices[0]));
-        }
-        out
+        let count = if self.closed && n >= 3 { n } else { n.saturating_sub(1) };
+        (0..count).map(move |i| Segment2::new(self.vertices[i], self.vertices[(i + 1) % n]))
     }
 
     /// Twice the signed area (shoelace); positive when the vertices run counter-clockwise.
@@ -233,7 +235,7 @@ impl World {
             }
         };
         for (pi, p) in self.polygons.iter().enumerate() {
-            for (ei, e) in p.edges().iter().enumerate() {
+            for (ei, e) in p.edge_iter().enumerate() {
                 if let Some(r) = e.ray_intersection(origin, &dir) {
                     consider(r, HitTarget::Wall { polygon: pi, edge: ei });
                 }
@@ -258,7 +260,12 @@ impl World {
 
     /// Distance from `p` to the nearest wall or trunk (m); +∞ in an empty world.
     pub fn clearance(&self, p: &Point2) -> f64 {
-        let walls = self.segments().iter().map(|s| s.distance_to_point(p)).fold(f64::INFINITY, f64::min);
+        let walls = self
+            .polygons
+            .iter()
+            .flat_map(|poly| poly.edge_iter())
+            .map(|s| s.distance_to_point(p))
+            .fold(f64::INFINITY, f64::min);
         let trunks = self
             .landmarks
             .iter()
