@@ -5,7 +5,7 @@ use nalgebra::Matrix3;
 use rand_chacha::ChaCha8Rng;
 use sensorkit::angle::angle_diff;
 use sensorkit::geometry::{Point2, Pose2};
-use sensorkit::io::jsonl::write_log;
+use sensorkit::io::jsonl::{read_log, write_log, LogReadOptions};
 use sensorkit::log::{RangeObservation, Record, Stamped};
 use sensorkit::sim::{
     corridor, office, scenario, simulate, RobotSimParams, Scenario, SimParams, SimSensor, World, SCENARIO_NAMES,
@@ -53,6 +53,18 @@ fn the_same_seed_writes_the_same_bytes_and_another_seed_differs() {
     for p in [a, b, c] {
         let _ = std::fs::remove_file(p);
     }
+}
+
+#[test]
+fn a_written_log_reads_back_as_the_same_records() {
+    let log =
+        simulate(&office(), 2, &short(5.0, RobotSimParams { encoder_bits: Some(16), ..Default::default() })).unwrap();
+    let path = temp("roundtrip.jsonl.gz");
+    write_log(&path, &log).unwrap();
+    let back = read_log(&path, &LogReadOptions { strict: true }).unwrap();
+    let _ = std::fs::remove_file(&path);
+    assert!(back.warnings.is_empty() && back.unknown_records == 0);
+    assert_eq!(back.records, log, "JSON numbers round-trip exactly");
 }
 
 #[test]

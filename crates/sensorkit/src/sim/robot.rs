@@ -96,6 +96,11 @@ impl RobotSimParams {
     /// with slip variance `k` m²/m on both wheels: the only noise is per-wheel Gaussian with
     /// variance `k |ΔU|` per step, plus quantization, which stays within half a tick
     /// (10 µm) of the cumulative travel. A filter with `odometry_noise = {k, k}` is consistent.
+    ///
+    /// The heading noise per step is `σ_Δθ = √(k (|ΔU_L| + |ΔU_R|)) / b`: at full speed
+    /// (5 cm steps at 10 Hz) and b = 0.4 m, k = 1e-4 gives 0.45° per step and k = 1e-5 gives
+    /// 0.14°. Over 200 steps at 0.45° the linearized covariance is already a few percent too
+    /// small (ANEES 4–8% high on a straight-then-turn route), at 0.14° it is consistent.
     pub fn model_matched(k: f64) -> Self {
         RobotSimParams {
             diameter_error_left: 0.0,

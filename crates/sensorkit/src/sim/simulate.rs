@@ -1,6 +1,6 @@
 //! Running a scenario: the robot drives its route and every sensor observes at its rate.
 
-use super::controller::PurePursuit;
+use super::controller::{Command, PurePursuit};
 use super::robot::{arc, odometry_increment, Encoders, RobotSimParams};
 use super::scenario::Scenario;
 use crate::error::{ensure_positive, Error, Result};
@@ -75,14 +75,7 @@ pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Ve
     let dt = 1.0 / p.rate_hz;
     let true_b = p.wheelbase + p.wheelbase_error;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut sensor_rngs: Vec<ChaCha8Rng> = (0..periods.len())
-        .map(|i| {
-            let mut r = ChaCha8Rng::seed_from_u64(seed);
-            r.set_stream(i as u64 + 1);
-            r
-        })
-        .collect();
-    let mut sensor_count = vec![0u64; periods.len()];
+    let mut sensors = SensorClock::new(scenario, periods, seed, 1e-9 * dt);
 
     let mut out = Vec::new();
     let mut pose = start;
@@ -92,66 +85,104 @@ pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Ve
     out.push(Stamped { t: 0.0, record: Record::Start { pose: start, cov: None } });
     out.push(Stamped { t: 0.0, record: Record::Truth { pose } });
     out.push(Stamped { t: 0.0, record: Record::Encoders { left, right } });
+    out.extend(sensors.observe(&Step { from: pose, t0: 0.0, t1: 0.0, ds: 0.0, dtheta: 0.0 }, true));
 
+    let still = Command { v: 0.0, omega: 0.0 };
     let mut follower = PurePursuit::new(Point2::new(pose.x, pose.y), &scenario.waypoints);
-    // Sensor observations due in (t_prev, t] along the arc from `from`; the first step also
-    // takes t = 0.
-    let mut observe_until =
-        |out: &mut Vec<Stamped>, from: &Pose2, t_prev: f64, t: f64, ds: f64, dth: f64, inclusive_start: bool| {
-            let mut due: Vec<(f64, usize)> = Vec::new();
-            for (i, &period) in periods.iter().enumerate() {
-                loop {
-                    let ts = sensor_count[i] as f64 * period;
-                    let after_start = if inclusive_start { ts >= t_prev } else { ts > t_prev };
-                    if !(after_start && ts <= t + 1e-9 * dt) {
-                        break;
-                    }
-                    due.push((ts, i));
-                    sensor_count[i] += 1;
-                }
-            }
-            due.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            for (ts, i) in due {
-                let frac = if t > t_prev { ((ts - t_prev) / (t - t_prev)).clamp(0.0, 1.0) } else { 0.0 };
-                let at = from.compose(&arc(ds * frac, dth * frac));
-                if let Some(record) = scenario.sensors[i].observe(&scenario.world, &at, ts, &mut sensor_rngs[i]) {
-                    out.push(Stamped { t: ts.max(t_prev), record });
-                }
-            }
-        };
-    observe_until(&mut out, &pose, 0.0, 0.0, 0.0, 0.0, true);
-
     let steps = (end_time / dt + 1e-9).floor() as u64;
     for k in 1..=steps {
-        let (t_prev, t) = ((k - 1) as f64 / p.rate_hz, k as f64 / p.rate_hz);
+        let (t0, t1) = ((k - 1) as f64 / p.rate_hz, k as f64 / p.rate_hz);
         let cmd = match follower.command(&pose, p.lookahead, p.goal_tolerance, p.max_speed, p.max_turn_rate) {
             Some(c) => c,
-            None if params.duration.is_some() && !scenario.waypoints.is_empty() => {
+            // With a duration, drive the route again from where the robot stands.
+            None if params.duration.is_some() => {
                 follower = PurePursuit::new(Point2::new(pose.x, pose.y), &scenario.waypoints);
-                follower
-                    .command(&pose, p.lookahead, p.goal_tolerance, p.max_speed, p.max_turn_rate)
-                    .unwrap_or(super::controller::Command { v: 0.0, omega: 0.0 })
+                follower.command(&pose, p.lookahead, p.goal_tolerance, p.max_speed, p.max_turn_rate).unwrap_or(still)
             }
-            None if params.duration.is_some() => super::controller::Command { v: 0.0, omega: 0.0 },
             None => break,
         };
-        let (ds, dth) = (cmd.v * dt, cmd.omega * dt);
-        let travel = [ds - 0.5 * dth * true_b, ds + 0.5 * dth * true_b];
+        let step = Step { from: pose, t0, t1, ds: cmd.v * dt, dtheta: cmd.omega * dt };
+        let travel = [step.ds - 0.5 * step.dtheta * true_b, step.ds + 0.5 * step.dtheta * true_b];
         let ticks = encoders.advance(p, travel, &mut rng);
         let (delta, cov) = odometry_increment(p, ticks);
-        let from = pose;
-        let next = pose.compose(&arc(ds, dth));
-        // Sensors due strictly before t come first, those at t after the robot's records.
-        let mut sensor_records = Vec::new();
-        observe_until(&mut sensor_records, &from, t_prev, t, ds, dth, false);
-        let (before, at_t): (Vec<Stamped>, Vec<Stamped>) = sensor_records.into_iter().partition(|s| s.t < t);
+        pose = step.pose_at(t1);
+        // Sensors due strictly before t1 come first, those at t1 after the robot's records.
+        let (before, at_end): (Vec<Stamped>, Vec<Stamped>) =
+            sensors.observe(&step, false).into_iter().partition(|s| s.t < t1);
         out.extend(before);
-        pose = next;
         let [left, right] = encoders.reading(p.encoder_bits);
-        out.push(Stamped { t, record: Record::Truth { pose } });
-        out.push(Stamped { t, record: Record::Encoders { left, right } });
-        out.push(Stamped { t, record: Record::Odometry { delta, cov: Some(cov) } });
-        out.extend(at_t.into_iter().map(|s| Stamped { t, ..s }));
+        out.push(Stamped { t: t1, record: Record::Truth { pose } });
+        out.push(Stamped { t: t1, record: Record::Encoders { left, right } });
+        out.push(Stamped { t: t1, record: Record::Odometry { delta, cov: Some(cov) } });
+        out.extend(at_end.into_iter().map(|s| Stamped { t: t1, ..s }));
     }
     Ok(out)
+}
+
+/// One integration step: the arc of length `ds` turning by `dtheta` from `from`, over (t0, t1].
+struct Step {
+    from: Pose2,
+    t0: f64,
+    t1: f64,
+    ds: f64,
+    dtheta: f64,
+}
+
+impl Step {
+    /// The true pose at `t` in [t0, t1]: the arc cut at that fraction of the step.
+    fn pose_at(&self, t: f64) -> Pose2 {
+        let frac = if self.t1 > self.t0 { ((t - self.t0) / (self.t1 - self.t0)).clamp(0.0, 1.0) } else { 0.0 };
+        self.from.compose(&arc(self.ds * frac, self.dtheta * frac))
+    }
+}
+
+/// When each sensor is due, and its random stream.
+struct SensorClock<'a> {
+    scenario: &'a Scenario,
+    periods: Vec<f64>,
+    rngs: Vec<ChaCha8Rng>,
+    /// Observations made so far by each sensor; the next is due at `count · period`.
+    count: Vec<u64>,
+    /// Slack for "due at the end of the step" (s), against rounding of `count · period`.
+    slack: f64,
+}
+
+impl<'a> SensorClock<'a> {
+    fn new(scenario: &'a Scenario, periods: Vec<f64>, seed: u64, slack: f64) -> Self {
+        let rngs = (0..periods.len())
+            .map(|i| {
+                let mut r = ChaCha8Rng::seed_from_u64(seed);
+                r.set_stream(i as u64 + 1);
+                r
+            })
+            .collect();
+        let count = vec![0; periods.len()];
+        SensorClock { scenario, periods, rngs, count, slack }
+    }
+
+    /// The observations due in (t0, t1] of `step` (in [t0, t1] when `include_t0`), in time
+    /// order, then sensor order.
+    fn observe(&mut self, step: &Step, include_t0: bool) -> Vec<Stamped> {
+        let mut due: Vec<(f64, usize)> = Vec::new();
+        for (i, &period) in self.periods.iter().enumerate() {
+            loop {
+                let ts = self.count[i] as f64 * period;
+                let after_start = if include_t0 { ts >= step.t0 } else { ts > step.t0 };
+                if !(after_start && ts <= step.t1 + self.slack) {
+                    break;
+                }
+                due.push((ts, i));
+                self.count[i] += 1;
+            }
+        }
+        due.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut out = Vec::with_capacity(due.len());
+        for (ts, i) in due {
+            let at = step.pose_at(ts);
+            if let Some(record) = self.scenario.sensors[i].observe(&self.scenario.world, &at, ts, &mut self.rngs[i]) {
+                out.push(Stamped { t: ts, record });
+            }
+        }
+        out
+    }
 }
