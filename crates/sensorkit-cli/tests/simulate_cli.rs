@@ -77,6 +77,7 @@ fn bad_parameters_exit_2_and_an_unwritable_file_exits_3() {
     for args in [
         vec!["simulate", "--scenario", "office", "--rate", "0"],
         vec!["simulate", "--scenario", "office", "--duration", "-5"],
+        vec!["simulate", "--scenario", "office", "--duration", "1e9"],
         vec!["simulate", "--scenario", "office", "--slip", "-1"],
         vec!["simulate", "--scenario", "office", "--encoder-bits", "0"],
         vec!["simulate"],

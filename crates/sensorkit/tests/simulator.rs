@@ -8,7 +8,8 @@ use sensorkit::geometry::{Point2, Pose2};
 use sensorkit::io::jsonl::{read_log, write_log, LogReadOptions};
 use sensorkit::log::{RangeObservation, Record, Stamped};
 use sensorkit::sim::{
-    corridor, office, scenario, simulate, RobotSimParams, Scenario, SimParams, SimSensor, World, SCENARIO_NAMES,
+    corridor, office, scenario, simulate, truth_trajectory, RobotSimParams, Scenario, SimParams, SimSensor, World,
+    SCENARIO_NAMES,
 };
 use sensorkit::uncertainty::{chi2_quantile, UncertainPose2};
 
@@ -100,9 +101,9 @@ fn time_never_decreases_and_the_log_starts_with_robot_and_start() {
         assert_eq!(log[0].record.type_name(), "robot");
         assert_eq!(log[1].record.type_name(), "start");
         // 20 s at 10 Hz: 201 truth records, the last at exactly t = 20.
-        let path = truth(&log);
+        let path = truth_trajectory(&log).unwrap();
         assert_eq!(path.len(), 201);
-        assert_eq!(path.last().unwrap().0, 20.0);
+        assert_eq!(path.points.last().unwrap().t, 20.0);
     }
 }
 
@@ -160,6 +161,7 @@ fn zero_or_negative_wheelbase_or_diameter_is_an_error() {
     }
     assert!(simulate(&office(), 1, &short(-1.0, RobotSimParams::default())).is_err());
     assert!(simulate(&office(), 1, &short(f64::NAN, RobotSimParams::default())).is_err());
+    assert!(simulate(&office(), 1, &short(1e9, RobotSimParams::default())).is_err(), "too many steps");
 }
 
 /// A noiseless range to beacon 0 at the origin, every `period` seconds.

@@ -6,7 +6,7 @@ use sensorkit::geometry::{Point2, Pose2};
 use sensorkit::io::jsonl::{record_json, write_log};
 use sensorkit::log::{Record, Stamped};
 use sensorkit::plot::{Color, Style, SvgPlot};
-use sensorkit::sim::{plot_world, scenario, simulate, RobotSimParams, SimParams, SCENARIO_NAMES};
+use sensorkit::sim::{plot_world, scenario, simulate, RobotSimParams, SimParams, MAX_STEPS, SCENARIO_NAMES};
 use serde_json::json;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -108,6 +108,12 @@ pub fn run(args: SimulateArgs) -> CliResult {
     if let Some(d) = args.duration {
         if !(d > 0.0 && d.is_finite()) {
             return Err(CliError::Usage(format!("--duration is {d}, expected a number of seconds > 0")));
+        }
+        if d * args.rate > MAX_STEPS {
+            return Err(CliError::Usage(format!(
+                "--duration {d} at --rate {} is more than {MAX_STEPS} steps",
+                args.rate
+            )));
         }
     }
     let log = simulate(&sc, args.seed, &params)?;

@@ -31,6 +31,6 @@ pub use robot::RobotSimParams;
 pub use scenario::Scenario;
 pub use scenarios::{corridor, office, park, scenario, SCENARIO_NAMES};
 pub use sensor::SimSensor;
-pub use simulate::{simulate, SimParams};
+pub use simulate::{simulate, truth_trajectory, SimParams, MAX_STEPS};
 pub use world::{FreeSide, HitTarget, Landmark, LandmarkKind, ObstacleKind, Polygon, RayHit, World};
 pub use world_plot::plot_world;

@@ -6,8 +6,13 @@ use super::scenario::Scenario;
 use crate::error::{ensure_positive, Error, Result};
 use crate::geometry::{Point2, Pose2};
 use crate::log::{Record, Stamped};
+use crate::trajectory::{Trajectory, TrajectoryPoint};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+
+/// The most robot steps one simulation may take (a day at 100 Hz is 8.6 million), so that a
+/// mistyped duration fails instead of filling the memory.
+pub const MAX_STEPS: f64 = 1e7;
 
 /// How long and with which robot to simulate.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,8 +57,9 @@ impl Default for SimParams {
 /// ```
 ///
 /// # Errors
-/// `InvalidInput` for bad robot parameters, a non-positive duration, an invalid world, a
-/// non-finite start pose or waypoint, or a sensor whose period is not finite and positive.
+/// `InvalidInput` for bad robot parameters, a non-positive duration or one of more than
+/// [`MAX_STEPS`] steps, an invalid world, a non-finite start pose or waypoint, or a sensor whose
+/// period is not finite and positive.
 pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Vec<Stamped>> {
     let p = &params.robot;
     p.validate()?;
@@ -72,6 +78,12 @@ pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Ve
         .map(|s| ensure_positive(s.period(), &format!("period of sensor {}", s.name())))
         .collect::<Result<_>>()?;
 
+    if end_time * p.rate_hz > MAX_STEPS {
+        return Err(Error::invalid(format!(
+            "{end_time} s at {} Hz is more than {MAX_STEPS} steps; simulate a shorter time",
+            p.rate_hz
+        )));
+    }
     let dt = 1.0 / p.rate_hz;
     let true_b = p.wheelbase + p.wheelbase_error;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -117,6 +129,21 @@ pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Ve
         out.extend(at_end.into_iter().map(|s| Stamped { t: t1, ..s }));
     }
     Ok(out)
+}
+
+/// The `truth` records of a log as a trajectory (without covariance), for scoring estimators.
+///
+/// # Errors
+/// `InvalidInput` when the truth stamps decrease (never in a log [`simulate`] wrote).
+pub fn truth_trajectory(log: &[Stamped]) -> Result<Trajectory> {
+    let points = log
+        .iter()
+        .filter_map(|s| match s.record {
+            Record::Truth { pose } => Some(TrajectoryPoint { t: s.t, pose, cov: None }),
+            _ => None,
+        })
+        .collect();
+    Trajectory::new(points)
 }
 
 /// One integration step: the arc of length `ds` turning by `dtheta` from `from`, over (t0, t1].
