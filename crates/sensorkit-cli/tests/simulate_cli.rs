@@ -44,6 +44,27 @@ fn simulate_writes_the_same_gzipped_log_twice_and_a_plot() {
 }
 
 #[test]
+fn the_ground_truth_map_holds_trees_beacons_lines_and_corners() {
+    let map = temp("map.json");
+    let out = sensorkit(&["simulate", "--scenario", "office", "--duration", "1", "--map", map.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&map).unwrap()).unwrap();
+    let _ = std::fs::remove_file(&map);
+    let landmarks = v["landmarks"].as_array().unwrap();
+    let count = |kind: &str| landmarks.iter().filter(|l| l["kind"] == kind).count();
+    assert_eq!(count("beacon"), 4);
+    assert!(count("line") > 10 && count("point") > 20);
+    // The outer east wall x = 30: rho = 30, alpha = 0.
+    assert!(landmarks.iter().any(|l| l["kind"] == "line"
+        && (l["mean"][0].as_f64().unwrap() - 30.0).abs() < 1e-12
+        && l["mean"][1].as_f64().unwrap().abs() < 1e-12));
+    let mut ids: Vec<u64> = landmarks.iter().map(|l| l["id"].as_u64().unwrap()).collect();
+    ids.sort_unstable();
+    ids.dedup();
+    assert_eq!(ids.len(), landmarks.len(), "ids are unique");
+}
+
+#[test]
 fn without_out_the_log_goes_to_stdout_as_json_lines() {
     let out =
         sensorkit(&["simulate", "--scenario", "corridor", "--seed", "1", "--duration", "1", "--encoder-bits", "16"]);

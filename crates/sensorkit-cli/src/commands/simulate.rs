@@ -6,8 +6,11 @@ use sensorkit::geometry::{Point2, Pose2};
 use sensorkit::io::jsonl::{record_json, write_log};
 use sensorkit::log::{Record, Stamped};
 use sensorkit::plot::{Color, Style, SvgPlot};
-use sensorkit::sim::{plot_world, scenario, simulate, RobotSimParams, SimParams, MAX_STEPS, SCENARIO_NAMES};
-use serde_json::json;
+use sensorkit::sim::{
+    plot_world, scenario, simulate, CornerKind, LandmarkKind, RobotSimParams, SimParams, World, MAX_STEPS,
+    SCENARIO_NAMES,
+};
+use serde_json::{json, Value};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -45,6 +48,9 @@ pub struct SimulateArgs {
     /// Also draw the world, the true path and dead-reckoned odometry as an SVG file.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Also write the scenario's ground-truth map (JSON, the map format of localize and slam).
+    #[arg(long)]
+    map: Option<PathBuf>,
     /// List the scenarios and exit.
     #[arg(long)]
     list: bool,
@@ -54,7 +60,7 @@ fn unknown(name: &str) -> CliError {
     CliError::Usage(format!("unknown scenario \"{name}\"; the scenarios are: {}", SCENARIO_NAMES.join(", ")))
 }
 
-fn draw(path: &Path, name: &str, world: &sensorkit::sim::World, log: &[Stamped]) -> CliResult {
+fn draw(path: &Path, name: &str, world: &World, log: &[Stamped]) -> CliResult {
     let mut truth = Vec::new();
     let mut odometry: Vec<Pose2> = Vec::new();
     for s in log {
@@ -78,6 +84,36 @@ fn draw(path: &Path, name: &str, world: &sensorkit::sim::World, log: &[Stamped])
         .add_legend("odometry (dead reckoning)", Color::ORANGE);
     plot.write(path)?;
     Ok(())
+}
+
+/// Ids of map lines start here, and ids of polygon corners at `CORNER_ID0`; trees and beacons
+/// keep their own ids (below 10 000 in the built-in scenarios).
+const LINE_ID0: usize = 10_000;
+const CORNER_ID0: usize = 20_000;
+
+/// The ground-truth map of a world: trees and marked corners as `point`s, beacons as `beacon`s,
+/// the distinct wall lines as `line`s `[rho, alpha]`, and the convex and concave polygon corners
+/// as `point`s, all with zero covariance.
+fn map_json(world: &World) -> Value {
+    let zero = json!([[0.0, 0.0], [0.0, 0.0]]);
+    let mut landmarks = Vec::new();
+    for l in &world.landmarks {
+        let kind = if l.kind == LandmarkKind::Beacon { "beacon" } else { "point" };
+        landmarks.push(json!({"id": l.id, "kind": kind, "mean": [l.position.x, l.position.y], "cov": zero}));
+    }
+    for (i, line) in world.wall_lines().iter().enumerate() {
+        landmarks.push(json!({"id": LINE_ID0 + i, "kind": "line", "mean": [line.rho, line.alpha], "cov": zero}));
+    }
+    let mut corners: Vec<Point2> = Vec::new();
+    for c in world.corners() {
+        if c.kind != CornerKind::WallEnd && !corners.iter().any(|p| (p - c.position).norm() < 1e-9) {
+            corners.push(c.position);
+        }
+    }
+    for (i, p) in corners.iter().enumerate() {
+        landmarks.push(json!({"id": CORNER_ID0 + i, "kind": "point", "mean": [p.x, p.y], "cov": zero}));
+    }
+    json!({ "landmarks": landmarks })
 }
 
 /// Runs the simulator.
@@ -130,6 +166,11 @@ pub fn run(args: SimulateArgs) -> CliResult {
     }
     if let Some(p) = &args.plot {
         draw(p, name, &sc.world, &log)?;
+    }
+    if let Some(p) = &args.map {
+        let text = serde_json::to_string_pretty(&map_json(&sc.world))
+            .map_err(|e| CliError::Input(format!("cannot serialize the map: {e}")))?;
+        std::fs::write(p, text + "\n").map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?;
     }
     match &args.out {
         Some(path) => {

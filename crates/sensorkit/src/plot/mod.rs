@@ -29,6 +29,7 @@ pub use style::{Color, Style};
 
 use crate::error::{Error, Result};
 use crate::geometry::{Point2, Pose2, Segment2};
+use crate::trajectory::Trajectory;
 use crate::uncertainty::{ConfidenceEllipse, Gaussian};
 use nalgebra::{Matrix2, Vector2};
 use std::fmt::Write as _;
@@ -221,6 +222,26 @@ impl SvgPlot {
     ) -> Result<&mut Self> {
         let ellipse = Gaussian::new(center.coords, *cov)?.confidence_ellipse(p)?;
         Ok(self.add_ellipse(&ellipse, style))
+    }
+
+    /// A trajectory: its path, and the confidence ellipse of probability `p` of the x, y
+    /// marginal of every `ellipse_every`-th pose that has a covariance (0 for none). For "2σ"
+    /// ellipses in 2D pass `p = 1 − e^{−2} = 0.8647` (`uncertainty::chi2::chi2_cdf(4.0, 2.0)`).
+    /// Poses whose covariance is not a valid covariance get no ellipse.
+    pub fn add_trajectory(&mut self, trajectory: &Trajectory, ellipse_every: usize, p: f64, style: Style) -> &mut Self {
+        let poses: Vec<Pose2> = trajectory.points.iter().map(|q| q.pose).collect();
+        self.add_path(&poses, style);
+        if ellipse_every == 0 {
+            return self;
+        }
+        let ellipse_style = Style { fill: None, width_px: 0.75 * style.width_px, ..style };
+        for q in trajectory.points.iter().step_by(ellipse_every) {
+            if let Some(c) = q.cov {
+                let marginal = Matrix2::new(c[(0, 0)], c[(0, 1)], c[(1, 0)], c[(1, 1)]);
+                let _ = self.add_covariance_ellipse(Point2::new(q.pose.x, q.pose.y), &marginal, p, ellipse_style);
+            }
+        }
+        self
     }
 
     /// Text whose lower-left corner is at `at` (metres), `size_px` pixels high; the style's
@@ -471,6 +492,28 @@ mod tests {
         assert!(svg.contains("wall &quot;A&quot;"));
         assert!(svg.contains("<circle") && svg.contains("<path") && svg.contains("truth"));
         assert!(svg.trim_end().ends_with("</svg>"));
+    }
+
+    #[test]
+    fn a_trajectory_gets_an_ellipse_every_n_poses_with_a_covariance() {
+        use crate::trajectory::TrajectoryPoint;
+        use nalgebra::Matrix3;
+        let points = (0..10)
+            .map(|i| TrajectoryPoint {
+                t: i as f64,
+                pose: Pose2::new(i as f64, 0.0, 0.0),
+                cov: (i != 6).then(|| Matrix3::identity() * 0.01 * (i + 1) as f64),
+            })
+            .collect();
+        let trajectory = Trajectory::new(points).unwrap();
+        let mut plot = SvgPlot::new(300.0, 300.0);
+        plot.add_trajectory(&trajectory, 3, 0.95, Style::stroke(Color::BLUE));
+        // The path, then ellipses at poses 0, 3 and 9 (pose 6 has no covariance).
+        assert_eq!(plot.elements.len(), 1 + 3);
+        // The last ellipse: σ = √0.1, 95% semi-axis 2.4477 σ = 0.774, around x = 9.
+        let (_, max) = plot.bounds();
+        let pad = 0.05 * (9.0 + 0.774 + 0.032 * 2.4477);
+        assert!((max.x - (9.0 + 0.774 + pad)).abs() < 1e-2, "{max:?}");
     }
 
     #[test]
