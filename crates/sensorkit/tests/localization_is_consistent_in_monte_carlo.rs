@@ -42,7 +42,12 @@ fn monte_carlo(filter: FilterKind, seed: u64) -> McResult {
             .map(|i| {
                 let a = i as f64 * std::f64::consts::TAU / 8.0;
                 let r = if i % 2 == 0 { 8.0 } else { 2.5 };
-                Landmark { id: i, kind: LandmarkKind::Point, mean: Vector2::new(r * a.cos(), 5.0 + r * a.sin()), cov: Matrix2::zeros() }
+                Landmark {
+                    id: i,
+                    kind: LandmarkKind::Point,
+                    mean: Vector2::new(r * a.cos(), 5.0 + r * a.sin()),
+                    cov: Matrix2::zeros(),
+                }
             })
             .collect(),
     )
@@ -62,7 +67,8 @@ fn monte_carlo(filter: FilterKind, seed: u64) -> McResult {
         let mut truth = Pose2::from_vector(&start.sample(&mut rng));
         let mut loc = Localizer::new(&map, params, start).unwrap();
         for k in 1..=STEPS {
-            let v = Pose2::new(q_sigma[0] * normal(&mut rng), q_sigma[1] * normal(&mut rng), q_sigma[2] * normal(&mut rng));
+            let v =
+                Pose2::new(q_sigma[0] * normal(&mut rng), q_sigma[1] * normal(&mut rng), q_sigma[2] * normal(&mut rng));
             truth = truth.compose(&Pose2::new(u.x + v.x, u.y + v.y, u.theta + v.theta));
             loc.predict(&OdometryStep { delta: u, cov: q }).unwrap();
             for l in &map.landmarks {
@@ -107,7 +113,11 @@ fn check(filter: FilterKind) {
     println!("{filter:?}: seed {seed} ({RUNS} runs × {STEPS} steps)");
     let res = monte_carlo(filter, seed);
     for (k, (v, lo, hi, inside)) in res.anees.iter().enumerate() {
-        println!("  step {:3}: ANEES {v:.3} in [{lo:.3}, {hi:.3}] {}", (k + 1) * STEPS / LOOKS, if *inside { "ok" } else { "OUT" });
+        println!(
+            "  step {:3}: ANEES {v:.3} in [{lo:.3}, {hi:.3}] {}",
+            (k + 1) * STEPS / LOOKS,
+            if *inside { "ok" } else { "OUT" }
+        );
     }
     println!("  time-averaged NIS inside its 95% band in {:.1}% of runs", 100.0 * res.nis_inside_fraction);
     assert!(res.anees.iter().all(|a| a.3), "{filter:?}: ANEES outside the Bonferroni band (seed {seed})");

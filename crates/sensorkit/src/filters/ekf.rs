@@ -9,7 +9,6 @@
 use super::model::{MeasurementModel, MotionModel};
 use super::update::{checked_noise, checked_state, innovation_statistics, joseph_covariance, Update, UpdateParams};
 use crate::error::{Error, Result};
-use crate::uncertainty::covariance::symmetrize;
 use crate::uncertainty::Gaussian;
 use nalgebra::SVector;
 
@@ -24,7 +23,7 @@ pub fn ekf_predict<const N: usize, Mo: MotionModel<N>>(
     let q = checked_noise(&model.noise(&state.mean, u), "process noise Q")?;
     let f = model.jacobian(&state.mean, u);
     let mean = model.normalize_state(&model.predict(&state.mean, u));
-    checked_state(mean, &symmetrize(&(f * state.cov * f.transpose() + q)))
+    checked_state(mean, &(f * state.cov * f.transpose() + q))
 }
 
 /// The EKF update with measurement `z` through `model`; see [`Update`] for what it reports.
@@ -43,7 +42,7 @@ pub fn ekf_update<const N: usize, const M: usize, Me: MeasurementModel<N, M>>(
     let r = checked_noise(&model.noise(), "measurement noise R")?;
     let h = model.jacobian(&state.mean);
     let nu = model.residual(z, &model.predict(&state.mean));
-    let s = symmetrize(&(h * state.cov * h.transpose() + r));
+    let s = crate::uncertainty::covariance::symmetrize(&(h * state.cov * h.transpose() + r));
     let (chol, nis) = innovation_statistics(&nu, &s)?;
     // K = P Hᵀ S⁻¹ = (S⁻¹ H P)ᵀ, S and P symmetric.
     let gain = chol.solve(&(h * state.cov)).transpose();

@@ -18,6 +18,7 @@
 //!
 //! [`Gaussian`]: crate::uncertainty::Gaussian
 
+mod chol;
 pub mod consistency;
 pub mod ekf;
 pub mod kf;

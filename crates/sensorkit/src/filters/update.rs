@@ -10,11 +10,12 @@
 //! semidefinite under round-off and under a suboptimal gain; the short form does neither. The
 //! short form is public only so that this can be shown (see the tests).
 
+use super::chol::SmallCholesky;
 use crate::error::{Error, Result};
 use crate::uncertainty::chi2_quantile;
-use crate::uncertainty::covariance::{cholesky, symmetrize, validate_covariance};
+use crate::uncertainty::covariance::{cholesky, symmetrize, validate_covariance, SYMMETRY_TOLERANCE};
 use crate::uncertainty::Gaussian;
-use nalgebra::{Cholesky, Const, SMatrix, SVector};
+use nalgebra::{SMatrix, SVector};
 
 /// Options of an update.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -88,16 +89,29 @@ pub fn general_gain_covariance<const N: usize, const M: usize>(
 pub(crate) fn innovation_statistics<const M: usize>(
     nu: &SVector<f64, M>,
     s: &SMatrix<f64, M, M>,
-) -> Result<(Cholesky<f64, Const<M>>, f64)> {
+) -> Result<(SmallCholesky<M>, f64)> {
     if !nu.iter().all(|v| v.is_finite()) {
         return Err(Error::invalid("innovation has a non-finite entry (measurement or prediction)"));
     }
-    let chol = cholesky(s, "innovation covariance S")?;
-    let nis = nu.dot(&chol.solve(nu));
+    let Some(chol) = SmallCholesky::new(s) else {
+        // The general routine names the failure (non-finite entry or not positive definite).
+        cholesky(s, "innovation covariance S")?;
+        return Err(Error::not_pd("innovation covariance S is not positive definite"));
+    };
+    let nis = chol.quadratic_form(nu);
     if !nis.is_finite() {
         return Err(Error::not_pd("innovation covariance S is numerically singular (NIS not finite)"));
     }
     Ok((chol, nis))
+}
+
+/// True when `a` is finite, symmetric within [`SYMMETRY_TOLERANCE`] and positive definite: the
+/// fast path of the checks below (a singular but valid matrix falls back to the general test).
+fn quickly_positive_definite<const N: usize>(a: &SMatrix<f64, N, N>) -> bool {
+    let scale = a.amax();
+    let asym =
+        (0..N).flat_map(|i| (0..i).map(move |j| (i, j))).fold(0.0f64, |m, (i, j)| m.max((a[(i, j)] - a[(j, i)]).abs()));
+    asym <= SYMMETRY_TOLERANCE * scale && SmallCholesky::new(a).is_some()
 }
 
 /// Checks a posterior: finite mean, and a finite, symmetric, positive semidefinite covariance
@@ -106,10 +120,18 @@ pub(crate) fn checked_state<const N: usize>(mean: SVector<f64, N>, cov: &SMatrix
     if !mean.iter().all(|v| v.is_finite()) {
         return Err(Error::invalid("filter state became non-finite"));
     }
-    Ok(Gaussian { mean, cov: validate_covariance(&symmetrize(cov), "P")? })
+    let cov = symmetrize(cov);
+    // Exactly symmetric now, so only the factorization is needed on the fast path.
+    if SmallCholesky::new(&cov).is_some() {
+        return Ok(Gaussian { mean, cov });
+    }
+    Ok(Gaussian { mean, cov: validate_covariance(&cov, "P")? })
 }
 
 /// Checks a noise covariance given by a model (finite, symmetric, positive semidefinite).
 pub(crate) fn checked_noise<const N: usize>(cov: &SMatrix<f64, N, N>, name: &str) -> Result<SMatrix<f64, N, N>> {
+    if quickly_positive_definite(cov) {
+        return Ok(symmetrize(cov));
+    }
     validate_covariance(cov, name)
 }
