@@ -17,6 +17,12 @@ struct Cli {
 enum Command {
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
+    /// Simulate a built-in scenario and write its sensor log with ground truth.
+    Simulate(commands::simulate::SimulateArgs),
+    /// Dead reckoning with covariance from encoders, odometry or controls.
+    Odometry(commands::odometry::OdometryArgs),
+    /// Converts any supported log to JSON Lines.
+    Convert(commands::convert::ConvertArgs),
     /// Map-based localization (EKF or UKF) against a known map.
     Localize(commands::localize::LocalizeArgs),
     /// Trajectory error: ATE or RPE against a reference.
@@ -28,6 +34,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pose(args) => commands::pose::run(args),
+        Command::Simulate(args) => commands::simulate::run(args),
+        Command::Odometry(args) => commands::odometry::run(args),
+        Command::Convert(args) => commands::convert::run(args),
         Command::Localize(args) => commands::localize::run(args),
         Command::Eval(args) => commands::eval::run(args),
         // ---- dispatch ----

@@ -28,13 +28,16 @@
 //! ```
 
 pub mod angle;
+pub mod cloud;
 pub mod error;
 pub mod eval;
 pub mod filters;
 pub mod geometry;
 pub mod localization;
+pub mod laser;
 pub mod log;
 pub mod numdiff;
+pub mod odometry;
 pub mod plot;
 pub mod report;
 pub mod robust;

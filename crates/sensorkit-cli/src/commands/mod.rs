@@ -1,8 +1,11 @@
 //! Subcommands and the helpers they share: argument parsing, JSON output, exit codes.
 
+pub mod convert;
+pub mod odometry;
 pub mod eval;
 pub mod localize;
 pub mod pose;
+pub mod simulate;
 
 use serde_json::Value;
 use std::fmt;
