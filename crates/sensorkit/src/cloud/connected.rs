@@ -56,9 +56,9 @@ pub fn largest_connected_subset(points: &[[f32; 3]], indices: &[usize], radius: 
         }
     }
     let mut sizes = vec![0usize; counts.len()];
-    for s in 0..counts.len() {
+    for (s, &count) in counts.iter().enumerate() {
         let r = find(&mut parent, s);
-        sizes[r] += counts[s];
+        sizes[r] += count;
     }
     let Some(best) = (0..sizes.len()).max_by(|&a, &b| sizes[a].cmp(&sizes[b]).then(b.cmp(&a))) else {
         return Vec::new();

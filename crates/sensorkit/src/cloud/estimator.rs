@@ -54,7 +54,12 @@ fn score_block(xs: &[f32], ys: &[f32], zs: &[f32], coefs: &[[f32; 4]], t: f32, m
             count += u32::from(r.abs() <= t);
         }
         o.0 += count as usize;
-        if msac {
+    }
+    if !msac {
+        return;
+    }
+    for (c, o) in coefs.iter().zip(out.iter_mut()) {
+        {
             // Eight interleaved partial sums: vectorizable and in a fixed order.
             let mut acc = [0f32; 8];
             let full = n / 8 * 8;
@@ -172,7 +177,8 @@ mod tests {
     #[test]
     fn batched_kernel_counts_exactly_what_the_residual_says() {
         // 1000 points straddling z = −1 at distances that include the threshold itself.
-        let pts: Vec<[f32; 3]> = (0..1000).map(|i| [i as f32 * 0.01, 0.5, -1.0 + (i % 41) as f32 * 0.0005 - 0.01]).collect();
+        let pts: Vec<[f32; 3]> =
+            (0..1000).map(|i| [i as f32 * 0.01, 0.5, -1.0 + (i % 41) as f32 * 0.0005 - 0.01]).collect();
         let est = CloudPlaneEstimator;
         let models = [
             Plane3::new(Vector3::new(0.0, 0.0, 1.0), 1.0).unwrap(),
@@ -188,6 +194,6 @@ mod tests {
                 assert!((s.cost - cost).abs() <= 1e-6 * cost.max(1e-12), "{} vs {cost}", s.cost);
             }
         }
-        assert_eq!(threshold32(0.01) as f64 <= 0.01, true);
+        assert!(f64::from(threshold32(0.01)) <= 0.01 && f64::from(threshold32(0.01) * 1.000_001) > 0.01);
     }
 }

@@ -161,7 +161,7 @@ pub fn extract_planes<R: Rng + ?Sized>(
         remaining.truncate(keep);
         subset.truncate(keep);
     }
-    planes.sort_by(|a, b| b.inliers.len().cmp(&a.inliers.len()));
+    planes.sort_by_key(|p| std::cmp::Reverse(p.inliers.len()));
     let mut labels = vec![-1i32; cloud.len()];
     for (k, p) in planes.iter().enumerate() {
         for &i in &p.inliers {

@@ -7,6 +7,7 @@ pub(crate) struct VoxelTable {
     keys: Vec<[i64; 3]>,
     table: Vec<u32>,
     mask: usize,
+    bits: u32,
 }
 
 const EMPTY: u32 = u32::MAX;
@@ -15,19 +16,25 @@ impl VoxelTable {
     /// A table for up to `capacity` distinct voxels.
     pub(crate) fn with_capacity(capacity: usize) -> Self {
         let size = (capacity.max(8) * 2).next_power_of_two();
-        VoxelTable { keys: Vec::with_capacity(capacity), table: vec![EMPTY; size], mask: size - 1 }
+        VoxelTable {
+            keys: Vec::with_capacity(capacity),
+            table: vec![EMPTY; size],
+            mask: size - 1,
+            bits: size.trailing_zeros(),
+        }
     }
 
-    fn hash(key: &[i64; 3]) -> usize {
+    fn hash(&self, key: &[i64; 3]) -> usize {
         let h = (key[0] as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ (key[1] as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
-            ^ (key[2] as u64).wrapping_mul(0x1656_67B1_9E37_79F9);
-        (h ^ (h >> 29)) as usize
+            ^ (key[1] as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F).rotate_left(21)
+            ^ (key[2] as u64).wrapping_mul(0x1656_67B1_9E37_79F9).rotate_left(42);
+        // Multiplicative hashing: the high bits are the well-mixed ones.
+        (h.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - self.bits)) as usize
     }
 
     /// The slot of `key`, inserting it when new.
     pub(crate) fn slot(&mut self, key: [i64; 3]) -> usize {
-        let mut i = Self::hash(&key) & self.mask;
+        let mut i = self.hash(&key);
         loop {
             let s = self.table[i];
             if s == EMPTY {
@@ -48,7 +55,7 @@ impl VoxelTable {
 
     /// The slot of `key` when present.
     pub(crate) fn get(&self, key: &[i64; 3]) -> Option<usize> {
-        let mut i = Self::hash(key) & self.mask;
+        let mut i = self.hash(key);
         loop {
             let s = self.table[i];
             if s == EMPTY {
@@ -70,8 +77,9 @@ impl VoxelTable {
         let size = self.table.len() * 2;
         self.table = vec![EMPTY; size];
         self.mask = size - 1;
+        self.bits = size.trailing_zeros();
         for (s, key) in self.keys.iter().enumerate() {
-            let mut i = Self::hash(key) & self.mask;
+            let mut i = self.hash(key);
             while self.table[i] != EMPTY {
                 i = (i + 1) & self.mask;
             }
@@ -113,9 +121,15 @@ pub fn voxel_downsample(points: &[[f32; 3]], leaf: f64) -> Result<Vec<[f32; 3]>>
     let inv = 1.0 / leaf;
     let mut table = VoxelTable::with_capacity(points.len() / 8 + 16);
     let mut sums: Vec<[f64; 4]> = Vec::new();
+    // Neighbouring points (scan order of an organized cloud) often share a cell.
+    let mut last: Option<([i64; 3], usize)> = None;
     for p in points {
         let Some(key) = voxel_key(p, inv) else { continue };
-        let s = table.slot(key);
+        let s = match last {
+            Some((k, s)) if k == key => s,
+            _ => table.slot(key),
+        };
+        last = Some((key, s));
         if s == sums.len() {
             sums.push([0.0; 4]);
         }

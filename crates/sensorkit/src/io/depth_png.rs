@@ -1,0 +1,62 @@
+//! 16-bit PNG depth images (TUM RGB-D, OpenNI, Kinect), through the `image` crate.
+
+use crate::cloud::DepthImage;
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// Reads a single-channel 16-bit PNG as a [`DepthImage`] of raw values (0 = no measurement).
+///
+/// Any other pixel format is an [`Error::Parse`], because an 8-bit or colour image cannot hold
+/// depth.
+pub fn read_depth_png(path: &Path) -> Result<DepthImage> {
+    let reader = image::ImageReader::open(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
+    let img =
+        reader.with_guessed_format().map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?.decode().map_err(
+            |e| Error::Parse { path: path.to_path_buf(), line: 0, message: format!("cannot decode image: {e}") },
+        )?;
+    match img {
+        image::DynamicImage::ImageLuma16(buf) => {
+            let (w, h) = buf.dimensions();
+            Ok(DepthImage { width: w as usize, height: h as usize, data: buf.into_raw() })
+        }
+        other => Err(Error::Parse {
+            path: path.to_path_buf(),
+            line: 0,
+            message: format!("expected a 16-bit single-channel depth PNG, found {:?}", other.color()),
+        }),
+    }
+}
+
+/// Writes a [`DepthImage`] as a 16-bit grayscale PNG.
+pub fn write_depth_png(path: &Path, depth: &DepthImage) -> Result<()> {
+    let buf = image::ImageBuffer::<image::Luma<u16>, _>::from_raw(
+        depth.width as u32,
+        depth.height as u32,
+        depth.data.clone(),
+    )
+    .ok_or_else(|| Error::invalid("depth image data does not match its size"))?;
+    buf.save(path).map_err(|e| Error::Parse {
+        path: path.to_path_buf(),
+        line: 0,
+        message: format!("cannot write PNG: {e}"),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn depth_png_round_trips_and_an_8_bit_png_is_refused() {
+        let dir = std::env::temp_dir().join(format!("sensorkit-png-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let depth = DepthImage { width: 3, height: 2, data: vec![0, 1000, 65535, 5000, 1, 2] };
+        let path = dir.join("d.png");
+        write_depth_png(&path, &depth).unwrap();
+        assert_eq!(read_depth_png(&path).unwrap(), depth);
+        let gray = image::GrayImage::from_raw(2, 1, vec![1, 2]).unwrap();
+        let p8 = dir.join("g.png");
+        gray.save(&p8).unwrap();
+        assert!(matches!(read_depth_png(&p8), Err(Error::Parse { .. })));
+    }
+}
