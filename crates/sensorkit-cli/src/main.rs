@@ -17,6 +17,8 @@ struct Cli {
 enum Command {
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
+    /// RANSAC planes from a PCD, PLY, KITTI .bin cloud or a 16-bit depth PNG.
+    Planes(commands::planes::PlanesArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -24,6 +26,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pose(args) => commands::pose::run(args),
+        Command::Planes(args) => commands::planes::run(args),
         // ---- dispatch ----
     };
     match result {
