@@ -10,7 +10,7 @@ fn sensorkit(args: &[&str]) -> std::process::Output {
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sensorkit-planes-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(&dir).expect("temp dir");
     dir.join(name)
 }
 
