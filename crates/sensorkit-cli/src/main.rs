@@ -27,6 +27,8 @@ enum Command {
     Localize(commands::localize::LocalizeArgs),
     /// Trajectory error: ATE or RPE against a reference.
     Eval(commands::eval::EvalArgs),
+    /// RANSAC planes from a PCD, PLY, KITTI .bin cloud or a 16-bit depth PNG.
+    Planes(commands::planes::PlanesArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -39,6 +41,7 @@ fn main() -> ExitCode {
         Command::Convert(args) => commands::convert::run(args),
         Command::Localize(args) => commands::localize::run(args),
         Command::Eval(args) => commands::eval::run(args),
+        Command::Planes(args) => commands::planes::run(args),
         // ---- dispatch ----
     };
     match result {

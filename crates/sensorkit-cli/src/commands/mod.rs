@@ -4,6 +4,7 @@ pub mod convert;
 pub mod odometry;
 pub mod eval;
 pub mod localize;
+pub mod planes;
 pub mod pose;
 pub mod simulate;
 
