@@ -17,6 +17,8 @@ struct Cli {
 enum Command {
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
+    /// Line extraction on every laser scan of a log, with optional evaluation.
+    Lines(commands::lines::LinesArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -24,6 +26,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pose(args) => commands::pose::run(args),
+        Command::Lines(args) => commands::lines::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -1,5 +1,6 @@
 //! Subcommands and the helpers they share: argument parsing, JSON output, exit codes.
 
+pub mod lines;
 pub mod pose;
 
 use serde_json::Value;

@@ -1,0 +1,301 @@
+//! `sensorkit lines LOG --method M [--evaluate --scenario NAME] [--out FILE] [--plot DIR]`.
+
+use super::{CliError, CliResult};
+use clap::{Args, ValueEnum};
+use sensorkit::geometry::{Point2, Pose2, Segment2};
+use sensorkit::io::carmen::{read_carmen, CarmenOptions};
+use sensorkit::io::jsonl::{matrix_json, read_log, LogReadOptions};
+use sensorkit::laser::evaluate::{office_room, score_scan, visible_walls, EvaluationSummary, ScanScore, ScoreParams};
+use sensorkit::laser::lines::{extract_lines, LineExtraction, LineExtractionParams, LineMethod};
+use sensorkit::laser::{LaserPreset, LaserScan};
+use sensorkit::log::{Record, Stamped};
+use sensorkit::plot::{Color, Style, SvgPlot};
+use serde_json::{json, Value};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The extraction method on the command line.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum MethodArg {
+    /// Split-and-merge (the course's method).
+    SplitMerge,
+    /// Incremental line tracking.
+    Incremental,
+    /// Sliding-window line regression.
+    Regression,
+    /// Sequential RANSAC.
+    Ransac,
+    /// Hough transform.
+    Hough,
+}
+
+impl MethodArg {
+    fn method(self) -> LineMethod {
+        match self {
+            MethodArg::SplitMerge => LineMethod::SplitAndMerge,
+            MethodArg::Incremental => LineMethod::Incremental,
+            MethodArg::Regression => LineMethod::Regression,
+            MethodArg::Ransac => LineMethod::Ransac,
+            MethodArg::Hough => LineMethod::Hough,
+        }
+    }
+}
+
+/// Arguments of `sensorkit lines`.
+#[derive(Args, Debug)]
+#[command(after_help = "Examples:
+  sensorkit lines scans.jsonl --method split-merge --out lines.jsonl
+  sensorkit lines intel-corrected.log.gz --method hough --plot figures/
+  sensorkit lines office.jsonl --evaluate --scenario office-room
+
+LOG is a JSON Lines log (.jsonl, .jsonl.gz) or a CARMEN log (.log, .clf, .gz). Prints one JSON
+line per scan, {\"t\", \"lines\": [{\"rho\", \"alpha\", \"cov\", \"start\", \"end\", \"points\"}]}, in the
+scan's sensor frame.
+
+--evaluate scores the lines against the ground-truth walls of a simulated log and prints a
+Markdown table (scans/s, TP, FP, σΔρ, σΔα, missed walls) for the given method, or for all five
+without --method. Logs do not name their world, so --scenario names it: office-room (the
+peer-benchmark room) or a built-in simulator scenario. The sensor pose is the log's `truth` pose
+at the scan time composed with the scan's sensor_pose. With --out, the summary is written as JSON.")]
+pub struct LinesArgs {
+    /// The log.
+    log: PathBuf,
+    /// Extraction method (all five with --evaluate when omitted).
+    #[arg(long, value_enum)]
+    method: Option<MethodArg>,
+    /// Score against ground truth (needs --scenario and `truth` records).
+    #[arg(long)]
+    evaluate: bool,
+    /// The simulated world of the log, for --evaluate.
+    #[arg(long)]
+    scenario: Option<String>,
+    /// Write the output to this file instead of stdout.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write an SVG figure of each of the first --plot-scans scans with its lines into DIR.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Number of scans to plot with --plot.
+    #[arg(long, default_value_t = 5)]
+    plot_scans: usize,
+    /// Use every k-th scan only.
+    #[arg(long, default_value_t = 1)]
+    every: usize,
+}
+
+/// Reads the scans (with their times) and the truth poses of a log.
+fn load(path: &Path) -> Result<Vec<Stamped>, CliError> {
+    let name = path.to_string_lossy().to_lowercase();
+    let records = if name.ends_with(".jsonl") || name.ends_with(".jsonl.gz") {
+        let log = read_log(path, &LogReadOptions::default())?;
+        for w in &log.warnings {
+            eprintln!("warning: {w}");
+        }
+        log.records
+    } else if name.ends_with(".log") || name.ends_with(".clf") || name.ends_with(".log.gz") || name.ends_with(".clf.gz")
+    {
+        read_carmen(path, &CarmenOptions::default())?.records
+    } else {
+        return Err(CliError::Usage(format!(
+            "{}: unknown log format (expected .jsonl, .jsonl.gz, or CARMEN .log, .clf, .gz)",
+            path.display()
+        )));
+    };
+    Ok(records)
+}
+
+/// The walls of a named world.
+fn scenario_walls(name: &str) -> Result<Vec<Segment2>, CliError> {
+    match name {
+        "office-room" => Ok(office_room()),
+        other => Err(CliError::Usage(format!("unknown --scenario \"{other}\" (known: office-room)"))),
+    }
+}
+
+fn point_json(p: &Point2) -> Value {
+    json!([p.x, p.y])
+}
+
+/// The JSON line of one scan's extraction.
+pub fn lines_json(t: f64, r: &LineExtraction) -> Value {
+    let lines: Vec<Value> = r
+        .segments
+        .iter()
+        .map(|s| {
+            json!({
+                "rho": s.line.rho, "alpha": s.line.alpha, "cov": matrix_json(&s.cov),
+                "start": point_json(&s.start), "end": point_json(&s.end), "points": s.indices.len(),
+            })
+        })
+        .collect();
+    json!({ "t": t, "lines": lines })
+}
+
+/// The preset that describes a scan's geometry, for the noise-free ray cast of the evaluation.
+fn geometry_of(scan: &LaserScan) -> LaserPreset {
+    LaserPreset {
+        name: "log",
+        beams: scan.ranges.len(),
+        angle_min: scan.angle_min,
+        angle_increment: scan.angle_increment,
+        range_min: scan.range_min,
+        range_max: scan.range_max,
+        range_sigma: 0.0,
+        bearing_sigma: 0.0,
+        range_resolution: 0.0,
+        scan_rate_hz: 0.0,
+    }
+}
+
+fn plot_scan(dir: &Path, k: usize, scan: &LaserScan, r: &LineExtraction) -> CliResult {
+    let pts: Vec<Point2> = scan.points_in_sensor().points.iter().map(|p| p.point).collect();
+    let mut plot = SvgPlot::new(640.0, 480.0);
+    plot.set_title(&format!("scan {k}: {} lines", r.segments.len()))
+        .add_points(&pts, 1.5, Style::fill(Color::GREY))
+        .add_pose(&Pose2::identity(), 0.3, Style::stroke(Color::BLACK));
+    for (i, s) in r.segments.iter().enumerate() {
+        plot.add_segment(&Segment2::new(s.start, s.end), Style::stroke(Color::palette(i)).with_width(2.0));
+    }
+    plot.write(&dir.join(format!("scan_{k:05}.svg"))).map_err(CliError::from)
+}
+
+/// Runs the extraction (and the evaluation).
+pub fn run(args: LinesArgs) -> CliResult {
+    if args.every == 0 {
+        return Err(CliError::Usage("--every must be at least 1".into()));
+    }
+    if args.method.is_none() && !args.evaluate {
+        return Err(CliError::Usage(
+            "--method is required (split-merge, incremental, regression, ransac, hough)".into(),
+        ));
+    }
+    let walls = match (args.evaluate, &args.scenario) {
+        (true, Some(name)) => Some(scenario_walls(name)?),
+        (true, None) => return Err(CliError::Usage("--evaluate needs --scenario NAME (e.g. office-room)".into())),
+        (false, _) => None,
+    };
+    let records = load(&args.log)?;
+    // Scans with the latest truth pose at or before them.
+    let mut scans: Vec<(f64, &LaserScan, Option<Pose2>)> = Vec::new();
+    let mut truth: Option<Pose2> = None;
+    for s in &records {
+        match &s.record {
+            Record::Truth { pose } => truth = Some(*pose),
+            Record::Scan(scan) => scans.push((s.t, scan, truth)),
+            _ => {}
+        }
+    }
+    // A truth record written right after its scan, at the same time, belongs to it.
+    let mut truth_at: Vec<Option<Pose2>> = scans.iter().map(|s| s.2).collect();
+    let mut next_truth: Option<(f64, Pose2)> = None;
+    let mut k = scans.len();
+    for s in records.iter().rev() {
+        match &s.record {
+            Record::Truth { pose } => next_truth = Some((s.t, *pose)),
+            Record::Scan(_) => {
+                k -= 1;
+                if let Some((_, p)) = next_truth.filter(|(t, _)| *t == s.t) {
+                    truth_at[k] = Some(p);
+                }
+            }
+            _ => {}
+        }
+    }
+    let selected: Vec<usize> = (0..scans.len()).step_by(args.every).collect();
+    if let Some(dir) = &args.plot {
+        std::fs::create_dir_all(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
+    }
+    let methods: Vec<LineMethod> = match args.method {
+        Some(m) => vec![m.method()],
+        None => LineMethod::ALL.to_vec(),
+    };
+    if let Some(walls) = walls {
+        return evaluate(&args, &methods, &walls, &scans, &truth_at, &selected);
+    }
+    let params = LineExtractionParams { method: methods[0], ..Default::default() };
+    let mut out: Box<dyn Write> = match &args.out {
+        Some(p) => Box::new(std::io::BufWriter::new(
+            std::fs::File::create(p).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?,
+        )),
+        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    };
+    for (n, &i) in selected.iter().enumerate() {
+        let (t, scan, _) = scans[i];
+        let r = extract_lines(scan, &params);
+        writeln!(out, "{}", lines_json(t, &r)).map_err(|e| CliError::Input(format!("output: {e}")))?;
+        if let (Some(dir), true) = (&args.plot, n < args.plot_scans) {
+            plot_scan(dir, i, scan, &r)?;
+        }
+    }
+    out.flush().map_err(|e| CliError::Input(format!("output: {e}")))
+}
+
+fn evaluate(
+    args: &LinesArgs,
+    methods: &[LineMethod],
+    walls: &[Segment2],
+    scans: &[(f64, &LaserScan, Option<Pose2>)],
+    truth_at: &[Option<Pose2>],
+    selected: &[usize],
+) -> CliResult {
+    let usable: Vec<usize> = selected.iter().copied().filter(|&i| truth_at[i].is_some()).collect();
+    if usable.is_empty() {
+        return Err(CliError::Input(format!("{}: no scan has a truth pose to evaluate against", args.log.display())));
+    }
+    let score_params = ScoreParams::default();
+    let visible: Vec<_> = usable
+        .iter()
+        .map(|&i| {
+            let (_, scan, _) = scans[i];
+            let pose = truth_at[i].unwrap_or_else(Pose2::identity).compose(&scan.sensor_pose);
+            visible_walls(walls, &geometry_of(scan), &pose)
+        })
+        .collect();
+    let mut table = String::from(
+        "| method | scans | scans/s | TP | FP | FP rate | σΔρ (mm) | σΔα (°) | missed walls |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let mut rows = Vec::new();
+    for &m in methods {
+        let params = LineExtractionParams { method: m, ..Default::default() };
+        let mut scores: Vec<ScanScore> = Vec::with_capacity(usable.len());
+        let mut seconds = 0.0;
+        for (n, &i) in usable.iter().enumerate() {
+            let scan = scans[i].1;
+            let t0 = Instant::now();
+            let r = extract_lines(scan, &params);
+            seconds += t0.elapsed().as_secs_f64();
+            scores.push(score_scan(&r.segments, &visible[n], &score_params));
+            if let (Some(dir), true) = (&args.plot, n < args.plot_scans && methods.len() == 1) {
+                plot_scan(dir, i, scan, &r)?;
+            }
+        }
+        let s = EvaluationSummary::from_scores(&scores, seconds);
+        table += &format!(
+            "| {} | {} | {:.0} | {} | {} | {:.2}% | {:.1} | {:.3} | {:.2}% ({} of {}) |\n",
+            m.name(),
+            s.scans,
+            s.scans_per_second(),
+            s.true_positives,
+            s.false_positives,
+            100.0 * s.false_positive_rate(),
+            1000.0 * s.sigma_drho,
+            s.sigma_dalpha.to_degrees(),
+            100.0 * s.missed_rate(),
+            s.missed_walls,
+            s.eligible_walls
+        );
+        rows.push(json!({
+            "method": m.name(), "scans": s.scans, "scans_per_second": s.scans_per_second(),
+            "true_positives": s.true_positives, "false_positives": s.false_positives,
+            "false_positive_rate": s.false_positive_rate(), "sigma_drho": s.sigma_drho,
+            "sigma_dalpha": s.sigma_dalpha, "eligible_walls": s.eligible_walls,
+            "missed_walls": s.missed_walls, "missed_rate": s.missed_rate(),
+        }));
+    }
+    print!("{table}");
+    if let Some(p) = &args.out {
+        super::emit_json(&json!({ "log": args.log.display().to_string(), "methods": rows }), Some(p))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,86 @@
+//! The `sensorkit lines` command: output format, evaluation, exit codes.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_sensorkit"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sensorkit-lines-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+/// A log with one scan of the wall x = 2 (and its truth pose at the origin).
+fn wall_log() -> PathBuf {
+    let beams = 181;
+    let ranges: Vec<String> = (0..beams)
+        .map(|i| {
+            let phi = -std::f64::consts::FRAC_PI_2 + i as f64 * std::f64::consts::PI / 180.0;
+            if phi.abs() < 0.8 {
+                format!("{}", 2.0 / phi.cos())
+            } else {
+                "null".into()
+            }
+        })
+        .collect();
+    let text = format!(
+        "{{\"t\":0.0,\"type\":\"truth\",\"pose\":[0,0,0]}}\n{{\"t\":0.0,\"type\":\"scan\",\"angle_min\":{},\"angle_increment\":{},\"range_min\":0.1,\"range_max\":8.0,\"ranges\":[{}]}}\n",
+        -std::f64::consts::FRAC_PI_2,
+        std::f64::consts::PI / 180.0,
+        ranges.join(",")
+    );
+    let p = tmp("wall.jsonl");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn lines_prints_one_json_line_per_scan_for_every_method() {
+    let log = wall_log();
+    for m in ["split-merge", "incremental", "regression", "ransac", "hough"] {
+        let out = bin().args(["lines", log.to_str().unwrap(), "--method", m]).output().unwrap();
+        assert!(out.status.success(), "{m}: {}", String::from_utf8_lossy(&out.stderr));
+        let text = String::from_utf8(out.stdout).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 1);
+        let v: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+        let l = &v["lines"][0];
+        assert!((l["rho"].as_f64().unwrap() - 2.0).abs() < 1e-6, "{m}: {v}");
+        assert!(l["alpha"].as_f64().unwrap().abs() < 1e-6);
+        assert_eq!(l["cov"].as_array().unwrap().len(), 2);
+        assert!(l["points"].as_u64().unwrap() > 50 && l["start"].is_array() && l["end"].is_array());
+    }
+}
+
+#[test]
+fn lines_evaluate_prints_the_table_and_writes_the_summary() {
+    let log = wall_log();
+    let summary = tmp("summary.json");
+    let out = bin()
+        .args(["lines", log.to_str().unwrap(), "--evaluate", "--scenario", "office-room", "--out"])
+        .arg(&summary)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert!(table.contains("| split-merge |") && table.contains("| hough |"), "{table}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert_eq!(v["methods"].as_array().unwrap().len(), 5);
+}
+
+#[test]
+fn lines_exit_codes_follow_the_contract() {
+    let log = wall_log();
+    let usage = bin().args(["lines", log.to_str().unwrap()]).output().unwrap();
+    assert_eq!(usage.status.code(), Some(2), "no method");
+    let usage = bin().args(["lines", log.to_str().unwrap(), "--evaluate"]).output().unwrap();
+    assert_eq!(usage.status.code(), Some(2), "no scenario");
+    let bad = tmp("bad.jsonl");
+    std::fs::write(&bad, "{\"t\": 0, \"type\": \"scan\", \"ranges\": 3}\n").unwrap();
+    let input = bin().args(["lines", bad.to_str().unwrap(), "--method", "hough"]).output().unwrap();
+    assert_eq!(input.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&input.stderr).contains("bad.jsonl:1"));
+}
