@@ -1,4 +1,5 @@
 //! The `sensorkit lines` command: output format, evaluation, exit codes.
+#![allow(clippy::unwrap_used)] // helpers of the tests unwrap like the tests do
 
 use std::path::PathBuf;
 use std::process::Command;
