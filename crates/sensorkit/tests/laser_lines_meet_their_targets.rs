@@ -23,8 +23,8 @@ fn run(method: LineMethod, scans: usize, seed: u64) -> EvaluationSummary {
 
 #[test]
 fn split_and_merge_finds_98_percent_of_walls_with_at_most_1_percent_spurious_segments() {
-    // 200 scans. Seeds 1–6 and 2026 were checked by hand: missed 1.4–1.7%, spurious 0.5–1.1%
-    // (1000 scans: missed 1.5%, spurious 0.8%). The spurious rate of 200 scans (~1200 segments)
+    // 200 scans. Seeds 1–6 and 2026 were checked by hand: missed 1.1–1.6%, spurious 0.4–1.0%
+    // (1000 scans: missed 1.3%, spurious 0.7%). The spurious rate of 200 scans (~1200 segments)
     // has a binomial standard error of ~0.29% at 1%, so it is checked against 1% + 2 standard
     // errors; the missed rate is checked against the target itself.
     let seed = 2026;

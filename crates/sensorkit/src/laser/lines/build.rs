@@ -52,9 +52,10 @@ fn refine_boundaries(prep: &Prepared, candidates: &mut [Vec<usize>]) {
     let line = |c: &[usize]| {
         let mut m = Moments::default();
         c.iter().for_each(|&i| m.add(&prep.points[i].point));
-        m.line()
+        m.normal()
     };
-    let dist = |l: &crate::geometry::Line2, i: usize| l.signed_distance(&prep.points[i].point).abs();
+    let dist =
+        |l: &(f64, f64, f64), i: usize| (l.0 * prep.points[i].point.x + l.1 * prep.points[i].point.y - l.2).abs();
     for k in 1..candidates.len() {
         let (left, right) = candidates.split_at_mut(k);
         let (a, b) = (&mut left[k - 1], &mut right[0]);

@@ -51,6 +51,29 @@ impl Moments {
         self.sxy += p.x * p.y;
     }
 
+    /// The unit normal `n` and offset `c = n·centroid` of the TLS line, without trigonometry
+    /// (half-angle formulas), so that `|n·p − c|` is the distance of `p`; `None` as for
+    /// [`Moments::line`]. The normal is not flipped to make `c ≥ 0`.
+    pub fn normal(&self) -> Option<(f64, f64, f64)> {
+        if self.n < 2.0 {
+            return None;
+        }
+        let (mx, my) = (self.sx / self.n, self.sy / self.n);
+        let cxx = self.sxx - self.n * mx * mx;
+        let cyy = self.syy - self.n * my * my;
+        let cxy = self.sxy - self.n * mx * my;
+        let (num, den) = (-2.0 * cxy, cyy - cxx);
+        let h = num.hypot(den);
+        if !(h > 1e-12 * (cxx + cyy).max(1e-300)) || !h.is_finite() {
+            return None;
+        }
+        // α = ½ atan2(num, den): cos α = √((1 + den/h)/2), sin α = sign(num) √((1 − den/h)/2).
+        let c2 = den / h;
+        let c = (0.5 * (1.0 + c2)).max(0.0).sqrt();
+        let s = (0.5 * (1.0 - c2)).max(0.0).sqrt().copysign(if num == 0.0 { 1.0 } else { num });
+        Some((c, s, c * mx + s * my))
+    }
+
     /// The TLS line of the points so far, or `None` for fewer than two distinct points.
     pub fn line(&self) -> Option<Line2> {
         if self.n < 2.0 {
@@ -237,5 +260,9 @@ mod tests {
         let idx: Vec<usize> = (0..8).collect();
         let (a, b) = (m.line().unwrap(), fit_line(&pts, &idx).unwrap().line);
         assert!((a.rho - b.rho).abs() < 1e-9 && (a.alpha - b.alpha).abs() < 1e-9);
+        let (c, s, d) = m.normal().unwrap();
+        let signed = if d >= 0.0 { 1.0 } else { -1.0 };
+        assert!((c * signed - a.alpha.cos()).abs() < 1e-9 && (s * signed - a.alpha.sin()).abs() < 1e-9);
+        assert!((d.abs() - a.rho).abs() < 1e-9);
     }
 }

@@ -42,8 +42,8 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
             }
             let mut j = seed_end;
             while j < cluster.end {
-                match m.line() {
-                    Some(l) if l.signed_distance(&pts[j].point).abs() <= thr => {
+                match m.normal() {
+                    Some((c, s, d)) if (c * pts[j].point.x + s * pts[j].point.y - d).abs() <= thr => {
                         m.add(&pts[j].point);
                         j += 1;
                     }

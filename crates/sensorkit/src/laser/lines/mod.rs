@@ -172,7 +172,7 @@ pub struct LineExtractionParams {
     /// Shortest segment (m). Default 0.15 m.
     pub min_length: f64,
     /// Largest standard deviation of α (rad) of a kept segment: a segment whose orientation the
-    /// points do not fix to better than this (short, far, few points) is pruned. Default 1°.
+    /// points do not fix to better than this (short, far, few points) is pruned. Default 1.25°.
     pub max_alpha_sigma: f64,
     /// Largest standard deviation of ρ (m) of a kept segment, for the same reason: short
     /// segments far from the foot of the perpendicular have a poorly known ρ. Default 0.035 m.
@@ -204,7 +204,7 @@ impl Default for LineExtractionParams {
             remove_isolated: true,
             min_points: 6,
             min_length: 0.15,
-            max_alpha_sigma: 1f64.to_radians(),
+            max_alpha_sigma: 1.25f64.to_radians(),
             max_rho_sigma: 0.035,
             trim_fraction: 0.6,
             split_merge: Default::default(),

@@ -38,6 +38,8 @@ pub struct BreakRule {
     pub full_circle: bool,
     /// Gaps up to this (m) never break.
     pub min_gap: f64,
+    /// `sin(kΔφ) / sin(λ − kΔφ)` for beam gaps k = 0…7, precomputed.
+    pub factors: [f64; 8],
 }
 
 impl BreakRule {
@@ -59,12 +61,25 @@ impl BreakRule {
         } else {
             a.index - b.index
         };
-        let dphi = gap as f64 * self.angle_increment;
-        if !(dphi < self.lambda) {
+        let factor = match self.factors.get(gap) {
+            Some(&f) => f,
+            None => gap_factor(gap, self.angle_increment, self.lambda),
+        };
+        if !(factor.is_finite()) {
             return true;
         }
-        let limit = (a.range.min(b.range) * dphi.sin() / (self.lambda - dphi).sin() + self.noise).max(floor);
+        let limit = (a.range.min(b.range) * factor + self.noise).max(floor);
         (b.point - a.point).norm_squared() > limit * limit
+    }
+}
+
+/// `sin(kΔφ) / sin(λ − kΔφ)`, or +∞ when `kΔφ ≥ λ` (always a break).
+fn gap_factor(gap: usize, step: f64, lambda: f64) -> f64 {
+    let dphi = gap as f64 * step;
+    if dphi < lambda {
+        dphi.sin() / (lambda - dphi).sin()
+    } else {
+        f64::INFINITY
     }
 }
 
@@ -78,6 +93,7 @@ pub fn prepare(points: &ScanPoints, params: &LineExtractionParams) -> Prepared {
         noise: params.breakpoint_sigmas * points.range_sigma,
         full_circle: points.full_circle,
         min_gap: params.breakpoint_min_gap,
+        factors: std::array::from_fn(|k| gap_factor(k, points.angle_increment, params.breakpoint_lambda)),
     };
     let threshold = params.distance_threshold(points.range_sigma);
     let src = &points.points;
