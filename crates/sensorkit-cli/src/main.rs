@@ -19,6 +19,16 @@ enum Command {
     Pose(commands::pose::PoseArgs),
     /// Line extraction on every laser scan of a log, with optional evaluation.
     Lines(commands::lines::LinesArgs),
+    /// Simulate a built-in scenario and write its sensor log with ground truth.
+    Simulate(commands::simulate::SimulateArgs),
+    /// Dead reckoning with covariance from encoders, odometry or controls.
+    Odometry(commands::odometry::OdometryArgs),
+    /// Converts any supported log to JSON Lines.
+    Convert(commands::convert::ConvertArgs),
+    /// Map-based localization (EKF or UKF) against a known map.
+    Localize(commands::localize::LocalizeArgs),
+    /// Trajectory error: ATE or RPE against a reference.
+    Eval(commands::eval::EvalArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -27,6 +37,11 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Pose(args) => commands::pose::run(args),
         Command::Lines(args) => commands::lines::run(args),
+        Command::Simulate(args) => commands::simulate::run(args),
+        Command::Odometry(args) => commands::odometry::run(args),
+        Command::Convert(args) => commands::convert::run(args),
+        Command::Localize(args) => commands::localize::run(args),
+        Command::Eval(args) => commands::eval::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -1,6 +1,7 @@
 //! Quality on the peer benchmark's scans (`bench-peers/bench_line_extraction.py`): the same room,
 //! origin, field of view and noise, scored with the peer's rule (a line is a true positive when
 //! an unused wall line is within 5 cm and 2°), against the peer's published TP/FP per scan.
+#![allow(clippy::expect_used)] // a helper of the test
 
 use rand::SeedableRng;
 use sensorkit::angle::angle_diff;
@@ -17,7 +18,7 @@ fn peer_score(lines: &[sensorkit::geometry::Line2], origin: Pose2) -> (usize, us
         .map(|w| {
             let a = origin.inverse_transform_point(&w.start);
             let b = origin.inverse_transform_point(&w.end);
-            sensorkit::geometry::Line2::from_points(&a, &b).unwrap()
+            sensorkit::geometry::Line2::from_points(&a, &b).expect("walls have length")
         })
         .collect();
     let mut used = vec![false; truth.len()];

@@ -3,8 +3,9 @@
 use super::{CliError, CliResult};
 use clap::{Args, ValueEnum};
 use sensorkit::geometry::{Point2, Pose2, Segment2};
-use sensorkit::io::carmen::{read_carmen, CarmenOptions};
-use sensorkit::io::jsonl::{matrix_json, read_log, LogReadOptions};
+use sensorkit::io::carmen::{is_carmen_log, read_carmen, CarmenOptions};
+use sensorkit::io::jsonl::matrix_json;
+use sensorkit::io::{read_any_log, ReadOptions};
 use sensorkit::laser::evaluate::{office_room, score_scan, visible_walls, EvaluationSummary, ScanScore, ScoreParams};
 use sensorkit::laser::lines::{extract_lines, LineExtraction, LineExtractionParams, LineMethod};
 use sensorkit::laser::{LaserPreset, LaserScan};
@@ -49,7 +50,7 @@ impl MethodArg {
   sensorkit lines intel-corrected.log.gz --method hough --plot figures/
   sensorkit lines office.jsonl --evaluate --scenario office-room
 
-LOG is a JSON Lines log (.jsonl, .jsonl.gz) or a CARMEN log (.log, .clf, .gz). Prints one JSON
+LOG is any log sensorkit reads: JSON Lines, CARMEN (.log, .clf, .gz), MRPT text, BreezySLAM. Prints one JSON
 line per scan, {\"t\", \"lines\": [{\"rho\", \"alpha\", \"cov\", \"start\", \"end\", \"points\"}]}, in the
 scan's sensor frame.
 
@@ -84,25 +85,16 @@ pub struct LinesArgs {
     every: usize,
 }
 
-/// Reads the scans (with their times) and the truth poses of a log.
+/// Reads a log: CARMEN, or any format of [`sensorkit::io::read_any_log`].
 fn load(path: &Path) -> Result<Vec<Stamped>, CliError> {
-    let name = path.to_string_lossy().to_lowercase();
-    let records = if name.ends_with(".jsonl") || name.ends_with(".jsonl.gz") {
-        let log = read_log(path, &LogReadOptions::default())?;
-        for w in &log.warnings {
-            eprintln!("warning: {w}");
-        }
-        log.records
-    } else if name.ends_with(".log") || name.ends_with(".clf") || name.ends_with(".log.gz") || name.ends_with(".clf.gz")
-    {
-        read_carmen(path, &CarmenOptions::default())?.records
-    } else {
-        return Err(CliError::Usage(format!(
-            "{}: unknown log format (expected .jsonl, .jsonl.gz, or CARMEN .log, .clf, .gz)",
-            path.display()
-        )));
-    };
-    Ok(records)
+    if is_carmen_log(path)? {
+        return Ok(read_carmen(path, &CarmenOptions::default())?.records);
+    }
+    let log = read_any_log(path, &ReadOptions::default())?;
+    for w in &log.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(log.records)
 }
 
 /// The walls of a named world.

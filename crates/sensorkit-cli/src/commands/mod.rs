@@ -1,7 +1,12 @@
 //! Subcommands and the helpers they share: argument parsing, JSON output, exit codes.
 
+pub mod convert;
+pub mod eval;
 pub mod lines;
+pub mod localize;
+pub mod odometry;
 pub mod pose;
+pub mod simulate;
 
 use serde_json::Value;
 use std::fmt;

@@ -3,9 +3,18 @@
 //! Every reader reports the file and the line of a malformed record through
 //! [`crate::Error::Parse`]. Files ending in `.gz` are decompressed transparently.
 
+pub mod any;
+pub mod breezyslam;
 pub mod carmen;
 pub mod jsonl;
+pub mod map;
+pub mod mrpt;
+pub mod plaza;
+mod real_log;
 mod text;
 pub mod trajectory;
+pub mod victoria;
 
+pub use any::{detect_log_format, read_any_log, LogFormat};
+pub use real_log::ReadOptions;
 pub use text::{create_text, open_text, read_text_lines};

@@ -148,7 +148,7 @@ fn draw_sample<R: Rng + ?Sized>(rng: &mut R, len: usize, n: usize, out: &mut Vec
     }
 }
 
-/// Scores a batch of hypotheses (in parallel with the `parallel` feature; same numbers).
+/// Scores the non-degenerate hypotheses of a batch through [`Estimator::score_batch`].
 fn score_batch<E>(
     est: &E,
     models: &[Option<E::Model>],
@@ -161,16 +161,9 @@ where
     E::Point: Sync,
 {
     let msac = params.scoring == Scoring::Msac;
-    let one = |m: &Option<E::Model>| m.as_ref().map(|m| est.score(m, points, params.threshold, msac));
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        models.par_iter().map(one).collect()
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        models.iter().map(one).collect()
-    }
+    let valid: Vec<E::Model> = models.iter().flatten().cloned().collect();
+    let mut scores = est.score_batch(&valid, points, params.threshold, msac).into_iter();
+    models.iter().map(|m| m.as_ref().and_then(|_| scores.next())).collect()
 }
 
 /// Indices of the points within `threshold` of `model`.
