@@ -17,6 +17,8 @@ struct Cli {
 enum Command {
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
+    /// Line extraction on every laser scan of a log, with optional evaluation.
+    Lines(commands::lines::LinesArgs),
     /// Simulate a built-in scenario and write its sensor log with ground truth.
     Simulate(commands::simulate::SimulateArgs),
     /// Dead reckoning with covariance from encoders, odometry or controls.
@@ -36,6 +38,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pose(args) => commands::pose::run(args),
+        Command::Lines(args) => commands::lines::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Odometry(args) => commands::odometry::run(args),
         Command::Convert(args) => commands::convert::run(args),

@@ -1,10 +1,11 @@
 //! Subcommands and the helpers they share: argument parsing, JSON output, exit codes.
 
 pub mod convert;
-pub mod odometry;
 pub mod eval;
+pub mod lines;
 pub mod localize;
 pub mod planes;
+pub mod odometry;
 pub mod pose;
 pub mod simulate;
 

@@ -76,6 +76,23 @@ struct Reader<'a> {
     laser_offset: f64,
 }
 
+/// True when `path` looks like a CARMEN log: a `.clf` name, or a line starting with `FLASER`,
+/// `ROBOTLASER1` or `PARAM` among its first 500 lines.
+pub fn is_carmen_log(path: &Path) -> Result<bool> {
+    let name = path.file_name().map(|n| n.to_string_lossy().to_lowercase()).unwrap_or_default();
+    if name.strip_suffix(".gz").unwrap_or(&name).ends_with(".clf") {
+        return Ok(true);
+    }
+    for line in open_text(path)?.lines().take(500) {
+        let Ok(line) = line else { return Ok(false) };
+        let first = line.split_whitespace().next().unwrap_or("");
+        if matches!(first, "FLASER" | "ROBOTLASER1" | "PARAM") {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
 /// Reads a CARMEN log (`.gz` is decompressed).
 pub fn read_carmen(path: &Path, options: &CarmenOptions) -> Result<CarmenLog> {
     let reader = open_text(path)?;
