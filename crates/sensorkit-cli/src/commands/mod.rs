@@ -4,8 +4,8 @@ pub mod convert;
 pub mod eval;
 pub mod lines;
 pub mod localize;
-pub mod planes;
 pub mod odometry;
+pub mod planes;
 pub mod pose;
 pub mod simulate;
 
