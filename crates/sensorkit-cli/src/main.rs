@@ -17,6 +17,8 @@ struct Cli {
 enum Command {
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
+    /// Line extraction on every laser scan of a log, with optional evaluation.
+    Lines(commands::lines::LinesArgs),
     /// Simulate a built-in scenario and write its sensor log with ground truth.
     Simulate(commands::simulate::SimulateArgs),
     /// Dead reckoning with covariance from encoders, odometry or controls.
@@ -27,6 +29,8 @@ enum Command {
     Localize(commands::localize::LocalizeArgs),
     /// Trajectory error: ATE or RPE against a reference.
     Eval(commands::eval::EvalArgs),
+    /// RANSAC planes from a PCD, PLY, KITTI .bin cloud or a 16-bit depth PNG.
+    Planes(commands::planes::PlanesArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -34,11 +38,13 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pose(args) => commands::pose::run(args),
+        Command::Lines(args) => commands::lines::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Odometry(args) => commands::odometry::run(args),
         Command::Convert(args) => commands::convert::run(args),
         Command::Localize(args) => commands::localize::run(args),
         Command::Eval(args) => commands::eval::run(args),
+        Command::Planes(args) => commands::planes::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -5,10 +5,11 @@ use nalgebra::Matrix3;
 use rand_chacha::ChaCha8Rng;
 use sensorkit::angle::angle_diff;
 use sensorkit::geometry::{Point2, Pose2};
-use sensorkit::io::jsonl::write_log;
+use sensorkit::io::jsonl::{read_log, write_log, LogReadOptions};
 use sensorkit::log::{RangeObservation, Record, Stamped};
 use sensorkit::sim::{
-    corridor, office, scenario, simulate, RobotSimParams, Scenario, SimParams, SimSensor, World, SCENARIO_NAMES,
+    corridor, office, scenario, simulate, truth_trajectory, RobotSimParams, Scenario, SimParams, SimSensor, World,
+    SCENARIO_NAMES,
 };
 use sensorkit::uncertainty::{chi2_quantile, UncertainPose2};
 
@@ -56,6 +57,18 @@ fn the_same_seed_writes_the_same_bytes_and_another_seed_differs() {
 }
 
 #[test]
+fn a_written_log_reads_back_as_the_same_records() {
+    let log =
+        simulate(&office(), 2, &short(5.0, RobotSimParams { encoder_bits: Some(16), ..Default::default() })).unwrap();
+    let path = temp("roundtrip.jsonl.gz");
+    write_log(&path, &log).unwrap();
+    let back = read_log(&path, &LogReadOptions { strict: true }).unwrap();
+    let _ = std::fs::remove_file(&path);
+    assert!(back.warnings.is_empty() && back.unknown_records == 0);
+    assert_eq!(back.records, log, "JSON numbers round-trip exactly");
+}
+
+#[test]
 fn every_scenario_drives_through_all_its_waypoints_without_touching_a_wall() {
     for name in SCENARIO_NAMES {
         let sc = scenario(name).unwrap();
@@ -88,9 +101,9 @@ fn time_never_decreases_and_the_log_starts_with_robot_and_start() {
         assert_eq!(log[0].record.type_name(), "robot");
         assert_eq!(log[1].record.type_name(), "start");
         // 20 s at 10 Hz: 201 truth records, the last at exactly t = 20.
-        let path = truth(&log);
+        let path = truth_trajectory(&log).unwrap();
         assert_eq!(path.len(), 201);
-        assert_eq!(path.last().unwrap().0, 20.0);
+        assert_eq!(path.points.last().unwrap().t, 20.0);
     }
 }
 
@@ -148,6 +161,7 @@ fn zero_or_negative_wheelbase_or_diameter_is_an_error() {
     }
     assert!(simulate(&office(), 1, &short(-1.0, RobotSimParams::default())).is_err());
     assert!(simulate(&office(), 1, &short(f64::NAN, RobotSimParams::default())).is_err());
+    assert!(simulate(&office(), 1, &short(1e9, RobotSimParams::default())).is_err(), "too many steps");
 }
 
 /// A noiseless range to beacon 0 at the origin, every `period` seconds.
@@ -208,8 +222,8 @@ fn dead_reckon(log: &[Stamped]) -> UncertainPose2 {
         match &s.record {
             Record::Start { pose: p, .. } => pose = UncertainPose2::certain(*p),
             Record::Odometry { delta, cov } => {
-                let step = UncertainPose2::new(*delta, cov.unwrap_or_else(Matrix3::zeros)).unwrap();
-                pose = pose.compose(&step).unwrap();
+                let step = UncertainPose2::new(*delta, cov.unwrap_or_else(Matrix3::zeros)).expect("valid step");
+                pose = pose.compose(&step).expect("finite pose");
             }
             _ => {}
         }

@@ -54,7 +54,12 @@ fn score_block(xs: &[f32], ys: &[f32], zs: &[f32], coefs: &[[f32; 4]], t: f32, m
             count += u32::from(r.abs() <= t);
         }
         o.0 += count as usize;
-        if msac {
+    }
+    if !msac {
+        return;
+    }
+    for (c, o) in coefs.iter().zip(out.iter_mut()) {
+        {
             // Eight interleaved partial sums: vectorizable and in a fixed order.
             let mut acc = [0f32; 8];
             let full = n / 8 * 8;
@@ -189,6 +194,6 @@ mod tests {
                 assert!((s.cost - cost).abs() <= 1e-6 * cost.max(1e-12), "{} vs {cost}", s.cost);
             }
         }
-        assert_eq!(threshold32(0.01) as f64 <= 0.01, true);
+        assert!(f64::from(threshold32(0.01)) <= 0.01 && f64::from(threshold32(0.01) * 1.000_001) > 0.01);
     }
 }

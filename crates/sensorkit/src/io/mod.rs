@@ -6,10 +6,16 @@
 pub mod any;
 pub mod breezyslam;
 pub mod carmen;
+pub mod cloud_file;
+mod cloud_util;
+pub mod depth_png;
 pub mod jsonl;
+pub mod kitti;
 pub mod map;
 pub mod mrpt;
+pub mod pcd;
 pub mod plaza;
+pub mod ply;
 mod real_log;
 mod text;
 pub mod trajectory;
