@@ -252,3 +252,14 @@ fn malformed_lines_name_file_and_line_and_lenient_mode_counts_them() {
     let unknown = temp_file("unknown.txt", "hello world\n");
     assert!(read_any_log(&unknown, &ReadOptions::default()).is_err());
 }
+
+#[test]
+fn plaza_files_dispatch_to_the_plaza_reader() {
+    let Some(dir) = dataset("plaza-range-only-cmu") else { return };
+    let path = dir.join("Plaza1_DR.txt.gz");
+    assert_eq!(detect_log_format(&path).unwrap(), LogFormat::Plaza);
+    let log = read_any_log(&path, &ReadOptions::default()).unwrap();
+    // One odometry record per DR row (counted with zcat | grep -vc '^#').
+    assert_eq!(stats(&log.records).odometry, 9657);
+    assert!(log.records.iter().any(|r| matches!(r.record, Record::Truth { .. })));
+}
