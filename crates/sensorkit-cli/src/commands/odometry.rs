@@ -47,7 +47,7 @@ pub enum Format {
 /// Arguments of `sensorkit odometry`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit odometry exp1.dat.gz --out exp1.jsonl --plot exp1.svg --ellipse-every 50\n  sensorkit odometry intel_odom_scans.txt.gz --format tum --out intel.tum\n  sensorkit odometry sim.jsonl --model slide --source odometry\n\nLOG is a JSON Lines log or any supported real log (BreezySLAM .dat, MRPT text, Victoria Park).\nBy default the source is encoders, else odometry, else control, whichever the log has.\nWheel noise comes from the robot record's odometry_noise (default k = 1e-4 m²/m); odometry\nincrements without cov use the rotate-translate-rotate model. Prints the trajectory as JSON Lines\n{\"t\", \"pose\": [x, y, theta], \"cov\": 3×3} unless --out names a file. Exit 3 on bad input."
+    after_help = "Examples:\n  sensorkit odometry exp1.dat.gz --out exp1.jsonl --plot exp1.svg --ellipse-every 50\n  sensorkit odometry intel_odom_scans.txt.gz --format tum --out intel.tum\n  sensorkit odometry sim.jsonl --model slide --source odometry\n\nLOG is a JSON Lines log or any supported real log (BreezySLAM .dat, MRPT text, Victoria Park,\nCMU Plaza <log>_DR.txt.gz).\nBy default the source is encoders, else odometry, else control, whichever the log has.\nWheel noise comes from the robot record's odometry_noise (default k = 1e-4 m²/m); odometry\nincrements without cov use the rotate-translate-rotate model. Prints the trajectory as JSON Lines\n{\"t\", \"pose\": [x, y, theta], \"cov\": 3×3} unless --out names a file. Exit 3 on bad input."
 )]
 pub struct OdometryArgs {
     /// The log.
