@@ -7,8 +7,8 @@ use sensorkit::io::jsonl::{record_json, write_log};
 use sensorkit::log::{Record, Stamped};
 use sensorkit::plot::{Color, Style, SvgPlot};
 use sensorkit::sim::{
-    plot_world, scenario, simulate, CornerKind, LandmarkKind, RobotSimParams, SimParams, World, MAX_STEPS,
-    SCENARIO_NAMES,
+    plot_world, scenario, scenario_with_sensors, simulate, CornerKind, LandmarkKind, RobotSimParams, SimParams, World,
+    MAX_STEPS, SCENARIO_NAMES,
 };
 use serde_json::{json, Value};
 use std::io::Write;
@@ -51,6 +51,10 @@ pub struct SimulateArgs {
     /// Also write the scenario's ground-truth map (JSON, the map format of localize and slam).
     #[arg(long)]
     map: Option<PathBuf>,
+    /// Simulate only the robot (truth, encoders, odometry), without the scenario's default
+    /// sensors (office: laser + beacons; corridor: laser; park: range-bearing trees + beacons).
+    #[arg(long)]
+    no_sensors: bool,
     /// List the scenarios and exit.
     #[arg(long)]
     list: bool,
@@ -127,7 +131,7 @@ pub fn run(args: SimulateArgs) -> CliResult {
         return emit_json(&json!({ "scenarios": list }), None);
     }
     let name = args.scenario.as_deref().ok_or_else(|| CliError::Usage("--scenario NAME is needed".into()))?;
-    let sc = scenario(name).ok_or_else(|| unknown(name))?;
+    let sc = if args.no_sensors { scenario(name) } else { scenario_with_sensors(name) }.ok_or_else(|| unknown(name))?;
     let mut robot = if args.no_systematic {
         RobotSimParams::model_matched(RobotSimParams::default().k_left)
     } else {

@@ -18,6 +18,7 @@
 
 mod controller;
 mod features;
+mod landmark_sensor;
 mod laser_sensor;
 mod robot;
 mod scenario;
@@ -28,10 +29,11 @@ mod world;
 mod world_plot;
 
 pub use features::{Corner, CornerKind, PlaneKind, Wall, WorldPlane};
+pub use landmark_sensor::{BeaconRangeSensor, RangeBearingSensor};
 pub use laser_sensor::LaserSensor;
 pub use robot::RobotSimParams;
 pub use scenario::Scenario;
-pub use scenarios::{corridor, office, park, scenario, SCENARIO_NAMES};
+pub use scenarios::{corridor, default_sensors, office, park, scenario, scenario_with_sensors, SCENARIO_NAMES};
 pub use sensor::SimSensor;
 pub use simulate::{simulate, truth_trajectory, SimParams, MAX_STEPS};
 pub use world::{FreeSide, HitTarget, Landmark, LandmarkKind, ObstacleKind, Polygon, RayHit, World};

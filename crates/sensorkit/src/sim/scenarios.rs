@@ -3,9 +3,13 @@
 //! Their geometry is fixed in code (the park's trees come from a fixed internal seed), so a
 //! scenario is the same on every run; only the simulation seed changes the noise.
 
+use super::landmark_sensor::{BeaconRangeSensor, RangeBearingSensor};
+use super::laser_sensor::LaserSensor;
 use super::scenario::Scenario;
+use super::sensor::SimSensor;
 use super::world::{Landmark, LandmarkKind, ObstacleKind, Polygon, World};
 use crate::geometry::{Point2, Pose2, Segment2};
+use crate::laser::{LaserPreset, LmsStep};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -19,6 +23,32 @@ pub fn scenario(name: &str) -> Option<Scenario> {
         "corridor" => Some(corridor()),
         "park" => Some(park()),
         _ => None,
+    }
+}
+
+/// The built-in scenario called `name` with its default sensors (see [`default_sensors`]).
+pub fn scenario_with_sensors(name: &str) -> Option<Scenario> {
+    let mut sc = scenario(name)?;
+    sc.sensors = default_sensors(name);
+    Some(sc)
+}
+
+/// The sensors a built-in scenario carries by default:
+/// - `office`: a SICK LMS200 at 0.5° (361 beams) at 5 Hz, and range-only beacons at 2 Hz;
+/// - `corridor`: the same laser;
+/// - `park`: range-bearing to trees at 10 Hz and range-only beacons at 2 Hz.
+pub fn default_sensors(name: &str) -> Vec<Box<dyn SimSensor>> {
+    let laser = || {
+        let mut l = LaserSensor::new(LaserPreset::sick_lms200(LmsStep::HalfDegree));
+        l.period_s = 0.2;
+        Box::new(l) as Box<dyn SimSensor>
+    };
+    let beacons = || Box::new(BeaconRangeSensor::default()) as Box<dyn SimSensor>;
+    match name {
+        "office" => vec![laser(), beacons()],
+        "corridor" => vec![laser()],
+        "park" => vec![Box::new(RangeBearingSensor::default()), beacons()],
+        _ => Vec::new(),
     }
 }
 
