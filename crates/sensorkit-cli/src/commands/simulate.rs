@@ -7,10 +7,10 @@ use sensorkit::io::jsonl::{record_json, write_log};
 use sensorkit::log::{Record, Stamped};
 use sensorkit::plot::{Color, Style, SvgPlot};
 use sensorkit::sim::{
-    plot_world, scenario, scenario_with_sensors, simulate, CornerKind, LandmarkKind, RobotSimParams, SimParams, World,
+    ground_truth_map, plot_world, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, World,
     MAX_STEPS, SCENARIO_NAMES,
 };
-use serde_json::{json, Value};
+use serde_json::json;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -90,36 +90,6 @@ fn draw(path: &Path, name: &str, world: &World, log: &[Stamped]) -> CliResult {
     Ok(())
 }
 
-/// Ids of map lines start here, and ids of polygon corners at `CORNER_ID0`; trees and beacons
-/// keep their own ids (below 10 000 in the built-in scenarios).
-const LINE_ID0: usize = 10_000;
-const CORNER_ID0: usize = 20_000;
-
-/// The ground-truth map of a world: trees and marked corners as `point`s, beacons as `beacon`s,
-/// the distinct wall lines as `line`s `[rho, alpha]`, and the convex and concave polygon corners
-/// as `point`s, all with zero covariance.
-fn map_json(world: &World) -> Value {
-    let zero = json!([[0.0, 0.0], [0.0, 0.0]]);
-    let mut landmarks = Vec::new();
-    for l in &world.landmarks {
-        let kind = if l.kind == LandmarkKind::Beacon { "beacon" } else { "point" };
-        landmarks.push(json!({"id": l.id, "kind": kind, "mean": [l.position.x, l.position.y], "cov": zero}));
-    }
-    for (i, line) in world.wall_lines().iter().enumerate() {
-        landmarks.push(json!({"id": LINE_ID0 + i, "kind": "line", "mean": [line.rho, line.alpha], "cov": zero}));
-    }
-    let mut corners: Vec<Point2> = Vec::new();
-    for c in world.corners() {
-        if c.kind != CornerKind::WallEnd && !corners.iter().any(|p| (p - c.position).norm() < 1e-9) {
-            corners.push(c.position);
-        }
-    }
-    for (i, p) in corners.iter().enumerate() {
-        landmarks.push(json!({"id": CORNER_ID0 + i, "kind": "point", "mean": [p.x, p.y], "cov": zero}));
-    }
-    json!({ "landmarks": landmarks })
-}
-
 /// Runs the simulator.
 pub fn run(args: SimulateArgs) -> CliResult {
     if args.list {
@@ -172,9 +142,7 @@ pub fn run(args: SimulateArgs) -> CliResult {
         draw(p, name, &sc.world, &log)?;
     }
     if let Some(p) = &args.map {
-        let text = serde_json::to_string_pretty(&map_json(&sc.world))
-            .map_err(|e| CliError::Input(format!("cannot serialize the map: {e}")))?;
-        std::fs::write(p, text + "\n").map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?;
+        sensorkit::io::map::write_map(p, &ground_truth_map(&sc.world)?)?;
     }
     match &args.out {
         Some(path) => {

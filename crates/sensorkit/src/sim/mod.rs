@@ -18,6 +18,7 @@
 
 mod controller;
 mod features;
+mod ground_truth_map;
 mod landmark_sensor;
 mod laser_sensor;
 mod robot;
@@ -29,6 +30,7 @@ mod world;
 mod world_plot;
 
 pub use features::{Corner, CornerKind, PlaneKind, Wall, WorldPlane};
+pub use ground_truth_map::{ground_truth_map, CORNER_ID0, LINE_ID0};
 pub use landmark_sensor::{BeaconRangeSensor, RangeBearingSensor};
 pub use laser_sensor::LaserSensor;
 pub use robot::RobotSimParams;
