@@ -15,6 +15,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The main job: odometry, line features and localization on a log (default: a simulated office), with an HTML report.
+    Run(commands::run::RunArgs),
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
     /// Line extraction on every laser scan of a log, with optional evaluation.
@@ -37,6 +39,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Run(args) => commands::run::run(args),
         Command::Pose(args) => commands::pose::run(args),
         Command::Lines(args) => commands::lines::run(args),
         Command::Simulate(args) => commands::simulate::run(args),

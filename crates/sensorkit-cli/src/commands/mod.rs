@@ -7,6 +7,7 @@ pub mod localize;
 pub mod odometry;
 pub mod planes;
 pub mod pose;
+pub mod run;
 pub mod simulate;
 
 use serde_json::Value;
