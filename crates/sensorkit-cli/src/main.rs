@@ -1,5 +1,7 @@
 //! The `sensorkit` command line. Each subcommand lives in its own module under `commands/`.
 
+#![warn(clippy::unwrap_used)]
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 

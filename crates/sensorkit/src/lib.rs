@@ -27,6 +27,9 @@
 //! # Ok::<(), sensorkit::Error>(())
 //! ```
 
+// Library code never unwraps data-dependent values (tests, benches and examples may).
+#![warn(clippy::unwrap_used)]
+
 pub mod angle;
 pub mod cloud;
 pub mod error;
