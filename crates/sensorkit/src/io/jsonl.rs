@@ -279,7 +279,9 @@ pub fn record_json(s: &Stamped) -> Value {
                 .ranges
                 .iter()
                 .map(|&r| {
-                    // JSON has no infinities: "no return" (+∞) is written as a value above range_max.
+                    // JSON has no infinities: "no return" (+∞) is written as a value above range_max;
+                    // NaN and "too close" (−∞) are written as null, which INTERFACES.md reads as an
+                    // invalid reading (it has no separate too-close value): neither becomes a point.
                     if r == f64::INFINITY {
                         json!(scan.range_max + 1.0)
                     } else if r.is_finite() {

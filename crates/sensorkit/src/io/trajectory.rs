@@ -59,7 +59,7 @@ pub fn write_trajectory(path: &Path, trajectory: &Trajectory, format: Trajectory
 /// TUM poses are projected to the plane: the heading is the yaw of the quaternion.
 pub fn read_trajectory(path: &Path, format: Option<TrajectoryFormat>) -> Result<Trajectory> {
     let format = format.unwrap_or_else(|| TrajectoryFormat::from_path(path));
-    let mut points = Vec::new();
+    let mut points: Vec<TrajectoryPoint> = Vec::new();
     for (i, line) in open_text(path)?.lines().enumerate() {
         let lineno = i + 1;
         let perr = |message: String| Error::Parse { path: path.into(), line: lineno, message };
@@ -68,10 +68,17 @@ pub fn read_trajectory(path: &Path, format: Option<TrajectoryFormat>) -> Result<
         if text.is_empty() || text.starts_with('#') {
             continue;
         }
-        points.push(match format {
+        let p = match format {
             TrajectoryFormat::JsonLines => parse_json_point(text).map_err(perr)?,
             TrajectoryFormat::Tum => parse_tum_point(text).map_err(perr)?,
-        });
+        };
+        if !(p.t.is_finite() && p.pose.is_finite()) {
+            return Err(perr(format!("pose at t = {} is not finite", p.t)));
+        }
+        if let Some(prev) = points.last().filter(|prev| p.t < prev.t) {
+            return Err(perr(format!("time decreases from {} to {}", prev.t, p.t)));
+        }
+        points.push(p);
     }
     Trajectory::new(points).map_err(|e| Error::Parse { path: path.into(), line: 0, message: e.to_string() })
 }
@@ -99,7 +106,12 @@ fn parse_tum_point(text: &str) -> std::result::Result<TrajectoryPoint, String> {
         return Err(format!("a TUM line has 8 columns (t x y z qx qy qz qw), found {}", f.len()));
     }
     let (qx, qy, qz, qw) = (f[4], f[5], f[6], f[7]);
-    let yaw = (2.0 * (qw * qz + qx * qy)).atan2(1.0 - 2.0 * (qy * qy + qz * qz));
+    let norm2 = qw * qw + qx * qx + qy * qy + qz * qz;
+    if !(norm2 > 1e-12) {
+        return Err("the quaternion has zero norm".into());
+    }
+    // Scale-free form: correct for quaternions that are not exactly unit (few printed digits).
+    let yaw = (2.0 * (qw * qz + qx * qy)).atan2(qw * qw + qx * qx - qy * qy - qz * qz);
     Ok(TrajectoryPoint { t: f[0], pose: Pose2::new(f[1], f[2], yaw), cov: None })
 }
 
@@ -132,6 +144,13 @@ mod tests {
         std::fs::write(dir.join("bad.tum"), "0 1 2 0 0 0 0 1\n1 2 3\n").unwrap();
         let err = read_trajectory(&dir.join("bad.tum"), None).unwrap_err().to_string();
         assert!(err.contains("bad.tum:2"), "{err}");
+        std::fs::write(dir.join("late.tum"), "# comment\n1 0 0 0 0 0 0 1\n0.5 0 0 0 0 0 0 1\n").unwrap();
+        let err = read_trajectory(&dir.join("late.tum"), None).unwrap_err().to_string();
+        assert!(err.contains("late.tum:3") && err.contains("decreases"), "{err}");
+        // A quaternion that is not normalized still gives its yaw: (0, 0, 1, 1) is 90°.
+        std::fs::write(dir.join("q.tum"), "0 0 0 0 0 0 1 1\n").unwrap();
+        let yaw = read_trajectory(&dir.join("q.tum"), None).unwrap().points[0].pose.theta;
+        assert!((yaw - std::f64::consts::FRAC_PI_2).abs() < 1e-12, "{yaw}");
         std::fs::remove_dir_all(dir).ok();
     }
 }
