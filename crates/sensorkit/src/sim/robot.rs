@@ -19,7 +19,10 @@
 use crate::error::{ensure_finite, ensure_positive, Error, Result};
 use crate::geometry::Pose2;
 use crate::log::{OdometryNoise, RobotParams};
-use nalgebra::{Matrix2, Matrix3, Matrix3x2};
+use crate::odometry::differential::{
+    increment_from_motion, increment_with_jacobian_wrt_motion, motion_jacobian_wrt_wheels, PoseUpdateForm,
+};
+use nalgebra::{Matrix2, Matrix3};
 use rand::Rng;
 use rand_distr::StandardNormal;
 
@@ -164,15 +167,10 @@ impl RobotSimParams {
     }
 }
 
-/// The exact arc of length `ds` turning by `dtheta`, in the frame at its start:
-/// `[ds sin Δθ / Δθ, ds (1 − cos Δθ) / Δθ, Δθ]` (a straight line when Δθ = 0).
+/// The exact arc of length `ds` turning by `dtheta`, in the frame at its start (the odometry
+/// module's exact-arc increment).
 pub(crate) fn arc(ds: f64, dtheta: f64) -> Pose2 {
-    if dtheta.abs() < 1e-9 {
-        // Second-order Taylor terms: sin x / x ≈ 1 − x²/6, (1 − cos x)/x ≈ x/2.
-        Pose2::new(ds * (1.0 - dtheta * dtheta / 6.0), ds * dtheta / 2.0, dtheta)
-    } else {
-        Pose2::new(ds * dtheta.sin() / dtheta, ds * (1.0 - dtheta.cos()) / dtheta, dtheta)
-    }
+    increment_from_motion(ds, dtheta, PoseUpdateForm::Arc)
 }
 
 /// The wheel encoders of the simulated robot: exact cumulative counts and the wrapped value.
@@ -217,20 +215,18 @@ impl Encoders {
 }
 
 /// The robot's own odometry from tick increments: the exact arc of the nominal model, and its
-/// covariance from the per-wheel variances `k |ΔU|` through the midpoint Jacobian
-/// `∂(Δx, Δy, Δθ)/∂(ΔU_L, ΔU_R)` (the midpoint form differs from the arc by O(Δθ²) per step).
+/// covariance from the per-wheel variances `k |ΔU|` through the same arc's Jacobian
+/// `∂(Δx, Δy, Δθ)/∂(ΔU_L, ΔU_R)`, so that the logged covariance belongs to the logged mean.
 pub(crate) fn odometry_increment(p: &RobotSimParams, ticks: [i64; 2]) -> (Pose2, Matrix3<f64>) {
     let c_m = p.meters_per_tick();
     let (dl, dr) = (ticks[0] as f64 * c_m, ticks[1] as f64 * c_m);
     let (du, dth) = (0.5 * (dl + dr), (dr - dl) / p.wheelbase);
-    let (s, c) = (0.5 * dth).sin_cos();
-    // ∂/∂ΔU and ∂/∂Δθ of (ΔU cos(Δθ/2), ΔU sin(Δθ/2), Δθ), then the chain rule to the wheels.
-    let j_u = Matrix3x2::new(c, -0.5 * du * s, s, 0.5 * du * c, 0.0, 1.0);
-    let u_wheels = Matrix2::new(0.5, 0.5, -1.0 / p.wheelbase, 1.0 / p.wheelbase);
+    let (increment, j_u) = increment_with_jacobian_wrt_motion(du, dth, PoseUpdateForm::Arc);
+    let u_wheels = motion_jacobian_wrt_wheels(p.wheelbase);
     let j = j_u * u_wheels;
     let q = Matrix2::new(p.k_left * dl.abs(), 0.0, 0.0, p.k_right * dr.abs());
     let cov = j * q * j.transpose();
-    (arc(du, dth), 0.5 * (cov + cov.transpose()))
+    (increment, 0.5 * (cov + cov.transpose()))
 }
 
 #[cfg(test)]
