@@ -1,4 +1,5 @@
 //! `sensorkit localize` and `sensorkit eval` through the real binary.
+#![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
 use std::path::PathBuf;
 use std::process::Command;

@@ -1,4 +1,5 @@
 #![allow(missing_docs)]
+#![allow(clippy::unwrap_used)] // benchmark set-up on fixed inputs
 //! Filter steps, the same workloads as `bench-peers/bench_kalman.py`:
 //! a 4-state / 2-measurement constant-velocity KF, and map-based localization of a pose with
 //! an odometry prediction and one range-bearing update of a known landmark (EKF and UKF).

@@ -13,12 +13,15 @@ fn planes(c: &mut Criterion) {
     let room = synthetic_room_cloud(0);
     let points = room.cloud.points.clone();
     let fixed = RansacParams { threshold: 0.01, max_trials: 1000, adaptive: false, ..Default::default() };
-    let adaptive = RansacParams { threshold: 0.01, max_trials: 1000, adaptive: true, confidence: 0.99, ..Default::default() };
+    let adaptive =
+        RansacParams { threshold: 0.01, max_trials: 1000, adaptive: true, confidence: 0.99, ..Default::default() };
     for (name, params) in [("ransac_plane_1000_hypotheses", &fixed), ("ransac_plane_adaptive_p0.99", &adaptive)] {
         let r = ransac(&points, &CloudPlaneEstimator, params, &mut ChaCha8Rng::seed_from_u64(0)).unwrap();
         println!("{name}: {} trials, {} inliers", r.trials, r.inliers.len());
         c.bench_function(name, |b| {
-            b.iter(|| black_box(ransac(black_box(&points), &CloudPlaneEstimator, params, &mut ChaCha8Rng::seed_from_u64(0))))
+            b.iter(|| {
+                black_box(ransac(black_box(&points), &CloudPlaneEstimator, params, &mut ChaCha8Rng::seed_from_u64(0)))
+            })
         });
     }
     println!("voxel 2 cm: {} points", voxel_downsample(&points, 0.02).unwrap().len());

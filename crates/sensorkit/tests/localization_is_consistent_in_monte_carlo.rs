@@ -11,6 +11,7 @@
 //!
 //! The seed is printed; `SENSORKIT_MC_SEED=N` runs another one (seeds 1–10 were checked by hand,
 //! see README).
+#![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 use rand::SeedableRng;
@@ -59,7 +60,7 @@ fn monte_carlo(filter: FilterKind, seed: u64) -> McResult {
     let r = Matrix2::new(sr * sr, 0.0, 0.0, sb * sb);
     let p0 = Matrix3::from_diagonal(&Vector3::new(0.01, 0.01, 0.001));
     let params = LocalizationParams { filter, ..Default::default() };
-    let mut nees_at = vec![Vec::with_capacity(RUNS); LOOKS];
+    let mut nees_at: Vec<Vec<f64>> = (0..LOOKS).map(|_| Vec::with_capacity(RUNS)).collect();
     let mut nis_inside = 0;
     for run in 0..RUNS {
         let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(1_000_003).wrapping_add(run as u64));

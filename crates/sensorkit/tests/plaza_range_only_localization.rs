@@ -1,4 +1,5 @@
 //! Range-only localization on the real CMU Plaza logs: EKF and UKF against dead reckoning.
+#![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
 use sensorkit::io::plaza::{read_plaza, PlazaOptions};
 use sensorkit::localization::{localize, FilterKind, LocalizationParams};

@@ -5,6 +5,7 @@
 //! evo calls: `sync.associate_trajectories(ref, est, max_diff=0.01)`, then `APE(translation_part)`
 //! (after `est.align(ref, correct_scale=False)` for the aligned case) and
 //! `RPE(translation_part | rotation_angle_rad, delta, delta_unit, all_pairs=False)`.
+#![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
 use sensorkit::eval::{ate, rpe, AteParams, DeltaUnit, RpeParams};
 use sensorkit::geometry::Pose2;

@@ -1,9 +1,9 @@
 //! Subcommands and the helpers they share: argument parsing, JSON output, exit codes.
 
 pub mod convert;
-pub mod odometry;
 pub mod eval;
 pub mod localize;
+pub mod odometry;
 pub mod pose;
 pub mod simulate;
 

@@ -86,7 +86,12 @@ pub struct DepthParams {
 
 impl Default for DepthParams {
     fn default() -> Self {
-        DepthParams { intrinsics: PinholeIntrinsics::KINECT_V1, scale: 1000.0, min_depth: 0.0, max_depth: f64::INFINITY }
+        DepthParams {
+            intrinsics: PinholeIntrinsics::KINECT_V1,
+            scale: 1000.0,
+            min_depth: 0.0,
+            max_depth: f64::INFINITY,
+        }
     }
 }
 

@@ -172,7 +172,8 @@ mod tests {
     #[test]
     fn batched_kernel_counts_exactly_what_the_residual_says() {
         // 1000 points straddling z = −1 at distances that include the threshold itself.
-        let pts: Vec<[f32; 3]> = (0..1000).map(|i| [i as f32 * 0.01, 0.5, -1.0 + (i % 41) as f32 * 0.0005 - 0.01]).collect();
+        let pts: Vec<[f32; 3]> =
+            (0..1000).map(|i| [i as f32 * 0.01, 0.5, -1.0 + (i % 41) as f32 * 0.0005 - 0.01]).collect();
         let est = CloudPlaneEstimator;
         let models = [
             Plane3::new(Vector3::new(0.0, 0.0, 1.0), 1.0).unwrap(),

@@ -68,7 +68,8 @@ mod tests {
         // At (u, v) = (cx, cy), z = 2: σ_z = 1.425e-3 · 4 = 5.7 mm, lateral σ = 0.5 · 2 / 525 m.
         let k = PinholeIntrinsics::KINECT_V1;
         let cov = KinectNoise::default().point_covariance([0.0, 0.0, 2.0], &k).unwrap();
-        let expected = Matrix3::from_diagonal(&V3::new((1.0 / 525.0f64).powi(2), (1.0 / 525.0f64).powi(2), 0.0057f64.powi(2)));
+        let expected =
+            Matrix3::from_diagonal(&V3::new((1.0 / 525.0f64).powi(2), (1.0 / 525.0f64).powi(2), 0.0057f64.powi(2)));
         assert!((cov - expected).norm() < 1e-15, "{cov}");
         assert!(KinectNoise::default().point_covariance([0.0, 0.0, 0.0], &k).is_none());
     }

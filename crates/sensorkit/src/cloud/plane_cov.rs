@@ -100,7 +100,12 @@ mod tests {
         // for each of the three diagonal terms (Bonferroni over 3 checks).
         for k in 0..3 {
             let ratio = emp[(k, k)] / predicted.cov[(k, k)];
-            assert!((0.75..1.25).contains(&ratio), "term {k}: empirical {} predicted {}", emp[(k, k)], predicted.cov[(k, k)]);
+            assert!(
+                (0.75..1.25).contains(&ratio),
+                "term {k}: empirical {} predicted {}",
+                emp[(k, k)],
+                predicted.cov[(k, k)]
+            );
         }
         // The residual-based σ recovers the noise level.
         let pts: Vec<Point3> = exact.iter().map(|p| Point3::new(p.x, p.y, p.z + noise.sample(&mut rng))).collect();

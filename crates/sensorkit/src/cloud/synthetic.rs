@@ -26,7 +26,8 @@ pub struct SyntheticCloud {
 /// noise is drawn from `ChaCha8Rng::seed_from_u64(seed)`, so it is deterministic.
 pub fn synthetic_room_cloud(seed: u64) -> SyntheticCloud {
     let (w, h) = (640usize, 480usize);
-    let k = PinholeIntrinsics { cx: (w as f64 - 1.0) / 2.0, cy: (h as f64 - 1.0) / 2.0, ..PinholeIntrinsics::KINECT_V1 };
+    let k =
+        PinholeIntrinsics { cx: (w as f64 - 1.0) / 2.0, cy: (h as f64 - 1.0) / 2.0, ..PinholeIntrinsics::KINECT_V1 };
     let (s, c) = 20f64.to_radians().sin_cos();
     let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c);
     let surfaces = [

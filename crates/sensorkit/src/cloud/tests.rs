@@ -9,7 +9,8 @@ fn room_planes_are_found_with_their_true_parameters() {
     let seed = 3;
     println!("seed {seed}");
     let room = synthetic_room_cloud(0);
-    let found = extract_planes(&room.cloud, &PlaneExtractionParams::default(), &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
+    let found =
+        extract_planes(&room.cloud, &PlaneExtractionParams::default(), &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
     assert!(found.planes.len() >= 4, "{}", found.planes.len());
     // Floor: n·p = 1 with n = R (0, 1, 0) pointing away from the camera, so the plane toward
     // the sensor is −n, d = 1.
@@ -45,7 +46,8 @@ fn same_seed_gives_the_same_planes_with_or_without_parallel() {
     assert_eq!(summary, GOLDEN);
     assert_eq!(a.planes[0].plane.d, 1.000_115_682_065_585_4);
 }
-const GOLDEN: [(usize, usize); 6] = [(168211, 27), (33471, 334), (23222, 220), (23103, 530), (16387, 222), (11483, 309)];
+const GOLDEN: [(usize, usize); 6] =
+    [(168211, 27), (33471, 334), (23222, 220), (23103, 530), (16387, 222), (11483, 309)];
 
 #[test]
 fn degenerate_clouds_give_no_plane_and_no_panic() {
@@ -122,7 +124,8 @@ fn voxel_grid_averages_points_per_cell() {
 #[test]
 fn extrinsics_move_the_cloud_and_its_planes_consistently() {
     use crate::geometry::transform3_from_xyz_quat;
-    let cloud = PointCloud::from_points((0..100).map(|i| [(i % 10) as f32 * 0.1, (i / 10) as f32 * 0.1, 2.0]).collect());
+    let cloud =
+        PointCloud::from_points((0..100).map(|i| [(i % 10) as f32 * 0.1, (i / 10) as f32 * 0.1, 2.0]).collect());
     // world_from_camera: camera optical z forward becomes world x forward.
     let world_from_camera = transform3_from_xyz_quat([0.1, 0.0, 1.0], [-0.5, 0.5, -0.5, 0.5]).unwrap();
     let moved = cloud.transformed(&world_from_camera);

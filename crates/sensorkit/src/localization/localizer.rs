@@ -96,6 +96,9 @@ pub struct LocalizationParams {
     pub velocity_noise: super::motion::VelocityNoise,
     /// Sigma-point parameters of the UKF (α = 0.1, β = 2, κ = 0).
     pub unscented: UnscentedParams,
+    /// Motion source; `None` (default) takes `encoders` when the log has them, else `odometry`
+    /// (`control` records are always applied).
+    pub source: Option<crate::odometry::OdometrySource>,
 }
 
 impl Default for LocalizationParams {
@@ -108,6 +111,7 @@ impl Default for LocalizationParams {
             odometry_noise: OdometryNoiseDefaults::default(),
             velocity_noise: super::motion::VelocityNoise::default(),
             unscented: UnscentedParams::default(),
+            source: None,
         }
     }
 }

@@ -18,3 +18,6 @@ pub mod run;
 pub use localizer::{FilterKind, LocalizationParams, LocalizationStats, Localizer, Observation, OdometryNoiseDefaults};
 pub use map::{Landmark, LandmarkKind, LandmarkMap};
 pub use run::{localize, Localization, TruthError};
+
+#[cfg(test)]
+mod tests;

@@ -4,9 +4,12 @@
 //! Records are processed in file order. All records with the same time stamp form one step;
 //! after each step the pose and its covariance go to the trajectory, and a `truth` record of
 //! that step is compared with it (the estimator never reads truth otherwise). A `control`
-//! record is applied over the time to the next record. `encoders` records are counted and
-//! skipped: convert them to `odometry` first. Without a `start` record the robot starts at
-//! `[0, 0, 0]` with zero covariance (as in `INTERFACES.md`).
+//! record is applied over the time to the next record. `encoders` records go through the
+//! differential-drive model of [`crate::odometry`] (arc form, per-wheel noise of the `robot`
+//! record, else `k = 1e-3 m²/m`). When a log has both `encoders` and `odometry`, the encoders
+//! are used and the `odometry` records skipped, unless [`LocalizationParams::source`] says
+//! otherwise. Without a `start` record the robot starts at `[0, 0, 0]` with zero covariance
+//! (as in `INTERFACES.md`).
 
 use super::localizer::{LocalizationParams, LocalizationStats, Localizer};
 use super::map::LandmarkMap;
@@ -15,7 +18,10 @@ use crate::angle::angle_diff;
 use crate::error::{Error, Result};
 use crate::filters::consistency::nees;
 use crate::geometry::Pose2;
-use crate::log::{Record, Stamped};
+use crate::log::{OdometryNoise, Record, Stamped};
+use crate::odometry::{
+    increment_covariance_from_wheels, tick_delta, CounterWidth, DifferentialDrive, OdometrySource, PoseUpdateForm,
+};
 use crate::trajectory::{Trajectory, TrajectoryPoint};
 use crate::uncertainty::Gaussian;
 use nalgebra::{Matrix3, Vector3};
@@ -40,7 +46,7 @@ pub struct Localization {
     pub stats: LocalizationStats,
     /// Errors against the log's `truth` records.
     pub truth_errors: Vec<TruthError>,
-    /// Records the localizer does not use (`encoders`, `scan`, `sonar`, `robot`).
+    /// Records the localizer does not use (`scan`, `sonar`, and the odometry source not chosen).
     pub skipped_records: usize,
 }
 
@@ -86,6 +92,9 @@ pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationPar
     let mut out = Localization::default();
     let mut points = Vec::new();
     let mut wheelbase: Option<f64> = None;
+    let source = params.source.or_else(|| crate::odometry::default_source(records));
+    let mut drive: Option<(DifferentialDrive, CounterWidth, OdometryNoise)> = None;
+    let mut last_ticks: Option<(i64, i64)> = None;
     // The active control (speed, turn rate) and when it was last integrated.
     let mut control: Option<(f64, f64)> = None;
     let mut last_t: Option<f64> = None;
@@ -109,9 +118,25 @@ pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationPar
             Record::Start { .. } => {}
             Record::Robot(r) => {
                 wheelbase = Some(r.wheelbase);
-                out.skipped_records += 1;
+                if source == Some(OdometrySource::Encoders) {
+                    let dd = DifferentialDrive::from_robot(r)?;
+                    let noise = r.odometry_noise.unwrap_or(OdometryNoise { k_left: 1e-3, k_right: 1e-3 });
+                    drive = Some((dd, CounterWidth::from_bits(r.encoder_bits)?, noise));
+                }
             }
-            Record::Odometry { delta, cov } => {
+            Record::Encoders { left, right } if source == Some(OdometrySource::Encoders) => {
+                let (dd, width, noise) = drive
+                    .ok_or_else(|| Error::invalid(format!("record {}: encoders before any robot record", i + 1)))?;
+                if let Some((l0, r0)) = last_ticks {
+                    let wheels = dd.wheel_distances(tick_delta(l0, *left, width), tick_delta(r0, *right, width));
+                    let form = PoseUpdateForm::Arc;
+                    let delta = crate::odometry::increment_from_wheels(&wheels, dd.wheelbase, form);
+                    let cov = increment_covariance_from_wheels(&wheels, dd.wheelbase, form, &noise);
+                    loc.predict(&OdometryStep { delta, cov })?;
+                }
+                last_ticks = Some((*left, *right));
+            }
+            Record::Odometry { delta, cov } if source != Some(OdometrySource::Encoders) => {
                 let cov = cov.unwrap_or_else(|| params.odometry_noise.covariance(delta));
                 loc.predict(&OdometryStep { delta: delta.checked("odometry delta")?, cov })?;
             }
@@ -144,7 +169,9 @@ pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationPar
                 }
             }
             Record::Truth { pose } => truth = Some(*pose),
-            Record::Encoders { .. } | Record::Scan(_) | Record::Sonar { .. } => out.skipped_records += 1,
+            Record::Encoders { .. } | Record::Odometry { .. } | Record::Scan(_) | Record::Sonar { .. } => {
+                out.skipped_records += 1
+            }
         }
     }
     if let Some(t0) = last_t {

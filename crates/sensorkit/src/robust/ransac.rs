@@ -149,7 +149,12 @@ fn draw_sample<R: Rng + ?Sized>(rng: &mut R, len: usize, n: usize, out: &mut Vec
 }
 
 /// Scores the non-degenerate hypotheses of a batch through [`Estimator::score_batch`].
-fn score_batch<E>(est: &E, models: &[Option<E::Model>], points: &[E::Point], params: &RansacParams) -> Vec<Option<Score>>
+fn score_batch<E>(
+    est: &E,
+    models: &[Option<E::Model>],
+    points: &[E::Point],
+    params: &RansacParams,
+) -> Vec<Option<Score>>
 where
     E: Estimator + Sync,
     E::Model: Send + Sync,

@@ -18,8 +18,8 @@
 
 mod controller;
 mod features;
-mod robot;
 mod laser_sensor;
+mod robot;
 mod scenario;
 mod scenarios;
 mod sensor;
@@ -28,8 +28,8 @@ mod world;
 mod world_plot;
 
 pub use features::{Corner, CornerKind, PlaneKind, Wall, WorldPlane};
-pub use robot::RobotSimParams;
 pub use laser_sensor::LaserSensor;
+pub use robot::RobotSimParams;
 pub use scenario::Scenario;
 pub use scenarios::{corridor, office, park, scenario, SCENARIO_NAMES};
 pub use sensor::SimSensor;
