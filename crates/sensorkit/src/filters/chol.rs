@@ -14,6 +14,7 @@ pub(crate) struct SmallCholesky<const N: usize> {
 impl<const N: usize> SmallCholesky<N> {
     /// Factors a symmetric matrix (only the lower triangle is read); `None` unless it is
     /// finite and positive definite.
+    #[inline]
     pub(crate) fn new(a: &SMatrix<f64, N, N>) -> Option<Self> {
         let mut l = SMatrix::<f64, N, N>::zeros();
         for j in 0..N {
@@ -39,6 +40,7 @@ impl<const N: usize> SmallCholesky<N> {
     }
 
     /// `A⁻¹ B` by forward and back substitution.
+    #[inline]
     pub(crate) fn solve<const C: usize>(&self, b: &SMatrix<f64, N, C>) -> SMatrix<f64, N, C> {
         let l = &self.l;
         let mut x = *b;
@@ -62,6 +64,7 @@ impl<const N: usize> SmallCholesky<N> {
     }
 
     /// `vᵀ A⁻¹ v`.
+    #[inline]
     pub(crate) fn quadratic_form(&self, v: &SVector<f64, N>) -> f64 {
         v.dot(&self.solve(v))
     }

@@ -7,7 +7,9 @@
 //! ```
 
 use super::model::{MeasurementModel, MotionModel};
-use super::update::{checked_noise, checked_state, innovation_statistics, joseph_covariance, Update, UpdateParams};
+use super::update::{
+    checked_noise, checked_prediction, checked_state, innovation_statistics, joseph_covariance, Update, UpdateParams,
+};
 use crate::error::{Error, Result};
 use crate::uncertainty::Gaussian;
 use nalgebra::SVector;
@@ -15,6 +17,7 @@ use nalgebra::SVector;
 /// The EKF prediction through `model` with input `u`.
 ///
 /// Errors: a non-finite or indefinite Q (`Q = 0` is allowed), a non-finite prediction.
+#[inline]
 pub fn ekf_predict<const N: usize, Mo: MotionModel<N>>(
     state: &Gaussian<N>,
     model: &Mo,
@@ -23,7 +26,7 @@ pub fn ekf_predict<const N: usize, Mo: MotionModel<N>>(
     let q = checked_noise(&model.noise(&state.mean, u), "process noise Q")?;
     let f = model.jacobian(&state.mean, u);
     let mean = model.normalize_state(&model.predict(&state.mean, u));
-    checked_state(mean, &(f * state.cov * f.transpose() + q))
+    checked_prediction(mean, &(f * state.cov * f.transpose() + q))
 }
 
 /// The EKF update with measurement `z` through `model`; see [`Update`] for what it reports.
@@ -33,6 +36,7 @@ pub fn ekf_predict<const N: usize, Mo: MotionModel<N>>(
 ///
 /// Errors: a non-finite or indefinite R (a singular R is allowed as long as S is positive
 /// definite), S not positive definite, a non-finite measurement or posterior.
+#[inline]
 pub fn ekf_update<const N: usize, const M: usize, Me: MeasurementModel<N, M>>(
     state: &Gaussian<N>,
     z: &SVector<f64, M>,

@@ -75,6 +75,7 @@ impl<const N: usize, const M: usize> MeasurementModel<N, M> for LinearMeasuremen
 }
 
 /// The KF prediction `x⁻ = F x`, `P⁻ = F P Fᵀ + Q`.
+#[inline]
 pub fn kf_predict<const N: usize>(
     state: &Gaussian<N>,
     f: &SMatrix<f64, N, N>,
@@ -84,6 +85,7 @@ pub fn kf_predict<const N: usize>(
 }
 
 /// The KF update with `z = H x + offset + w` (Joseph form); see [`ekf_update`].
+#[inline]
 pub fn kf_update<const N: usize, const M: usize>(
     state: &Gaussian<N>,
     z: &SVector<f64, M>,

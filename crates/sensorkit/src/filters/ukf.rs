@@ -14,7 +14,8 @@
 
 use super::model::{MeasurementModel, MotionModel};
 use super::update::{
-    checked_noise, checked_state, general_gain_covariance, innovation_statistics, Update, UpdateParams,
+    checked_noise, checked_prediction, checked_state, general_gain_covariance, innovation_statistics, Update,
+    UpdateParams,
 };
 use crate::error::{Error, Result};
 use crate::uncertainty::covariance::symmetrize;
@@ -38,7 +39,7 @@ pub fn ukf_predict<const N: usize, Mo: MotionModel<N>>(
         let d = model.state_residual(y, &mean);
         cov += d * d.transpose() * *w;
     }
-    checked_state(mean, &symmetrize(&cov))
+    checked_prediction(mean, &cov)
 }
 
 /// The UKF update with measurement `z` through `model`; see [`Update`] for what it reports.

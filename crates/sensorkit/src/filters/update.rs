@@ -13,7 +13,7 @@
 use super::chol::SmallCholesky;
 use crate::error::{Error, Result};
 use crate::uncertainty::chi2_quantile;
-use crate::uncertainty::covariance::{cholesky, symmetrize, validate_covariance, SYMMETRY_TOLERANCE};
+use crate::uncertainty::covariance::{cholesky, symmetrize, validate_covariance};
 use crate::uncertainty::Gaussian;
 use nalgebra::{SMatrix, SVector};
 
@@ -52,6 +52,7 @@ pub struct Update<const N: usize, const M: usize> {
 
 /// The Joseph-form posterior covariance `(I − K H) P (I − K H)ᵀ + K R Kᵀ`, symmetrized.
 /// Correct for any gain K.
+#[inline]
 pub fn joseph_covariance<const N: usize, const M: usize>(
     p: &SMatrix<f64, N, N>,
     k: &SMatrix<f64, N, M>,
@@ -86,6 +87,7 @@ pub fn general_gain_covariance<const N: usize, const M: usize>(
 }
 
 /// Checks `S` (finite, symmetric positive definite) and returns its Cholesky factor and the NIS.
+#[inline]
 pub(crate) fn innovation_statistics<const M: usize>(
     nu: &SVector<f64, M>,
     s: &SMatrix<f64, M, M>,
@@ -105,17 +107,24 @@ pub(crate) fn innovation_statistics<const M: usize>(
     Ok((chol, nis))
 }
 
-/// True when `a` is finite, symmetric within [`SYMMETRY_TOLERANCE`] and positive definite: the
-/// fast path of the checks below (a singular but valid matrix falls back to the general test).
+/// True when `a` is exactly symmetric and positive definite (finite entries follow): the fast
+/// path of the checks below. Anything else (round-off asymmetry, a singular but valid matrix,
+/// bad entries) goes through the general test, which tolerates or names the problem.
+#[inline]
 fn quickly_positive_definite<const N: usize>(a: &SMatrix<f64, N, N>) -> bool {
-    let scale = a.amax();
-    let asym =
-        (0..N).flat_map(|i| (0..i).map(move |j| (i, j))).fold(0.0f64, |m, (i, j)| m.max((a[(i, j)] - a[(j, i)]).abs()));
-    asym <= SYMMETRY_TOLERANCE * scale && SmallCholesky::new(a).is_some()
+    for i in 0..N {
+        for j in 0..i {
+            if a[(i, j)] != a[(j, i)] {
+                return false;
+            }
+        }
+    }
+    SmallCholesky::new(a).is_some()
 }
 
 /// Checks a posterior: finite mean, and a finite, symmetric, positive semidefinite covariance
 /// (Cholesky first, an eigenvalue test when it is singular).
+#[inline]
 pub(crate) fn checked_state<const N: usize>(mean: SVector<f64, N>, cov: &SMatrix<f64, N, N>) -> Result<Gaussian<N>> {
     if !mean.iter().all(|v| v.is_finite()) {
         return Err(Error::invalid("filter state became non-finite"));
@@ -128,9 +137,34 @@ pub(crate) fn checked_state<const N: usize>(mean: SVector<f64, N>, cov: &SMatrix
     Ok(Gaussian { mean, cov: validate_covariance(&cov, "P")? })
 }
 
+/// Checks a predicted state: finite mean and covariance, symmetrized. `F P Fᵀ + Q` (or the
+/// weighted sigma-point sum plus Q) is positive semidefinite by construction when P and Q are,
+/// which the previous update and [`checked_noise`] ensured; the next update checks it by
+/// Cholesky.
+#[inline]
+pub(crate) fn checked_prediction<const N: usize>(
+    mean: SVector<f64, N>,
+    cov: &SMatrix<f64, N, N>,
+) -> Result<Gaussian<N>> {
+    if !mean.iter().all(|v| v.is_finite()) {
+        return Err(Error::invalid("predicted state became non-finite"));
+    }
+    if !cov.iter().all(|v| v.is_finite()) {
+        return Err(Error::invalid("predicted covariance has a non-finite entry"));
+    }
+    Ok(Gaussian { mean, cov: symmetrize(cov) })
+}
+
+/// True for a diagonal matrix with finite, non-negative diagonal (a valid covariance).
+#[inline]
+fn is_valid_diagonal<const N: usize>(a: &SMatrix<f64, N, N>) -> bool {
+    (0..N).all(|i| a[(i, i)] >= 0.0 && a[(i, i)].is_finite() && (0..N).all(|j| i == j || a[(i, j)] == 0.0))
+}
+
 /// Checks a noise covariance given by a model (finite, symmetric, positive semidefinite).
+#[inline]
 pub(crate) fn checked_noise<const N: usize>(cov: &SMatrix<f64, N, N>, name: &str) -> Result<SMatrix<f64, N, N>> {
-    if quickly_positive_definite(cov) {
+    if is_valid_diagonal(cov) || quickly_positive_definite(cov) {
         return Ok(symmetrize(cov));
     }
     validate_covariance(cov, name)
