@@ -119,24 +119,50 @@ impl Estimator for CloudPlaneEstimator {
     }
 
     fn score(&self, model: &Plane3, points: &[[f32; 3]], threshold: f64, msac: bool) -> Score {
-        self.score_batch(std::slice::from_ref(model), points, threshold, msac)[0]
+        self.score_batch(std::slice::from_ref(model), points, threshold, msac, 0)[0]
     }
 
-    fn score_batch(&self, models: &[Plane3], points: &[[f32; 3]], threshold: f64, msac: bool) -> Vec<Score> {
+    fn score_batch(
+        &self,
+        models: &[Plane3],
+        points: &[[f32; 3]],
+        threshold: f64,
+        msac: bool,
+        beat: usize,
+    ) -> Vec<Score> {
         let coefs: Vec<[f32; 4]> = models.iter().map(coefficients).collect();
         let t = threshold32(threshold);
-        #[cfg(feature = "parallel")]
-        let units: Vec<Vec<(usize, f64)>> = {
-            use rayon::prelude::*;
-            points.par_chunks(UNIT).map(|u| score_unit(u, &coefs, t, msac)).collect()
-        };
-        #[cfg(not(feature = "parallel"))]
-        let units: Vec<Vec<(usize, f64)>> = points.chunks(UNIT).map(|u| score_unit(u, &coefs, t, msac)).collect();
         let mut scores = vec![Score::default(); models.len()];
-        for unit in units {
-            for (s, (count, cost)) in scores.iter_mut().zip(unit) {
-                s.inliers += count;
-                s.cost += cost;
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            let _ = beat;
+            let units: Vec<Vec<(usize, f64)>> =
+                points.par_chunks(UNIT).map(|u| score_unit(u, &coefs, t, msac)).collect();
+            for unit in units {
+                for (s, (count, cost)) in scores.iter_mut().zip(unit) {
+                    s.inliers += count;
+                    s.cost += cost;
+                }
+            }
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            // Hypotheses that can no longer reach `beat` inliers are dropped after each unit
+            // (the exact bail-out: count so far + points left < beat).
+            let mut active: Vec<usize> = (0..models.len()).collect();
+            let mut left = points.len();
+            for unit in points.chunks(UNIT) {
+                if active.is_empty() {
+                    break;
+                }
+                let sub: Vec<[f32; 4]> = active.iter().map(|&k| coefs[k]).collect();
+                for (&k, (count, cost)) in active.iter().zip(score_unit(unit, &sub, t, msac)) {
+                    scores[k].inliers += count;
+                    scores[k].cost += cost;
+                }
+                left -= unit.len();
+                active.retain(|&k| scores[k].inliers + left >= beat);
             }
         }
         scores
@@ -185,7 +211,7 @@ mod tests {
             Plane3::new(Vector3::new(0.01, 0.0, 1.0), 1.0).unwrap(),
         ];
         for t in [0.005, 0.01, 0.0005] {
-            let scores = est.score_batch(&models, &pts, t, true);
+            let scores = est.score_batch(&models, &pts, t, true, 0);
             for (m, s) in models.iter().zip(&scores) {
                 let naive = pts.iter().filter(|p| est.residual(m, p).abs() <= t).count();
                 assert_eq!(s.inliers, naive, "t = {t}");
@@ -193,6 +219,15 @@ mod tests {
                 // f32 squares against f64 ones: relative 1e-6 is f32 precision.
                 assert!((s.cost - cost).abs() <= 1e-6 * cost.max(1e-12), "{} vs {cost}", s.cost);
             }
+        }
+        // With a count to beat, the models that reach it are still counted exactly, and the
+        // others stay below it (here 10 000 points, so several work units).
+        let many: Vec<[f32; 3]> = (0..10_000).map(|i| [i as f32 * 1e-3, 0.0, -1.0 + (i % 3) as f32 * 0.004]).collect();
+        let exact = est.score_batch(&models, &many, 0.005, false, 0);
+        let beat = exact[0].inliers.max(exact[1].inliers);
+        let bounded = est.score_batch(&models, &many, 0.005, false, beat);
+        for (e, b) in exact.iter().zip(&bounded) {
+            assert!(if e.inliers >= beat { b.inliers == e.inliers } else { b.inliers < beat }, "{e:?} {b:?}");
         }
         assert!(f64::from(threshold32(0.01)) <= 0.01 && f64::from(threshold32(0.01) * 1.000_001) > 0.01);
     }

@@ -92,11 +92,13 @@ impl VoxelTable {
 pub(crate) fn voxel_key(p: &[f32; 3], inv_leaf: f64) -> Option<[i64; 3]> {
     let mut key = [0i64; 3];
     for k in 0..3 {
-        let v = (f64::from(p[k]) * inv_leaf).floor();
+        let v = f64::from(p[k]) * inv_leaf;
         if !(v.abs() < 4.6e18) {
             return None;
         }
-        key[k] = v as i64;
+        // ⌊v⌋ without a libm call: truncate, then step down for negative non-integers.
+        let t = v as i64;
+        key[k] = if (t as f64) > v { t - 1 } else { t };
     }
     Some(key)
 }
@@ -106,7 +108,8 @@ pub(crate) fn voxel_key(p: &[f32; 3], inv_leaf: f64) -> Option<[i64; 3]> {
 ///
 /// Cells are `⌊x/leaf⌋, ⌊y/leaf⌋, ⌊z/leaf⌋`; non-finite points are skipped. The output is in
 /// the order in which the cells are first met, so it is deterministic. Errors unless `leaf`
-/// is finite and > 0.
+/// is finite and > 0, and when a point lies more than 2²⁰ cells from the origin (21 km for
+/// 2 cm cells): use a larger leaf.
 ///
 /// ```
 /// use sensorkit::cloud::voxel_downsample;
@@ -119,20 +122,57 @@ pub(crate) fn voxel_key(p: &[f32; 3], inv_leaf: f64) -> Option<[i64; 3]> {
 pub fn voxel_downsample(points: &[[f32; 3]], leaf: f64) -> Result<Vec<[f32; 3]>> {
     ensure_positive(leaf, "voxel leaf size")?;
     let inv = 1.0 / leaf;
-    let mut table = VoxelTable::with_capacity(points.len() / 8 + 16);
-    let mut sums: Vec<[f64; 4]> = Vec::new();
-    // Neighbouring points (scan order of an organized cloud) often share a cell.
-    let mut last: Option<([i64; 3], usize)> = None;
+    // Cells are packed in 21 bits per axis; the table holds (packed key, slot) pairs so that a
+    // look-up touches one cache line.
+    const BIAS: i64 = 1 << 20;
+    const EMPTY: u64 = u64::MAX;
+    let mut size = (points.len() / 2).max(16).next_power_of_two();
+    let mut table: Vec<(u64, u32)> = vec![(EMPTY, 0); size];
+    let mut bits = size.trailing_zeros();
+    let hash = |k: u64, bits: u32| (k.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - bits)) as usize;
+    let mut sums: Vec<[f64; 4]> = Vec::with_capacity(points.len() / 4);
+    let mut last = (EMPTY, 0usize);
     for p in points {
         let Some(key) = voxel_key(p, inv) else { continue };
-        let s = match last {
-            Some((k, s)) if k == key => s,
-            _ => table.slot(key),
-        };
-        last = Some((key, s));
-        if s == sums.len() {
-            sums.push([0.0; 4]);
+        if key.iter().any(|&k| !(-BIAS..BIAS).contains(&k)) {
+            return Err(crate::Error::invalid(format!(
+                "point {p:?} is more than 2^20 voxels of {leaf} m from the origin; use a larger leaf"
+            )));
         }
+        let packed = (((key[0] + BIAS) as u64) << 42) | (((key[1] + BIAS) as u64) << 21) | ((key[2] + BIAS) as u64);
+        let s = if packed == last.0 {
+            last.1
+        } else {
+            let mut i = hash(packed, bits);
+            let mask = size - 1;
+            let s = loop {
+                let (k, s) = table[i];
+                if k == packed {
+                    break s as usize;
+                }
+                if k == EMPTY {
+                    let s = sums.len();
+                    table[i] = (packed, s as u32);
+                    sums.push([0.0; 4]);
+                    break s;
+                }
+                i = (i + 1) & mask;
+            };
+            if sums.len() * 2 > size {
+                size *= 2;
+                bits += 1;
+                let old = std::mem::replace(&mut table, vec![(EMPTY, 0); size]);
+                for (k, s) in old.into_iter().filter(|e| e.0 != EMPTY) {
+                    let mut i = hash(k, bits);
+                    while table[i].0 != EMPTY {
+                        i = (i + 1) & (size - 1);
+                    }
+                    table[i] = (k, s);
+                }
+            }
+            s
+        };
+        last = (packed, s);
         let acc = &mut sums[s];
         acc[0] += f64::from(p[0]);
         acc[1] += f64::from(p[1]);

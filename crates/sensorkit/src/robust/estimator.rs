@@ -62,14 +62,24 @@ pub trait Estimator {
 
     /// The scores of several hypotheses, `out[k] = score(models[k])`.
     ///
-    /// The default scores them one after the other (and in parallel with the `parallel`
-    /// feature); the numbers are the same either way.
-    fn score_batch(&self, models: &[Self::Model], points: &[Self::Point], threshold: f64, msac: bool) -> Vec<Score>
+    /// `beat` is the inlier count to beat (0 when every score is wanted exactly): a model that
+    /// cannot reach `beat` inliers may be abandoned early and given any count below `beat`,
+    /// which cannot change the outcome of the search. The default scores every model fully,
+    /// one after the other (in parallel with the `parallel` feature).
+    fn score_batch(
+        &self,
+        models: &[Self::Model],
+        points: &[Self::Point],
+        threshold: f64,
+        msac: bool,
+        beat: usize,
+    ) -> Vec<Score>
     where
         Self: Sync,
         Self::Model: Sync,
         Self::Point: Sync,
     {
+        let _ = beat;
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;

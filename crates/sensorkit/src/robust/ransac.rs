@@ -154,6 +154,7 @@ fn score_batch<E>(
     models: &[Option<E::Model>],
     points: &[E::Point],
     params: &RansacParams,
+    beat: usize,
 ) -> Vec<Option<Score>>
 where
     E: Estimator + Sync,
@@ -162,7 +163,7 @@ where
 {
     let msac = params.scoring == Scoring::Msac;
     let valid: Vec<E::Model> = models.iter().flatten().cloned().collect();
-    let mut scores = est.score_batch(&valid, points, params.threshold, msac).into_iter();
+    let mut scores = est.score_batch(&valid, points, params.threshold, msac, beat).into_iter();
     models.iter().map(|m| m.as_ref().and_then(|_| scores.next())).collect()
 }
 
@@ -233,7 +234,12 @@ where
                 estimator.fit_minimal(points, &sample)
             })
             .collect();
-        let scores = score_batch(estimator, &models, points, params);
+        // Under plain RANSAC a hypothesis only matters if it can beat the best so far.
+        let beat = match (params.scoring, &best) {
+            (Scoring::Ransac, Some((_, s))) => s.inliers + 1,
+            _ => 0,
+        };
+        let scores = score_batch(estimator, &models, points, params, beat);
         for (model, score) in models.into_iter().zip(scores) {
             trials += 1;
             match (model, score) {
