@@ -60,13 +60,17 @@ fn planes_prints_largest_first_with_normals_toward_the_sensor_and_writes_labels(
     assert_eq!((l[0], l[700], l[900]), (0, 1, -1));
     assert_eq!(sensorkit::io::ply::read_ply(&coloured).unwrap().len(), 901);
     // Same seed, same bytes.
-    let again = sensorkit(&["planes", cloud.to_str().unwrap(), "--seed", "3"]);
-    let strip = |o: &[u8]| {
-        let mut v: serde_json::Value = serde_json::from_slice(o).unwrap();
-        v["seconds"] = 0.into();
-        v
-    };
-    assert_eq!(strip(&out.stdout), strip(&again.stdout));
+    let again = sensorkit(&[
+        "planes",
+        cloud.to_str().unwrap(),
+        "--labels",
+        labels.to_str().unwrap(),
+        "--cloud-out",
+        coloured.to_str().unwrap(),
+        "--seed",
+        "3",
+    ]);
+    assert_eq!(out.stdout, again.stdout);
 }
 
 #[test]

@@ -93,9 +93,7 @@ pub fn run(args: PlanesArgs) -> CliResult {
     }
     let (cloud, frame) = load(&args)?;
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(args.seed);
-    let start = std::time::Instant::now();
     let found = extract_planes(&cloud, &params, &mut rng)?;
-    let seconds = start.elapsed().as_secs_f64();
     let planes: Vec<_> = found
         .planes
         .iter()
@@ -139,7 +137,6 @@ pub fn run(args: PlanesArgs) -> CliResult {
         "invalid_points": found.invalid_points,
         "threshold": params.threshold,
         "seed": args.seed,
-        "seconds": seconds,
     });
     emit_json(&output, args.out.as_deref())
 }
