@@ -126,11 +126,21 @@ fn extrinsics_move_the_cloud_and_its_planes_consistently() {
     use crate::geometry::transform3_from_xyz_quat;
     let cloud =
         PointCloud::from_points((0..100).map(|i| [(i % 10) as f32 * 0.1, (i / 10) as f32 * 0.1, 2.0]).collect());
-    // world_from_camera: camera optical z forward becomes world x forward.
+    // world_from_camera: the optical z axis becomes world x, optical x becomes world −y, 1 m up.
     let world_from_camera = transform3_from_xyz_quat([0.1, 0.0, 1.0], [-0.5, 0.5, -0.5, 0.5]).unwrap();
     let moved = cloud.transformed(&world_from_camera);
     let p = moved.points[0];
     assert!((p[0] - 2.1).abs() < 1e-6 && p[1].abs() < 1e-6 && (p[2] - 1.0).abs() < 1e-6, "{p:?}");
+    let p = moved.points[1];
+    assert!((p[1] + 0.1).abs() < 1e-6, "{p:?}");
+    // The plane of the moved cloud is the moved plane of the cloud (normal toward the new origin).
+    let params = PlaneExtractionParams::default();
+    let in_camera = extract_planes(&cloud, &params, &mut ChaCha8Rng::seed_from_u64(1)).unwrap().planes[0].plane;
+    let in_world = extract_planes(&moved, &params, &mut ChaCha8Rng::seed_from_u64(1)).unwrap().planes[0].plane;
+    let expected = in_camera.transform(&world_from_camera);
+    // f32 storage of the moved points: 1e-6 m.
+    assert!((in_world.normal.into_inner() - expected.normal.into_inner()).norm() < 1e-5, "{in_world:?} {expected:?}");
+    assert!((in_world.d - expected.d).abs() < 1e-5 && (in_world.d - 2.1).abs() < 1e-5);
 }
 
 #[test]

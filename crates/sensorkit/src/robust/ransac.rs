@@ -46,7 +46,8 @@ pub struct RansacParams {
     /// Default 0.99.
     pub confidence: f64,
     /// The course's consensus rule: accept as soon as a model has at least this many inliers;
-    /// when set and never reached, the search fails (`None`) after `max_trials`. Default `None`.
+    /// when set and never reached, the search fails (`None`) after `max_trials`. Adaptive
+    /// stopping does not apply when it is set. Default `None`.
     pub consensus_threshold: Option<usize>,
     /// A model needs at least this many inliers (and never fewer than the sample size) to be
     /// returned. Default 0.
@@ -246,7 +247,7 @@ where
                 (Some(model), Some(score)) => {
                     if best.as_ref().map_or(true, |(_, b)| better(&score, b, params.scoring)) {
                         best = Some((model, score));
-                        if params.adaptive {
+                        if params.adaptive && params.consensus_threshold.is_none() {
                             let w = score.inliers as f64 / points.len() as f64;
                             needed = ransac_trials(w, n, z, max_trials);
                         }

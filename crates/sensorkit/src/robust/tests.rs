@@ -166,8 +166,7 @@ fn too_few_identical_or_collinear_points_have_no_consensus() {
 fn consensus_threshold_accepts_early_or_fails_after_max_trials() {
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     let pts = noisy_line(&Line2::new(1.0, 0.5), &mut rng);
-    let params =
-        RansacParams { threshold: 0.015, adaptive: false, consensus_threshold: Some(80), ..Default::default() };
+    let params = RansacParams { threshold: 0.015, consensus_threshold: Some(80), ..Default::default() };
     let fit = ransac(&pts, &LineEstimator, &params, &mut rng).unwrap();
     assert_eq!(fit.stop_reason, StopReason::ConsensusReached);
     assert!(fit.trials < 1000 && fit.inliers.len() >= 80);
