@@ -55,6 +55,20 @@ impl KinectNoise {
         cov[(1, 1)] += lateral / (intrinsics.fy * intrinsics.fy);
         Some(cov)
     }
+
+    /// The covariance of every point of a cloud in the optical frame of a camera with
+    /// `intrinsics` ([`KinectNoise::point_covariance`]); `None` for invalid points.
+    pub fn cloud_covariances(
+        &self,
+        cloud: &super::PointCloud,
+        intrinsics: &PinholeIntrinsics,
+    ) -> Vec<Option<Matrix3<f64>>> {
+        cloud
+            .points
+            .iter()
+            .map(|p| self.point_covariance([f64::from(p[0]), f64::from(p[1]), f64::from(p[2])], intrinsics))
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -72,6 +86,9 @@ mod tests {
             Matrix3::from_diagonal(&V3::new((1.0 / 525.0f64).powi(2), (1.0 / 525.0f64).powi(2), 0.0057f64.powi(2)));
         assert!((cov - expected).norm() < 1e-15, "{cov}");
         assert!(KinectNoise::default().point_covariance([0.0, 0.0, 0.0], &k).is_none());
+        let cloud = super::super::PointCloud::from_points(vec![[0.0, 0.0, 2.0], [f32::NAN; 3]]);
+        let all = KinectNoise::default().cloud_covariances(&cloud, &k);
+        assert!((all[0].unwrap() - expected).norm() < 1e-15 && all[1].is_none());
     }
 
     #[test]

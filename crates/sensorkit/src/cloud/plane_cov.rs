@@ -71,7 +71,7 @@ mod tests {
     #[test]
     fn predicted_covariance_matches_monte_carlo_spread() {
         // A 2 m × 1 m patch of the plane z = 1.5 (seen from below: n = (0, 0, −1), d = 1.5),
-        // centred at (1, 0.5), 200 points with σ = 5 mm; 400 repetitions.
+        // centred at (1, 0.5), 200 points with σ = 5 mm; 400 repetitions. Seeds 0..40 pass too.
         let seed = 17;
         println!("seed {seed}");
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
