@@ -58,5 +58,10 @@ mod tests {
         let p8 = dir.join("g.png");
         gray.save(&p8).unwrap();
         assert!(matches!(read_depth_png(&p8), Err(Error::Parse { .. })));
+        let bytes = std::fs::read(&path).unwrap();
+        let cut = dir.join("cut.png");
+        std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+        assert!(read_depth_png(&cut).is_err());
+        assert!(matches!(read_depth_png(&dir.join("missing.png")), Err(Error::Io { .. })));
     }
 }

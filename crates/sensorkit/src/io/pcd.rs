@@ -368,4 +368,24 @@ mod tests {
             e => panic!("{e}"),
         }
     }
+
+    #[test]
+    fn every_truncation_of_a_pcd_is_an_error_or_a_cloud_never_a_panic() {
+        let cloud = PointCloud::from_points(vec![[1.0, 2.0, 3.0], [f32::NAN, 0.5, 0.25], [-4.0, 5.0, 6.0]]);
+        for binary in [false, true] {
+            let path = tmp(if binary { "cut.pcd" } else { "cut_a.pcd" });
+            write_pcd(&path, &cloud, Some(&[0, -1, 1]), binary).unwrap();
+            let bytes = std::fs::read(&path).unwrap();
+            for n in 0..bytes.len() {
+                let r = parse_pcd(&path, &bytes[..n]);
+                // An ASCII cut inside the last number still parses (as a shorter number).
+                assert!(
+                    r.is_err() || (!binary && n + 12 > bytes.len()),
+                    "binary {binary}, {n} of {} bytes",
+                    bytes.len()
+                );
+            }
+            assert_eq!(parse_pcd(&path, &bytes).unwrap().len(), 3);
+        }
+    }
 }

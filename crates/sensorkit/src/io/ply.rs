@@ -272,4 +272,24 @@ mod tests {
         assert_eq!(parse_ply(Path::new("be.ply"), &be).unwrap().points[0], [1.0, 1.0, 1.0]);
         assert!(parse_ply(Path::new("x.ply"), b"plx\n").is_err());
     }
+
+    #[test]
+    fn every_truncation_of_a_ply_is_an_error_or_a_cloud_never_a_panic() {
+        let dir = std::env::temp_dir().join(format!("sensorkit-ply-cut-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let cloud = PointCloud::from_points(vec![[1.0, 2.0, 3.0], [-4.0, 5.0, 6.0]]);
+        for binary in [false, true] {
+            let path = dir.join(if binary { "b.ply" } else { "a.ply" });
+            write_ply(&path, &cloud, Some(&[0, 1]), binary).unwrap();
+            let bytes = std::fs::read(&path).unwrap();
+            for n in 0..bytes.len() {
+                let r = parse_ply(&path, &bytes[..n]);
+                assert!(
+                    r.is_err() || (!binary && n + 12 > bytes.len()),
+                    "binary {binary}, {n} of {} bytes",
+                    bytes.len()
+                );
+            }
+        }
+    }
 }
