@@ -31,7 +31,10 @@ fn check(name: &str, scans: &[&ScanData]) -> Vec<f64> {
                 let r = extract_lines(scan, &params);
                 let d = r.dropped;
                 let used: usize = r.segments.iter().map(|s| s.indices.len()).sum();
-                assert_eq!(d.invalid + d.no_return + d.too_close + d.isolated + d.unsupported + d.pruned + used, scan.ranges.len());
+                assert_eq!(
+                    d.invalid + d.no_return + d.too_close + d.isolated + d.unsupported + d.pruned + used,
+                    scan.ranges.len()
+                );
                 assert!(r.segments.len() <= scan.ranges.len() / params.min_points, "{name}");
                 for s in &r.segments {
                     assert!(s.line.rho >= 0.0 && s.line.rho.is_finite() && s.line.alpha.abs() <= std::f64::consts::PI);

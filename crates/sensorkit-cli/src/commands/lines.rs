@@ -57,7 +57,7 @@ scan's sensor frame.
 --evaluate scores the lines against the ground-truth walls of a simulated log and prints a
 Markdown table (scans/s, TP, FP, σΔρ, σΔα, missed walls) for the given method, or for all five
 without --method. Logs do not name their world, so --scenario names it: office-room (the
-peer-benchmark room) or a built-in simulator scenario. The sensor pose is the log's `truth` pose
+peer-benchmark room) or a simulator scenario (office, corridor, park). The sensor pose is the log's `truth` pose
 at the scan time composed with the scan's sensor_pose. With --out, the summary is written as JSON.")]
 pub struct LinesArgs {
     /// The log.
@@ -99,9 +99,15 @@ fn load(path: &Path) -> Result<Vec<Stamped>, CliError> {
 
 /// The walls of a named world.
 fn scenario_walls(name: &str) -> Result<Vec<Segment2>, CliError> {
-    match name {
-        "office-room" => Ok(office_room()),
-        other => Err(CliError::Usage(format!("unknown --scenario \"{other}\" (known: office-room)"))),
+    if name == "office-room" {
+        return Ok(office_room());
+    }
+    match sensorkit::sim::scenario(name) {
+        Some(sc) => Ok(sc.world.segments()),
+        None => Err(CliError::Usage(format!(
+            "unknown --scenario \"{name}\" (known: office-room, {})",
+            sensorkit::sim::SCENARIO_NAMES.join(", ")
+        ))),
     }
 }
 

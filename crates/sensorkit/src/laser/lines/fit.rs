@@ -74,6 +74,38 @@ impl Moments {
         Some((c, s, c * mx + s * my))
     }
 
+    /// The moments of the points in `self` but not in `earlier` (prefix sums: `self` holds
+    /// the points `0..j` and `earlier` the points `0..i`, `i ≤ j`).
+    pub fn minus(&self, earlier: &Moments) -> Moments {
+        Moments {
+            n: self.n - earlier.n,
+            sx: self.sx - earlier.sx,
+            sy: self.sy - earlier.sy,
+            sxx: self.sxx - earlier.sxx,
+            syy: self.syy - earlier.syy,
+            sxy: self.sxy - earlier.sxy,
+        }
+    }
+
+    /// Removes a point added before.
+    pub fn remove(&mut self, p: &Point2) {
+        self.n -= 1.0;
+        self.sx -= p.x;
+        self.sy -= p.y;
+        self.sxx -= p.x * p.x;
+        self.syy -= p.y * p.y;
+        self.sxy -= p.x * p.y;
+    }
+
+    /// The centroid and the scatter `Σ (pᵢ − c)²` along the line (the larger eigenvalue).
+    pub fn spread(&self) -> (f64, f64, f64) {
+        let (mx, my) = (self.sx / self.n, self.sy / self.n);
+        let cxx = self.sxx - self.n * mx * mx;
+        let cyy = self.syy - self.n * my * my;
+        let cxy = self.sxy - self.n * mx * my;
+        (mx, my, 0.5 * (cxx + cyy + (2.0 * cxy).hypot(cyy - cxx)))
+    }
+
     /// The TLS line of the points so far, or `None` for fewer than two distinct points.
     pub fn line(&self) -> Option<Line2> {
         if self.n < 2.0 {

@@ -26,8 +26,11 @@ pub struct HoughLineParams {
     /// Half-width of the α window a point votes in, around its local normal (rad); points
     /// without a local normal vote over the full turn. Default 15°.
     pub vote_window: f64,
-    /// Neighbours on each side for the local normal. Default 3.
+    /// Neighbours on each side for the local normal, at least. Default 3.
     pub normal_neighbours: usize,
+    /// The neighbours of a local normal span at least this (m), up to 8 × `normal_neighbours`
+    /// on each side. Default 0.15 m.
+    pub normal_span: f64,
     /// Non-maximum suppression radius in cells, (ρ, α). Default (5, 3).
     pub suppression_radius: [usize; 2],
     /// At most this many peaks. Default 40.
@@ -41,24 +44,39 @@ impl Default for HoughLineParams {
             alpha_resolution: 0.9f64.to_radians(),
             vote_window: 15f64.to_radians(),
             normal_neighbours: 3,
+            normal_span: 0.15,
             suppression_radius: [5, 3],
             max_peaks: 40,
         }
     }
 }
 
-/// The local normal direction of each point from its neighbours in the same cluster.
-fn local_normals(prep: &Prepared, k: usize) -> Vec<Option<f64>> {
-    let mut out = vec![None; prep.points.len()];
+/// The local normal direction of each point: the TLS normal of its neighbours in the same
+/// cluster, at least `k` on each side and more until they span `span` metres (at most 8k), so
+/// that dense scans do not give normals made of noise. Windows come from prefix sums.
+fn local_normals(prep: &Prepared, k: usize, span: f64) -> Vec<Option<f64>> {
+    let pts = &prep.points;
+    let mut out = vec![None; pts.len()];
+    let mut prefix = Vec::with_capacity(pts.len() + 1);
     for c in &prep.clusters {
         if c.len() < 3 {
             continue;
         }
+        prefix.clear();
+        let mut m = Moments::default();
+        prefix.push(m);
+        for p in &pts[c.clone()] {
+            m.add(&p.point);
+            prefix.push(m);
+        }
         for i in c.clone() {
-            let (a, b) = (i.saturating_sub(k).max(c.start), (i + k + 1).min(c.end));
-            let mut m = Moments::default();
-            prep.points[a..b].iter().for_each(|p| m.add(&p.point));
-            out[i] = m.line().map(|l| l.alpha);
+            let mut h = k.max(1);
+            let (mut a, mut b) = (i.saturating_sub(h).max(c.start), (i + h + 1).min(c.end));
+            while h < 8 * k.max(1) && (pts[b - 1].point - pts[a].point).norm() < span && (a > c.start || b < c.end) {
+                h *= 2;
+                (a, b) = (i.saturating_sub(h).max(c.start), (i + h + 1).min(c.end));
+            }
+            out[i] = prefix[b - c.start].minus(&prefix[a - c.start]).line().map(|l| l.alpha);
         }
     }
     out
@@ -83,7 +101,7 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
     let mut acc = HoughAccumulator::new(rho_axis, alpha_axis);
     let (cos, sin): (Vec<f64>, Vec<f64>) =
         (0..alpha_bins).map(|j| alpha_axis.center(j).sin_cos()).map(|(s, c)| (c, s)).unzip();
-    let normals = local_normals(prep, h.normal_neighbours);
+    let normals = local_normals(prep, h.normal_neighbours, h.normal_span);
     let window = (h.vote_window / alpha_axis.width()).ceil() as isize;
     for (p, normal) in pts.iter().zip(&normals) {
         let (x, y) = (p.point.x, p.point.y);

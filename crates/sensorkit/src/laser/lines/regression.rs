@@ -6,8 +6,6 @@
 use super::fit::Moments;
 use super::prepare::Prepared;
 use super::LineExtractionParams;
-use crate::angle::angle_diff;
-use crate::geometry::Line2;
 
 /// Line-regression options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,10 +25,11 @@ impl Default for RegressionParams {
     }
 }
 
-/// A window fit: the line, and the approximate variances of ρ and α for a perpendicular σ.
+/// A window fit: the line as a unit normal and offset (c, s, d), and the approximate variances
+/// of its offset and angle for a perpendicular σ.
 struct Window {
     start: usize,
-    line: Line2,
+    line: (f64, f64, f64),
     ok: bool,
     var_rho: f64,
     var_alpha: f64,
@@ -43,48 +42,46 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
     // Perpendicular σ implied by the threshold (threshold ≈ 3σ⊥ at the defaults).
     let sigma = thr / 3.0;
     let w = params.regression.window.max(3);
-    let mut clusters: Vec<(usize, usize, Line2)> = Vec::new();
+    let mut clusters: Vec<(usize, usize, (f64, f64, f64))> = Vec::new();
+    let mut windows: Vec<Window> = Vec::new();
     for cluster in &prep.clusters {
         if cluster.len() < w {
             continue;
         }
-        let windows: Vec<Window> = (cluster.start..=cluster.end - w)
-            .map(|s| {
-                let mut m = Moments::default();
-                for p in &pts[s..s + w] {
-                    m.add(&p.point);
-                }
-                match m.line() {
-                    Some(line) => {
-                        let ok = pts[s..s + w].iter().all(|p| line.signed_distance(&p.point).abs() <= thr);
-                        let (nx, ny) = (line.alpha.cos(), line.alpha.sin());
-                        let (mut su, mut c) = (0.0, 0.0);
-                        let cm = pts[s..s + w].iter().fold((0.0, 0.0), |acc, p| (acc.0 + p.point.x, acc.1 + p.point.y));
-                        let (cx, cy) = (cm.0 / w as f64, cm.1 / w as f64);
-                        for p in &pts[s..s + w] {
-                            let u = -ny * (p.point.x - cx) + nx * (p.point.y - cy);
-                            su += u * u;
-                        }
-                        c += -ny * cx + nx * cy;
-                        let var_alpha = sigma * sigma / su.max(1e-12);
-                        Window { start: s, line, ok, var_rho: sigma * sigma / w as f64 + c * c * var_alpha, var_alpha }
+        windows.clear();
+        let mut m = Moments::default();
+        pts[cluster.start..cluster.start + w - 1].iter().for_each(|p| m.add(&p.point));
+        for s in cluster.start..=cluster.end - w {
+            m.add(&pts[s + w - 1].point);
+            let win = &pts[s..s + w];
+            windows.push(match m.normal() {
+                Some((c, sn, d)) => {
+                    let ok = win.iter().all(|p| (c * p.point.x + sn * p.point.y - d).abs() <= thr);
+                    let (mx, my, along) = m.spread();
+                    let var_alpha = sigma * sigma / along.max(1e-12);
+                    let tc = -sn * mx + c * my;
+                    Window {
+                        start: s,
+                        line: (c, sn, d),
+                        ok,
+                        var_rho: sigma * sigma / w as f64 + tc * tc * var_alpha,
+                        var_alpha,
                     }
-                    None => Window { start: s, line: Line2::new(0.0, 0.0), ok: false, var_rho: 0.0, var_alpha: 0.0 },
                 }
-            })
-            .collect();
-        // Clusters of consecutive good windows that agree with the cluster's first window line,
-        // refreshed from the union of its points.
+                None => Window { start: s, line: (1.0, 0.0, 0.0), ok: false, var_rho: 0.0, var_alpha: 0.0 },
+            });
+            m.remove(&pts[s].point);
+        }
+        // Clusters of consecutive good windows that agree with the cluster's line, refreshed
+        // from the union of its points.
         let mut i = 0;
         while i < windows.len() {
             if !windows[i].ok {
                 i += 1;
                 continue;
             }
-            let mut m = Moments::default();
-            for p in &pts[windows[i].start..windows[i].start + w] {
-                m.add(&p.point);
-            }
+            let mut cm = Moments::default();
+            pts[windows[i].start..windows[i].start + w].iter().for_each(|p| cm.add(&p.point));
             let mut line = windows[i].line;
             let mut j = i + 1;
             while j < windows.len() && windows[j].ok {
@@ -93,8 +90,8 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
                 if dr * dr / wj.var_rho + da * da / wj.var_alpha > params.regression.gate {
                     break;
                 }
-                m.add(&pts[wj.start + w - 1].point);
-                line = m.line().unwrap_or(line);
+                cm.add(&pts[wj.start + w - 1].point);
+                line = cm.normal().unwrap_or(line);
                 j += 1;
             }
             if j - i >= params.regression.min_windows {
@@ -103,6 +100,7 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
             i = j;
         }
     }
+    let dist = |l: &(f64, f64, f64), i: usize| (l.0 * pts[i].point.x + l.1 * pts[i].point.y - l.2).abs();
     // Resolve overlaps between consecutive clusters: each shared point to the nearer line.
     let mut out: Vec<Vec<usize>> = Vec::with_capacity(clusters.len());
     for k in 0..clusters.len() {
@@ -110,14 +108,11 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
         if k > 0 {
             let (_, pb, pline) = clusters[k - 1];
             if pb > a {
-                let prev = out.last_mut();
                 let mut cut = a;
-                while cut < pb
-                    && pline.signed_distance(&pts[cut].point).abs() <= line.signed_distance(&pts[cut].point).abs()
-                {
+                while cut < pb && dist(&pline, cut) <= dist(&line, cut) {
                     cut += 1;
                 }
-                if let Some(prev) = prev {
+                if let Some(prev) = out.last_mut() {
                     prev.retain(|&i| i < cut);
                 }
                 a = cut;
@@ -128,13 +123,10 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
     out
 }
 
-/// (Δρ, Δα) between two lines, with the sign ambiguity of nearly opposite normals resolved.
-fn line_difference(a: &Line2, b: &Line2) -> (f64, f64) {
-    let da = angle_diff(b.alpha, a.alpha);
-    if da.abs() > std::f64::consts::FRAC_PI_2 {
-        // Opposite normals: the same line through (near) the origin.
-        (b.rho + a.rho, angle_diff(b.alpha + std::f64::consts::PI, a.alpha))
-    } else {
-        (b.rho - a.rho, da)
-    }
+/// (Δρ, Δα) between two lines given as unit normals and offsets, with opposite normals
+/// aligned first; Δα is the sine of the angle, enough inside the gate.
+fn line_difference(a: &(f64, f64, f64), b: &(f64, f64, f64)) -> (f64, f64) {
+    let flip = if a.0 * b.0 + a.1 * b.1 < 0.0 { -1.0 } else { 1.0 };
+    let (bc, bs, bd) = (b.0 * flip, b.1 * flip, b.2 * flip);
+    (bd - a.2, a.0 * bs - a.1 * bc)
 }
