@@ -1,5 +1,7 @@
 //! The `sensorkit` command line. Each subcommand lives in its own module under `commands/`.
 
+#![warn(clippy::unwrap_used)]
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -15,6 +17,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The main job: odometry, line features and localization on a log (default: a simulated office), with an HTML report.
+    Run(commands::run::RunArgs),
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
     /// Line extraction on every laser scan of a log, with optional evaluation.
@@ -37,6 +41,7 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Run(args) => commands::run::run(args),
         Command::Pose(args) => commands::pose::run(args),
         Command::Lines(args) => commands::lines::run(args),
         Command::Simulate(args) => commands::simulate::run(args),

@@ -46,7 +46,8 @@ pub struct RansacParams {
     /// Default 0.99.
     pub confidence: f64,
     /// The course's consensus rule: accept as soon as a model has at least this many inliers;
-    /// when set and never reached, the search fails (`None`) after `max_trials`. Default `None`.
+    /// when set and never reached, the search fails (`None`) after `max_trials`. Adaptive
+    /// stopping does not apply when it is set. Default `None`.
     pub consensus_threshold: Option<usize>,
     /// A model needs at least this many inliers (and never fewer than the sample size) to be
     /// returned. Default 0.
@@ -154,6 +155,7 @@ fn score_batch<E>(
     models: &[Option<E::Model>],
     points: &[E::Point],
     params: &RansacParams,
+    beat: usize,
 ) -> Vec<Option<Score>>
 where
     E: Estimator + Sync,
@@ -162,7 +164,7 @@ where
 {
     let msac = params.scoring == Scoring::Msac;
     let valid: Vec<E::Model> = models.iter().flatten().cloned().collect();
-    let mut scores = est.score_batch(&valid, points, params.threshold, msac).into_iter();
+    let mut scores = est.score_batch(&valid, points, params.threshold, msac, beat).into_iter();
     models.iter().map(|m| m.as_ref().and_then(|_| scores.next())).collect()
 }
 
@@ -233,14 +235,19 @@ where
                 estimator.fit_minimal(points, &sample)
             })
             .collect();
-        let scores = score_batch(estimator, &models, points, params);
+        // Under plain RANSAC a hypothesis only matters if it can beat the best so far.
+        let beat = match (params.scoring, &best) {
+            (Scoring::Ransac, Some((_, s))) => s.inliers + 1,
+            _ => 0,
+        };
+        let scores = score_batch(estimator, &models, points, params, beat);
         for (model, score) in models.into_iter().zip(scores) {
             trials += 1;
             match (model, score) {
                 (Some(model), Some(score)) => {
                     if best.as_ref().map_or(true, |(_, b)| better(&score, b, params.scoring)) {
                         best = Some((model, score));
-                        if params.adaptive {
+                        if params.adaptive && params.consensus_threshold.is_none() {
                             let w = score.inliers as f64 / points.len() as f64;
                             needed = ransac_trials(w, n, z, max_trials);
                         }
