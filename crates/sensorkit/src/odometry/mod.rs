@@ -10,7 +10,8 @@
 //! - [`velocity`]: Ackermann (bicycle) and synchro drive from speed and steering or turn rate.
 //! - [`noise`]: the error models (per-wheel, the course's 1D model, rotate-translate-rotate,
 //!   control noise).
-//! - [`dead_reckoning`]: `P_k = J1 P J1ᵀ + J2 Q J2ᵀ`, from increments or from a log.
+//! - [`dead_reckoning`]: `P_k = J1 P J1ᵀ + J2 Q J2ᵀ` over increments; [`from_log`] builds the
+//!   increments of a log's records.
 //! - [`diagnostics`]: how well the linearized ellipse covers the sampled "banana".
 //! - [`calibration`]: UMBmark estimation of the wheel-diameter ratio and the wheelbase.
 
@@ -18,15 +19,13 @@ pub mod calibration;
 pub mod dead_reckoning;
 pub mod diagnostics;
 pub mod differential;
+pub mod from_log;
 pub mod noise;
 pub mod ticks;
 pub mod velocity;
 
 pub use calibration::{drive_square_by_odometry, umbmark_calibration, SquareDirection, UmbmarkCalibration};
-pub use dead_reckoning::{
-    dead_reckon, dead_reckon_log, default_source, wheel_odometry_step, DeadReckoning, DeadReckoningParams,
-    OdometrySource, TimedIncrement,
-};
+pub use dead_reckoning::{dead_reckon, wheel_odometry_step, TimedIncrement};
 pub use diagnostics::{
     fraction_inside_vs_heading_noise, linearization_check_path, linearization_check_step, HeadingNoiseSweepParams,
     LinearizationCheck, LinearizationCheckParams,
@@ -36,6 +35,7 @@ pub use differential::{
     increment_with_jacobian_wrt_motion, meters_per_tick, motion_jacobian_wrt_wheels, DifferentialDrive, PoseUpdateForm,
     WheelDistances,
 };
+pub use from_log::{dead_reckon_log, default_source, DeadReckoning, DeadReckoningParams, OdometrySource};
 pub use noise::{
     dead_reckon_1d, increment_covariance_ackermann, increment_covariance_from_wheels, increment_covariance_rtr,
     increment_covariance_synchro, sample_increment_rtr, sigma_proportional_to_distance_1d,
