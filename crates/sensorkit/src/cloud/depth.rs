@@ -116,7 +116,7 @@ impl Default for DepthParams {
 /// ```
 pub fn depth_to_cloud(depth: &DepthImage, params: &DepthParams) -> Result<PointCloud> {
     crate::error::ensure_positive(params.scale, "depth scale")?;
-    if depth.data.len() != depth.width * depth.height {
+    if depth.width.checked_mul(depth.height) != Some(depth.data.len()) {
         return Err(Error::invalid(format!(
             "depth image of {}×{} has {} values",
             depth.width,

@@ -91,6 +91,9 @@ fn zero_by_zero_depth_image_gives_an_empty_cloud_and_bad_sizes_an_error() {
     let c = depth_to_cloud(&ok, &DepthParams { scale: 5000.0, ..Default::default() }).unwrap();
     assert!(c.points[0][2].is_nan() && (c.points[1][2] - 1.0).abs() < 1e-7);
     assert!(depth_to_cloud(&ok, &DepthParams { scale: 0.0, ..Default::default() }).is_err());
+    // 2^63 × 2 wraps to 0 = data.len(): the product must be checked, not wrapped.
+    let wraps = DepthImage { width: 1 << 63, height: 2, data: vec![] };
+    assert!(depth_to_cloud(&wraps, &DepthParams::default()).is_err());
 }
 
 #[test]

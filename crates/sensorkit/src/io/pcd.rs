@@ -30,7 +30,9 @@ enum Encoding {
 /// Invalid points (NaN) are kept, so that an organized cloud keeps its grid; use
 /// [`PointCloud::invalid_count`] to count them. A truncated file or a header that promises
 /// more points than the file holds is an [`Error::Parse`] naming the line (ASCII) or the
-/// byte offset (binary).
+/// byte offset (binary). A field of `COUNT 0` or `SIZE 0`, and a `WIDTH × HEIGHT` or byte size
+/// that overflows, are an [`Error::Parse`] at the header line; nothing is allocated for points
+/// the data cannot hold.
 pub fn read_pcd(path: &Path) -> Result<PointCloud> {
     let bytes = read_bytes(path)?;
     parse_pcd(path, &bytes)
@@ -41,6 +43,8 @@ fn parse_pcd(path: &Path, bytes: &[u8]) -> Result<PointCloud> {
     let mut line_no = 0;
     let (mut names, mut sizes, mut kinds, mut counts) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let (mut width, mut height, mut points) = (None, None, None);
+    // The line of each size-giving keyword, to name it in errors found after the header.
+    let (mut width_line, mut height_line, mut points_line) = (0, 0, 0);
     let encoding = loop {
         let Some(raw) = next_line(bytes, &mut pos) else {
             return Err(parse_err(path, line_no + 1, "end of file before the DATA line of the header"));
@@ -59,12 +63,26 @@ fn parse_pcd(path: &Path, bytes: &[u8]) -> Result<PointCloud> {
         match key.as_str() {
             "VERSION" | "VIEWPOINT" => {}
             "FIELDS" => names = rest.iter().map(|s| s.to_string()).collect(),
-            "SIZE" => sizes = rest.iter().map(|s| number(s)).collect::<Result<_>>()?,
+            "SIZE" | "COUNT" => {
+                let list: Vec<usize> = rest.iter().map(|s| number(s)).collect::<Result<_>>()?;
+                if let Some(i) = list.iter().position(|&v| v == 0) {
+                    let field = names.get(i).map_or_else(|| format!("#{}", i + 1), |s| s.clone());
+                    return Err(parse_err(
+                        path,
+                        line_no,
+                        format!("{key} 0 for field {field}: a field needs at least one value of at least one byte"),
+                    ));
+                }
+                if key == "SIZE" {
+                    sizes = list;
+                } else {
+                    counts = list;
+                }
+            }
             "TYPE" => kinds = rest.iter().map(|s| s.bytes().next().unwrap_or(b'?').to_ascii_uppercase()).collect(),
-            "COUNT" => counts = rest.iter().map(|s| number(s)).collect::<Result<_>>()?,
-            "WIDTH" => width = Some(number(rest.first().copied().unwrap_or(""))?),
-            "HEIGHT" => height = Some(number(rest.first().copied().unwrap_or(""))?),
-            "POINTS" => points = Some(number(rest.first().copied().unwrap_or(""))?),
+            "WIDTH" => (width, width_line) = (Some(number(rest.first().copied().unwrap_or(""))?), line_no),
+            "HEIGHT" => (height, height_line) = (Some(number(rest.first().copied().unwrap_or(""))?), line_no),
+            "POINTS" => (points, points_line) = (Some(number(rest.first().copied().unwrap_or(""))?), line_no),
             "DATA" => {
                 break match rest.first().map(|s| s.to_ascii_lowercase()).as_deref() {
                     Some("ascii") => Encoding::Ascii,
@@ -103,9 +121,12 @@ fn parse_pcd(path: &Path, bytes: &[u8]) -> Result<PointCloud> {
     }
     let width = width.ok_or_else(|| parse_err(path, line_no, "header has no WIDTH"))?;
     let height = height.unwrap_or(1);
-    let n = points.unwrap_or(width * height);
-    if n != width * height {
-        return Err(parse_err(path, line_no, format!("POINTS {n} is not WIDTH × HEIGHT = {width} × {height}")));
+    let grid = width.checked_mul(height).ok_or_else(|| {
+        parse_err(path, height_line.max(width_line), format!("WIDTH × HEIGHT = {width} × {height} overflows"))
+    })?;
+    let n = points.unwrap_or(grid);
+    if n != grid {
+        return Err(parse_err(path, points_line, format!("POINTS {n} is not WIDTH × HEIGHT = {width} × {height}")));
     }
     let find = |name: &str| fields.iter().position(|f| f.name == name);
     let (Some(ix), Some(iy), Some(iz)) = (find("x"), find("y"), find("z")) else {
@@ -113,13 +134,39 @@ fn parse_pcd(path: &Path, bytes: &[u8]) -> Result<PointCloud> {
     };
     let irgb = find("rgb").or_else(|| find("rgba"));
     let (iint, ilab) = (find("intensity"), find("label"));
+    let data = &bytes[pos.min(bytes.len())..];
+    // The header's count is checked against the data before anything is allocated, and the
+    // reservation never exceeds what the data can hold.
+    let (capacity, step) = match encoding {
+        Encoding::Ascii => (n.min(data.split(|&b| b == b'\n').count()), 0),
+        Encoding::Binary => {
+            let step = fields
+                .iter()
+                .try_fold(0usize, |acc, f| f.size.checked_mul(f.count).and_then(|b| acc.checked_add(b)))
+                .ok_or_else(|| parse_err(path, line_no, "SIZE × COUNT of the fields overflows"))?;
+            let need = n.checked_mul(step).ok_or_else(|| {
+                parse_err(path, points_line.max(width_line), format!("{n} points of {step} bytes overflow"))
+            })?;
+            if data.len() < need {
+                return Err(binary_err(
+                    path,
+                    pos + data.len(),
+                    format!(
+                        "header promises {n} points of {step} bytes, the file ends after {} points",
+                        data.len() / step.max(1)
+                    ),
+                ));
+            }
+            (n.min(data.len() / step.max(1)), step)
+        }
+    };
     let mut cloud = PointCloud {
-        points: Vec::with_capacity(n),
+        points: Vec::with_capacity(capacity),
         width,
         height,
-        rgb: irgb.map(|_| Vec::with_capacity(n)),
-        intensity: iint.map(|_| Vec::with_capacity(n)),
-        label: ilab.map(|_| Vec::with_capacity(n)),
+        rgb: irgb.map(|_| Vec::with_capacity(capacity)),
+        intensity: iint.map(|_| Vec::with_capacity(capacity)),
+        label: ilab.map(|_| Vec::with_capacity(capacity)),
     };
     // Values per point, in the order of the fields (first element of each).
     let mut values = vec![0f64; fields.len()];
@@ -163,19 +210,7 @@ fn parse_pcd(path: &Path, bytes: &[u8]) -> Result<PointCloud> {
             }
         }
         Encoding::Binary => {
-            let step: usize = fields.iter().map(|f| f.size * f.count).sum();
-            let need = n * step;
-            let data = &bytes[pos.min(bytes.len())..];
-            if data.len() < need {
-                return Err(binary_err(
-                    path,
-                    pos + data.len(),
-                    format!(
-                        "header promises {n} points of {step} bytes, the file ends after {} points",
-                        data.len() / step.max(1)
-                    ),
-                ));
-            }
+            // `data` holds `n · step` bytes (checked above), so no offset below overflows.
             for k in 0..n {
                 let mut off = k * step;
                 for (i, f) in fields.iter().enumerate() {
@@ -261,7 +296,7 @@ pub fn write_pcd(path: &Path, cloud: &PointCloud, labels: Option<&[i32]>, binary
         types.push("I");
     }
     let height = cloud.height.max(1);
-    let width = if cloud.width * height == cloud.len() { cloud.width } else { cloud.len() };
+    let width = if cloud.width.checked_mul(height) == Some(cloud.len()) { cloud.width } else { cloud.len() };
     let height = if width == cloud.width { height } else { 1 };
     write!(
         out,
@@ -387,5 +422,88 @@ mod tests {
             }
             assert_eq!(parse_pcd(&path, &bytes).unwrap().len(), 3);
         }
+    }
+
+    /// A header with the given FIELDS/SIZE/TYPE/COUNT lines (lines 2–5) and n points.
+    fn header_with(fields: &str, size: &str, kind: &str, count: &str, n: usize, data: &str) -> String {
+        format!("VERSION 0.7\nFIELDS {fields}\nSIZE {size}\nTYPE {kind}\nCOUNT {count}\nWIDTH {n}\nHEIGHT 1\nPOINTS {n}\nDATA {data}\n")
+    }
+
+    fn parse_error(r: Result<PointCloud>) -> (usize, String) {
+        match r {
+            Err(Error::Parse { line, message, .. }) => (line, message),
+            Err(e) => panic!("not a parse error: {e}"),
+            Ok(c) => panic!("parsed {} points", c.len()),
+        }
+    }
+
+    #[test]
+    fn count_0_or_size_0_is_refused_at_its_header_line_in_ascii_and_binary() {
+        for data in ["ascii", "binary"] {
+            let mut text = header_with("x y z intensity", "4 4 4 4", "F F F F", "1 1 1 0", 2, data).into_bytes();
+            text.extend_from_slice(if data == "ascii" { b"1 2 3\n4 5 6\n" } else { &[0u8; 24] });
+            let (line, message) = parse_error(parse_pcd(Path::new("c.pcd"), &text));
+            assert_eq!(line, 5, "{data}: {message}");
+            assert!(message.contains("COUNT 0") && message.contains("intensity"), "{message}");
+            let mut text = header_with("x y z intensity", "4 4 4 0", "F F F F", "1 1 1 1", 2, data).into_bytes();
+            text.extend_from_slice(if data == "ascii" { b"1 2 3 0\n4 5 6 0\n" } else { &[0u8; 24] });
+            let (line, message) = parse_error(parse_pcd(Path::new("s.pcd"), &text));
+            assert_eq!(line, 3, "{data}: {message}");
+            assert!(message.contains("SIZE 0"), "{message}");
+        }
+    }
+
+    #[test]
+    fn fields_with_count_above_1_are_skipped_in_ascii_and_binary() {
+        // normal_x..z as one F field of COUNT 3 between y and z, then intensity.
+        let fields = ("x y normal z intensity", "4 4 4 4 4", "F F F F F", "1 1 3 1 1");
+        let ascii = header_with(fields.0, fields.1, fields.2, fields.3, 2, "ascii")
+            + "1 2 0.1 0.2 0.3 3 7\n4 5 0.4 0.5 0.6 6 8\n";
+        let mut binary = header_with(fields.0, fields.1, fields.2, fields.3, 2, "binary").into_bytes();
+        for v in [1.0f32, 2.0, 0.1, 0.2, 0.3, 3.0, 7.0, 4.0, 5.0, 0.4, 0.5, 0.6, 6.0, 8.0] {
+            binary.extend_from_slice(&v.to_le_bytes());
+        }
+        for bytes in [ascii.as_bytes(), &binary[..]] {
+            let c = parse_pcd(Path::new("n.pcd"), bytes).unwrap();
+            assert_eq!(c.points, vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]);
+            assert_eq!(c.intensity.as_deref(), Some(&[7.0f32, 8.0][..]));
+        }
+        let short = header_with(fields.0, fields.1, fields.2, fields.3, 1, "ascii") + "1 2 0.1 0.2 3 7\n";
+        assert_eq!(parse_error(parse_pcd(Path::new("n.pcd"), short.as_bytes())).0, 10);
+    }
+
+    #[test]
+    fn a_tiny_pcd_claiming_10_to_the_15_points_is_an_error_not_an_abort() {
+        let n = 1_000_000_000_000_000;
+        for data in ["ascii", "binary"] {
+            let text = header(n, data) + "1 2 3 4\n";
+            let (line, message) = parse_error(parse_pcd(Path::new("big.pcd"), text.as_bytes()));
+            if data == "ascii" {
+                assert!(line == 13 && message.contains("ends after 1"), "{line} {message}");
+            } else {
+                assert!(line == 0 && message.contains("byte offset"), "{message}");
+            }
+        }
+    }
+
+    #[test]
+    fn width_times_height_overflow_is_an_error_at_the_header_line() {
+        let big = 1usize << 40;
+        let text = format!(
+            "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH {big}\nHEIGHT {big}\nPOINTS 1\nDATA ascii\n0 0 0\n"
+        );
+        let (line, message) = parse_error(parse_pcd(Path::new("wh.pcd"), text.as_bytes()));
+        assert!(line == 6 && message.contains("overflows"), "{line} {message}");
+        // n × step overflows although n = WIDTH × HEIGHT does not: 2^62 points of 12 bytes.
+        let text = format!(
+            "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH {}\nHEIGHT 1\nPOINTS {}\nDATA binary\n",
+            1usize << 62,
+            1usize << 62
+        );
+        let (line, message) = parse_error(parse_pcd(Path::new("ns.pcd"), text.as_bytes()));
+        assert!(line == 7 && message.contains("overflow"), "{line} {message}");
+        // A COUNT whose SIZE × COUNT overflows.
+        let text = format!("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 {}\nWIDTH 1\nDATA binary\n", usize::MAX);
+        assert!(parse_error(parse_pcd(Path::new("sc.pcd"), text.as_bytes())).1.contains("overflows"));
     }
 }

@@ -42,7 +42,8 @@ fn property_type(t: &str) -> Option<(usize, bool, bool)> {
 /// Reads a PLY file (ASCII, binary little- or big-endian; `.gz` is decompressed).
 ///
 /// A truncated file, or a header that promises more vertices than the file holds, is an
-/// [`Error::Parse`] naming the line (ASCII) or the byte offset (binary).
+/// [`Error::Parse`] naming the line (ASCII) or the byte offset (binary); nothing is allocated
+/// for vertices the data cannot hold.
 pub fn read_ply(path: &Path) -> Result<PointCloud> {
     let bytes = read_bytes(path)?;
     parse_ply(path, &bytes)
@@ -53,6 +54,7 @@ fn parse_ply(path: &Path, bytes: &[u8]) -> Result<PointCloud> {
     let mut line_no = 0;
     let mut format = None;
     let mut vertices: Option<usize> = None;
+    let mut vertex_line = 0;
     let mut in_vertex = false;
     let mut seen_element = false;
     let mut props: Vec<Property> = Vec::new();
@@ -88,6 +90,7 @@ fn parse_ply(path: &Path, bytes: &[u8]) -> Result<PointCloud> {
                         return Err(parse_err(path, line_no, "the vertex element must come first"));
                     }
                     vertices = Some(count);
+                    vertex_line = line_no;
                 }
                 seen_element = true;
             }
@@ -116,16 +119,37 @@ fn parse_ply(path: &Path, bytes: &[u8]) -> Result<PointCloud> {
         _ => None,
     };
     let iint = find("intensity");
+    let step: usize = props.iter().map(|p| p.size).sum();
+    // The header's count is checked against the data before anything is allocated, and the
+    // reservation never exceeds what the data can hold.
+    let data = &bytes[pos.min(bytes.len())..];
+    let capacity = if format == Format::Ascii {
+        n.min(data.split(|&b| b == b'\n').count())
+    } else {
+        let need = n
+            .checked_mul(step)
+            .ok_or_else(|| parse_err(path, vertex_line, format!("{n} vertices of {step} bytes overflow")))?;
+        if data.len() < need {
+            return Err(binary_err(
+                path,
+                bytes.len(),
+                format!(
+                    "header promises {n} vertices of {step} bytes, the file ends after {}",
+                    data.len() / step.max(1)
+                ),
+            ));
+        }
+        n.min(data.len() / step.max(1))
+    };
     let mut cloud = PointCloud {
-        points: Vec::with_capacity(n),
+        points: Vec::with_capacity(capacity),
         width: n,
         height: 1,
-        rgb: colour.map(|_| Vec::with_capacity(n)),
-        intensity: iint.map(|_| Vec::with_capacity(n)),
+        rgb: colour.map(|_| Vec::with_capacity(capacity)),
+        intensity: iint.map(|_| Vec::with_capacity(capacity)),
         label: None,
     };
     let mut values = vec![0f64; props.len()];
-    let step: usize = props.iter().map(|p| p.size).sum();
     for k in 0..n {
         if format == Format::Ascii {
             let Some(raw) = next_line(bytes, &mut pos) else {
@@ -147,17 +171,10 @@ fn parse_ply(path: &Path, bytes: &[u8]) -> Result<PointCloud> {
                     .map_err(|_| parse_err(path, line_no, format!("vertex {k}: bad value {t:?} for {}", p.name)))?;
             }
         } else {
-            let start = pos + k * step;
-            if start + step > bytes.len() {
-                return Err(binary_err(
-                    path,
-                    bytes.len(),
-                    format!("header promises {n} vertices of {step} bytes, the file ends after {k}"),
-                ));
-            }
-            let mut off = start;
+            // `data` holds `n · step` bytes (checked above), so no offset below overflows.
+            let mut off = k * step;
             for (i, p) in props.iter().enumerate() {
-                values[i] = binary_scalar(&bytes[off..off + p.size], p, format == Format::Big);
+                values[i] = binary_scalar(&data[off..off + p.size], p, format == Format::Big);
                 off += p.size;
             }
         }
@@ -290,6 +307,28 @@ mod tests {
                     bytes.len()
                 );
             }
+        }
+    }
+
+    #[test]
+    fn a_tiny_ply_claiming_10_to_the_15_vertices_is_an_error_not_an_abort() {
+        for format in ["ascii", "binary_little_endian"] {
+            let text = format!("ply\nformat {format} 1.0\nelement vertex 1000000000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n");
+            match parse_ply(Path::new("big.ply"), text.as_bytes()) {
+                Err(Error::Parse { line, message, .. }) if format == "ascii" => {
+                    assert!(line == 9 && message.contains("ends after 1"), "{line} {message}")
+                }
+                Err(Error::Parse { line, message, .. }) => {
+                    assert!(line == 0 && message.contains("byte offset"), "{message}")
+                }
+                other => panic!("{format}: {:?}", other.map(|c| c.len())),
+            }
+        }
+        // n × step overflows: 2^62 vertices of 12 bytes, named at the element line.
+        let text = format!("ply\nformat binary_big_endian 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nend_header\n", 1usize << 62);
+        match parse_ply(Path::new("ovf.ply"), text.as_bytes()) {
+            Err(Error::Parse { line, message, .. }) => assert!(line == 3 && message.contains("overflow"), "{message}"),
+            other => panic!("{:?}", other.map(|c| c.len())),
         }
     }
 }
