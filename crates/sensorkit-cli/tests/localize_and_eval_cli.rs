@@ -62,6 +62,7 @@ fn localize_writes_trajectories_and_a_summary_with_truth_errors() {
         assert!(s["ate_rmse"].as_f64().unwrap() < 0.01, "{s}");
         assert!(s["nees"]["mean"].as_f64().is_some());
         assert_eq!(std::fs::read_to_string(out.join("trajectory.tum")).unwrap().lines().count(), 21);
+        assert_eq!(std::fs::read_to_string(out.join("truth.tum")).unwrap().lines().count(), 20);
         let first = std::fs::read_to_string(out.join("trajectory.jsonl")).unwrap();
         let v: serde_json::Value = serde_json::from_str(first.lines().next().unwrap()).unwrap();
         assert!(v["cov"].is_array() && v["pose"].is_array());

@@ -8,6 +8,8 @@ use sensorkit::io::map::{read_map, write_map};
 use sensorkit::io::plaza::{read_plaza, PlazaOptions};
 use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
 use sensorkit::localization::{localize, FilterKind, LocalizationParams};
+use sensorkit::log::Record;
+use sensorkit::trajectory::{Trajectory, TrajectoryPoint};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -24,7 +26,7 @@ pub enum Filter {
 /// Arguments of `sensorkit localize`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit localize run.jsonl --map map.json --out out/\n  sensorkit localize ../shared/data/plaza-range-only-cmu/Plaza1 --out out/ --filter ukf\n\nLOG is a JSON Lines log (odometry, control, landmarks, ranges, truth records), or the prefix of a\nCMU Plaza data set (PREFIX_DR.txt.gz ... exist), whose beacons are the map when --map is not given.\nWrites DIR/trajectory.jsonl (pose and covariance), DIR/trajectory.tum and DIR/summary.json\n(counts, timings, NIS, and with truth records ate_rmse and NEES statistics)."
+    after_help = "Examples:\n  sensorkit localize run.jsonl --map map.json --out out/\n  sensorkit localize ../shared/data/plaza-range-only-cmu/Plaza1 --out out/ --filter ukf\n\nLOG is a JSON Lines log (odometry, control, landmarks, ranges, truth records), or the prefix of a\nCMU Plaza data set (PREFIX_DR.txt.gz ... exist), whose beacons are the map when --map is not given.\nWrites DIR/trajectory.jsonl (pose and covariance), DIR/trajectory.tum and DIR/summary.json\n(counts, timings, NIS, and with truth records ate_rmse and NEES statistics, and DIR/truth.tum for\n`sensorkit eval ate --reference DIR/truth.tum --estimate DIR/trajectory.tum`)."
 )]
 pub struct LocalizeArgs {
     /// The log.
@@ -86,6 +88,19 @@ pub fn run(args: LocalizeArgs) -> CliResult {
     write_trajectory(&args.out.join("trajectory.tum"), &out.trajectory, TrajectoryFormat::Tum)?;
     if args.map.is_none() {
         write_map(&args.out.join("map.json"), &map)?;
+    }
+    let truth: Vec<TrajectoryPoint> = records
+        .iter()
+        .filter_map(|s| match s.record {
+            Record::Truth { pose } => Some(TrajectoryPoint { t: s.t, pose, cov: None }),
+            _ => None,
+        })
+        .collect();
+    if !truth.is_empty() {
+        // Sorted by time for readers that need it (a log's truth stamps never decrease in practice).
+        let mut truth = truth;
+        truth.sort_by(|a, b| a.t.total_cmp(&b.t));
+        write_trajectory(&args.out.join("truth.tum"), &Trajectory::new(truth)?, TrajectoryFormat::Tum)?;
     }
     for w in &warnings {
         eprintln!("warning: {w}");
