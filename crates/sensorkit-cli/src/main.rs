@@ -1,5 +1,7 @@
 //! The `sensorkit` command line. Each subcommand lives in its own module under `commands/`.
 
+#![warn(clippy::unwrap_used)]
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -15,8 +17,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The main job: odometry, line features and localization on a log (default: a simulated office), with an HTML report.
+    Run(commands::run::RunArgs),
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
+    /// Line extraction on every laser scan of a log, with optional evaluation.
+    Lines(commands::lines::LinesArgs),
     /// Simulate a built-in scenario and write its sensor log with ground truth.
     Simulate(commands::simulate::SimulateArgs),
     /// Dead reckoning with covariance from encoders, odometry or controls.
@@ -27,18 +33,23 @@ enum Command {
     Localize(commands::localize::LocalizeArgs),
     /// Trajectory error: ATE or RPE against a reference.
     Eval(commands::eval::EvalArgs),
+    /// RANSAC planes from a PCD, PLY, KITTI .bin cloud or a 16-bit depth PNG.
+    Planes(commands::planes::PlanesArgs),
     // ---- further commands: one variant per module ----
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Run(args) => commands::run::run(args),
         Command::Pose(args) => commands::pose::run(args),
+        Command::Lines(args) => commands::lines::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Odometry(args) => commands::odometry::run(args),
         Command::Convert(args) => commands::convert::run(args),
         Command::Localize(args) => commands::localize::run(args),
         Command::Eval(args) => commands::eval::run(args),
+        Command::Planes(args) => commands::planes::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -2,9 +2,12 @@
 
 pub mod convert;
 pub mod eval;
+pub mod lines;
 pub mod localize;
 pub mod odometry;
+pub mod planes;
 pub mod pose;
+pub mod run;
 pub mod simulate;
 
 use serde_json::Value;

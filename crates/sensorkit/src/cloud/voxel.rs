@@ -7,6 +7,7 @@ pub(crate) struct VoxelTable {
     keys: Vec<[i64; 3]>,
     table: Vec<u32>,
     mask: usize,
+    bits: u32,
 }
 
 const EMPTY: u32 = u32::MAX;
@@ -15,19 +16,25 @@ impl VoxelTable {
     /// A table for up to `capacity` distinct voxels.
     pub(crate) fn with_capacity(capacity: usize) -> Self {
         let size = (capacity.max(8) * 2).next_power_of_two();
-        VoxelTable { keys: Vec::with_capacity(capacity), table: vec![EMPTY; size], mask: size - 1 }
+        VoxelTable {
+            keys: Vec::with_capacity(capacity),
+            table: vec![EMPTY; size],
+            mask: size - 1,
+            bits: size.trailing_zeros(),
+        }
     }
 
-    fn hash(key: &[i64; 3]) -> usize {
+    fn hash(&self, key: &[i64; 3]) -> usize {
         let h = (key[0] as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ (key[1] as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
-            ^ (key[2] as u64).wrapping_mul(0x1656_67B1_9E37_79F9);
-        (h ^ (h >> 29)) as usize
+            ^ (key[1] as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F).rotate_left(21)
+            ^ (key[2] as u64).wrapping_mul(0x1656_67B1_9E37_79F9).rotate_left(42);
+        // Multiplicative hashing: the high bits are the well-mixed ones.
+        (h.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - self.bits)) as usize
     }
 
     /// The slot of `key`, inserting it when new.
     pub(crate) fn slot(&mut self, key: [i64; 3]) -> usize {
-        let mut i = Self::hash(&key) & self.mask;
+        let mut i = self.hash(&key);
         loop {
             let s = self.table[i];
             if s == EMPTY {
@@ -48,7 +55,7 @@ impl VoxelTable {
 
     /// The slot of `key` when present.
     pub(crate) fn get(&self, key: &[i64; 3]) -> Option<usize> {
-        let mut i = Self::hash(key) & self.mask;
+        let mut i = self.hash(key);
         loop {
             let s = self.table[i];
             if s == EMPTY {
@@ -70,8 +77,9 @@ impl VoxelTable {
         let size = self.table.len() * 2;
         self.table = vec![EMPTY; size];
         self.mask = size - 1;
+        self.bits = size.trailing_zeros();
         for (s, key) in self.keys.iter().enumerate() {
-            let mut i = Self::hash(key) & self.mask;
+            let mut i = self.hash(key);
             while self.table[i] != EMPTY {
                 i = (i + 1) & self.mask;
             }
@@ -84,11 +92,13 @@ impl VoxelTable {
 pub(crate) fn voxel_key(p: &[f32; 3], inv_leaf: f64) -> Option<[i64; 3]> {
     let mut key = [0i64; 3];
     for k in 0..3 {
-        let v = (f64::from(p[k]) * inv_leaf).floor();
+        let v = f64::from(p[k]) * inv_leaf;
         if !(v.abs() < 4.6e18) {
             return None;
         }
-        key[k] = v as i64;
+        // ⌊v⌋ without a libm call: truncate, then step down for negative non-integers.
+        let t = v as i64;
+        key[k] = if (t as f64) > v { t - 1 } else { t };
     }
     Some(key)
 }
@@ -98,7 +108,8 @@ pub(crate) fn voxel_key(p: &[f32; 3], inv_leaf: f64) -> Option<[i64; 3]> {
 ///
 /// Cells are `⌊x/leaf⌋, ⌊y/leaf⌋, ⌊z/leaf⌋`; non-finite points are skipped. The output is in
 /// the order in which the cells are first met, so it is deterministic. Errors unless `leaf`
-/// is finite and > 0.
+/// is finite and > 0, and when a point lies more than 2²⁰ cells from the origin (21 km for
+/// 2 cm cells): use a larger leaf.
 ///
 /// ```
 /// use sensorkit::cloud::voxel_downsample;
@@ -111,14 +122,57 @@ pub(crate) fn voxel_key(p: &[f32; 3], inv_leaf: f64) -> Option<[i64; 3]> {
 pub fn voxel_downsample(points: &[[f32; 3]], leaf: f64) -> Result<Vec<[f32; 3]>> {
     ensure_positive(leaf, "voxel leaf size")?;
     let inv = 1.0 / leaf;
-    let mut table = VoxelTable::with_capacity(points.len() / 8 + 16);
-    let mut sums: Vec<[f64; 4]> = Vec::new();
+    // Cells are packed in 21 bits per axis; the table holds (packed key, slot) pairs so that a
+    // look-up touches one cache line.
+    const BIAS: i64 = 1 << 20;
+    const EMPTY: u64 = u64::MAX;
+    let mut size = (points.len() / 2).max(16).next_power_of_two();
+    let mut table: Vec<(u64, u32)> = vec![(EMPTY, 0); size];
+    let mut bits = size.trailing_zeros();
+    let hash = |k: u64, bits: u32| (k.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - bits)) as usize;
+    let mut sums: Vec<[f64; 4]> = Vec::with_capacity(points.len() / 4);
+    let mut last = (EMPTY, 0usize);
     for p in points {
         let Some(key) = voxel_key(p, inv) else { continue };
-        let s = table.slot(key);
-        if s == sums.len() {
-            sums.push([0.0; 4]);
+        if key.iter().any(|&k| !(-BIAS..BIAS).contains(&k)) {
+            return Err(crate::Error::invalid(format!(
+                "point {p:?} is more than 2^20 voxels of {leaf} m from the origin; use a larger leaf"
+            )));
         }
+        let packed = (((key[0] + BIAS) as u64) << 42) | (((key[1] + BIAS) as u64) << 21) | ((key[2] + BIAS) as u64);
+        let s = if packed == last.0 {
+            last.1
+        } else {
+            let mut i = hash(packed, bits);
+            let mask = size - 1;
+            let s = loop {
+                let (k, s) = table[i];
+                if k == packed {
+                    break s as usize;
+                }
+                if k == EMPTY {
+                    let s = sums.len();
+                    table[i] = (packed, s as u32);
+                    sums.push([0.0; 4]);
+                    break s;
+                }
+                i = (i + 1) & mask;
+            };
+            if sums.len() * 2 > size {
+                size *= 2;
+                bits += 1;
+                let old = std::mem::replace(&mut table, vec![(EMPTY, 0); size]);
+                for (k, s) in old.into_iter().filter(|e| e.0 != EMPTY) {
+                    let mut i = hash(k, bits);
+                    while table[i].0 != EMPTY {
+                        i = (i + 1) & (size - 1);
+                    }
+                    table[i] = (k, s);
+                }
+            }
+            s
+        };
+        last = (packed, s);
         let acc = &mut sums[s];
         acc[0] += f64::from(p[0]);
         acc[1] += f64::from(p[1]);
