@@ -41,7 +41,7 @@ pub struct LinearMotion<const N: usize> {
 impl<const N: usize> MotionModel<N> for LinearMotion<N> {
     type Input = ();
     fn predict(&self, x: &SVector<f64, N>, _: &()) -> SVector<f64, N> {
-        self.f * x
+        self.f * *x
     }
     fn jacobian(&self, _: &SVector<f64, N>, _: &()) -> SMatrix<f64, N, N> {
         self.f
@@ -64,7 +64,7 @@ pub struct LinearMeasurement<const N: usize, const M: usize> {
 
 impl<const N: usize, const M: usize> MeasurementModel<N, M> for LinearMeasurement<N, M> {
     fn predict(&self, x: &SVector<f64, N>) -> SVector<f64, M> {
-        self.h * x + self.offset
+        self.h * *x + self.offset
     }
     fn jacobian(&self, _: &SVector<f64, N>) -> SMatrix<f64, M, N> {
         self.h

@@ -59,6 +59,8 @@ pub fn joseph_covariance<const N: usize, const M: usize>(
     h: &SMatrix<f64, M, N>,
     r: &SMatrix<f64, M, M>,
 ) -> SMatrix<f64, N, N> {
+    // Multiply owned copies: the by-reference products are not inlined for fixed sizes.
+    let (p, k, h, r) = (*p, *k, *h, *r);
     let a = SMatrix::<f64, N, N>::identity() - k * h;
     symmetrize(&(a * p * a.transpose() + k * r * k.transpose()))
 }
@@ -70,7 +72,7 @@ pub fn short_form_covariance<const N: usize, const M: usize>(
     k: &SMatrix<f64, N, M>,
     h: &SMatrix<f64, M, N>,
 ) -> SMatrix<f64, N, N> {
-    (SMatrix::<f64, N, N>::identity() - k * h) * p
+    (SMatrix::<f64, N, N>::identity() - *k * *h) * *p
 }
 
 /// The posterior covariance for any gain K when only the cross-covariance `P_xz` and `S` are
@@ -82,6 +84,7 @@ pub fn general_gain_covariance<const N: usize, const M: usize>(
     p_xz: &SMatrix<f64, N, M>,
     s: &SMatrix<f64, M, M>,
 ) -> SMatrix<f64, N, N> {
+    let (p, k, p_xz, s) = (*p, *k, *p_xz, *s);
     let kx = k * p_xz.transpose();
     symmetrize(&(p - kx - kx.transpose() + k * s * k.transpose()))
 }
