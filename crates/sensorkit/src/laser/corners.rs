@@ -100,4 +100,32 @@ mod tests {
         assert!((p - Point2::new(3.0, 2.0)).norm() < 1e-12);
         assert!(jacobians_agree(&j1, &Matrix2::new(1.0, -2.0, 0.0, 0.0), 1e-12, 1e-12), "{j1}");
     }
+
+    #[test]
+    fn the_corners_of_a_room_seen_over_360_degrees_are_found_with_small_covariance() {
+        use crate::geometry::Pose2;
+        use crate::laser::lines::{extract_lines, LineExtractionParams};
+        use crate::laser::presets::LaserPreset;
+        let preset = LaserPreset::full_circle(720, 20.0);
+        let ranges = (0..preset.beams)
+            .map(|i| {
+                let phi = preset.angle_min + i as f64 * preset.angle_increment;
+                let (c, s) = (phi.cos(), phi.sin());
+                let tx = if c > 0.0 { 3.0 / c } else { -2.0 / c };
+                let ty = if s > 0.0 { 2.5 / s } else { -1.5 / s };
+                tx.min(ty)
+            })
+            .collect();
+        let lines = extract_lines(&preset.scan(ranges, Pose2::identity()), &LineExtractionParams::default());
+        let found = corners(&lines.segments, true, &CornerParams::default());
+        assert_eq!(found.len(), 4, "{found:?}");
+        for expected in [Point2::new(3.0, 2.5), Point2::new(-2.0, 2.5), Point2::new(-2.0, -1.5), Point2::new(3.0, -1.5)]
+        {
+            let c = found.iter().find(|c| (c.point - expected).norm() < 1e-6).expect("corner found");
+            // 1 cm range noise over walls of 4–5 m: the corner is known to well under a centimetre.
+            assert!(c.cov[(0, 0)] > 0.0 && c.cov[(0, 0)].sqrt() < 0.01 && c.cov.determinant() > 0.0, "{}", c.cov);
+        }
+        // Parallel lines make no corner.
+        assert!(corners(&lines.segments[..1], true, &CornerParams::default()).is_empty());
+    }
 }

@@ -56,14 +56,13 @@ fn refine_boundaries(prep: &Prepared, candidates: &mut [Vec<usize>]) {
     };
     let dist =
         |l: &(f64, f64, f64), i: usize| (l.0 * prep.points[i].point.x + l.1 * prep.points[i].point.y - l.2).abs();
-    for k in 1..candidates.len() {
-        let (left, right) = candidates.split_at_mut(k);
-        let (a, b) = (&mut left[k - 1], &mut right[0]);
-        let (Some(&ea), Some(&sb)) = (a.last(), b.first()) else { continue };
-        if ea + 1 != sb || a.len() < 3 || b.len() < 3 {
-            continue;
+    let n = prep.points.len();
+    let mut exchange = |a: &mut Vec<usize>, b: &mut Vec<usize>| {
+        let (Some(&ea), Some(&sb)) = (a.last(), b.first()) else { return };
+        if (ea + 1) % n.max(1) != sb || a.len() < 3 || b.len() < 3 {
+            return;
         }
-        let (Some(la), Some(lb)) = (line(a), line(b)) else { continue };
+        let (Some(la), Some(lb)) = (line(a), line(b)) else { return };
         while a.len() > 2 && a.last().is_some_and(|&i| dist(&lb, i) < dist(&la, i)) {
             if let Some(i) = a.pop() {
                 b.insert(0, i);
@@ -71,6 +70,17 @@ fn refine_boundaries(prep: &Prepared, candidates: &mut [Vec<usize>]) {
         }
         while b.len() > 2 && b.first().is_some_and(|&i| dist(&la, i) < dist(&lb, i)) {
             a.push(b.remove(0));
+        }
+    };
+    for k in 1..candidates.len() {
+        let (left, right) = candidates.split_at_mut(k);
+        exchange(&mut left[k - 1], &mut right[0]);
+    }
+    // In a closed 360° loop the last segment also touches the first.
+    if prep.closed_loop && candidates.len() >= 2 {
+        let (head, tail) = candidates.split_at_mut(1);
+        if let Some(last) = tail.last_mut() {
+            exchange(last, &mut head[0]);
         }
     }
 }
