@@ -57,7 +57,7 @@ fn refine_boundaries(prep: &Prepared, candidates: &mut [Vec<usize>]) {
     let dist =
         |l: &(f64, f64, f64), i: usize| (l.0 * prep.points[i].point.x + l.1 * prep.points[i].point.y - l.2).abs();
     let n = prep.points.len();
-    let mut exchange = |a: &mut Vec<usize>, b: &mut Vec<usize>| {
+    let exchange = |a: &mut Vec<usize>, b: &mut Vec<usize>| {
         let (Some(&ea), Some(&sb)) = (a.last(), b.first()) else { return };
         if (ea + 1) % n.max(1) != sb || a.len() < 3 || b.len() < 3 {
             return;
