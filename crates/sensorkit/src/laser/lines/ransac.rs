@@ -6,10 +6,11 @@
 //! is a candidate segment and leaves the pool; the points of shorter runs go back to it. The
 //! rounds stop when no line has `min_points` inliers.
 
+use super::fit::Moments;
 use super::prepare::{runs, Prepared};
 use super::LineExtractionParams;
-use crate::geometry::{Line2, Point2};
-use crate::robust::{ransac, ransac_trials, Estimator, LineEstimator, RansacParams, Score};
+use crate::geometry::Point2;
+use crate::robust::{ransac, ransac_trials, Estimator, RansacParams, Score};
 use rand::SeedableRng;
 
 /// RANSAC line options.
@@ -47,38 +48,68 @@ impl RansacLineParams {
     }
 }
 
-/// The line estimator of the engine with a branch-free counting kernel for scoring: it counts
-/// exactly the points with `|n·p − ρ| ≤ threshold`, as the contract requires.
+/// A line as a unit normal and offset, `n·p = d`: hypotheses need no trigonometry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct NormalLine {
+    nx: f64,
+    ny: f64,
+    d: f64,
+}
+
+/// The scan-line estimator of the engine: two-point hypotheses as normals (no trigonometry), a
+/// TLS refit from moments, and a branch-free counting kernel that counts exactly the points with
+/// `|n·p − d| ≤ threshold`, as the contract requires.
 #[derive(Debug, Clone, Copy, Default)]
 struct ScanLineEstimator;
 
 impl Estimator for ScanLineEstimator {
     type Point = Point2;
-    type Model = Line2;
+    type Model = NormalLine;
 
     fn sample_size(&self) -> usize {
         2
     }
 
-    fn fit_minimal(&self, points: &[Point2], sample: &[usize]) -> Option<Line2> {
-        LineEstimator.fit_minimal(points, sample)
-    }
-
-    fn residual(&self, model: &Line2, point: &Point2) -> f64 {
-        model.signed_distance(point)
-    }
-
-    fn refit(&self, points: &[Point2], inliers: &[usize]) -> Option<Line2> {
-        LineEstimator.refit(points, inliers)
-    }
-
-    fn score(&self, model: &Line2, points: &[Point2], threshold: f64, msac: bool) -> Score {
-        let (c, s) = (model.alpha.cos(), model.alpha.sin());
-        if msac {
-            return LineEstimator.score(model, points, threshold, msac);
+    fn fit_minimal(&self, points: &[Point2], sample: &[usize]) -> Option<NormalLine> {
+        let (a, b) = (points[sample[0]], points[sample[1]]);
+        let (ex, ey) = (b.x - a.x, b.y - a.y);
+        let len = ex.hypot(ey);
+        if !(len > 1e-12 && len.is_finite()) {
+            return None;
         }
-        let inliers = points.iter().map(|p| usize::from((p.x * c + p.y * s - model.rho).abs() <= threshold)).sum();
-        Score { inliers, cost: 0.0 }
+        let (nx, ny) = (-ey / len, ex / len);
+        Some(NormalLine { nx, ny, d: nx * a.x + ny * a.y })
+    }
+
+    fn residual(&self, model: &NormalLine, point: &Point2) -> f64 {
+        model.nx * point.x + model.ny * point.y - model.d
+    }
+
+    fn refit(&self, points: &[Point2], inliers: &[usize]) -> Option<NormalLine> {
+        let mut m = Moments::default();
+        inliers.iter().for_each(|&i| m.add(&points[i]));
+        m.normal().map(|(nx, ny, d)| NormalLine { nx, ny, d })
+    }
+
+    fn score(&self, model: &NormalLine, points: &[Point2], threshold: f64, msac: bool) -> Score {
+        let t2 = threshold * threshold;
+        let (nx, ny, d) = (model.nx, model.ny, model.d);
+        if msac {
+            let cost = points.iter().map(|p| (nx * p.x + ny * p.y - d).powi(2).min(t2)).sum();
+            let inliers = points.iter().filter(|p| (nx * p.x + ny * p.y - d).abs() <= threshold).count();
+            return Score { inliers, cost };
+        }
+        // Four independent counters so that the loop vectorises.
+        let mut counts = [0u64; 4];
+        let chunks = points.chunks_exact(4);
+        let rest = chunks.remainder();
+        for c in chunks {
+            for (k, p) in c.iter().enumerate() {
+                counts[k] += u64::from((nx * p.x + ny * p.y - d).abs() <= threshold);
+            }
+        }
+        let tail = rest.iter().filter(|p| (nx * p.x + ny * p.y - d).abs() <= threshold).count();
+        Score { inliers: counts.iter().sum::<u64>() as usize + tail, cost: 0.0 }
     }
 }
 
