@@ -5,7 +5,9 @@ pub mod eval;
 pub mod lines;
 pub mod localize;
 pub mod odometry;
+pub mod planes;
 pub mod pose;
+pub mod run;
 pub mod simulate;
 
 use serde_json::Value;

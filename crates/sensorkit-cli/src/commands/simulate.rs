@@ -6,7 +6,10 @@ use sensorkit::geometry::{Point2, Pose2};
 use sensorkit::io::jsonl::{record_json, write_log};
 use sensorkit::log::{Record, Stamped};
 use sensorkit::plot::{Color, Style, SvgPlot};
-use sensorkit::sim::{plot_world, scenario, simulate, RobotSimParams, SimParams, SCENARIO_NAMES};
+use sensorkit::sim::{
+    ground_truth_map, plot_world, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, World,
+    MAX_STEPS, SCENARIO_NAMES,
+};
 use serde_json::json;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -35,7 +38,7 @@ pub struct SimulateArgs {
     /// Width of wrapping unsigned encoder counters (e.g. 16 or 32).
     #[arg(long)]
     encoder_bits: Option<u32>,
-    /// Per-wheel slip variance per metre, k_left = k_right (m²/m); default 1e-4.
+    /// Per-wheel slip variance per metre, k_left = k_right (m²/m); default 1e-5.
     #[arg(long)]
     slip: Option<f64>,
     /// No systematic error (nominal diameters and wheelbase): the only noise is the slip that
@@ -45,6 +48,13 @@ pub struct SimulateArgs {
     /// Also draw the world, the true path and dead-reckoned odometry as an SVG file.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Also write the scenario's ground-truth map (JSON, the map format of localize and slam).
+    #[arg(long)]
+    map: Option<PathBuf>,
+    /// Simulate only the robot (truth, encoders, odometry), without the scenario's default
+    /// sensors (office: laser + beacons; corridor: laser; park: range-bearing trees + beacons).
+    #[arg(long)]
+    no_sensors: bool,
     /// List the scenarios and exit.
     #[arg(long)]
     list: bool,
@@ -54,7 +64,7 @@ fn unknown(name: &str) -> CliError {
     CliError::Usage(format!("unknown scenario \"{name}\"; the scenarios are: {}", SCENARIO_NAMES.join(", ")))
 }
 
-fn draw(path: &Path, name: &str, world: &sensorkit::sim::World, log: &[Stamped]) -> CliResult {
+fn draw(path: &Path, name: &str, world: &World, log: &[Stamped]) -> CliResult {
     let mut truth = Vec::new();
     let mut odometry: Vec<Pose2> = Vec::new();
     for s in log {
@@ -91,8 +101,12 @@ pub fn run(args: SimulateArgs) -> CliResult {
         return emit_json(&json!({ "scenarios": list }), None);
     }
     let name = args.scenario.as_deref().ok_or_else(|| CliError::Usage("--scenario NAME is needed".into()))?;
-    let sc = scenario(name).ok_or_else(|| unknown(name))?;
-    let mut robot = if args.no_systematic { RobotSimParams::model_matched(1e-4) } else { RobotSimParams::default() };
+    let sc = if args.no_sensors { scenario(name) } else { scenario_with_sensors(name) }.ok_or_else(|| unknown(name))?;
+    let mut robot = if args.no_systematic {
+        RobotSimParams::model_matched(RobotSimParams::default().k_left)
+    } else {
+        RobotSimParams::default()
+    };
     if let Some(k) = args.slip {
         robot.k_left = k;
         robot.k_right = k;
@@ -104,6 +118,12 @@ pub fn run(args: SimulateArgs) -> CliResult {
     if let Some(d) = args.duration {
         if !(d > 0.0 && d.is_finite()) {
             return Err(CliError::Usage(format!("--duration is {d}, expected a number of seconds > 0")));
+        }
+        if d * args.rate > MAX_STEPS {
+            return Err(CliError::Usage(format!(
+                "--duration {d} at --rate {} is more than {MAX_STEPS} steps",
+                args.rate
+            )));
         }
     }
     let log = simulate(&sc, args.seed, &params)?;
@@ -120,6 +140,9 @@ pub fn run(args: SimulateArgs) -> CliResult {
     }
     if let Some(p) = &args.plot {
         draw(p, name, &sc.world, &log)?;
+    }
+    if let Some(p) = &args.map {
+        sensorkit::io::map::write_map(p, &ground_truth_map(&sc.world)?)?;
     }
     match &args.out {
         Some(path) => {

@@ -19,17 +19,21 @@
 use crate::error::{ensure_finite, ensure_positive, Error, Result};
 use crate::geometry::Pose2;
 use crate::log::{OdometryNoise, RobotParams};
-use nalgebra::{Matrix2, Matrix3, Matrix3x2};
+use crate::odometry::differential::{
+    increment_from_motion, increment_with_jacobian_wrt_motion, motion_jacobian_wrt_wheels, PoseUpdateForm,
+};
+use nalgebra::{Matrix2, Matrix3};
 use rand::Rng;
 use rand_distr::StandardNormal;
 
 /// Parameters of the simulated robot, its encoders and its errors.
 ///
 /// The defaults are a small indoor robot: 0.1 m wheels, 512-tick encoders behind a 30:1
-/// gearbox (c_m = 20.45 µm per tick), a 0.4 m wheelbase, diameters 0.2% off in opposite
-/// directions (UMBmark's type-A error, `E_d = D_R/D_L = 0.996`), a 2 mm wheelbase error, and
-/// slip `k = 1e-4 m²/m` per wheel (1 cm standard deviation after 1 m), at 10 Hz, up to
-/// 0.5 m/s and 1 rad/s.
+/// gearbox (c_m = 20.45 µm per tick), a 0.4 m wheelbase, diameters 0.05% off in opposite
+/// directions (UMBmark's type-A error, `E_d = D_R/D_L = 0.999`), a 1 mm wheelbase error
+/// (type B), and slip `k = 1e-5 m²/m` per wheel (3.2 mm standard deviation after 1 m), at
+/// 10 Hz, up to 0.5 m/s and 1 rad/s. With these, dead reckoning on the built-in routes ends
+/// 1–8% of the distance travelled off (office, park) and 5–12% (corridor), depending on the seed.
 ///
 /// For consistency tests use [`RobotSimParams::model_matched`]: no systematic error, so the
 /// only noise is what a filter with `odometry_noise = {k_left, k_right}` models.
@@ -45,15 +49,15 @@ pub struct RobotSimParams {
     pub wheelbase: f64,
     /// Width of the unsigned encoder counters; `None` (default) for counters that do not wrap.
     pub encoder_bits: Option<u32>,
-    /// Relative error of the true left wheel diameter: `D_L = D_n (1 + e_L)`. Default +0.002.
+    /// Relative error of the true left wheel diameter: `D_L = D_n (1 + e_L)`. Default +0.0005.
     pub diameter_error_left: f64,
-    /// Relative error of the true right wheel diameter: `D_R = D_n (1 + e_R)`. Default −0.002.
+    /// Relative error of the true right wheel diameter: `D_R = D_n (1 + e_R)`. Default −0.0005.
     pub diameter_error_right: f64,
-    /// Error of the true wheelbase (m): `b = b_n + e_b`. Default 0.002.
+    /// Error of the true wheelbase (m): `b = b_n + e_b`. Default 0.001.
     pub wheelbase_error: f64,
-    /// Left wheel slip variance per metre travelled (m²/m). Default 1e-4.
+    /// Left wheel slip variance per metre travelled (m²/m). Default 1e-5.
     pub k_left: f64,
-    /// Right wheel slip variance per metre travelled (m²/m). Default 1e-4.
+    /// Right wheel slip variance per metre travelled (m²/m). Default 1e-5.
     pub k_right: f64,
     /// Control and integration rate (Hz); `truth`, `encoders` and `odometry` come at this rate.
     /// Default 10.
@@ -76,11 +80,11 @@ impl Default for RobotSimParams {
             gear_ratio: 30.0,
             wheelbase: 0.4,
             encoder_bits: None,
-            diameter_error_left: 0.002,
-            diameter_error_right: -0.002,
-            wheelbase_error: 0.002,
-            k_left: 1e-4,
-            k_right: 1e-4,
+            diameter_error_left: 0.0005,
+            diameter_error_right: -0.0005,
+            wheelbase_error: 0.001,
+            k_left: 1e-5,
+            k_right: 1e-5,
             rate_hz: 10.0,
             max_speed: 0.5,
             max_turn_rate: 1.0,
@@ -95,6 +99,11 @@ impl RobotSimParams {
     /// with slip variance `k` m²/m on both wheels: the only noise is per-wheel Gaussian with
     /// variance `k |ΔU|` per step, plus quantization, which stays within half a tick
     /// (10 µm) of the cumulative travel. A filter with `odometry_noise = {k, k}` is consistent.
+    ///
+    /// The heading noise per step is `σ_Δθ = √(k (|ΔU_L| + |ΔU_R|)) / b`: at full speed
+    /// (5 cm steps at 10 Hz) and b = 0.4 m, k = 1e-4 gives 0.45° per step and k = 1e-5 gives
+    /// 0.14°. Over 200 steps at 0.45° the linearized covariance is already a few percent too
+    /// small (ANEES 4–8% high on a straight-then-turn route), at 0.14° it is consistent.
     pub fn model_matched(k: f64) -> Self {
         RobotSimParams {
             diameter_error_left: 0.0,
@@ -158,15 +167,10 @@ impl RobotSimParams {
     }
 }
 
-/// The exact arc of length `ds` turning by `dtheta`, in the frame at its start:
-/// `[ds sin Δθ / Δθ, ds (1 − cos Δθ) / Δθ, Δθ]` (a straight line when Δθ = 0).
+/// The exact arc of length `ds` turning by `dtheta`, in the frame at its start (the odometry
+/// module's exact-arc increment).
 pub(crate) fn arc(ds: f64, dtheta: f64) -> Pose2 {
-    if dtheta.abs() < 1e-9 {
-        // Second-order Taylor terms: sin x / x ≈ 1 − x²/6, (1 − cos x)/x ≈ x/2.
-        Pose2::new(ds * (1.0 - dtheta * dtheta / 6.0), ds * dtheta / 2.0, dtheta)
-    } else {
-        Pose2::new(ds * dtheta.sin() / dtheta, ds * (1.0 - dtheta.cos()) / dtheta, dtheta)
-    }
+    increment_from_motion(ds, dtheta, PoseUpdateForm::Arc)
 }
 
 /// The wheel encoders of the simulated robot: exact cumulative counts and the wrapped value.
@@ -211,20 +215,18 @@ impl Encoders {
 }
 
 /// The robot's own odometry from tick increments: the exact arc of the nominal model, and its
-/// covariance from the per-wheel variances `k |ΔU|` through the midpoint Jacobian
-/// `∂(Δx, Δy, Δθ)/∂(ΔU_L, ΔU_R)` (the midpoint form differs from the arc by O(Δθ²) per step).
+/// covariance from the per-wheel variances `k |ΔU|` through the same arc's Jacobian
+/// `∂(Δx, Δy, Δθ)/∂(ΔU_L, ΔU_R)`, so that the logged covariance belongs to the logged mean.
 pub(crate) fn odometry_increment(p: &RobotSimParams, ticks: [i64; 2]) -> (Pose2, Matrix3<f64>) {
     let c_m = p.meters_per_tick();
     let (dl, dr) = (ticks[0] as f64 * c_m, ticks[1] as f64 * c_m);
     let (du, dth) = (0.5 * (dl + dr), (dr - dl) / p.wheelbase);
-    let (s, c) = (0.5 * dth).sin_cos();
-    // ∂/∂ΔU and ∂/∂Δθ of (ΔU cos(Δθ/2), ΔU sin(Δθ/2), Δθ), then the chain rule to the wheels.
-    let j_u = Matrix3x2::new(c, -0.5 * du * s, s, 0.5 * du * c, 0.0, 1.0);
-    let u_wheels = Matrix2::new(0.5, 0.5, -1.0 / p.wheelbase, 1.0 / p.wheelbase);
+    let (increment, j_u) = increment_with_jacobian_wrt_motion(du, dth, PoseUpdateForm::Arc);
+    let u_wheels = motion_jacobian_wrt_wheels(p.wheelbase);
     let j = j_u * u_wheels;
     let q = Matrix2::new(p.k_left * dl.abs(), 0.0, 0.0, p.k_right * dr.abs());
     let cov = j * q * j.transpose();
-    (arc(du, dth), 0.5 * (cov + cov.transpose()))
+    (increment, 0.5 * (cov + cov.transpose()))
 }
 
 #[cfg(test)]
@@ -320,8 +322,8 @@ mod tests {
         let u = n as f64 * p.meters_per_tick();
         assert!((d.x - u).abs() < 1e-15 && d.y.abs() < 1e-15 && d.theta.abs() < 1e-15);
         // σx² = (k u + k u)/4, σθ² = 2 k u / b².
-        assert!((cov[(0, 0)] - 0.5 * 1e-4 * u).abs() < 1e-15);
-        assert!((cov[(2, 2)] - 2.0 * 1e-4 * u / 0.16).abs() < 1e-15);
+        assert!((cov[(0, 0)] - 0.5 * 1e-5 * u).abs() < 1e-15);
+        assert!((cov[(2, 2)] - 2.0 * 1e-5 * u / 0.16).abs() < 1e-15);
     }
 
     #[test]
