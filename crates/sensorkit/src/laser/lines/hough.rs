@@ -140,7 +140,7 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
                 None => break,
             }
         }
-        for run in runs(prep, &support) {
+        for run in runs(prep, &support, params.max_skipped) {
             if run.len() >= min_points {
                 run.iter().for_each(|&i| free[i] = false);
                 out.push(run);

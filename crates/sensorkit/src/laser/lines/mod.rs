@@ -167,6 +167,10 @@ pub struct LineExtractionParams {
     /// Drop single points that jump away from both neighbours while the neighbours agree.
     /// Default true.
     pub remove_isolated: bool,
+    /// At most this many points of other surfaces (spurious returns) may interrupt a segment:
+    /// split-and-merge merges across them, and the runs of RANSAC and Hough inliers bridge them.
+    /// Default 2.
+    pub max_skipped: usize,
     /// Fewest supporting points of a segment. Default 6.
     pub min_points: usize,
     /// Shortest segment (m). Default 0.15 m.
@@ -202,6 +206,7 @@ impl Default for LineExtractionParams {
             breakpoint_sigmas: 3.0,
             breakpoint_min_gap: 0.1,
             remove_isolated: true,
+            max_skipped: 2,
             min_points: 6,
             min_length: 0.15,
             max_alpha_sigma: 1.25f64.to_radians(),

@@ -144,13 +144,18 @@ pub fn prepare(points: &ScanPoints, params: &LineExtractionParams) -> Prepared {
 }
 
 /// Splits sorted positions of `prep.points` (a method's inliers) into runs of neighbours: two
-/// consecutive inliers stay in one run unless the breakpoint rule separates them. In a closed
-/// loop the last run joins the first when they meet across the seam.
-pub fn runs(prep: &Prepared, positions: &[usize]) -> Vec<Vec<usize>> {
+/// consecutive inliers stay in one run unless the breakpoint rule separates them or more than
+/// `max_skipped` other points lie between them (a door in a wall whose two parts are collinear).
+/// In a closed loop the last run joins the first when they meet across the seam.
+pub fn runs(prep: &Prepared, positions: &[usize], max_skipped: usize) -> Vec<Vec<usize>> {
     let mut out: Vec<Vec<usize>> = Vec::new();
     for &i in positions {
         match out.last_mut() {
-            Some(run) if run.last().is_some_and(|&j| !prep.breaks.is_break(&prep.points[j], &prep.points[i])) => {
+            Some(run)
+                if run.last().is_some_and(|&j| {
+                    i - j <= max_skipped + 1 && !prep.breaks.is_break(&prep.points[j], &prep.points[i])
+                }) =>
+            {
                 run.push(i)
             }
             _ => out.push(vec![i]),
@@ -158,7 +163,8 @@ pub fn runs(prep: &Prepared, positions: &[usize]) -> Vec<Vec<usize>> {
     }
     if prep.closed_loop && out.len() >= 2 {
         let (first, last) = (out[0][0], *out[out.len() - 1].last().unwrap_or(&0));
-        if !prep.breaks.is_break(&prep.points[last], &prep.points[first]) {
+        let skipped = first + prep.points.len() - last - 1;
+        if skipped <= max_skipped && !prep.breaks.is_break(&prep.points[last], &prep.points[first]) {
             let head = out.remove(0);
             if let Some(tail) = out.last_mut() {
                 tail.extend(head);

@@ -136,7 +136,7 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
         let Some(fit) = ransac(&sub, &ScanLineEstimator, &engine, &mut rng) else { break };
         let inliers: Vec<usize> = fit.inliers.iter().map(|&k| pool[k]).collect();
         let (long, _short): (Vec<Vec<usize>>, Vec<Vec<usize>>) =
-            runs(prep, &inliers).into_iter().partition(|r| r.len() >= min_points);
+            runs(prep, &inliers, params.max_skipped).into_iter().partition(|r| r.len() >= min_points);
         // Without any run long enough the line is clutter: its inliers leave the pool so that
         // the rounds progress; otherwise only the accepted runs leave it.
         let taken: Vec<usize> = if long.is_empty() { inliers } else { long.iter().flatten().copied().collect() };

@@ -12,14 +12,11 @@ pub struct SplitMergeParams {
     /// Merge consecutive segments whose common chord keeps every point within the threshold.
     /// Default true.
     pub merge: bool,
-    /// Segments up to this many points apart still count as consecutive for the merge (the
-    /// points between are left out). Default 2.
-    pub max_skipped: usize,
 }
 
 impl Default for SplitMergeParams {
     fn default() -> Self {
-        SplitMergeParams { merge: true, max_skipped: 2 }
+        SplitMergeParams { merge: true }
     }
 }
 
@@ -81,7 +78,7 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
     }
     let mut parts: Vec<Vec<(usize, usize)>> = leaves.into_iter().map(|l| vec![l]).collect();
     if params.split_merge.merge {
-        parts = merge(pts, parts, thr, params.split_merge.max_skipped);
+        parts = merge(pts, parts, thr, params.max_skipped);
     }
     parts.into_iter().map(|p| p.into_iter().flat_map(|(a, b)| a..b).collect()).collect()
 }
