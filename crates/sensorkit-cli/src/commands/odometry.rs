@@ -3,13 +3,11 @@
 use super::{CliError, CliResult};
 use clap::{Args, ValueEnum};
 use sensorkit::geometry::Point2;
-use sensorkit::io::jsonl::{matrix_json, pose_json};
-use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
+use sensorkit::io::trajectory::{write_trajectory, write_trajectory_to, TrajectoryFormat};
 use sensorkit::io::{read_any_log, ReadOptions};
 use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams, OdometrySource, PoseUpdateForm};
 use sensorkit::plot::{Color, Style, SvgPlot};
 use sensorkit::trajectory::Trajectory;
-use serde_json::json;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -139,23 +137,9 @@ pub fn run(args: OdometryArgs) -> CliResult {
 fn print_trajectory(trajectory: &Trajectory, format: TrajectoryFormat) -> CliResult {
     let stdout = std::io::stdout();
     let mut w = std::io::BufWriter::new(stdout.lock());
-    let io = |e: std::io::Error| CliError::Input(format!("stdout: {e}"));
-    for p in &trajectory.points {
-        match format {
-            TrajectoryFormat::JsonLines => {
-                let mut v = json!({"t": p.t, "pose": pose_json(&p.pose)});
-                if let Some(c) = &p.cov {
-                    v["cov"] = matrix_json(c);
-                }
-                writeln!(w, "{v}").map_err(io)?;
-            }
-            TrajectoryFormat::Tum => {
-                let (s, c) = (0.5 * p.pose.theta).sin_cos();
-                writeln!(w, "{:.9} {} {} 0 0 0 {} {}", p.t, p.pose.x, p.pose.y, s, c).map_err(io)?;
-            }
-        }
-    }
-    w.flush().map_err(io)
+    write_trajectory_to(&mut w, trajectory, format)
+        .and_then(|_| w.flush())
+        .map_err(|e| CliError::Input(format!("stdout: {e}")))
 }
 
 fn write_plot(path: &Path, trajectory: &Trajectory, every: usize, log: &Path) -> CliResult {

@@ -35,7 +35,17 @@ impl TrajectoryFormat {
 /// Writes a trajectory in the given format.
 pub fn write_trajectory(path: &Path, trajectory: &Trajectory, format: TrajectoryFormat) -> Result<()> {
     let mut w = create_text(path)?;
-    let io = |e| Error::Io { path: path.into(), source: e };
+    write_trajectory_to(&mut w, trajectory, format)
+        .and_then(|_| w.flush())
+        .map_err(|e| Error::Io { path: path.into(), source: e })
+}
+
+/// Writes a trajectory to any writer (for example stdout), one pose per line.
+pub fn write_trajectory_to(
+    w: &mut dyn Write,
+    trajectory: &Trajectory,
+    format: TrajectoryFormat,
+) -> std::io::Result<()> {
     for p in &trajectory.points {
         match format {
             TrajectoryFormat::JsonLines => {
@@ -43,15 +53,15 @@ pub fn write_trajectory(path: &Path, trajectory: &Trajectory, format: Trajectory
                 if let Some(c) = &p.cov {
                     v["cov"] = matrix_json(c);
                 }
-                writeln!(w, "{v}").map_err(io)?;
+                writeln!(w, "{v}")?;
             }
             TrajectoryFormat::Tum => {
                 let (s, c) = (0.5 * p.pose.theta).sin_cos();
-                writeln!(w, "{:.9} {} {} 0 0 0 {} {}", p.t, p.pose.x, p.pose.y, s, c).map_err(io)?;
+                writeln!(w, "{:.9} {} {} 0 0 0 {} {}", p.t, p.pose.x, p.pose.y, s, c)?;
             }
         }
     }
-    w.flush().map_err(io)
+    Ok(())
 }
 
 /// Reads a trajectory; the format is guessed from the name unless given.
