@@ -155,10 +155,17 @@ impl Reader<'_> {
             .collect()
     }
 
-    fn count(&self, lineno: usize, token: Option<&&str>, what: &str) -> Result<usize> {
-        token
+    /// A count read from the line; it cannot exceed the number of tokens of the line, so
+    /// that index arithmetic with it cannot overflow.
+    fn count(&self, lineno: usize, tokens: &[&str], index: usize, what: &str) -> Result<usize> {
+        let n = tokens
+            .get(index)
             .and_then(|t| t.parse::<usize>().ok())
-            .ok_or_else(|| self.err(lineno, format!("{what}: missing or bad beam count")))
+            .ok_or_else(|| self.err(lineno, format!("{what}: missing or bad beam count")))?;
+        if n > tokens.len() {
+            return Err(self.err(lineno, format!("{what}: count {n} exceeds the {} fields of the line", tokens.len())));
+        }
+        Ok(n)
     }
 
     fn range_max(&self) -> f64 {
@@ -166,9 +173,12 @@ impl Reader<'_> {
     }
 
     fn flaser(&mut self, lineno: usize, tokens: &[&str]) -> Result<()> {
-        let n = self.count(lineno, tokens.get(1), "FLASER")?;
-        if tokens.len() < 2 + n + 6 {
-            return Err(self.err(lineno, format!("FLASER with {n} beams needs {} fields, has {}", n + 8, tokens.len())));
+        let n = self.count(lineno, tokens, 1, "FLASER")?;
+        if n.checked_add(8).map_or(true, |needed| tokens.len() < needed) {
+            return Err(self.err(
+                lineno,
+                format!("FLASER with {n} beams needs {} fields, has {}", n.saturating_add(8), tokens.len()),
+            ));
         }
         let ranges = self.numbers(lineno, &tokens[2..2 + n], "FLASER range")?;
         let pose = self.numbers(lineno, &tokens[2 + n..2 + n + 3], "FLASER pose")?;
@@ -194,10 +204,10 @@ impl Reader<'_> {
         if head.len() < 4 {
             return Err(self.err(lineno, "ROBOTLASER1 header is truncated".into()));
         }
-        let n = self.count(lineno, tokens.get(8), "ROBOTLASER1")?;
-        let m = self.count(lineno, tokens.get(9 + n), "ROBOTLASER1 remissions")?;
+        let n = self.count(lineno, tokens, 8, "ROBOTLASER1")?;
+        let m = self.count(lineno, tokens, 9 + n, "ROBOTLASER1 remissions")?;
         let tail = 10 + n + m;
-        if tokens.len() < tail + 6 {
+        if tail.checked_add(6).map_or(true, |needed| tokens.len() < needed) {
             return Err(self.err(lineno, "ROBOTLASER1 is truncated".into()));
         }
         let ranges = self.numbers(lineno, &tokens[9..9 + n], "ROBOTLASER1 range")?;
@@ -266,7 +276,10 @@ mod tests {
     fn read(text: &str) -> Result<CarmenLog> {
         let dir = std::env::temp_dir().join(format!("sensorkit-carmen-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join(format!("t{}.log", text.len()));
+        // One file per call: tests run in parallel.
+        static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let path = dir.join(format!("t{call}-{}.log", text.len()));
         std::fs::write(&path, text).unwrap();
         let r = read_carmen(&path, &CarmenOptions::default());
         std::fs::remove_file(&path).ok();
@@ -313,6 +326,26 @@ mod tests {
     #[test]
     fn malformed_lines_name_the_file_and_line() {
         for bad in ["ODOM 1 x 0 0 0 0 1 h 1\n", "FLASER 5 1 2 3\n", "FLASER x\n", "ROBOTLASER1 0 1\n"] {
+            match read(&format!("PARAM a b c 0\n{bad}")) {
+                Err(Error::Parse { line, message, .. }) => assert_eq!(line, 2, "{message}"),
+                other => panic!("{bad}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn huge_beam_counts_are_parse_errors_not_panics() {
+        let bad = [
+            "FLASER 18446744073709551612 1 2 3 4 5 6 7 8 9 10\n",
+            "FLASER 18446744073709551615 1 2 3 4 5 6 7 8 9 10\n",
+            "FLASER 12 1 2 3 4 5 6 7 8 9 10\n",
+            // n = usize::MAX, then m = usize::MAX at the wrapped index.
+            "ROBOTLASER1 0 -1.0 2.0 1.0 20.0 0.01 0 18446744073709551615 1.0 2.0 25.0 0 1 0 0 1 0 0 0 0 0 0 0 7 h 7\n",
+            "ROBOTLASER1 0 -1.0 2.0 1.0 20.0 0.01 0 3 1.0 2.0 25.0 18446744073709551615 1 0 0 1 0 0 0 0 0 0 0 7 h 7\n",
+            "ROBOTLASER1 0 -1.0 2.0 1.0 20.0 0.01 0 3 1.0 2.0 25.0 9223372036854775807 1 0 0 1 0 0 0 0 0 0 0 7 h 7\n",
+            "ROBOTLASER1 0 -1.0 2.0 1.0 20.0 0.01 0 3 1.0 2.0 25.0 15 1 0 0 1 0 0 0 0 0 0 0 7 h 7\n",
+        ];
+        for bad in bad {
             match read(&format!("PARAM a b c 0\n{bad}")) {
                 Err(Error::Parse { line, message, .. }) => assert_eq!(line, 2, "{message}"),
                 other => panic!("{bad}: {other:?}"),
