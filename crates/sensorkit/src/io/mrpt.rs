@@ -54,7 +54,7 @@ pub fn read_mrpt(path: &Path, options: &ReadOptions) -> Result<Log> {
 
 fn parse_odom(fields: &[&str]) -> std::result::Result<(f64, Record), String> {
     if fields.len() < 6 {
-        return Err(format!("ODOM has {} fields, expected 9", fields.len()));
+        return Err(format!("ODOM has {} fields, expected at least 6 (ODOM step t dx dy dphi)", fields.len()));
     }
     let v = parse_fields::<f64>(&fields[2..6], 2)?;
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
@@ -72,8 +72,11 @@ fn parse_scan(fields: &[&str]) -> std::result::Result<(f64, Record), String> {
         return Err(format!("SCAN header value {x} is not finite"));
     }
     let n: usize = fields[10].parse().map_err(|_| format!("beam count \"{}\" is not an integer", fields[10]))?;
-    if n < 2 || fields.len() != 11 + 2 * n {
-        return Err(format!("SCAN with n = {n} beams needs {} fields, found {}", 11 + 2 * n, fields.len()));
+    // `n > fields.len()` first, so that `11 + 2n` cannot overflow.
+    if n < 2 || n > fields.len() || fields.len() != 11 + 2 * n {
+        let needed = n.checked_mul(2).and_then(|m| m.checked_add(11));
+        let needed = needed.map_or_else(|| "more".to_string(), |k| k.to_string());
+        return Err(format!("SCAN with n = {n} beams needs {needed} fields, found {}", fields.len()));
     }
     let ranges = parse_fields::<f64>(&fields[11..11 + n], 11)?;
     let valid = parse_fields::<u8>(&fields[11 + n..], 11 + n)?;
@@ -94,4 +97,42 @@ fn parse_scan(fields: &[&str]) -> std::result::Result<(f64, Record), String> {
             bearing_sigma: None,
         }),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn huge_beam_counts_are_errors_not_panics() {
+        for n in ["9223372036854775808", "18446744073709551615", "12"] {
+            let line = format!("SCAN 0 1 0 0 0 0 3.14 1 80 {n}");
+            let fields: Vec<&str> = line.split_ascii_whitespace().collect();
+            let message = parse_scan(&fields).unwrap_err();
+            assert!(message.contains("beams needs"), "{message}");
+        }
+    }
+
+    #[test]
+    fn a_huge_beam_count_in_a_file_names_the_line_or_is_skipped_when_lenient() {
+        let path = std::env::temp_dir().join(format!("sensorkit-mrpt-huge-{}.txt", std::process::id()));
+        let text = "ODOM 0 1 0.1 0 0 0 0 0\nSCAN 0 1 0 0 0 0 3.14 1 80 9223372036854775808\n";
+        std::fs::write(&path, text).unwrap();
+        let strict = read_mrpt(&path, &ReadOptions::default());
+        let lenient = read_mrpt(&path, &ReadOptions { lenient: true, ..ReadOptions::default() });
+        std::fs::remove_file(&path).ok();
+        match strict {
+            Err(Error::Parse { line, .. }) => assert_eq!(line, 2),
+            other => panic!("{other:?}"),
+        }
+        let log = lenient.unwrap();
+        assert_eq!((log.records.len(), log.skipped_lines), (1, 1));
+    }
+
+    #[test]
+    fn a_short_odom_line_says_what_it_needs() {
+        let message = parse_odom(&["ODOM", "1", "2"]).unwrap_err();
+        assert!(message.contains("at least 6"), "{message}");
+        assert!(parse_odom(&["ODOM", "1", "2", "0.1", "0", "0"]).is_ok());
+    }
 }
