@@ -141,3 +141,19 @@ fn convert_writes_json_lines_that_read_back() {
     }
     assert_eq!(sensorkit(&["convert", path.to_str().unwrap(), "x.mcap"]).status.code(), Some(2));
 }
+
+#[test]
+fn convert_and_odometry_read_a_carmen_log() {
+    let Some(path) = data("carmen-radish-corrected/orebro-corrected.log.gz") else { return };
+    let out = temp("orebro.jsonl", "");
+    let r = sensorkit(&["convert", path.to_str().unwrap(), out.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let scans = text.lines().filter(|l| l.contains("\"type\":\"scan\"")).count();
+    // The golden scan count of orebro-corrected (tests/carmen_logs_match_their_golden_counts.rs).
+    assert_eq!(scans, 237);
+    let v: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(v["records"].as_u64().unwrap() as usize, text.lines().count());
+    let o = sensorkit(&["odometry", path.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -3,7 +3,6 @@
 use super::{CliError, CliResult};
 use clap::{Args, ValueEnum};
 use sensorkit::geometry::{Point2, Pose2, Segment2};
-use sensorkit::io::carmen::{is_carmen_log, read_carmen, CarmenOptions};
 use sensorkit::io::jsonl::matrix_json;
 use sensorkit::io::{read_any_log, ReadOptions};
 use sensorkit::laser::evaluate::{office_room, score_scan, visible_walls, EvaluationSummary, ScanScore, ScoreParams};
@@ -85,11 +84,8 @@ pub struct LinesArgs {
     every: usize,
 }
 
-/// Reads a log: CARMEN, or any format of [`sensorkit::io::read_any_log`].
+/// Reads a log of any format of [`sensorkit::io::read_any_log`] (CARMEN included).
 fn load(path: &Path) -> Result<Vec<Stamped>, CliError> {
-    if is_carmen_log(path)? {
-        return Ok(read_carmen(path, &CarmenOptions::default())?.records);
-    }
     let log = read_any_log(path, &ReadOptions::default())?;
     for w in &log.warnings {
         eprintln!("warning: {w}");
