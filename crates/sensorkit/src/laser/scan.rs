@@ -22,7 +22,7 @@ pub const DEFAULT_BEARING_SIGMA: f64 = 1e-3;
 /// The class of one reading, after ROS REP 117.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ReadingClass {
-    /// `r > 0` and `range_min ≤ r ≤ range_max`: a measured point.
+    /// `r > 0`, finite, and `range_min ≤ r ≤ range_max`: a measured point.
     Valid,
     /// NaN, zero, negative or finite below `range_min`: no information.
     Invalid,
@@ -35,14 +35,16 @@ pub enum ReadingClass {
 /// Classifies a range reading per REP 117.
 ///
 /// ```text
-/// valid ⇔ r > 0 ∧ range_min ≤ r ≤ range_max   (false for NaN)
+/// valid ⇔ r > 0 ∧ r finite ∧ range_min ≤ r ≤ range_max   (false for NaN)
 /// ```
+///
+/// +∞ is always "no return", even when `range_max` is +∞.
 pub fn classify_range(r: f64, range_min: f64, range_max: f64) -> ReadingClass {
-    if r > 0.0 && range_min <= r && r <= range_max {
+    if r > 0.0 && r.is_finite() && range_min <= r && r <= range_max {
         ReadingClass::Valid
     } else if r == f64::NEG_INFINITY {
         ReadingClass::TooClose
-    } else if r > range_max && r > 0.0 {
+    } else if r == f64::INFINITY || (r > range_max && r > 0.0) {
         ReadingClass::NoReturn
     } else {
         ReadingClass::Invalid
@@ -261,6 +263,19 @@ mod tests {
         let pts = s.points_in_sensor();
         assert_eq!(pts.points.len(), 3);
         assert_eq!(pts.counts, counts);
+    }
+
+    #[test]
+    fn infinity_is_no_return_even_when_range_max_is_infinite() {
+        let inf = f64::INFINITY;
+        assert_eq!(classify_range(inf, 0.1, inf), ReadingClass::NoReturn);
+        assert_eq!(classify_range(1e300, 0.1, inf), ReadingClass::Valid);
+        assert_eq!(classify_range(f64::NAN, 0.1, inf), ReadingClass::Invalid);
+        assert_eq!(classify_range(f64::NEG_INFINITY, 0.1, inf), ReadingClass::TooClose);
+        let s = LaserScan { range_max: inf, ..scan(vec![1.0, inf, 2.0]) };
+        let pts = s.points_in_sensor();
+        assert_eq!((pts.counts.valid, pts.counts.no_return), (2, 1));
+        assert!(pts.points.iter().all(|p| p.point.x.is_finite() && p.point.y.is_finite()));
     }
 
     #[test]
