@@ -103,14 +103,16 @@ pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationPar
         if !s.t.is_finite() {
             return Err(Error::invalid(format!("record {} has a non-finite time", i + 1)));
         }
-        if let (Some((v, w)), Some(t0)) = (control, last_t) {
-            if s.t > t0 {
-                loc.predict(&velocity_step(v, w, s.t - t0, &params.velocity_noise)?)?;
-            }
-        }
+        // Close step t0 first (its pose and truth belong to t0), then integrate the active
+        // control over (t0, s.t].
         if let Some(t0) = last_t {
             if s.t != t0 {
                 finish_step(&loc, t0, truth.take(), &mut points, &mut out)?;
+            }
+        }
+        if let (Some((v, w)), Some(t0)) = (control, last_t) {
+            if s.t > t0 {
+                loc.predict(&velocity_step(v, w, s.t - t0, &params.velocity_noise)?)?;
             }
         }
         last_t = Some(last_t.map_or(s.t, |t0: f64| t0.max(s.t)));

@@ -142,3 +142,25 @@ fn encoders_are_preferred_to_odometry_and_go_through_the_wheel_model() {
     let out = localize(&log, &map(), &odo).unwrap();
     assert!((out.trajectory.points.last().unwrap().pose.x - 5.0).abs() < 1e-12);
 }
+
+#[test]
+fn a_control_step_is_recorded_after_the_pose_of_the_previous_step() {
+    // Start at 0, drive at 1 m/s straight from t = 0; truth x = 0, 1, 2 at t = 0, 1, 2.
+    let truth = |t: f64| Stamped { t, record: Record::Truth { pose: Pose2::new(t, 0.0, 0.0) } };
+    let log = vec![
+        start(),
+        Stamped { t: 0.0, record: Record::Control { speed: 1.0, steering: None, omega: Some(0.0) } },
+        truth(0.0),
+        truth(1.0),
+        truth(2.0),
+    ];
+    let out = localize(&log, &map(), &LocalizationParams::default()).unwrap();
+    let xs: Vec<(f64, f64)> = out.trajectory.points.iter().map(|p| (p.t, p.pose.x)).collect();
+    assert_eq!(xs.len(), 3);
+    for (k, (t, x)) in xs.iter().enumerate() {
+        assert_eq!(*t, k as f64);
+        // Straight-line velocity integration is exact up to rounding.
+        assert!((x - k as f64).abs() < 1e-12, "{xs:?}");
+    }
+    assert!(out.ate_rmse().unwrap() < 1e-12, "{:?}", out.ate_rmse());
+}
