@@ -8,7 +8,8 @@
 //! ANEES over N Monte Carlo runs:  (1/N) Σ NEESᵢ,  N·ANEES ~ χ²(N n)
 //! two-sided band at probability p:  [χ²_{N n}((1 − p)/2), χ²_{N n}((1 + p)/2)] / N
 //! time-averaged NIS over K steps:   (1/K) Σ NISₖ,  K·avg ~ χ²(Σ mₖ)
-//! whiteness: ρ(j) = Σₖ νₖᵀ νₖ₊ⱼ / √(Σₖ νₖᵀνₖ · Σₖ νₖ₊ⱼᵀνₖ₊ⱼ) ≈ N(0, 1/(K m)) for white normalized ν
+//! whiteness: ρ(j) = Σₖ νₖᵀ νₖ₊ⱼ / √(Σₖ νₖᵀνₖ · Σₖ νₖ₊ⱼᵀνₖ₊ⱼ) ≈ N(0, 1/((K − j) m)) for white normalized ν
+//!             (the sums run over the K − j pairs k = 1 … K − j)
 //! ```
 //!
 //! Compute the NIS before gating (the update functions do): gating first would hide exactly
@@ -92,19 +93,22 @@ fn averaged(values: &[f64], total_dof: f64, p: f64) -> Result<BandCheck> {
 pub struct Whiteness {
     /// ρ(j) for lags j = 1 … max_lag.
     pub autocorrelation: Vec<f64>,
-    /// The bound `z / √(K M)` for each lag, with the two-sided normal quantile Bonferroni-corrected
-    /// over the lags.
-    pub bound: f64,
-    /// True when every |ρ(j)| is within the bound.
+    /// The bound `z / √((K − j) M)` for lags j = 1 … max_lag (index j − 1), with `z` the
+    /// two-sided normal quantile Bonferroni-corrected over the lags.
+    pub bound: Vec<f64>,
+    /// True when every |ρ(j)| is within its bound.
     pub white: bool,
 }
 
 /// Tests an innovation sequence for whiteness: the normalized autocorrelation at lags
-/// 1 … `max_lag`, each against `z/√(K M)` where `z` is the two-sided normal quantile at
+/// 1 … `max_lag`, each against `z/√((K − j) M)` where `z` is the two-sided normal quantile at
 /// probability `1 − (1 − p)/max_lag` (Bonferroni over the lags).
 ///
-/// The bound assumes normalized innovations (`S^{-1/2} ν`, identity covariance), for which
-/// ρ(j) has variance `1/(K M)`; the bound is then `z/√(K M)`.
+/// The bound assumes normalized innovations (`S^{-1/2} ν`, identity covariance). At lag j the
+/// sums run over the `K − j` pairs, so the numerator has variance `(K − j) M` and the
+/// denominator is ≈ `(K − j) M`: ρ(j) has variance `1/((K − j) M)`, and the bound of lag j is
+/// `z/√((K − j) M)`. (A single bound `z/√(K M)` would be too tight by `√(K/(K − j))` and reject
+/// white sequences too often when `max_lag` is not small against K.)
 pub fn innovation_whiteness<const M: usize>(
     innovations: &[SVector<f64, M>],
     max_lag: usize,
@@ -133,7 +137,50 @@ pub fn innovation_whiteness<const M: usize>(
         }
         autocorrelation.push(num / den);
     }
-    let bound = z / ((k * M) as f64).sqrt();
-    let white = autocorrelation.iter().all(|r| r.abs() <= bound);
+    let bound: Vec<f64> = (1..=max_lag).map(|j| z / (((k - j) * M) as f64).sqrt()).collect();
+    let white = autocorrelation.iter().zip(&bound).all(|(r, b)| r.abs() <= *b);
     Ok(Whiteness { autocorrelation, bound, white })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector1;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::{Distribution, StandardNormal};
+
+    #[test]
+    fn whiteness_bounds_grow_with_the_lag() {
+        let v: Vec<SVector<f64, 2>> =
+            (0..10).map(|i| nalgebra::Vector2::new((i as f64).sin(), (i as f64).cos())).collect();
+        let w = innovation_whiteness(&v, 4, 0.95).unwrap();
+        let z = chi2_quantile(1.0 - 0.05 / 4.0, 1.0).unwrap().sqrt();
+        assert_eq!(w.bound.len(), 4);
+        for (j, b) in (1..=4).zip(&w.bound) {
+            assert!((b - z / ((2 * (10 - j)) as f64).sqrt()).abs() < 1e-12, "{w:?}");
+        }
+    }
+
+    #[test]
+    fn a_white_sequence_passes_at_large_lags_about_as_often_as_promised() {
+        // K = 40 scalar samples tested up to lag 30: the pairs at lag 30 are only 10, where a
+        // single bound z/√K would be twice too tight.
+        let seed = 5;
+        println!("seed {seed}");
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let (trials, k, max_lag, p) = (400, 40, 30, 0.95);
+        let mut rejected = 0;
+        for _ in 0..trials {
+            let v: Vec<SVector<f64, 1>> = (0..k).map(|_| Vector1::new(StandardNormal.sample(&mut rng))).collect();
+            if !innovation_whiteness(&v, max_lag, p).unwrap().white {
+                rejected += 1;
+            }
+        }
+        let rate = rejected as f64 / trials as f64;
+        println!("rejection rate {rate}");
+        // Bonferroni makes the test conservative, so the rate should be at most 1 − p = 0.05;
+        // 0.10 is 1 − p plus > 4.5 binomial standard deviations (√(0.05·0.95/400) ≈ 0.011).
+        assert!(rate <= 0.10, "white sequence rejected in {rate} of the trials");
+    }
 }
