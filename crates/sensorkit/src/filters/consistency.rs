@@ -170,15 +170,20 @@ mod tests {
         println!("seed {seed}");
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let (trials, k, max_lag, p) = (400, 40, 30, 0.95);
-        let mut rejected = 0;
+        let z = chi2_quantile(1.0 - (1.0 - p) / max_lag as f64, 1.0).unwrap().sqrt();
+        let (mut rejected, mut rejected_by_single_bound) = (0, 0);
         for _ in 0..trials {
             let v: Vec<SVector<f64, 1>> = (0..k).map(|_| Vector1::new(StandardNormal.sample(&mut rng))).collect();
-            if !innovation_whiteness(&v, max_lag, p).unwrap().white {
-                rejected += 1;
-            }
+            let w = innovation_whiteness(&v, max_lag, p).unwrap();
+            rejected += usize::from(!w.white);
+            // The former single bound z/√(K M), for comparison.
+            rejected_by_single_bound += usize::from(w.autocorrelation.iter().any(|r| r.abs() > z / (k as f64).sqrt()));
         }
         let rate = rejected as f64 / trials as f64;
-        println!("rejection rate {rate}");
+        let single = rejected_by_single_bound as f64 / trials as f64;
+        println!("rejection rate {rate}, with the single bound z/√K {single}");
+        // The single bound is far too strict here: the comparison shows the test can fail.
+        assert!(single > 0.10, "{single}");
         // Bonferroni makes the test conservative, so the rate should be at most 1 − p = 0.05;
         // 0.10 is 1 − p plus > 4.5 binomial standard deviations (√(0.05·0.95/400) ≈ 0.011).
         assert!(rate <= 0.10, "white sequence rejected in {rate} of the trials");
