@@ -114,3 +114,30 @@ fn eval_prints_evo_compatible_ate_and_rpe() {
     assert_eq!(sensorkit(&["eval", "rpe", "--reference", &r, "--estimate", &e, "--align"]).status.code(), Some(2));
     assert_eq!(sensorkit(&["eval", "ate", "--reference", "/nonexistent.tum", "--estimate", &e]).status.code(), Some(3));
 }
+
+#[test]
+fn eval_rejects_bad_max_dt_and_delta_as_usage_errors() {
+    let (r, e) = (eval_data("pair1_reference.tum"), eval_data("pair1_estimate.tum"));
+    let base = ["--reference", r.as_str(), "--estimate", e.as_str()];
+    let cases: [&[&str]; 7] = [
+        &["ate", "--max-dt", "-1"],
+        &["ate", "--max-dt", "nan"],
+        &["rpe", "--max-dt", "inf"],
+        &["rpe", "--delta", "0"],
+        &["rpe", "--delta", "-2", "--delta-unit", "m"],
+        &["rpe", "--delta", "nan", "--delta-unit", "m"],
+        &["rpe", "--delta", "1.5", "--delta-unit", "frames"],
+    ];
+    for case in cases {
+        let args: Vec<&str> = ["eval"].iter().chain(&case[..1]).chain(&base).chain(&case[1..]).copied().collect();
+        let o = sensorkit(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    // A fractional delta is fine in metres, and max-dt 0 is no usage error.
+    let o = sensorkit(&["eval", "rpe", "--reference", &r, "--estimate", &e, "--delta", "1.5", "--delta-unit", "m"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ne!(
+        sensorkit(&["eval", "ate", "--reference", &r, "--estimate", &e, "--max-dt", "0"]).status.code(),
+        Some(2)
+    );
+}

@@ -63,8 +63,25 @@ fn stats_json(prefix: &str, s: &ErrorStats, out: &mut Value) {
     }
 }
 
+/// Checks the numeric arguments: they are usage errors (exit 2), not bad input.
+fn validate(args: &EvalArgs) -> Result<(), CliError> {
+    if !(args.max_dt.is_finite() && args.max_dt >= 0.0) {
+        return Err(CliError::Usage(format!("--max-dt must be finite and ≥ 0 s, got {}", args.max_dt)));
+    }
+    if matches!(args.metric, Metric::Rpe) {
+        if !(args.delta.is_finite() && args.delta > 0.0) {
+            return Err(CliError::Usage(format!("--delta must be finite and > 0, got {}", args.delta)));
+        }
+        if matches!(args.delta_unit, Unit::Frames) && args.delta.fract() != 0.0 {
+            return Err(CliError::Usage(format!("--delta in frames must be a whole number, got {}", args.delta)));
+        }
+    }
+    Ok(())
+}
+
 /// Runs the metric.
 pub fn run(args: EvalArgs) -> CliResult {
+    validate(&args)?;
     let reference = read_trajectory(&args.reference, None)?;
     let estimate = read_trajectory(&args.estimate, None)?;
     let output = match args.metric {
