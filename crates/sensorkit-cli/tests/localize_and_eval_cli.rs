@@ -141,3 +141,51 @@ fn eval_rejects_bad_max_dt_and_delta_as_usage_errors() {
         Some(2)
     );
 }
+
+#[test]
+fn localize_estimates_the_range_scale_of_a_range_only_log() {
+    let dir = tmp("range-scale");
+    let map = dir.join("map.json");
+    std::fs::write(
+        &map,
+        r#"{"landmarks":[{"id":1,"kind":"beacon","mean":[10,0]},{"id":2,"kind":"beacon","mean":[0,10]}]}"#,
+    )
+    .unwrap();
+    // A robot standing at the origin whose ranges are 5 % too long.
+    let mut log =
+        String::from("{\"t\":0,\"type\":\"start\",\"pose\":[0,0,0],\"cov\":[[1e-4,0,0],[0,1e-4,0],[0,0,1e-4]]}\n");
+    for k in 1..=20 {
+        let id = 1 + k % 2;
+        log += &format!(
+            "{{\"t\":{k},\"type\":\"ranges\",\"range_sigma\":0.05,\"observations\":[{{\"id\":{id},\"range\":10.5}}]}}\n"
+        );
+    }
+    let log_path = dir.join("log.jsonl");
+    std::fs::write(&log_path, log).unwrap();
+    let out = dir.join("out");
+    let run = |scale: &str| {
+        sensorkit(&[
+            "localize",
+            log_path.to_str().unwrap(),
+            "--map",
+            map.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--range-scale",
+            scale,
+        ])
+    };
+    for (arg, scale, source) in [("auto", 1.05, "estimated"), ("none", 1.0, "none"), ("1.02", 1.02, "given")] {
+        let o = run(arg);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        // The fine grid step is 0.001.
+        assert!((s["range_scale"].as_f64().unwrap() - scale).abs() < 1.5e-3, "{arg}: {s}");
+        assert_eq!(s["range_scale_source"], source, "{s}");
+    }
+    for bad in ["0", "-1", "nan", "fast"] {
+        assert_eq!(run(bad).status.code(), Some(2), "{bad}");
+    }
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -7,7 +7,10 @@ use sensorkit::io::jsonl::{read_log, LogReadOptions};
 use sensorkit::io::map::{read_map, write_map};
 use sensorkit::io::plaza::{read_plaza, PlazaOptions};
 use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
-use sensorkit::localization::{localize, FilterKind, LocalizationParams};
+use sensorkit::localization::{
+    estimate_range_scale, has_only_range_observations, localize, scale_ranges, FilterKind, LocalizationParams,
+    RangeScaleParams,
+};
 use sensorkit::log::Record;
 use sensorkit::trajectory::{Trajectory, TrajectoryPoint};
 use serde_json::json;
@@ -26,7 +29,7 @@ pub enum Filter {
 /// Arguments of `sensorkit localize`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit localize run.jsonl --map map.json --out out/\n  sensorkit localize ../shared/data/plaza-range-only-cmu/Plaza1 --out out/ --filter ukf\n\nLOG is a JSON Lines log (odometry, control, landmarks, ranges, truth records), or the prefix of a\nCMU Plaza data set (PREFIX_DR.txt.gz ... exist), whose beacons are the map when --map is not given.\nWrites DIR/trajectory.jsonl (pose and covariance), DIR/trajectory.tum and DIR/summary.json\n(counts, timings, NIS, and with truth records ate_rmse and NEES statistics, and DIR/truth.tum for\n`sensorkit eval ate --reference DIR/truth.tum --estimate DIR/trajectory.tum`)."
+    after_help = "Examples:\n  sensorkit localize run.jsonl --map map.json --out out/\n  sensorkit localize ../shared/data/plaza-range-only-cmu/Plaza1 --out out/ --filter ukf\n\nLOG is a JSON Lines log (odometry, control, landmarks, ranges, truth records), or the prefix of a\nCMU Plaza data set (PREFIX_DR.txt.gz ... exist), whose beacons are the map when --map is not given.\nWrites DIR/trajectory.jsonl (pose and covariance), DIR/trajectory.tum and DIR/summary.json\n(counts, timings, NIS, and with truth records ate_rmse and NEES statistics, and DIR/truth.tum for\n`sensorkit eval ate --reference DIR/truth.tum --estimate DIR/trajectory.tum`).\n\n--range-scale (default auto): every range is divided by the scale. auto estimates it, for logs whose\nonly observations are ranges, as the scale in 0.90..1.10 (step 0.01, then 0.001) that minimizes the\nmean NIS of the range updates (capped at the gate): the innovations alone, no truth. Other logs keep\ntheir ranges. none keeps the raw ranges; a number is used as given. summary.json reports range_scale\nand range_scale_source (estimated, given, none)."
 )]
 pub struct LocalizeArgs {
     /// The log.
@@ -40,6 +43,9 @@ pub struct LocalizeArgs {
     /// The filter.
     #[arg(long, value_enum, default_value_t = Filter::Ekf)]
     filter: Filter,
+    /// Range scale: auto (estimate from the innovations, range-only logs), none, or a number.
+    #[arg(long, default_value = "auto")]
+    range_scale: String,
     /// Stop at a decreasing time stamp instead of warning.
     #[arg(long)]
     strict: bool,
@@ -51,8 +57,27 @@ fn plaza_prefix(log: &Path) -> Option<(PathBuf, String)> {
     dir.join(format!("{name}_DR.txt.gz")).is_file().then_some((dir, name))
 }
 
+/// What `--range-scale` asks for.
+enum RangeScale {
+    Auto,
+    None,
+    Given(f64),
+}
+
+fn parse_range_scale(text: &str) -> Result<RangeScale, CliError> {
+    match text {
+        "auto" => Ok(RangeScale::Auto),
+        "none" => Ok(RangeScale::None),
+        _ => match text.parse::<f64>() {
+            Ok(v) if v.is_finite() && v > 0.0 => Ok(RangeScale::Given(v)),
+            _ => Err(CliError::Usage(format!("--range-scale must be auto, none or a number > 0, got \"{text}\""))),
+        },
+    }
+}
+
 /// Runs the localization.
 pub fn run(args: LocalizeArgs) -> CliResult {
+    let range_scale = parse_range_scale(&args.range_scale)?;
     let started = Instant::now();
     let mut warnings = Vec::new();
     let (records, map) = match plaza_prefix(&args.log) {
@@ -80,8 +105,29 @@ pub fn run(args: LocalizeArgs) -> CliResult {
         Filter::Ukf => FilterKind::Ukf,
     };
     let params = LocalizationParams { filter, ..Default::default() };
+    let t_scale = Instant::now();
+    let (scale, scale_source) = match range_scale {
+        RangeScale::None => (1.0, "none"),
+        RangeScale::Given(v) => (v, "given"),
+        RangeScale::Auto if has_only_range_observations(&records) => {
+            let search = RangeScaleParams { localization: params, ..Default::default() };
+            match estimate_range_scale(&records, &map, &search)? {
+                Some(e) => (e.scale, "estimated"),
+                None => (1.0, "none"),
+            }
+        }
+        RangeScale::Auto => (1.0, "none"),
+    };
+    let scale_s = t_scale.elapsed().as_secs_f64();
+    let scaled;
+    let used = if scale == 1.0 {
+        &records
+    } else {
+        scaled = scale_ranges(&records, scale);
+        &scaled
+    };
     let t0 = Instant::now();
-    let out = localize(&records, &map, &params)?;
+    let out = localize(used, &map, &params)?;
     let run_s = t0.elapsed().as_secs_f64();
     std::fs::create_dir_all(&args.out).map_err(|e| CliError::Input(format!("{}: {e}", args.out.display())))?;
     write_trajectory(&args.out.join("trajectory.jsonl"), &out.trajectory, TrajectoryFormat::JsonLines)?;
@@ -120,7 +166,9 @@ pub fn run(args: LocalizeArgs) -> CliResult {
         "skipped_records": out.skipped_records,
         "warnings": warnings.len(),
         "gate_probability": params.gate_probability,
-        "timing_s": { "read": read_s, "localize": run_s, "per_record_us": 1e6 * run_s / records.len().max(1) as f64 },
+        "range_scale": scale,
+        "range_scale_source": scale_source,
+        "timing_s": { "read": read_s, "range_scale": scale_s, "localize": run_s, "per_record_us": 1e6 * run_s / records.len().max(1) as f64 },
     });
     if !s.nis.is_empty() {
         let band = time_averaged_nis(&s.nis, 0.95)?;

@@ -8,7 +8,7 @@
 //!   data set's own dead reckoning starts, with the covariance of [`PlazaOptions`];
 //! - `odometry`: each DR row `(d, φ)` as the mid-point arc increment `(d cos φ/2, d sin φ/2, φ)`
 //!   (this reproduces the shipped Plaza2 dead reckoning to 5 cm over 1.35 km), without covariance;
-//! - `ranges`: one per TD row, calibrated and with the σ of [`PlazaOptions`];
+//! - `ranges`: one per TD row, divided by the scale and with the σ of [`PlazaOptions`];
 //! - `truth`: the GT poses. In Plaza2 the GT heading points backwards (π from the direction
 //!   of travel): a GT heading whose median differs from the direction of travel by more than
 //!   π/2 is turned by π, and [`PlazaLog::truth_heading_flipped`] says so.
@@ -64,15 +64,14 @@ fn table(path: &Path, columns: usize) -> Result<Vec<Vec<f64>>> {
 pub struct PlazaOptions {
     /// Covariance of the `start` record (default σ = 1 m in x and y, 0.1 rad in heading).
     pub start_cov: Matrix3<f64>,
-    /// Every range is divided by this calibration factor (default 1.0695; 1 keeps the raw ranges).
+    /// Every range is divided by this factor (default 1.0: the raw ranges).
     ///
-    /// The UWB ranges of both logs are about 7% longer than the distances between the ground
-    /// truth and the surveyed beacons: a least-squares fit `r_measured = a r_true + b` gives
-    /// a = 1.0694, b = 0.03 m on Plaza1 and a = 1.0696, b = 0.007 m on Plaza2. The default is
-    /// that sensor calibration, the same for both logs.
+    /// The UWB ranges of both logs are a few percent long. Estimate the factor without ground
+    /// truth with [`crate::localization::estimate_range_scale`] (from the innovations; it gives
+    /// 1.071 on Plaza1 and 1.070 on Plaza2) and apply it with
+    /// [`crate::localization::scale_ranges`], as `sensorkit localize` does by default.
     pub range_scale: f64,
-    /// The range σ written into each `ranges` record (default 0.5 m: the robust spread of the
-    /// calibrated ranges about the truth is 0.53 m and 0.57 m).
+    /// The range σ written into each `ranges` record (default 0.5 m).
     pub range_sigma: f64,
 }
 
@@ -80,7 +79,7 @@ impl Default for PlazaOptions {
     fn default() -> Self {
         PlazaOptions {
             start_cov: Matrix3::from_diagonal(&nalgebra::Vector3::new(1.0, 1.0, 0.01)),
-            range_scale: 1.0695,
+            range_scale: 1.0,
             range_sigma: 0.5,
         }
     }

@@ -8,15 +8,20 @@
 //! - [`map`]: the known landmarks (points, beacons, lines) with covariances.
 //! - [`Localizer`]: one EKF or UKF step at a time, with gated association.
 //! - [`localize`]: a whole log, with trajectory, counts, NIS and errors against truth.
+//! - [`range_scale`]: a range scale factor estimated from the innovations, without truth.
 
 pub mod localizer;
 pub mod map;
 pub mod measurements;
 pub mod motion;
+pub mod range_scale;
 pub mod run;
 
 pub use localizer::{FilterKind, LocalizationParams, LocalizationStats, Localizer, Observation, OdometryNoiseDefaults};
 pub use map::{Landmark, LandmarkKind, LandmarkMap};
+pub use range_scale::{
+    estimate_range_scale, has_only_range_observations, scale_ranges, RangeScaleEstimate, RangeScaleParams,
+};
 pub use run::{localize, Localization, TruthError};
 
 #[cfg(test)]
