@@ -14,7 +14,25 @@
 //! - [`SimSensor`] is the plug point for simulated sensors; each one lives in its own file here.
 //! - [`plot_world`] draws a world into an [`SvgPlot`](crate::plot::SvgPlot).
 //!
+//! - [`truth_trajectory`] collects a log's `truth` records for scoring.
+//!
 //! Everything random takes a seed and uses `ChaCha8Rng`: the same seed gives the same records.
+//!
+//! For consistency (NEES) tests, simulate with [`RobotSimParams::model_matched`]: no systematic
+//! error, only the per-wheel noise of variance `k |ΔU|` that the `robot` record declares.
+//!
+//! ```
+//! use sensorkit::geometry::{Point2, Pose2};
+//! use sensorkit::sim::{simulate, truth_trajectory, RobotSimParams, Scenario, SimParams, World};
+//!
+//! // Open ground, 20 s (200 steps): straight, then a left turn.
+//! let route = vec![Point2::new(4.0, 0.0), Point2::new(4.0, 10.0)];
+//! let open = Scenario::new("open", "no walls", World::default(), Pose2::identity(), route);
+//! let params = SimParams { robot: RobotSimParams::model_matched(1e-5), duration: Some(20.0), ..SimParams::default() };
+//! let log = simulate(&open, 7, &params)?;
+//! assert_eq!(truth_trajectory(&log)?.len(), 201);
+//! # Ok::<(), sensorkit::Error>(())
+//! ```
 
 mod controller;
 mod features;
