@@ -5,7 +5,7 @@ The peer of `cargo run --release -p sensorkit --example plane_evaluation [THRESH
 clouds, the same threshold, 3-point samples, 1000 iterations at most, probability 0.99, the
 largest plane. Labels 1-9 are the table.
 
-Run:  python3 benches/peers/open3d_mosd_planes.py [THRESHOLD] [DATA_DIR]
+Run:  python3 crates/sensorkit/benches/peers/open3d_mosd_planes.py [THRESHOLD] [DATA_DIR]
 """
 import gzip
 import os
@@ -16,7 +16,8 @@ import numpy as np
 import open3d as o3d
 
 threshold = float(sys.argv[1]) if len(sys.argv) > 1 else 0.01
-data = sys.argv[2] if len(sys.argv) > 2 else os.path.join(os.path.dirname(__file__), "../../../shared/data/mosd-tabletop-segmentation")
+root = os.environ.get("SENSORKIT_DATA") or os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../../../../shared/data")
+data = sys.argv[2] if len(sys.argv) > 2 else os.path.join(root, "mosd-tabletop-segmentation")
 o3d.utility.random.seed(0)
 print(f"open3d {o3d.__version__}, threshold {threshold} m, largest plane, seed 0")
 print("| cloud | valid points | table points | plane inliers | precision | recall | ms |")
