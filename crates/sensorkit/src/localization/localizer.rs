@@ -99,6 +99,9 @@ pub struct LocalizationParams {
     /// Motion source; `None` (default) takes `encoders` when the log has them, else `odometry`
     /// (`control` records are always applied).
     pub source: Option<crate::odometry::OdometrySource>,
+    /// Turn `scan` records into split-and-merge lines and associate them by gated nearest
+    /// neighbour with the map's lines (default true; a map without lines ignores scans).
+    pub scan_lines: bool,
 }
 
 impl Default for LocalizationParams {
@@ -112,6 +115,7 @@ impl Default for LocalizationParams {
             velocity_noise: super::motion::VelocityNoise::default(),
             unscented: UnscentedParams::default(),
             source: None,
+            scan_lines: true,
         }
     }
 }
@@ -293,6 +297,32 @@ impl<'a> Localizer<'a> {
         let jl = m.jacobian_wrt_landmark(&self.state.mean);
         let noise = noise + jl * l.cov * jl.transpose();
         self.apply(id, &Vector2::new(line_in_robot.rho, line_in_robot.alpha), &WallLine { noise, ..m })
+    }
+
+    /// Observes a line (in the robot frame) with noise covariance `noise` over `(ρ, α)`, and
+    /// associates it with the map line of smallest NIS `νᵀS⁻¹ν` within the χ²₂ gate.
+    pub fn observe_line_nearest(&mut self, line_in_robot: &Line2, noise: &Matrix2<f64>) -> Result<Observation> {
+        let z = Vector2::new(line_in_robot.rho, line_in_robot.alpha);
+        let mut best: Option<(f64, u64)> = None;
+        for l in self.map.of_kind(LandmarkKind::Line) {
+            let m = WallLine { line_in_world: Line2::new(l.mean.x, l.mean.y), noise: *noise };
+            let jl = m.jacobian_wrt_landmark(&self.state.mean);
+            let h = m.jacobian(&self.state.mean);
+            let s = h * self.state.cov * h.transpose() + m.noise + jl * l.cov * jl.transpose();
+            let nu = m.residual(&z, &m.predict(&self.state.mean));
+            if let Ok(d) = crate::filters::consistency::nis(&nu, &s) {
+                if best.map_or(true, |(b, _)| d < b) {
+                    best = Some((d, l.id));
+                }
+            }
+        }
+        match best {
+            Some((d, id)) if d <= self.gates[1] => self.observe_line(id, line_in_robot, noise),
+            _ => {
+                self.stats.unassociated += 1;
+                Ok(Observation::Unassociated)
+            }
+        }
     }
 
     /// The range noise variance of a record (its σ, else the default).

@@ -18,6 +18,7 @@ use crate::angle::angle_diff;
 use crate::error::{Error, Result};
 use crate::filters::consistency::nees;
 use crate::geometry::Pose2;
+use crate::laser::lines::{extract_lines, LineExtractionParams};
 use crate::log::{OdometryNoise, Record, Stamped};
 use crate::odometry::{
     increment_covariance_from_wheels, tick_delta, CounterWidth, DifferentialDrive, OdometrySource, PoseUpdateForm,
@@ -99,6 +100,8 @@ pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationPar
     let mut control: Option<(f64, f64)> = None;
     let mut last_t: Option<f64> = None;
     let mut truth: Option<Pose2> = None;
+    let use_lines = params.scan_lines && map.of_kind(super::map::LandmarkKind::Line).next().is_some();
+    let line_params = LineExtractionParams::default();
     for (i, s) in records.iter().enumerate() {
         if !s.t.is_finite() {
             return Err(Error::invalid(format!("record {} has a non-finite time", i + 1)));
@@ -171,6 +174,14 @@ pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationPar
                 }
             }
             Record::Truth { pose } => truth = Some(*pose),
+            Record::Scan(scan) if use_lines => {
+                for seg in extract_lines(scan, &line_params).segments {
+                    // The line in the robot frame, its covariance through the mounting transform.
+                    let j = seg.line.transform_jacobians(&scan.sensor_pose).wrt_line;
+                    let line_in_robot = seg.line.transform(&scan.sensor_pose);
+                    loc.observe_line_nearest(&line_in_robot, &(j * seg.cov * j.transpose()))?;
+                }
+            }
             Record::Encoders { .. } | Record::Odometry { .. } | Record::Scan(_) | Record::Sonar { .. } => {
                 out.skipped_records += 1
             }
