@@ -23,6 +23,7 @@
 //! the last good one is bad: the record keeps the file order with the last good time, and
 //! [`CarmenLog::bad_stamps`] counts it.
 
+use super::text::numbered_lines;
 use super::text::open_text;
 use crate::error::{Error, Result};
 use crate::geometry::Pose2;
@@ -95,7 +96,6 @@ pub fn is_carmen_log(path: &Path) -> Result<bool> {
 
 /// Reads a CARMEN log (`.gz` is decompressed).
 pub fn read_carmen(path: &Path, options: &CarmenOptions) -> Result<CarmenLog> {
-    let reader = open_text(path)?;
     let mut r = Reader {
         path,
         options: *options,
@@ -106,9 +106,9 @@ pub fn read_carmen(path: &Path, options: &CarmenOptions) -> Result<CarmenLog> {
         range_max_param: None,
         laser_offset: 0.0,
     };
-    for (i, line) in reader.lines().enumerate() {
-        let line = line.map_err(|e| r.err(i + 1, format!("unreadable line: {e}")))?;
-        r.line(i + 1, &line)?;
+    for line in numbered_lines(path)? {
+        let (lineno, line) = line?;
+        r.line(lineno, &line)?;
     }
     Ok(r.log)
 }

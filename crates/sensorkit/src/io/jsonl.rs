@@ -4,7 +4,8 @@
 //! with [`LogReadOptions::strict`]. Unknown fields are ignored; unknown record types are
 //! counted and skipped, so that logs from newer writers still load.
 
-use super::text::{create_text, open_text};
+use super::text::create_text;
+use super::text::numbered_lines;
 use crate::error::{Error, Result};
 use crate::geometry::Pose2;
 use crate::log::{
@@ -12,7 +13,7 @@ use crate::log::{
 };
 use nalgebra::Matrix3;
 use serde_json::{json, Map, Value};
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::path::Path;
 
 /// How to read a log.
@@ -37,16 +38,10 @@ pub struct Log {
 
 /// Reads a JSON Lines log (`.jsonl` or `.jsonl.gz`).
 pub fn read_log(path: &Path, options: &LogReadOptions) -> Result<Log> {
-    let reader = open_text(path)?;
     let mut log = Log::default();
     let mut last_t = f64::NEG_INFINITY;
-    for (i, line) in reader.lines().enumerate() {
-        let lineno = i + 1;
-        let line = line.map_err(|e| Error::Parse {
-            path: path.into(),
-            line: lineno,
-            message: format!("unreadable line: {e}"),
-        })?;
+    for line in numbered_lines(path)? {
+        let (lineno, line) = line?;
         if line.trim().is_empty() {
             continue;
         }

@@ -16,24 +16,17 @@
 
 use super::jsonl::Log;
 use super::real_log::{parse_fields, LogBuilder, ReadOptions};
-use super::text::open_text;
-use crate::error::{Error, Result};
+use super::text::numbered_lines;
+use crate::error::Result;
 use crate::geometry::Pose2;
 use crate::log::{Record, ScanData};
-use std::io::BufRead;
 use std::path::Path;
 
 /// Reads an MRPT text log (`.txt` or `.txt.gz`).
 pub fn read_mrpt(path: &Path, options: &ReadOptions) -> Result<Log> {
-    let reader = open_text(path)?;
     let mut b = LogBuilder::new(path, options);
-    for (i, line) in reader.lines().enumerate() {
-        let lineno = i + 1;
-        let line = line.map_err(|e| Error::Parse {
-            path: path.into(),
-            line: lineno,
-            message: format!("unreadable line: {e}"),
-        })?;
+    for line in numbered_lines(path)? {
+        let (lineno, line) = line?;
         let fields: Vec<&str> = line.split_ascii_whitespace().collect();
         if fields.is_empty() || fields[0].starts_with('#') {
             continue;
@@ -102,6 +95,7 @@ fn parse_scan(fields: &[&str]) -> std::result::Result<(f64, Record), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Error;
 
     #[test]
     fn huge_beam_counts_are_errors_not_panics() {

@@ -18,6 +18,18 @@ pub fn open_text(path: &Path) -> Result<Box<dyn BufRead>> {
     Ok(if is_gz { Box::new(BufReader::new(MultiGzDecoder::new(file))) } else { Box::new(BufReader::new(file)) })
 }
 
+/// The lines of a (possibly gzipped) text file with their 1-based numbers; an unreadable line is
+/// an [`Error::Parse`] naming the file and the line.
+pub fn numbered_lines(path: &Path) -> Result<impl Iterator<Item = Result<(usize, String)>> + '_> {
+    Ok(open_text(path)?.lines().enumerate().map(move |(i, line)| {
+        line.map(|l| (i + 1, l)).map_err(|e| Error::Parse {
+            path: path.to_path_buf(),
+            line: i + 1,
+            message: format!("unreadable line: {e}"),
+        })
+    }))
+}
+
 /// Reads a whole (possibly gzipped) file into lines.
 pub fn read_text_lines(path: &Path) -> Result<Vec<String>> {
     let mut s = String::new();

@@ -2,12 +2,13 @@
 //! (`t x y z qx qy qz qw`, readable by the `evo` tools).
 
 use super::jsonl::{matrix_json, parse_cov3, pose_json};
-use super::text::{create_text, open_text};
+use super::text::create_text;
+use super::text::numbered_lines;
 use crate::error::{Error, Result};
 use crate::geometry::Pose2;
 use crate::trajectory::{Trajectory, TrajectoryPoint};
 use serde_json::{json, Value};
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::path::Path;
 
 /// Trajectory file formats.
@@ -70,10 +71,9 @@ pub fn write_trajectory_to(
 pub fn read_trajectory(path: &Path, format: Option<TrajectoryFormat>) -> Result<Trajectory> {
     let format = format.unwrap_or_else(|| TrajectoryFormat::from_path(path));
     let mut points: Vec<TrajectoryPoint> = Vec::new();
-    for (i, line) in open_text(path)?.lines().enumerate() {
-        let lineno = i + 1;
+    for line in numbered_lines(path)? {
+        let (lineno, line) = line?;
         let perr = |message: String| Error::Parse { path: path.into(), line: lineno, message };
-        let line = line.map_err(|e| perr(format!("unreadable line: {e}")))?;
         let text = line.trim();
         if text.is_empty() || text.starts_with('#') {
             continue;

@@ -11,11 +11,10 @@
 
 use super::jsonl::Log;
 use super::real_log::{parse_fields, LogBuilder, ReadOptions};
-use super::text::open_text;
-use crate::error::{Error, Result};
+use super::text::numbered_lines;
+use crate::error::Result;
 use crate::log::{Record, RobotParams};
 use crate::odometry::rear_axle_speed_from_wheel_encoder;
-use std::io::BufRead;
 use std::path::Path;
 
 /// Wheelbase L of the Victoria Park vehicle (m).
@@ -25,17 +24,11 @@ pub const VICTORIA_ENCODER_OFFSET: f64 = 0.76;
 
 /// Reads `dead_reckoning_speed_steering.txt(.gz)`.
 pub fn read_victoria_dead_reckoning(path: &Path, options: &ReadOptions) -> Result<Log> {
-    let reader = open_text(path)?;
     let mut b = LogBuilder::new(path, options);
     let mut robot_written = false;
     let mut clamped = 0usize;
-    for (i, line) in reader.lines().enumerate() {
-        let lineno = i + 1;
-        let line = line.map_err(|e| Error::Parse {
-            path: path.into(),
-            line: lineno,
-            message: format!("unreadable line: {e}"),
-        })?;
+    for line in numbered_lines(path)? {
+        let (lineno, line) = line?;
         let fields: Vec<&str> = line.split_ascii_whitespace().collect();
         if fields.is_empty() || fields[0].starts_with('#') {
             continue;
