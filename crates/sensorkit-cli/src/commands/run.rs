@@ -7,6 +7,7 @@
 use super::{emit_json, CliError, CliResult};
 use clap::Args;
 use sensorkit::angle::angle_diff;
+use sensorkit::eval::{ate, AteParams};
 use sensorkit::geometry::{Point2, Pose2, Segment2};
 use sensorkit::io::map::{read_map, write_map};
 use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
@@ -19,7 +20,7 @@ use sensorkit::odometry::dead_reckoning::{dead_reckon_log, DeadReckoningParams};
 use sensorkit::plot::{Color, Style, SvgPlot};
 use sensorkit::report::HtmlReport;
 use sensorkit::sim::{ground_truth_map, plot_world, scenario_with_sensors, simulate, SimParams, World};
-use sensorkit::trajectory::Trajectory;
+use sensorkit::trajectory::{Trajectory, TrajectoryPoint};
 use serde_json::{json, Value};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -45,19 +46,25 @@ pub struct RunArgs {
     seed: u64,
 }
 
-/// Position RMSE of a trajectory against the log's truth records at the same time stamps.
-fn ate_against_truth(trajectory: &Trajectory, records: &[Stamped]) -> Option<(f64, usize)> {
-    let (mut sum, mut n) = (0.0, 0usize);
-    for s in records {
-        if let Record::Truth { pose } = &s.record {
-            if let Some(i) = trajectory.nearest_index(s.t, 1e-6) {
-                let p = trajectory.points[i].pose;
-                sum += (p.x - pose.x).powi(2) + (p.y - pose.y).powi(2);
-                n += 1;
-            }
-        }
+/// The log's `truth` records as a trajectory (empty when it has none).
+fn truth_trajectory(records: &[Stamped]) -> Trajectory {
+    let points = records
+        .iter()
+        .filter_map(|s| match &s.record {
+            Record::Truth { pose } => Some(TrajectoryPoint { t: s.t, pose: *pose, cov: None }),
+            _ => None,
+        })
+        .collect();
+    Trajectory::new(points).unwrap_or_default()
+}
+
+/// ATE RMSE (no alignment) of a trajectory against the truth, with the matching rule of `eval`.
+fn ate_against_truth(trajectory: &Trajectory, truth: &Trajectory) -> Option<(f64, usize)> {
+    if truth.is_empty() {
+        return None;
     }
-    (n > 0).then(|| ((sum / n as f64).sqrt(), n))
+    let params = AteParams { max_dt: 1e-6, align: false };
+    ate(truth, trajectory, &params).ok().filter(|a| a.matched > 0).map(|a| (a.translation.rmse, a.matched))
 }
 
 /// Final heading error against the last truth record (rad).
@@ -197,8 +204,9 @@ pub fn run(args: RunArgs) -> CliResult {
     let best = loc.as_ref().map_or(&odo.trajectory, |(l, _)| &l.trajectory);
     let lines = extract_all_lines(&records, best, &args.out)?;
 
-    let odo_ate = ate_against_truth(&odo.trajectory, &records);
-    let loc_ate = loc.as_ref().and_then(|(l, _)| ate_against_truth(&l.trajectory, &records));
+    let truth = truth_trajectory(&records);
+    let odo_ate = ate_against_truth(&odo.trajectory, &truth);
+    let loc_ate = loc.as_ref().and_then(|(l, _)| ate_against_truth(&l.trajectory, &truth));
     let mut summary = json!({
         "command": "run",
         "source": source,
