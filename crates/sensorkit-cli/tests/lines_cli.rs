@@ -85,3 +85,52 @@ fn lines_exit_codes_follow_the_contract() {
     assert_eq!(input.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&input.stderr).contains("bad.jsonl:1"));
 }
+
+/// A log with one scan of a room corner: the walls x = 2 and y = 1.5 seen from the origin.
+fn corner_log() -> PathBuf {
+    let beams = 181;
+    let ranges: Vec<String> = (0..beams)
+        .map(|i| {
+            let phi = -std::f64::consts::FRAC_PI_2 + i as f64 * std::f64::consts::PI / 180.0;
+            let (c, s) = (phi.cos(), phi.sin());
+            let to_x = if c > 1e-9 { 2.0 / c } else { f64::INFINITY };
+            let to_y = if s > 1e-9 { 1.5 / s } else { f64::INFINITY };
+            let r = to_x.min(to_y);
+            if r < 7.9 {
+                format!("{r}")
+            } else {
+                "null".into()
+            }
+        })
+        .collect();
+    let text = format!(
+        "{{\"t\":0.0,\"type\":\"scan\",\"angle_min\":{},\"angle_increment\":{},\"range_min\":0.1,\"range_max\":8.0,\"ranges\":[{}]}}\n",
+        -std::f64::consts::FRAC_PI_2,
+        std::f64::consts::PI / 180.0,
+        ranges.join(",")
+    );
+    let p = tmp("corner.jsonl");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn lines_reports_the_corner_where_two_walls_meet_with_its_covariance() {
+    let log = corner_log();
+    let out = bin().args(["lines", log.to_str().unwrap(), "--method", "split-merge"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+    let corners = v["corners"].as_array().unwrap();
+    assert_eq!(corners.len(), 1, "{v}");
+    let c = &corners[0];
+    // Noise-free ranges: the intersection is exact up to the fit's rounding.
+    assert!((c["x"].as_f64().unwrap() - 2.0).abs() < 1e-6 && (c["y"].as_f64().unwrap() - 1.5).abs() < 1e-6, "{c}");
+    let cov = c["cov"].as_array().unwrap();
+    assert!(cov[0][0].as_f64().unwrap() > 0.0 && cov[1][1].as_f64().unwrap() > 0.0);
+    let ids: Vec<u64> = c["lines"].as_array().unwrap().iter().map(|i| i.as_u64().unwrap()).collect();
+    assert_eq!(ids, vec![0, 1]);
+    // The single-wall scan has none.
+    let out = bin().args(["lines", wall_log().to_str().unwrap(), "--method", "split-merge"]).output().unwrap();
+    let v: serde_json::Value = serde_json::from_str(String::from_utf8(out.stdout).unwrap().trim()).unwrap();
+    assert!(v["corners"].as_array().unwrap().is_empty());
+}

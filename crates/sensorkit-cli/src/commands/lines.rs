@@ -5,6 +5,7 @@ use clap::{Args, ValueEnum};
 use sensorkit::geometry::{Point2, Pose2, Segment2};
 use sensorkit::io::jsonl::matrix_json;
 use sensorkit::io::{read_any_log, ReadOptions};
+use sensorkit::laser::corners::{corners, Corner, CornerParams};
 use sensorkit::laser::evaluate::{office_room, score_scan, visible_walls, EvaluationSummary, ScanScore, ScoreParams};
 use sensorkit::laser::lines::{extract_lines, LineExtraction, LineExtractionParams, LineMethod};
 use sensorkit::laser::{LaserPreset, LaserScan};
@@ -50,8 +51,10 @@ impl MethodArg {
   sensorkit lines office.jsonl --evaluate --scenario office-room
 
 LOG is any log sensorkit reads: JSON Lines, CARMEN (.log, .clf, .gz), MRPT text, BreezySLAM. Prints one JSON
-line per scan, {\"t\", \"lines\": [{\"rho\", \"alpha\", \"cov\", \"start\", \"end\", \"points\"}]}, in the
-scan's sensor frame.
+line per scan, {\"t\", \"lines\": [{\"rho\", \"alpha\", \"cov\", \"start\", \"end\", \"points\"}], \"corners\":
+[{\"x\", \"y\", \"cov\", \"lines\": [i, k]}]}, in the scan's sensor frame. Corners are the intersections of
+adjacent lines that meet at 30° or more within 0.3 m of both segment ends (across the seam of a 360° scan too),
+with their 2×2 covariance propagated from the two lines'.
 
 --evaluate scores the lines against the ground-truth walls of a simulated log and prints a
 Markdown table (scans/s, TP, FP, σΔρ, σΔα, missed walls) for the given method, or for all five
@@ -111,8 +114,15 @@ fn point_json(p: &Point2) -> Value {
     json!([p.x, p.y])
 }
 
-/// The JSON line of one scan's extraction.
-pub fn lines_json(t: f64, r: &LineExtraction) -> Value {
+/// The corners of one scan's extraction: intersections of adjacent lines (across the seam of a
+/// 360° scan too), with their covariance, in the sensor frame.
+fn scan_corners(scan: &LaserScan, r: &LineExtraction) -> Vec<Corner> {
+    corners(&r.segments, scan.is_full_circle(), &CornerParams::default())
+}
+
+/// The JSON line of one scan's extraction: the INTERFACES line format plus `corners`,
+/// `[{"x", "y", "cov": 2×2, "lines": [i, k]}]` with `i`, `k` indices into `lines`.
+pub fn lines_json(t: f64, r: &LineExtraction, corners: &[Corner]) -> Value {
     let lines: Vec<Value> = r
         .segments
         .iter()
@@ -123,7 +133,15 @@ pub fn lines_json(t: f64, r: &LineExtraction) -> Value {
             })
         })
         .collect();
-    json!({ "t": t, "lines": lines })
+    let corners: Vec<Value> = corners
+        .iter()
+        .map(|c| {
+            json!({
+                "x": c.point.x, "y": c.point.y, "cov": matrix_json(&c.cov), "lines": [c.segments.0, c.segments.1],
+            })
+        })
+        .collect();
+    json!({ "t": t, "lines": lines, "corners": corners })
 }
 
 /// The preset that describes a scan's geometry, for the noise-free ray cast of the evaluation.
@@ -142,15 +160,17 @@ fn geometry_of(scan: &LaserScan) -> LaserPreset {
     }
 }
 
-fn plot_scan(dir: &Path, k: usize, scan: &LaserScan, r: &LineExtraction) -> CliResult {
+fn plot_scan(dir: &Path, k: usize, scan: &LaserScan, r: &LineExtraction, corners: &[Corner]) -> CliResult {
     let pts: Vec<Point2> = scan.points_in_sensor().points.iter().map(|p| p.point).collect();
     let mut plot = SvgPlot::new(640.0, 480.0);
-    plot.set_title(&format!("scan {k}: {} lines", r.segments.len()))
+    plot.set_title(&format!("scan {k}: {} lines, {} corners", r.segments.len(), corners.len()))
         .add_points(&pts, 1.5, Style::fill(Color::GREY))
         .add_pose(&Pose2::identity(), 0.3, Style::stroke(Color::BLACK));
     for (i, s) in r.segments.iter().enumerate() {
         plot.add_segment(&Segment2::new(s.start, s.end), Style::stroke(Color::palette(i)).with_width(2.0));
     }
+    let corner_points: Vec<Point2> = corners.iter().map(|c| c.point).collect();
+    plot.add_points(&corner_points, 4.0, Style::fill(Color::BLACK));
     plot.write(&dir.join(format!("scan_{k:05}.svg"))).map_err(CliError::from)
 }
 
@@ -217,9 +237,10 @@ pub fn run(args: LinesArgs) -> CliResult {
     for (n, &i) in selected.iter().enumerate() {
         let (t, scan, _) = scans[i];
         let r = extract_lines(scan, &params);
-        writeln!(out, "{}", lines_json(t, &r)).map_err(|e| CliError::Input(format!("output: {e}")))?;
+        let found = scan_corners(scan, &r);
+        writeln!(out, "{}", lines_json(t, &r, &found)).map_err(|e| CliError::Input(format!("output: {e}")))?;
         if let (Some(dir), true) = (&args.plot, n < args.plot_scans) {
-            plot_scan(dir, i, scan, &r)?;
+            plot_scan(dir, i, scan, &r, &found)?;
         }
     }
     out.flush().map_err(|e| CliError::Input(format!("output: {e}")))
@@ -261,7 +282,7 @@ fn evaluate(
             seconds += t0.elapsed().as_secs_f64();
             scores.push(score_scan(&r.segments, &visible[n], &score_params));
             if let (Some(dir), true) = (&args.plot, n < args.plot_scans && methods.len() == 1) {
-                plot_scan(dir, i, scan, &r)?;
+                plot_scan(dir, i, scan, &r, &scan_corners(scan, &r))?;
             }
         }
         let s = EvaluationSummary::from_scores(&scores, seconds);
