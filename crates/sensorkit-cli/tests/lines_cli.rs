@@ -8,34 +8,46 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_sensorkit"))
 }
 
+/// A fresh file path: tests run in parallel and must not share files.
 fn tmp(name: &str) -> PathBuf {
+    static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let d = std::env::temp_dir().join(format!("sensorkit-lines-cli-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    d.join(format!("{k}-{name}"))
+}
+
+/// A log with one 181-beam scan over [−90°, 90°] whose range at bearing φ is `range(φ)` (None: no
+/// return), with a truth pose at the origin when `truth` is set.
+fn scan_log(name: &str, truth: bool, range: impl Fn(f64) -> Option<f64>) -> PathBuf {
+    let step = std::f64::consts::PI / 180.0;
+    let ranges: Vec<String> = (0..181)
+        .map(|i| range(-std::f64::consts::FRAC_PI_2 + i as f64 * step).map_or("null".into(), |r| format!("{r}")))
+        .collect();
+    let truth = if truth { "{\"t\":0.0,\"type\":\"truth\",\"pose\":[0,0,0]}\n" } else { "" };
+    let text = format!(
+        "{truth}{{\"t\":0.0,\"type\":\"scan\",\"angle_min\":{},\"angle_increment\":{step},\"range_min\":0.1,\"range_max\":8.0,\"ranges\":[{}]}}\n",
+        -std::f64::consts::FRAC_PI_2,
+        ranges.join(",")
+    );
+    let p = tmp(name);
+    std::fs::write(&p, text).unwrap();
+    p
 }
 
 /// A log with one scan of the wall x = 2 (and its truth pose at the origin).
 fn wall_log() -> PathBuf {
-    let beams = 181;
-    let ranges: Vec<String> = (0..beams)
-        .map(|i| {
-            let phi = -std::f64::consts::FRAC_PI_2 + i as f64 * std::f64::consts::PI / 180.0;
-            if phi.abs() < 0.8 {
-                format!("{}", 2.0 / phi.cos())
-            } else {
-                "null".into()
-            }
-        })
-        .collect();
-    let text = format!(
-        "{{\"t\":0.0,\"type\":\"truth\",\"pose\":[0,0,0]}}\n{{\"t\":0.0,\"type\":\"scan\",\"angle_min\":{},\"angle_increment\":{},\"range_min\":0.1,\"range_max\":8.0,\"ranges\":[{}]}}\n",
-        -std::f64::consts::FRAC_PI_2,
-        std::f64::consts::PI / 180.0,
-        ranges.join(",")
-    );
-    let p = tmp("wall.jsonl");
-    std::fs::write(&p, text).unwrap();
-    p
+    scan_log("wall.jsonl", true, |phi| (phi.abs() < 0.8).then(|| 2.0 / phi.cos()))
+}
+
+/// A log with one scan of a room corner: the walls x = 2 and y = 1.5 seen from the origin.
+fn corner_log() -> PathBuf {
+    scan_log("corner.jsonl", false, |phi| {
+        let (c, s) = (phi.cos(), phi.sin());
+        let to_x = if c > 1e-9 { 2.0 / c } else { f64::INFINITY };
+        let to_y = if s > 1e-9 { 1.5 / s } else { f64::INFINITY };
+        Some(to_x.min(to_y)).filter(|r| *r < 7.9)
+    })
 }
 
 #[test]
@@ -84,34 +96,6 @@ fn lines_exit_codes_follow_the_contract() {
     let input = bin().args(["lines", bad.to_str().unwrap(), "--method", "hough"]).output().unwrap();
     assert_eq!(input.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&input.stderr).contains("bad.jsonl:1"));
-}
-
-/// A log with one scan of a room corner: the walls x = 2 and y = 1.5 seen from the origin.
-fn corner_log() -> PathBuf {
-    let beams = 181;
-    let ranges: Vec<String> = (0..beams)
-        .map(|i| {
-            let phi = -std::f64::consts::FRAC_PI_2 + i as f64 * std::f64::consts::PI / 180.0;
-            let (c, s) = (phi.cos(), phi.sin());
-            let to_x = if c > 1e-9 { 2.0 / c } else { f64::INFINITY };
-            let to_y = if s > 1e-9 { 1.5 / s } else { f64::INFINITY };
-            let r = to_x.min(to_y);
-            if r < 7.9 {
-                format!("{r}")
-            } else {
-                "null".into()
-            }
-        })
-        .collect();
-    let text = format!(
-        "{{\"t\":0.0,\"type\":\"scan\",\"angle_min\":{},\"angle_increment\":{},\"range_min\":0.1,\"range_max\":8.0,\"ranges\":[{}]}}\n",
-        -std::f64::consts::FRAC_PI_2,
-        std::f64::consts::PI / 180.0,
-        ranges.join(",")
-    );
-    let p = tmp("corner.jsonl");
-    std::fs::write(&p, text).unwrap();
-    p
 }
 
 #[test]
