@@ -44,6 +44,7 @@ mod scenario;
 mod scenarios;
 mod sensor;
 mod simulate;
+mod umbmark;
 mod world;
 mod world_plot;
 
@@ -55,6 +56,7 @@ pub use robot::RobotSimParams;
 pub use scenario::Scenario;
 pub use scenarios::{corridor, default_sensors, office, park, scenario, scenario_with_sensors, SCENARIO_NAMES};
 pub use sensor::SimSensor;
-pub use simulate::{simulate, truth_trajectory, SimParams, MAX_STEPS};
+pub use simulate::{simulate, truth_trajectory, SimParams, Steering, MAX_STEPS};
+pub use umbmark::{umbmark, umbmark_square, UmbmarkParams, UmbmarkRuns};
 pub use world::{FreeSide, HitTarget, Landmark, LandmarkKind, ObstacleKind, Polygon, RayHit, World};
 pub use world_plot::plot_world;

@@ -20,7 +20,8 @@ use crate::error::{ensure_finite, ensure_positive, Error, Result};
 use crate::geometry::Pose2;
 use crate::log::{OdometryNoise, RobotParams};
 use crate::odometry::differential::{
-    increment_from_motion, increment_with_jacobian_wrt_motion, motion_jacobian_wrt_wheels, PoseUpdateForm,
+    increment_from_motion, increment_with_jacobian_wrt_motion, motion_jacobian_wrt_wheels, DifferentialDrive,
+    PoseUpdateForm,
 };
 use nalgebra::{Matrix2, Matrix3};
 use rand::Rng;
@@ -152,6 +153,25 @@ impl RobotSimParams {
     /// Nominal metres of wheel travel per tick, `c_m = π D_n / (n C_e)`.
     pub fn meters_per_tick(&self) -> f64 {
         std::f64::consts::PI * self.wheel_diameter / (self.gear_ratio * self.encoder_resolution)
+    }
+
+    /// The drive model of the nominal parameters, `c_m` on both wheels and `b_n`: what the
+    /// robot's own odometry assumes.
+    pub fn nominal_drive(&self) -> DifferentialDrive {
+        let c_m = self.meters_per_tick();
+        DifferentialDrive { meters_per_tick_left: c_m, meters_per_tick_right: c_m, wheelbase: self.wheelbase }
+    }
+
+    /// The drive model of the true geometry, `c_m (1 + e_L)`, `c_m (1 + e_R)` and `b_n + e_b`:
+    /// the model that a perfect calibration would find (slip aside). Its
+    /// `E_d = D_R / D_L = (1 + e_R) / (1 + e_L)` and `E_b = (b_n + e_b) / b_n`.
+    pub fn true_drive(&self) -> DifferentialDrive {
+        let c_m = self.meters_per_tick();
+        DifferentialDrive {
+            meters_per_tick_left: c_m * (1.0 + self.diameter_error_left),
+            meters_per_tick_right: c_m * (1.0 + self.diameter_error_right),
+            wheelbase: self.wheelbase + self.wheelbase_error,
+        }
     }
 
     /// The `robot` record: nominal parameters and the slip model.

@@ -6,6 +6,7 @@ use super::scenario::Scenario;
 use crate::error::{ensure_positive, Error, Result};
 use crate::geometry::{Point2, Pose2};
 use crate::log::{Record, Stamped};
+use crate::odometry::differential::{DifferentialDrive, PoseUpdateForm};
 use crate::trajectory::{Trajectory, TrajectoryPoint};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -26,12 +27,35 @@ pub struct SimParams {
     /// Upper bound on simulated time when `duration` is `None` (s), in case a route cannot be
     /// finished. Default 3600.
     pub max_duration: f64,
+    /// Which pose the waypoint follower steers on. Default [`Steering::Truth`].
+    pub steering: Steering,
 }
 
 impl Default for SimParams {
     fn default() -> Self {
-        SimParams { robot: RobotSimParams::default(), duration: None, max_duration: 3600.0 }
+        SimParams { robot: RobotSimParams::default(), duration: None, max_duration: 3600.0, steering: Steering::Truth }
     }
+}
+
+/// The pose the pure-pursuit follower steers on.
+///
+/// With [`Steering::Truth`] the robot follows its route exactly, whatever its encoders say:
+/// odometry drifts away from a path that is right. With [`Steering::Odometry`] it steers on
+/// its own dead reckoning, as a real robot without external sensing does: the *believed* path
+/// follows the route and the true path drifts away from it. That is how Borenstein's UMBmark
+/// is driven ([`umbmark_square`](super::umbmark_square)): the robot believes it closed the
+/// square, and the true end position shows its systematic errors.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Steering {
+    /// Steer on the true pose (the default; the logs of earlier versions).
+    #[default]
+    Truth,
+    /// Steer on dead reckoning from the quantized tick increments with this drive model
+    /// (exact-arc updates from the true start pose). The nominal model is
+    /// [`RobotSimParams::nominal_drive`]; a calibrated one is what
+    /// [`UmbmarkCalibration::apply`](crate::odometry::UmbmarkCalibration::apply) returns. The
+    /// logged `odometry` records stay those of the nominal model of the `robot` record.
+    Odometry(DifferentialDrive),
 }
 
 /// Simulates `scenario` with `seed`: the log of `INTERFACES.md`, in time order.
@@ -57,7 +81,7 @@ impl Default for SimParams {
 /// ```
 ///
 /// # Errors
-/// `InvalidInput` for bad robot parameters, a non-positive duration or one of more than
+/// `InvalidInput` for bad robot parameters or steering drive model, a non-positive duration or one of more than
 /// [`MAX_STEPS`] steps, an invalid world, a non-finite start pose or waypoint, or a sensor whose
 /// period is not finite and positive.
 pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Vec<Stamped>> {
@@ -84,6 +108,11 @@ pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Ve
             p.rate_hz
         )));
     }
+    if let Steering::Odometry(drive) = &params.steering {
+        ensure_positive(drive.meters_per_tick_left, "meters_per_tick_left of the steering odometry")?;
+        ensure_positive(drive.meters_per_tick_right, "meters_per_tick_right of the steering odometry")?;
+        ensure_positive(drive.wheelbase, "wheelbase of the steering odometry")?;
+    }
     let dt = 1.0 / p.rate_hz;
     let true_b = p.wheelbase + p.wheelbase_error;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -91,6 +120,8 @@ pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Ve
 
     let mut out = Vec::new();
     let mut pose = start;
+    // What the robot believes, for `Steering::Odometry`.
+    let mut believed = start;
     let mut encoders = Encoders::new();
     let [left, right] = encoders.reading(p.encoder_bits);
     out.push(Stamped { t: 0.0, record: Record::Robot(p.robot_params()) });
@@ -104,12 +135,18 @@ pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Ve
     let steps = (end_time / dt + 1e-9).floor() as u64;
     for k in 1..=steps {
         let (t0, t1) = ((k - 1) as f64 / p.rate_hz, k as f64 / p.rate_hz);
-        let cmd = match follower.command(&pose, p.lookahead, p.goal_tolerance, p.max_speed, p.max_turn_rate) {
+        let steer_on = match params.steering {
+            Steering::Truth => pose,
+            Steering::Odometry(_) => believed,
+        };
+        let cmd = match follower.command(&steer_on, p.lookahead, p.goal_tolerance, p.max_speed, p.max_turn_rate) {
             Some(c) => c,
-            // With a duration, drive the route again from where the robot stands.
+            // With a duration, drive the route again from where the robot (believes it) stands.
             None if params.duration.is_some() => {
-                follower = PurePursuit::new(Point2::new(pose.x, pose.y), &scenario.waypoints);
-                follower.command(&pose, p.lookahead, p.goal_tolerance, p.max_speed, p.max_turn_rate).unwrap_or(still)
+                follower = PurePursuit::new(Point2::new(steer_on.x, steer_on.y), &scenario.waypoints);
+                follower
+                    .command(&steer_on, p.lookahead, p.goal_tolerance, p.max_speed, p.max_turn_rate)
+                    .unwrap_or(still)
             }
             None => break,
         };
@@ -117,6 +154,9 @@ pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Ve
         let travel = [step.ds - 0.5 * step.dtheta * true_b, step.ds + 0.5 * step.dtheta * true_b];
         let ticks = encoders.advance(p, travel, &mut rng);
         let (delta, cov) = odometry_increment(p, ticks);
+        if let Steering::Odometry(drive) = &params.steering {
+            believed = believed.compose(&drive.increment_from_ticks(ticks[0], ticks[1], PoseUpdateForm::Arc));
+        }
         pose = step.pose_at(t1);
         // Sensors due strictly before t1 come first, those at t1 after the robot's records.
         let (before, at_end): (Vec<Stamped>, Vec<Stamped>) =
