@@ -42,13 +42,21 @@ fn breezyslam_end_to_end(c: &mut Criterion) {
     let path = dir.join("exp1.dat.gz");
     let mut group = c.benchmark_group("breezyslam");
     group.sample_size(20);
+    // What the reader does: the whole file decompressed into one preallocated buffer.
     group.bench_function("breezyslam_exp1_gunzip_only", |b| {
+        b.iter(|| sensorkit::io::read_bytes(&path).expect("reads").len())
+    });
+    // The streaming path of the other readers (`open_text`).
+    group.bench_function("breezyslam_exp1_gunzip_streaming", |b| {
         b.iter(|| {
             let mut text = String::new();
             std::io::Read::read_to_string(&mut sensorkit::io::open_text(&path).expect("opens"), &mut text)
                 .expect("reads");
             text.len()
         })
+    });
+    group.bench_function("breezyslam_exp1_parse_only", |b| {
+        b.iter(|| read_any_log(&path, &ReadOptions::default()).expect("exp1 reads").records.len())
     });
     group.bench_function("breezyslam_exp1_parse_and_integrate", |b| {
         b.iter(|| {

@@ -14,11 +14,10 @@
 
 use super::jsonl::Log;
 use super::real_log::{LogBuilder, ReadOptions};
-use super::text::open_text;
-use crate::error::{Error, Result};
+use super::text::read_bytes;
+use crate::error::Result;
 use crate::geometry::Pose2;
 use crate::log::{Record, RobotParams, ScanData};
-use std::io::Read;
 use std::path::Path;
 
 /// Number of laser beams per line.
@@ -54,66 +53,284 @@ pub fn breezyslam_scan_geometry() -> ScanData {
 }
 
 /// Reads a BreezySLAM `.dat` (or `.dat.gz`) file.
+///
+/// The file is read (and decompressed) whole with [`read_bytes`], then parsed in place on its
+/// bytes: no per-line or per-field strings. Plain digit fields, what the files hold, take a
+/// fast path; any other field falls back to the general number parser.
 pub fn read_breezyslam(path: &Path, options: &ReadOptions) -> Result<Log> {
-    let mut text = String::new();
-    open_text(path)?.read_to_string(&mut text).map_err(|e| Error::Parse {
-        path: path.into(),
-        line: 0,
-        message: format!("unreadable file: {e}"),
-    })?;
+    let bytes = read_bytes(path)?;
     let mut b = LogBuilder::new(path, options);
     let geometry = breezyslam_scan_geometry();
     let mut robot_written = false;
-    for (i, line) in text.lines().enumerate() {
-        let lineno = i + 1;
-        let trimmed = line.trim_start();
-        if trimmed.is_empty() || trimmed.starts_with('#') {
-            continue;
+    // The data lines with their numbers; blank and `#` lines are skipped.
+    let mut data: Vec<(usize, &[u8])> = Vec::new();
+    let mut lines = Lines { bytes: &bytes, pos: 0 };
+    let mut lineno = 0;
+    while let Some(line) = lines.next_line() {
+        lineno += 1;
+        match line.iter().position(|c| !is_space(*c)) {
+            None => continue,
+            Some(i) if line[i] == b'#' => continue,
+            Some(_) => data.push((lineno, line)),
         }
-        match parse_line(line) {
+    }
+    let mut add = |lineno: usize, parsed: std::result::Result<ParsedLine, String>| -> Result<()> {
+        match parsed {
             Ok((t, left, right, ranges)) => {
                 if !robot_written {
                     b.push(lineno, t, Record::Robot(breezyslam_robot()))?;
                     robot_written = true;
                 }
                 b.push(lineno, t, Record::Encoders { left, right })?;
-                b.push(lineno, t, Record::Scan(ScanData { ranges, ..geometry.clone() }))?;
+                b.push(lineno, t, Record::Scan(ScanData { ranges, ..geometry.clone() }))
             }
-            Err(m) => b.malformed(lineno, m)?,
+            Err(m) => b.malformed(lineno, m),
+        }
+    };
+    // Two lines at a time: their parses are independent chains that the CPU overlaps. A pair
+    // with anything unusual is parsed again line by line, for the same records and messages.
+    for pair in data.chunks(2) {
+        match (pair, parse_pair(pair)) {
+            (&[(la, _), (lb, _)], Some([a, b])) => {
+                add(la, Ok(a))?;
+                add(lb, Ok(b))?;
+            }
+            _ => {
+                for &(lineno, line) in pair {
+                    add(lineno, parse_line(line))?;
+                }
+            }
         }
     }
     Ok(b.finish())
 }
 
-/// One line: (time s, left ticks, right ticks, ranges m with 0 → +∞).
-fn parse_line(line: &str) -> std::result::Result<(f64, i64, i64, Vec<f64>), String> {
-    let mut fields = line.split_ascii_whitespace();
-    let mut head = [0i64; 4];
-    for (k, h) in head.iter_mut().enumerate() {
-        let f = fields.next().ok_or_else(|| format!("{k} fields, expected at least {}", FIRST_RANGE + BEAMS))?;
-        *h = f.parse().map_err(|_| format!("field {} \"{f}\" is not an integer", k + 1))?;
+/// A parsed line: time (s), left and right ticks, ranges (m, no return as +∞).
+type ParsedLine = (f64, i64, i64, Vec<f64>);
+
+/// Two lines parsed in one interleaved loop when both are well formed; `None` otherwise (or
+/// for a single line).
+fn parse_pair(pair: &[(usize, &[u8])]) -> Option<[ParsedLine; 2]> {
+    let &[(_, a), (_, b)] = pair else { return None };
+    let (mut fa, mut fb) = (Fields { line: a, pos: 0 }, Fields { line: b, pos: 0 });
+    let (ha, hb) = (parse_head(&mut fa).ok()?, parse_head(&mut fb).ok()?);
+    let (mut ra, mut rb) = (Vec::with_capacity(BEAMS), Vec::with_capacity(BEAMS));
+    for _ in 0..BEAMS {
+        let va = fa.next_millimetres().ok()?;
+        let vb = fb.next_millimetres().ok()?;
+        ra.push(metres(va));
+        rb.push(metres(vb));
     }
-    let mut fields = fields.skip(FIRST_RANGE - 4);
-    let mut ranges = Vec::with_capacity(BEAMS);
-    for k in 0..BEAMS {
-        let f = fields
-            .next()
-            .ok_or_else(|| format!("{} fields, expected at least {}", FIRST_RANGE + k, FIRST_RANGE + BEAMS))?;
-        let mm = parse_millimetres(f)
-            .ok_or_else(|| format!("field {} \"{f}\" is not a range in mm", FIRST_RANGE + k + 1))?;
-        ranges.push(if mm == 0.0 { f64::INFINITY } else { mm * 1e-3 });
-    }
-    Ok((head[0] as f64 * 1e-6, head[2], head[3], ranges))
+    Some([(ha.0, ha.1, ha.2, ra), (hb.0, hb.1, hb.2, rb)])
 }
 
-/// A non-negative range in mm: the fast path for plain digits (what the files hold), else a
-/// general number. Negative or non-finite values are `None`.
-fn parse_millimetres(field: &str) -> Option<f64> {
-    let bytes = field.as_bytes();
-    if !bytes.is_empty() && bytes.len() <= 9 && bytes.iter().all(u8::is_ascii_digit) {
-        return Some(bytes.iter().fold(0u32, |acc, d| acc * 10 + u32::from(d - b'0')) as f64);
+/// A range in mm as metres, 0 (no return) as +∞.
+#[inline(always)]
+fn metres(mm: f64) -> f64 {
+    if mm == 0.0 {
+        f64::INFINITY
+    } else {
+        mm * 1e-3
     }
-    field.parse::<f64>().ok().filter(|v| v.is_finite() && *v >= 0.0)
+}
+
+/// The lines of a buffer, split at `\n` (a trailing `\r` is whitespace to the field parser).
+struct Lines<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Lines<'a> {
+    fn next_line(&mut self) -> Option<&'a [u8]> {
+        let rest = self.bytes.get(self.pos..).filter(|r| !r.is_empty())?;
+        let len = find_newline(rest).unwrap_or(rest.len());
+        self.pos += len + 1;
+        Some(&rest[..len])
+    }
+}
+
+/// The index of the first `\n` in `bytes`, eight bytes at a time.
+fn find_newline(bytes: &[u8]) -> Option<usize> {
+    const LO: u64 = 0x0101_0101_0101_0101;
+    const HI: u64 = 0x8080_8080_8080_8080;
+    let mut chunks = bytes.chunks_exact(8);
+    let mut at = 0;
+    for chunk in &mut chunks {
+        let mut word = [0u8; 8];
+        word.copy_from_slice(chunk);
+        let x = u64::from_le_bytes(word) ^ (LO * u64::from(b'\n'));
+        // A zero byte of x is a newline; this flags the first one exactly.
+        let found = x.wrapping_sub(LO) & !x & HI;
+        if found != 0 {
+            return Some(at + (found.trailing_zeros() / 8) as usize);
+        }
+        at += 8;
+    }
+    chunks.remainder().iter().position(|&c| c == b'\n').map(|i| at + i)
+}
+
+/// ASCII whitespace as `str::split_ascii_whitespace` has it (the newline ends the line).
+fn is_space(c: u8) -> bool {
+    matches!(c, b' ' | b'\t' | b'\r' | b'\x0c' | b'\n')
+}
+
+/// The whitespace-separated fields of one line.
+struct Fields<'a> {
+    line: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Fields<'a> {
+    /// The next field, or `None` at the end of the line.
+    fn next_field(&mut self) -> Option<&'a [u8]> {
+        let line = self.line;
+        let mut i = self.pos;
+        while i < line.len() && is_space(line[i]) {
+            i += 1;
+        }
+        if i == line.len() {
+            self.pos = i;
+            return None;
+        }
+        let start = i;
+        while i < line.len() && !is_space(line[i]) {
+            i += 1;
+        }
+        self.pos = i;
+        Some(&line[start..i])
+    }
+
+    /// The next range field in mm: plain digits (up to 9) on the fast path, read while the
+    /// field is scanned; `Err(field)` when there is none left (`None`) or it is no range.
+    #[inline(always)]
+    fn next_millimetres(&mut self) -> std::result::Result<f64, Option<&'a [u8]>> {
+        match self.next_digits() {
+            Some(v) => Ok(f64::from(v)),
+            None => self.next_millimetres_general(),
+        }
+    }
+
+    /// The fast path: a field of 1 to 7 plain digits followed by whitespace, eight bytes at
+    /// once; `None` (position unchanged) for anything else.
+    #[inline(always)]
+    fn next_digits(&mut self) -> Option<u32> {
+        let line = self.line;
+        let mut i = self.pos;
+        while i < line.len() && is_space(line[i]) {
+            i += 1;
+        }
+        let chunk = line.get(i..i + 8)?;
+        let mut word = [0u8; 8];
+        word.copy_from_slice(chunk);
+        let word = u64::from_le_bytes(word);
+        let n = leading_digits(word);
+        if (1..8).contains(&n) && is_space(chunk[n]) {
+            self.pos = i + n;
+            Some(eight_digits(word << (8 * (8 - n))))
+        } else {
+            None
+        }
+    }
+
+    /// The general path: plain digits at the end of the line, 8 or 9 digits, or any number
+    /// syntax of `f64`.
+    #[cold]
+    #[inline(never)]
+    fn next_millimetres_general(&mut self) -> std::result::Result<f64, Option<&'a [u8]>> {
+        let field = self.next_field().ok_or(None)?;
+        if field.len() <= 9 && field.iter().all(u8::is_ascii_digit) {
+            return Ok(f64::from(field.iter().fold(0u32, |acc, d| acc * 10 + u32::from(d - b'0'))));
+        }
+        parse_millimetres(field).ok_or(Some(field))
+    }
+}
+
+/// The number of ASCII digits at the start of the eight bytes of `word` (first byte lowest).
+///
+/// `b − '0'` is a digit's value (< 10) or has its high bit set, or reaches it when 0x76 is
+/// added; a borrow or carry only runs towards later bytes, so the first flagged byte is the
+/// first non-digit.
+fn leading_digits(word: u64) -> usize {
+    let v = word.wrapping_sub(0x3030_3030_3030_3030);
+    let non_digit = (v | v.wrapping_add(0x7676_7676_7676_7676)) & 0x8080_8080_8080_8080;
+    (non_digit.trailing_zeros() / 8) as usize
+}
+
+/// The value of eight ASCII digits (first byte most significant; zero bytes count as 0).
+fn eight_digits(word: u64) -> u32 {
+    let v = (word & 0x0F0F_0F0F_0F0F_0F0F).wrapping_mul(2561) >> 8;
+    let v = (v & 0x00FF_00FF_00FF_00FF).wrapping_mul(6_553_601) >> 16;
+    ((v & 0x0000_FFFF_0000_FFFF).wrapping_mul(42_949_672_960_001) >> 32) as u32
+}
+
+/// A field for messages.
+fn shown(field: &[u8]) -> std::borrow::Cow<'_, str> {
+    String::from_utf8_lossy(field)
+}
+
+/// The head of a line, up to the first range: (time s, left ticks, right ticks).
+fn parse_head(fields: &mut Fields<'_>) -> std::result::Result<(f64, i64, i64), String> {
+    let mut head = [0i64; 4];
+    for (k, h) in head.iter_mut().enumerate() {
+        let f = fields.next_field().ok_or_else(|| format!("{k} fields, expected at least {}", FIRST_RANGE + BEAMS))?;
+        *h = parse_integer(f).ok_or_else(|| format!("field {} \"{}\" is not an integer", k + 1, shown(f)))?;
+    }
+    for k in 4..FIRST_RANGE {
+        if fields.next_field().is_none() {
+            return Err(format!("{k} fields, expected at least {}", FIRST_RANGE + BEAMS));
+        }
+    }
+    Ok((head[0] as f64 * 1e-6, head[2], head[3]))
+}
+
+/// One line: (time s, left ticks, right ticks, ranges m with 0 → +∞).
+fn parse_line(line: &[u8]) -> std::result::Result<ParsedLine, String> {
+    let mut fields = Fields { line, pos: 0 };
+    let (t, left, right) = parse_head(&mut fields)?;
+    let mut ranges = Vec::with_capacity(BEAMS);
+    for k in 0..BEAMS {
+        match fields.next_millimetres() {
+            Ok(mm) => ranges.push(metres(mm)),
+            Err(None) => return Err(format!("{} fields, expected at least {}", FIRST_RANGE + k, FIRST_RANGE + BEAMS)),
+            Err(Some(f)) => {
+                return Err(format!("field {} \"{}\" is not a range in mm", FIRST_RANGE + k + 1, shown(f)));
+            }
+        }
+    }
+    Ok((t, left, right, ranges))
+}
+
+/// A decimal `i64` as `str::parse` reads it: an optional sign and digits, no overflow.
+fn parse_integer(field: &[u8]) -> Option<i64> {
+    let (negative, digits) = match field.split_first()? {
+        (b'-', rest) => (true, rest),
+        (b'+', rest) => (false, rest),
+        _ => (false, field),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    let mut value: i64 = 0;
+    for &c in digits {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
+            return None;
+        }
+        // Accumulate negatively so that i64::MIN parses.
+        value = value.checked_mul(10)?.checked_sub(i64::from(d))?;
+    }
+    if negative {
+        Some(value)
+    } else {
+        value.checked_neg()
+    }
+}
+
+/// A non-negative range in mm from any number syntax `f64` parses. Negative or non-finite
+/// values, and fields that are no number, are `None`.
+fn parse_millimetres(field: &[u8]) -> Option<f64> {
+    let text = std::str::from_utf8(field).ok()?;
+    text.parse::<f64>().ok().filter(|v| v.is_finite() && *v >= 0.0)
 }
 
 #[cfg(test)]
@@ -122,12 +339,93 @@ mod tests {
 
     #[test]
     fn ranges_parse_as_millimetres_with_zero_as_no_return() {
-        assert_eq!(parse_millimetres("0"), Some(0.0));
-        assert_eq!(parse_millimetres("5562"), Some(5562.0));
-        assert_eq!(parse_millimetres("12.5"), Some(12.5));
-        assert_eq!(parse_millimetres("-3"), None);
-        assert_eq!(parse_millimetres("nan"), None);
-        assert_eq!(parse_millimetres("1e400"), None);
-        assert_eq!(parse_millimetres("x1"), None);
+        let mm = |text: &str| {
+            let mut f = Fields { line: text.as_bytes(), pos: 0 };
+            f.next_millimetres().map_err(|e| e.map(|_| "bad"))
+        };
+        assert_eq!(mm("0"), Ok(0.0));
+        assert_eq!(mm("  5562 7"), Ok(5562.0));
+        assert_eq!(mm("123456789"), Ok(123456789.0));
+        assert_eq!(mm("1234567890"), Ok(1234567890.0), "the general path");
+        assert_eq!(mm("12.5"), Ok(12.5));
+        assert_eq!(mm("\t0012\r"), Ok(12.0));
+        assert_eq!(mm("-3"), Err(Some("bad")));
+        assert_eq!(mm("nan"), Err(Some("bad")));
+        assert_eq!(mm("1e400"), Err(Some("bad")));
+        assert_eq!(mm("x1"), Err(Some("bad")));
+        assert_eq!(mm("12x"), Err(Some("bad")));
+        assert_eq!(mm("   "), Err(None));
+        assert_eq!(mm("\u{e9}"), Err(Some("bad")));
+    }
+
+    #[test]
+    fn digits_are_counted_and_read_eight_bytes_at_a_time() {
+        let word = |s: &[u8; 8]| u64::from_le_bytes(*s);
+        assert_eq!(leading_digits(word(b"1234 567")), 4);
+        assert_eq!(leading_digits(word(b" 1234567")), 0);
+        assert_eq!(leading_digits(word(b"12345678")), 8);
+        assert_eq!(leading_digits(word(b"9/:0\xff\x00 1")), 1, "'/' and ':' border the digits");
+        assert_eq!(leading_digits(word(b"09\xff1234 ")), 2);
+        assert_eq!(eight_digits(word(b"12345678")), 12_345_678);
+        assert_eq!(eight_digits(word(b"1234 567") << 32), 1234);
+        // Every field length on the fast path, against the byte loop's answer.
+        for v in [0u32, 7, 42, 905, 5562, 10_000, 654_321, 9_999_999] {
+            let text = format!("{v} 1 2 3 4 5 6 7 8");
+            let mut f = Fields { line: text.as_bytes(), pos: 0 };
+            assert_eq!(f.next_millimetres(), Ok(f64::from(v)));
+            assert_eq!(f.next_millimetres(), Ok(1.0));
+        }
+    }
+
+    #[test]
+    fn integers_parse_as_str_parse_does() {
+        for text in ["0", "-0", "+7", "123", "-9223372036854775808", "9223372036854775807"] {
+            assert_eq!(parse_integer(text.as_bytes()), text.parse::<i64>().ok(), "{text}");
+        }
+        for text in ["", "-", "+", "9223372036854775808", "-9223372036854775809", "1.0", "1e3", "--1", " 1"] {
+            assert_eq!(parse_integer(text.as_bytes()), None, "{text}");
+        }
+    }
+
+    #[test]
+    fn newlines_are_found_at_every_offset() {
+        for len in 0..40 {
+            for at in 0..len {
+                let mut v = vec![b'a'; len];
+                v[at] = b'\n';
+                if at + 3 < len {
+                    v[at + 3] = b'\n';
+                }
+                assert_eq!(find_newline(&v), Some(at), "{len} {at}");
+            }
+            assert_eq!(find_newline(&vec![b'\x8a'; len]), None, "{len}");
+        }
+        let mut lines = Lines { bytes: b"a b\r\n\nc", pos: 0 };
+        assert_eq!(lines.next_line(), Some(&b"a b\r"[..]));
+        assert_eq!(lines.next_line(), Some(&b""[..]));
+        assert_eq!(lines.next_line(), Some(&b"c"[..]));
+        assert_eq!(lines.next_line(), None);
+    }
+
+    #[test]
+    fn a_line_gives_its_ticks_and_ranges_and_a_bad_one_names_its_field() {
+        let mut fields: Vec<String> = ["2000000", "9", "-5", "+12"].iter().map(|s| s.to_string()).collect();
+        fields.extend((0..20).map(|i| format!("s{i}")));
+        fields.extend((0..BEAMS).map(|i| (i % 3).to_string()));
+        let line = fields.join(" ");
+        let (t, l, r, ranges) = parse_line(line.as_bytes()).unwrap();
+        assert_eq!((t, l, r, ranges.len()), (2.0, -5, 12, BEAMS));
+        assert_eq!((ranges[0], ranges[1], ranges[2]), (f64::INFINITY, 1e-3, 2e-3));
+        fields[30] = "4o".into();
+        let err = parse_line(fields.join(" ").as_bytes()).unwrap_err();
+        assert_eq!(err, "field 31 \"4o\" is not a range in mm");
+        fields[2] = "x".into();
+        assert_eq!(parse_line(fields.join(" ").as_bytes()).unwrap_err(), "field 3 \"x\" is not an integer");
+        let short = fields[..100].join(" ");
+        assert_eq!(parse_line(short.as_bytes()).unwrap_err(), "field 3 \"x\" is not an integer");
+        (fields[2], fields[30]) = ("1".into(), "1".into());
+        assert_eq!(parse_line(fields[..100].join("\t").as_bytes()).unwrap_err(), "100 fields, expected at least 706");
+        assert_eq!(parse_line(fields[..10].join(" ").as_bytes()).unwrap_err(), "10 fields, expected at least 706");
+        assert_eq!(parse_line(b"1 2").unwrap_err(), "2 fields, expected at least 706");
     }
 }

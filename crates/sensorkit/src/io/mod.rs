@@ -23,4 +23,4 @@ pub mod victoria;
 
 pub use any::{detect_log_format, read_any_log, LogFormat};
 pub use real_log::ReadOptions;
-pub use text::{create_text, numbered_lines, open_text, read_text_lines};
+pub use text::{create_text, numbered_lines, open_text, read_bytes, read_text_lines};
