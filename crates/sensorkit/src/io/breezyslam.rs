@@ -15,9 +15,13 @@
 use super::jsonl::Log;
 use super::real_log::{LogBuilder, ReadOptions};
 use super::text::read_bytes;
+#[cfg(feature = "parallel")]
+use crate::error::Error;
 use crate::error::Result;
 use crate::geometry::Pose2;
 use crate::log::{Record, RobotParams, ScanData};
+#[cfg(feature = "parallel")]
+use std::io::Read;
 use std::path::Path;
 
 /// Number of laser beams per line.
@@ -54,55 +58,163 @@ pub fn breezyslam_scan_geometry() -> ScanData {
 
 /// Reads a BreezySLAM `.dat` (or `.dat.gz`) file.
 ///
-/// The file is read (and decompressed) whole with [`read_bytes`], then parsed in place on its
-/// bytes: no per-line or per-field strings. Plain digit fields, what the files hold, take a
-/// fast path; any other field falls back to the general number parser.
+/// The lines are parsed in place on the bytes: no per-line or per-field strings. Plain digit
+/// fields, what the files hold, take an eight-bytes-at-once fast path, and two lines are
+/// parsed in one interleaved loop; any other field falls back to the general number parser.
+/// The file is read and decompressed whole with [`read_bytes`] (a corrupt gzip stream is
+/// [`Error::Parse`] at line 0). With the feature `parallel`, a `.gz` file is instead
+/// decompressed on a second thread (`std::thread::scope`) in chunks of 128 KiB that the
+/// parser takes in order, so that decompression and parsing overlap when two cores are free;
+/// the records, warnings and errors are those of the sequential read (a corrupt stream is
+/// reported before any malformed line).
 pub fn read_breezyslam(path: &Path, options: &ReadOptions) -> Result<Log> {
+    let mut reader = Reader::new(path, options);
+    #[cfg(feature = "parallel")]
+    if path.extension().is_some_and(|e| e == "gz") {
+        return read_gz_overlapped(path, reader);
+    }
     let bytes = read_bytes(path)?;
-    let mut b = LogBuilder::new(path, options);
-    let geometry = breezyslam_scan_geometry();
-    let mut robot_written = false;
-    // The data lines with their numbers; blank and `#` lines are skipped.
-    let mut data: Vec<(usize, &[u8])> = Vec::new();
     let mut lines = Lines { bytes: &bytes, pos: 0 };
-    let mut lineno = 0;
-    while let Some(line) = lines.next_line() {
-        lineno += 1;
-        match line.iter().position(|c| !is_space(*c)) {
-            None => continue,
-            Some(i) if line[i] == b'#' => continue,
-            Some(_) => data.push((lineno, line)),
+    reader.lines(&mut lines, None)?;
+    Ok(reader.b.finish())
+}
+
+/// Decompression on a second thread, parsing on this one as the chunks arrive.
+#[cfg(feature = "parallel")]
+fn read_gz_overlapped(path: &Path, mut reader: Reader<'_>) -> Result<Log> {
+    let compressed = std::fs::read(path).map_err(|e| Error::Io { path: path.into(), source: e })?;
+    let unreadable =
+        |e: std::io::Error| Error::Parse { path: path.into(), line: 0, message: format!("unreadable file: {e}") };
+    let (send, receive) = std::sync::mpsc::sync_channel::<std::io::Result<Vec<u8>>>(CHUNKS_IN_FLIGHT);
+    std::thread::scope(|scope| {
+        scope.spawn(|| gunzip_chunks(&compressed, send));
+        let mut carry: Vec<u8> = Vec::new();
+        let mut parsed = Ok(());
+        for chunk in &receive {
+            let chunk = chunk.map_err(unreadable)?;
+            parsed = reader.chunk(&mut carry, &chunk);
+            if parsed.is_err() {
+                break;
+            }
+        }
+        // A corrupt stream is reported as such, even after a malformed line.
+        for chunk in &receive {
+            chunk.map_err(unreadable)?;
+        }
+        parsed?;
+        let mut last = Lines { bytes: &carry, pos: 0 };
+        reader.lines(&mut last, None)?;
+        Ok(reader.b.finish())
+    })
+}
+
+#[cfg(feature = "parallel")]
+/// Size of the decompressed chunks handed from the decompressing thread to the parser.
+const CHUNK: usize = 128 * 1024;
+#[cfg(feature = "parallel")]
+/// Chunks the decompressing thread may run ahead.
+const CHUNKS_IN_FLIGHT: usize = 16;
+
+#[cfg(feature = "parallel")]
+/// Decompresses `compressed` into chunks of [`CHUNK`] bytes sent in order; an error ends it.
+fn gunzip_chunks(compressed: &[u8], send: std::sync::mpsc::SyncSender<std::io::Result<Vec<u8>>>) {
+    let mut decoder = flate2::bufread::MultiGzDecoder::new(compressed);
+    loop {
+        let mut chunk = Vec::with_capacity(CHUNK);
+        match (&mut decoder).take(CHUNK as u64).read_to_end(&mut chunk) {
+            Ok(0) => return,
+            Ok(_) => {
+                if send.send(Ok(chunk)).is_err() {
+                    return;
+                }
+            }
+            Err(e) => {
+                let _ = send.send(Err(e));
+                return;
+            }
         }
     }
-    let mut add = |lineno: usize, parsed: std::result::Result<ParsedLine, String>| -> Result<()> {
+}
+
+/// The state of a BreezySLAM parse: the records so far and the line count.
+struct Reader<'p> {
+    b: LogBuilder<'p>,
+    geometry: ScanData,
+    robot_written: bool,
+    lineno: usize,
+}
+
+impl<'p> Reader<'p> {
+    fn new(path: &'p Path, options: &ReadOptions) -> Self {
+        Reader {
+            b: LogBuilder::new(path, options),
+            geometry: breezyslam_scan_geometry(),
+            robot_written: false,
+            lineno: 0,
+        }
+    }
+
+    #[cfg(any(test, feature = "parallel"))]
+    /// One decompressed chunk: the line begun in `carry` is completed, the whole lines are
+    /// parsed, and the unfinished last line goes to `carry`.
+    fn chunk(&mut self, carry: &mut Vec<u8>, chunk: &[u8]) -> Result<()> {
+        let Some(last_newline) = chunk.iter().rposition(|&c| c == b'\n') else {
+            carry.extend_from_slice(chunk);
+            return Ok(());
+        };
+        let first_newline = find_newline(chunk).unwrap_or(last_newline);
+        carry.extend_from_slice(&chunk[..first_newline]);
+        let mut whole = Lines { bytes: &chunk[..last_newline + 1], pos: first_newline + 1 };
+        let first = std::mem::take(carry);
+        self.lines(&mut whole, Some(&first))?;
+        carry.extend_from_slice(&chunk[last_newline + 1..]);
+        Ok(())
+    }
+
+    /// Parses `first` (a whole line), then the lines of `lines`.
+    fn lines(&mut self, lines: &mut Lines<'_>, first: Option<&[u8]>) -> Result<()> {
+        // The data lines with their numbers; blank and `#` lines are skipped.
+        let mut data: Vec<(usize, &[u8])> = Vec::new();
+        for line in first.into_iter().chain(std::iter::from_fn(|| lines.next_line())) {
+            self.lineno += 1;
+            match line.iter().position(|c| !is_space(*c)) {
+                None => continue,
+                Some(i) if line[i] == b'#' => continue,
+                Some(_) => data.push((self.lineno, line)),
+            }
+        }
+        // Two lines at a time: their parses are independent chains that the CPU overlaps. A
+        // pair with anything unusual is parsed again line by line, for the same records and
+        // messages.
+        for pair in data.chunks(2) {
+            match (pair, parse_pair(pair)) {
+                (&[(la, _), (lb, _)], Some([a, b])) => {
+                    self.add(la, Ok(a))?;
+                    self.add(lb, Ok(b))?;
+                }
+                _ => {
+                    for &(lineno, line) in pair {
+                        self.add(lineno, parse_line(line))?;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn add(&mut self, lineno: usize, parsed: std::result::Result<ParsedLine, String>) -> Result<()> {
         match parsed {
             Ok((t, left, right, ranges)) => {
-                if !robot_written {
-                    b.push(lineno, t, Record::Robot(breezyslam_robot()))?;
-                    robot_written = true;
+                if !self.robot_written {
+                    self.b.push(lineno, t, Record::Robot(breezyslam_robot()))?;
+                    self.robot_written = true;
                 }
-                b.push(lineno, t, Record::Encoders { left, right })?;
-                b.push(lineno, t, Record::Scan(ScanData { ranges, ..geometry.clone() }))
+                self.b.push(lineno, t, Record::Encoders { left, right })?;
+                self.b.push(lineno, t, Record::Scan(ScanData { ranges, ..self.geometry.clone() }))
             }
-            Err(m) => b.malformed(lineno, m),
-        }
-    };
-    // Two lines at a time: their parses are independent chains that the CPU overlaps. A pair
-    // with anything unusual is parsed again line by line, for the same records and messages.
-    for pair in data.chunks(2) {
-        match (pair, parse_pair(pair)) {
-            (&[(la, _), (lb, _)], Some([a, b])) => {
-                add(la, Ok(a))?;
-                add(lb, Ok(b))?;
-            }
-            _ => {
-                for &(lineno, line) in pair {
-                    add(lineno, parse_line(line))?;
-                }
-            }
+            Err(m) => self.b.malformed(lineno, m),
         }
     }
-    Ok(b.finish())
 }
 
 /// A parsed line: time (s), left and right ticks, ranges (m, no return as +∞).
@@ -336,6 +448,7 @@ fn parse_millimetres(field: &[u8]) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Error;
 
     #[test]
     fn ranges_parse_as_millimetres_with_zero_as_no_return() {
@@ -375,6 +488,64 @@ mod tests {
             assert_eq!(f.next_millimetres(), Ok(f64::from(v)));
             assert_eq!(f.next_millimetres(), Ok(1.0));
         }
+    }
+
+    #[test]
+    fn chunks_split_anywhere_give_the_lines_of_the_whole_text() {
+        let mut fields: Vec<String> = ["1000000", "0", "5", "6"].iter().map(|s| s.to_string()).collect();
+        fields.extend((0..20 + BEAMS).map(|i| (i % 5).to_string()));
+        let good = fields.join(" ");
+        let text = format!("# header\n{good}\n\n  \n{good}\r\nbad line\n{good}\n{good}\n\n{}\n{good}", &good[..500]);
+        let path = Path::new("split.dat");
+        let options = ReadOptions { lenient: true, ..ReadOptions::default() };
+        let mut whole = Reader::new(path, &options);
+        whole.lines(&mut Lines { bytes: text.as_bytes(), pos: 0 }, None).unwrap();
+        let whole = whole.b.finish();
+        assert_eq!((whole.records.len(), whole.skipped_lines), (1 + 2 * 5, 2));
+        assert!(whole.warnings[0].contains("split.dat:6:") && whole.warnings[1].contains("split.dat:10:"));
+        for size in [1, 2, 7, 100, 1400, 1413, 4096, text.len()] {
+            let mut split = Reader::new(path, &options);
+            let mut carry = Vec::new();
+            for chunk in text.as_bytes().chunks(size) {
+                split.chunk(&mut carry, chunk).unwrap();
+            }
+            split.lines(&mut Lines { bytes: &carry, pos: 0 }, None).unwrap();
+            let split = split.b.finish();
+            assert_eq!((&split.records, &split.warnings), (&whole.records, &whole.warnings), "chunks of {size}");
+        }
+    }
+
+    #[test]
+    fn a_truncated_gzip_file_is_unreadable_even_after_a_malformed_line() {
+        use std::io::Write;
+        let mut fields: Vec<String> = ["1000000", "0", "5", "6"].iter().map(|s| s.to_string()).collect();
+        fields.extend((0..20 + BEAMS).map(|i| (i % 5).to_string()));
+        let good = fields.join(" ");
+        let mut text = "x y\n".to_string();
+        for _ in 0..400 {
+            text.push_str(&good);
+            text.push('\n');
+        }
+        let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        e.write_all(text.as_bytes()).unwrap();
+        let gz = e.finish().unwrap();
+        let dir = std::env::temp_dir();
+        let (full, cut) = (
+            dir.join(format!("sensorkit-breezy-{}-full.dat.gz", std::process::id())),
+            dir.join(format!("sensorkit-breezy-{}-cut.dat.gz", std::process::id())),
+        );
+        std::fs::write(&full, &gz).unwrap();
+        std::fs::write(&cut, &gz[..gz.len() - 100]).unwrap();
+        let lenient = ReadOptions { lenient: true, ..ReadOptions::default() };
+        let log = read_breezyslam(&full, &lenient).unwrap();
+        assert_eq!((log.records.len(), log.skipped_lines), (1 + 2 * 400, 1));
+        let err = read_breezyslam(&full, &ReadOptions::default()).unwrap_err().to_string();
+        assert!(err.contains("-full.dat.gz:1:"), "{err}");
+        for options in [lenient, ReadOptions::default()] {
+            let err = read_breezyslam(&cut, &options).unwrap_err();
+            assert!(matches!(&err, Error::Parse { line: 0, .. }), "{err}");
+        }
+        let _ = (std::fs::remove_file(full), std::fs::remove_file(cut));
     }
 
     #[test]
