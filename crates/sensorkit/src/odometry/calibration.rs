@@ -21,6 +21,16 @@
 //!
 //! The centres of gravity of several runs in each direction are used, and α, β are the means
 //! of their x and y estimates.
+//!
+//! [`drive_square_by_odometry`] drives the square with exact kinematics (no controller, no
+//! noise), for checking the formulas. On the simulator, [`crate::sim::umbmark`] drives it as
+//! UMBmark does: the robot steers by pure pursuit on its own dead reckoning
+//! ([`crate::sim::Steering::Odometry`]) from quantized, slipping encoders, and the true end
+//! positions give the errors. With the right wheel 0.4 % larger than the left
+//! (`E_d = 1.00401`) and a wheelbase 1.5 % long (`E_b = 1.015`), 5 runs each way at slip
+//! k = 1e-6 m²/m estimate `E_d = 1.00392`, `E_b = 1.01525`, and the calibrated model cuts
+//! `E_max,syst` from 0.713 m to 0.038 m and the drift on the 81 m office loop from 5.2 m to
+//! 0.21 m RMS (`tests/umbmark_calibration_on_the_simulator.rs`).
 
 use super::differential::{increment_from_wheels, DifferentialDrive, PoseUpdateForm, WheelDistances};
 use crate::error::{ensure_positive, Error, Result};

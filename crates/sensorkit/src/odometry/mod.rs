@@ -13,7 +13,8 @@
 //! - [`dead_reckoning`]: `P_k = J1 P J1ᵀ + J2 Q J2ᵀ` over increments; [`from_log`] builds the
 //!   increments of a log's records.
 //! - [`diagnostics`]: how well the linearized ellipse covers the sampled "banana".
-//! - [`calibration`]: UMBmark estimation of the wheel-diameter ratio and the wheelbase.
+//! - [`calibration`]: UMBmark estimation of the wheel-diameter ratio and the wheelbase
+//!   (driven on the simulator by [`crate::sim::umbmark`]).
 
 pub mod calibration;
 pub mod dead_reckoning;

@@ -10,6 +10,10 @@
 //! - [`simulate`] drives a differential-drive robot along the waypoints by pure pursuit, with
 //!   exact kinematics for `truth` and wheel encoders with quantization, wheel-diameter and
 //!   wheelbase errors and random slip for `encoders` and `odometry` ([`RobotSimParams`]).
+//!   The follower steers on the true pose by default; [`Steering::Odometry`] makes it steer on
+//!   the robot's own dead reckoning, so that the true path drifts as a real robot's does.
+//! - [`umbmark`] drives Borenstein's UMBmark square both ways on odometry
+//!   ([`umbmark_square`]) and gives the end errors for odometry calibration.
 //! - [`scenario`] gives the built-in scenarios by name ([`SCENARIO_NAMES`]).
 //! - [`SimSensor`] is the plug point for simulated sensors; each one lives in its own file here.
 //! - [`plot_world`] draws a world into an [`SvgPlot`](crate::plot::SvgPlot).
