@@ -62,7 +62,7 @@ pub fn breezyslam_scan_geometry() -> ScanData {
 /// fields, what the files hold, take an eight-bytes-at-once fast path, and two lines are
 /// parsed in one interleaved loop; any other field falls back to the general number parser.
 /// The file is read and decompressed whole with [`read_bytes`] (a corrupt gzip stream is
-/// [`Error::Parse`] at line 0). With the feature `parallel`, a `.gz` file is instead
+/// [`crate::Error::Parse`] at line 0). With the feature `parallel`, a `.gz` file is instead
 /// decompressed on a second thread (`std::thread::scope`) in chunks of 128 KiB that the
 /// parser takes in order, so that decompression and parsing overlap when two cores are free;
 /// the records, warnings and errors are those of the sequential read (a corrupt stream is
