@@ -1,9 +1,12 @@
 //! The last stage shared by all extractors: fit, prune, merge at the seam, and diagnostics.
+//!
+//! The boundary exchange and the trimming work on running sums ([`Moments`]), updated point by
+//! point; the TLS fit with its covariance ([`fit_line`]) runs once, on each final segment.
 
 use super::fit::{fit_line, Moments};
 use super::prepare::Prepared;
 use super::{DropDiagnostics, LineExtraction, LineExtractionParams, LineSegment};
-use crate::laser::scan::ScanPoints;
+use crate::laser::scan::{ScanPoint, ScanPoints};
 
 /// Turns a method's candidate point sets (positions in `prep.points`, in working order, disjoint)
 /// into segments: TLS fit with covariance, endpoints projected onto the line, pruning of
@@ -28,15 +31,17 @@ pub fn build(
     }
     dropped.unsupported = used.iter().filter(|u| !**u).count();
     candidates.retain(|c| !c.is_empty());
-    candidates.sort_by_key(|c| c[0]);
+    if !candidates.is_sorted_by_key(|c| c[0]) {
+        candidates.sort_by_key(|c| c[0]);
+    }
     if prep.closed_loop && candidates.len() >= 2 {
         merge_across_seam(prep, &mut candidates);
     }
-    refine_boundaries(prep, &mut candidates);
+    let moments = refine_boundaries(prep, &mut candidates);
     let mut segments = Vec::with_capacity(candidates.len());
-    for mut c in candidates {
+    for (mut c, m) in candidates.into_iter().zip(moments) {
         let mut trimmed = 0;
-        match segment(prep, &mut c, params, &mut trimmed) {
+        match segment(prep, &mut c, m, params, &mut trimmed) {
             Some(s) => segments.push(s),
             None => dropped.pruned += c.len(),
         }
@@ -45,44 +50,66 @@ pub fn build(
     LineExtraction { segments, dropped }
 }
 
+/// The running sums of the points `c` of `pts`.
+fn moments_of(pts: &[ScanPoint], c: &[usize]) -> Moments {
+    let mut m = Moments::default();
+    c.iter().for_each(|&i| m.add(&pts[i].point));
+    m
+}
+
 /// Moves the points at the boundary of two touching candidates (consecutive positions) to the
 /// line they are nearer to: at a corner, the point of the next wall that a method took in is
-/// handed over.
-fn refine_boundaries(prep: &Prepared, candidates: &mut [Vec<usize>]) {
-    let line = |c: &[usize]| {
-        let mut m = Moments::default();
-        c.iter().for_each(|&i| m.add(&prep.points[i].point));
-        m.normal()
-    };
-    let dist =
-        |l: &(f64, f64, f64), i: usize| (l.0 * prep.points[i].point.x + l.1 * prep.points[i].point.y - l.2).abs();
-    let n = prep.points.len();
-    let exchange = |a: &mut Vec<usize>, b: &mut Vec<usize>| {
+/// handed over. Returns the running sums of every candidate after the exchange.
+fn refine_boundaries(prep: &Prepared, candidates: &mut [Vec<usize>]) -> Vec<Moments> {
+    let pts = &prep.points;
+    let mut moments: Vec<Moments> = candidates.iter().map(|c| moments_of(pts, c)).collect();
+    let dist = |l: &(f64, f64, f64), i: usize| (l.0 * pts[i].point.x + l.1 * pts[i].point.y - l.2).abs();
+    let n = pts.len();
+    let exchange = |a: &mut Vec<usize>, ma: &mut Moments, b: &mut Vec<usize>, mb: &mut Moments| {
         let (Some(&ea), Some(&sb)) = (a.last(), b.first()) else { return };
         if (ea + 1) % n.max(1) != sb || a.len() < 3 || b.len() < 3 {
             return;
         }
-        let (Some(la), Some(lb)) = (line(a), line(b)) else { return };
-        while a.len() > 2 && a.last().is_some_and(|&i| dist(&lb, i) < dist(&la, i)) {
-            if let Some(i) = a.pop() {
-                b.insert(0, i);
-            }
+        let (Some(la), Some(lb)) = (ma.normal(), mb.normal()) else { return };
+        let mut moved = 0;
+        while a.len() - moved > 2 && dist(&lb, a[a.len() - 1 - moved]) < dist(&la, a[a.len() - 1 - moved]) {
+            moved += 1;
         }
-        while b.len() > 2 && b.first().is_some_and(|&i| dist(&la, i) < dist(&lb, i)) {
-            a.push(b.remove(0));
+        if moved > 0 {
+            let tail = a.split_off(a.len() - moved);
+            tail.iter().for_each(|&i| {
+                ma.remove(&pts[i].point);
+                mb.add(&pts[i].point);
+            });
+            b.splice(0..0, tail);
+            return; // points moved from a to b: none can move back
+        }
+        let mut taken = 0;
+        while b.len() - taken > 2 && dist(&la, b[taken]) < dist(&lb, b[taken]) {
+            taken += 1;
+        }
+        if taken > 0 {
+            b.drain(..taken).for_each(|i| {
+                mb.remove(&pts[i].point);
+                ma.add(&pts[i].point);
+                a.push(i);
+            });
         }
     };
     for k in 1..candidates.len() {
         let (left, right) = candidates.split_at_mut(k);
-        exchange(&mut left[k - 1], &mut right[0]);
+        let (ml, mr) = moments.split_at_mut(k);
+        exchange(&mut left[k - 1], &mut ml[k - 1], &mut right[0], &mut mr[0]);
     }
     // In a closed 360° loop the last segment also touches the first.
     if prep.closed_loop && candidates.len() >= 2 {
         let (head, tail) = candidates.split_at_mut(1);
-        if let Some(last) = tail.last_mut() {
-            exchange(last, &mut head[0]);
+        let (mh, mt) = moments.split_at_mut(1);
+        if let (Some(last), Some(ml)) = (tail.last_mut(), mt.last_mut()) {
+            exchange(last, ml, &mut head[0], &mut mh[0]);
         }
     }
+    moments
 }
 
 /// Merges the last candidate into the first when they meet across the seam and one line fits.
@@ -100,37 +127,56 @@ fn merge_across_seam(prep: &Prepared, candidates: &mut Vec<Vec<usize>>) {
     }
 }
 
-/// The segment of one candidate, or `None` when it is pruned. End points farther than
-/// `trim_fraction · threshold` from the fitted line (the foot of the next wall at a corner) are
-/// trimmed one at a time, worst end first, refitting each time.
+/// The segment of one candidate with running sums `m`, or `None` when it is pruned. End points
+/// farther than `trim_fraction · threshold` from the line (the foot of the next wall at a corner)
+/// are trimmed one at a time, worst end first, updating the line each time; the TLS fit with
+/// covariance follows once, on what is left.
 fn segment(
     prep: &Prepared,
     c: &mut Vec<usize>,
+    mut m: Moments,
     params: &LineExtractionParams,
     trimmed: &mut usize,
 ) -> Option<LineSegment> {
+    let pts = &prep.points;
     let min_points = params.min_points.max(2);
     if c.len() < min_points {
         return None;
     }
-    let mut fit = fit_line(&prep.points, c)?;
     let limit = params.trim_fraction * prep.threshold;
-    while c.len() > min_points {
-        let res = |i: usize| fit.line.signed_distance(&prep.points[i].point).abs();
-        let (head, tail) = (res(c[0]), res(c[c.len() - 1]));
+    let (mut lo, mut hi) = (0, c.len());
+    let mut line = m.normal();
+    while let Some((nx, ny, d)) = line {
+        if hi - lo <= min_points {
+            break;
+        }
+        let res = |i: usize| (nx * pts[i].point.x + ny * pts[i].point.y - d).abs();
+        let (head, tail) = (res(c[lo]), res(c[hi - 1]));
         if head.max(tail) <= limit {
             break;
         }
         if head > tail {
-            c.remove(0);
+            m.remove(&pts[c[lo]].point);
+            lo += 1;
         } else {
-            c.pop();
+            hi -= 1;
+            m.remove(&pts[c[hi]].point);
         }
         *trimmed += 1;
-        fit = fit_line(&prep.points, c)?;
+        line = m.normal();
     }
-    let start = fit.line.project(&prep.points[c[0]].point);
-    let end = fit.line.project(&prep.points[c[c.len() - 1]].point);
+    c.truncate(hi);
+    c.drain(..lo);
+    let (nx, ny, _) = line?;
+    // The length along the line from the sums; the exact test on the fitted line follows, so
+    // this only skips the fit of segments clearly too short.
+    let (p, q) = (pts[c[0]].point, pts[c[c.len() - 1]].point);
+    if ((q.x - p.x) * ny - (q.y - p.y) * nx).abs() < params.min_length * (1.0 - 1e-9) {
+        return None;
+    }
+    let fit = fit_line(pts, c)?;
+    let start = fit.line.project(&p);
+    let end = fit.line.project(&q);
     if !((end - start).norm() >= params.min_length
         && fit.cov[(1, 1)] <= params.max_alpha_sigma.powi(2)
         && fit.cov[(0, 0)] <= params.max_rho_sigma.powi(2))
@@ -142,7 +188,7 @@ fn segment(
         cov: fit.cov,
         start,
         end,
-        indices: c.iter().map(|&i| prep.points[i].index).collect(),
+        indices: c.iter().map(|&i| pts[i].index).collect(),
         rms_residual: fit.rms_residual,
     })
 }

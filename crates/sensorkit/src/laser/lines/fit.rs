@@ -10,10 +10,13 @@
 //! Σ_(ρ,α) = Σᵢ Jᵢ Cᵢ Jᵢᵀ
 //! ```
 //! (then ρ < 0 is flipped to −ρ with α + π, which negates ∂ρ).
+//!
+//! The methods search with [`Moments`] (running sums, constant-time updates, no trigonometry)
+//! and call [`fit_line`], with its covariance, once per final segment.
 
 use crate::geometry::{Line2, Point2};
 use crate::laser::scan::ScanPoint;
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::Matrix2;
 
 /// A fitted line with its covariance over (ρ, α).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,6 +43,21 @@ pub struct Moments {
     sxy: f64,
 }
 
+/// The TLS line of some moments: unit normal (c, s), offset d, 1/N, and the scatter along the line.
+#[derive(Debug, Clone, Copy)]
+struct ScaledLine {
+    c: f64,
+    s: f64,
+    d: f64,
+    inv_n: f64,
+    along: f64,
+}
+
+/// True when the central moments define a direction: not isotropic, not empty, finite.
+fn has_direction(cxx: f64, cyy: f64, gap: f64) -> bool {
+    gap > 1e-12 * (cxx + cyy).max(1e-300) && gap.is_finite()
+}
+
 impl Moments {
     /// Adds a point.
     pub fn add(&mut self, p: &Point2) {
@@ -51,27 +69,94 @@ impl Moments {
         self.sxy += p.x * p.y;
     }
 
-    /// The unit normal `n` and offset `c = n·centroid` of the TLS line, without trigonometry
-    /// (half-angle formulas), so that `|n·p − c|` is the distance of `p`; `None` as for
-    /// [`Moments::line`]. The normal is not flipped to make `c ≥ 0`.
+    /// The unit normal `n` and offset `c = n·centroid` of the TLS line, without trigonometry,
+    /// so that `|n·p − c|` is the distance of `p`; `None` as for [`Moments::line`]. The normal
+    /// is `(cos α, sin α)` with `α = ½ atan2(−2 S_xy, S_yy − S_xx)` (not flipped to make `c ≥ 0`).
     pub fn normal(&self) -> Option<(f64, f64, f64)> {
+        self.scaled_line().map(|l| (l.c, l.s, l.d))
+    }
+
+    /// [`Moments::normal`] and [`Moments::spread`] at once: `((c, s, d), mx, my, along)`.
+    pub(crate) fn normal_and_spread(&self) -> Option<((f64, f64, f64), f64, f64, f64)> {
+        self.scaled_line().map(|l| ((l.c, l.s, l.d), self.sx * l.inv_n, self.sy * l.inv_n, l.along))
+    }
+
+    /// The TLS line from the moments scaled by N, with two square roots and one division:
+    ///
+    /// ```text
+    /// S_xx = N Σx² − (Σx)²  (and S_yy, S_xy, all N × the central moments),  num = −2 S_xy,  den = S_yy − S_xx
+    /// h = √(num² + den²),  v = (h + den, num) when den ≥ 0, else sign(num) (num, h − den)
+    /// ```
+    /// `v` is `2h cos α (cos α, sin α)` or `2h |sin α| (cos α, sin α)`, a positive multiple of the
+    /// normal that is never small; `n = v / |v|`, `c = v·Σp / (N |v|)`.
+    fn scaled_line(&self) -> Option<ScaledLine> {
         if self.n < 2.0 {
             return None;
         }
-        let (mx, my) = (self.sx / self.n, self.sy / self.n);
-        let cxx = self.sxx - self.n * mx * mx;
-        let cyy = self.syy - self.n * my * my;
-        let cxy = self.sxy - self.n * mx * my;
+        let n = self.n;
+        let cxx = n * self.sxx - self.sx * self.sx;
+        let cyy = n * self.syy - self.sy * self.sy;
+        let cxy = n * self.sxy - self.sx * self.sy;
         let (num, den) = (-2.0 * cxy, cyy - cxx);
-        let h = num.hypot(den);
-        if !(h > 1e-12 * (cxx + cyy).max(1e-300)) || !h.is_finite() {
+        let h = (num * num + den * den).sqrt();
+        if !has_direction(cxx, cyy, h) {
             return None;
         }
-        // α = ½ atan2(num, den): cos α = √((1 + den/h)/2), sin α = sign(num) √((1 − den/h)/2).
-        let c2 = den / h;
-        let c = (0.5 * (1.0 + c2)).max(0.0).sqrt();
-        let s = (0.5 * (1.0 - c2)).max(0.0).sqrt().copysign(if num == 0.0 { 1.0 } else { num });
-        Some((c, s, c * mx + s * my))
+        let (vx, vy) = if den >= 0.0 {
+            (h + den, num)
+        } else if num < 0.0 {
+            (-num, den - h)
+        } else {
+            (num, h - den)
+        };
+        let norm = (vx * vx + vy * vy).sqrt();
+        let k = 1.0 / (norm * n);
+        let inv_n = norm * k;
+        Some(ScaledLine {
+            c: vx * n * k,
+            s: vy * n * k,
+            d: (vx * self.sx + vy * self.sy) * k,
+            inv_n,
+            along: 0.5 * (cxx + cyy + h) * inv_n,
+        })
+    }
+
+    /// The centroid and the central second moments `(mx, my, cxx, cyy, cxy)`; needs `n > 0`.
+    pub(crate) fn central(&self) -> (f64, f64, f64, f64, f64) {
+        let (mx, my) = (self.sx / self.n, self.sy / self.n);
+        (mx, my, self.sxx - self.n * mx * mx, self.syy - self.n * my * my, self.sxy - self.n * mx * my)
+    }
+
+    /// A division-free distance test against the TLS line of the points so far: `Some(t)`, where
+    /// `t(p, thr)` is true when `p` lies within `thr` of the line; `None` as for
+    /// [`Moments::normal`]. It is the test `|n·p − c| ≤ thr` of [`Moments::normal`], with the
+    /// moments scaled by N and the normal left unnormalised:
+    ///
+    /// ```text
+    /// S_xx = N Σx² − (Σx)²  (and S_yy, S_xy),  num = −2 S_xy,  den = S_yy − S_xx,  h = √(num² + den²)
+    /// v = (h + den, num) when den ≥ 0, else (num, h − den)      (both are multiples of n)
+    /// e = v·(N p − Σp),   |n·p − c| ≤ thr  ⇔  e² ≤ thr² N² |v|²
+    /// ```
+    pub(crate) fn distance_test(&self) -> Option<impl Fn(&Point2, f64) -> bool> {
+        if self.n < 2.0 {
+            return None;
+        }
+        let n = self.n;
+        let cxx = n * self.sxx - self.sx * self.sx;
+        let cyy = n * self.syy - self.sy * self.sy;
+        let cxy = n * self.sxy - self.sx * self.sy;
+        let (num, den) = (-2.0 * cxy, cyy - cxx);
+        let h = (num * num + den * den).sqrt();
+        if !has_direction(cxx, cyy, h) {
+            return None;
+        }
+        let (vx, vy) = if den >= 0.0 { (h + den, num) } else { (num, h - den) };
+        let scale = n * n * (vx * vx + vy * vy);
+        let (sx, sy) = (self.sx, self.sy);
+        Some(move |p: &Point2, thr: f64| {
+            let e = vx * (n * p.x - sx) + vy * (n * p.y - sy);
+            e * e <= thr * thr * scale
+        })
     }
 
     /// The moments of the points in `self` but not in `earlier` (prefix sums: `self` holds
@@ -99,11 +184,8 @@ impl Moments {
 
     /// The centroid and the scatter `Σ (pᵢ − c)²` along the line (the larger eigenvalue).
     pub fn spread(&self) -> (f64, f64, f64) {
-        let (mx, my) = (self.sx / self.n, self.sy / self.n);
-        let cxx = self.sxx - self.n * mx * mx;
-        let cyy = self.syy - self.n * my * my;
-        let cxy = self.sxy - self.n * mx * my;
-        (mx, my, 0.5 * (cxx + cyy + (2.0 * cxy).hypot(cyy - cxx)))
+        let (mx, my, cxx, cyy, cxy) = self.central();
+        (mx, my, 0.5 * (cxx + cyy + (4.0 * cxy * cxy + (cyy - cxx) * (cyy - cxx)).sqrt()))
     }
 
     /// The TLS line of the points so far, or `None` for fewer than two distinct points.
@@ -111,68 +193,82 @@ impl Moments {
         if self.n < 2.0 {
             return None;
         }
-        let (mx, my) = (self.sx / self.n, self.sy / self.n);
-        let cxx = self.sxx - self.n * mx * mx;
-        let cyy = self.syy - self.n * my * my;
-        let cxy = self.sxy - self.n * mx * my;
-        line_from_central(mx, my, cxx, cyy, cxy).map(|(l, _)| l)
+        let (mx, my, cxx, cyy, cxy) = self.central();
+        let (num, den) = (-2.0 * cxy, cyy - cxx);
+        if !has_direction(cxx, cyy, (num * num + den * den).sqrt()) {
+            return None;
+        }
+        let alpha = 0.5 * num.atan2(den);
+        let (s, c) = alpha.sin_cos();
+        Some(Line2::new(mx * c + my * s, alpha))
     }
-}
-
-/// The TLS line from the centroid and central second moments, with the eigenvalue gap.
-fn line_from_central(mx: f64, my: f64, cxx: f64, cyy: f64, cxy: f64) -> Option<(Line2, f64)> {
-    let gap = (2.0 * cxy).hypot(cyy - cxx);
-    // Isotropic or empty scatter has no direction: all duplicates, a single point.
-    if !(gap > 1e-12 * (cxx + cyy).max(1e-300)) || !gap.is_finite() {
-        return None;
-    }
-    let alpha = 0.5 * (-2.0 * cxy).atan2(cyy - cxx);
-    Some((Line2::new(mx * alpha.cos() + my * alpha.sin(), alpha), gap))
 }
 
 /// Fits a line to the points `pts[i]` for `i` in `indices`, with the covariance of (ρ, α).
 /// `None` when the points do not define a direction (fewer than two distinct points).
+///
+/// Two passes: the centroid and central moments (sums taken from the first point, so that far
+/// points lose no precision), then the residuals and the covariance. With the point covariance
+/// `Cᵢ` in the (n, t) frame (`c_nn = nᵀCᵢn`, `c_nt = nᵀCᵢt`, `c_tt = tᵀCᵢt`) and
+/// `G = Σuᵢ² − Σdᵢ²`, the sum `Σ Jᵢ Cᵢ Jᵢᵀ` reduces to three scalar sums:
+///
+/// ```text
+/// S_αα = Σ (uᵢ² c_nn + 2 uᵢ dᵢ c_nt + dᵢ² c_tt) / G²,   S_nα = −Σ (uᵢ c_nn + dᵢ c_nt) / G,   S_nn = Σ c_nn
+/// σ_α² = S_αα,   σ_ρα = ±(S_nα / N + (t·c) S_αα),   σ_ρ² = S_nn / N² + 2 (t·c) S_nα / N + (t·c)² S_αα
+/// ```
 pub fn fit_line(pts: &[ScanPoint], indices: &[usize]) -> Option<LineFit> {
     if indices.len() < 2 {
         return None;
     }
     let n = indices.len() as f64;
-    let (mut mx, mut my) = (0.0, 0.0);
+    let o = pts[indices[0]].point;
+    let (mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
     for &i in indices {
-        mx += pts[i].point.x;
-        my += pts[i].point.y;
+        let (x, y) = (pts[i].point.x - o.x, pts[i].point.y - o.y);
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        syy += y * y;
+        sxy += x * y;
     }
-    mx /= n;
-    my /= n;
-    let (mut cxx, mut cyy, mut cxy) = (0.0, 0.0, 0.0);
-    for &i in indices {
-        let (dx, dy) = (pts[i].point.x - mx, pts[i].point.y - my);
-        cxx += dx * dx;
-        cyy += dy * dy;
-        cxy += dx * dy;
+    let (ox, oy) = (sx / n, sy / n);
+    let (cxx, cyy, cxy) = (sxx - sx * ox, syy - sy * oy, sxy - sx * oy);
+    let (mx, my) = (o.x + ox, o.y + oy);
+    let (num, den) = (-2.0 * cxy, cyy - cxx);
+    let gap = (num * num + den * den).sqrt();
+    if !has_direction(cxx, cyy, gap) {
+        return None;
     }
-    let (line, gap) = line_from_central(mx, my, cxx, cyy, cxy)?;
     // Derivatives for the unflipped normal (cos α0, sin α0) with ρ0 = n·c; Line2::new may have
     // flipped it, which only negates ∂ρ.
-    let alpha0 = 0.5 * (-2.0 * cxy).atan2(cyy - cxx);
-    let nrm = Vector2::new(alpha0.cos(), alpha0.sin());
-    let tan = Vector2::new(-nrm.y, nrm.x);
-    let rho0 = nrm.x * mx + nrm.y * my;
+    let alpha0 = 0.5 * num.atan2(den);
+    let (s, c) = alpha0.sin_cos();
+    let rho0 = c * mx + s * my;
+    let line = Line2::new(rho0, alpha0);
     let sign = if rho0 < 0.0 { -1.0 } else { 1.0 };
-    let tc = tan.x * mx + tan.y * my;
-    let mut cov = Matrix2::zeros();
+    let tc = c * my - s * mx;
+    let (cc, ss, cs, c2s2) = (c * c, s * s, c * s, c * c - s * s);
+    let (mut a_aa, mut a_na, mut a_nn) = (0.0, 0.0, 0.0);
     let (mut max_res, mut sq) = (0.0f64, 0.0);
     for &i in indices {
-        let q = Vector2::new(pts[i].point.x - mx, pts[i].point.y - my);
-        let (d, u) = (nrm.dot(&q), tan.dot(&q));
+        let p = &pts[i];
+        let (qx, qy) = (p.point.x - mx, p.point.y - my);
+        let (d, u) = (c * qx + s * qy, c * qy - s * qx);
         max_res = max_res.max(d.abs());
         sq += d * d;
-        let da = -(tan * d + nrm * u) / gap;
-        let dr = (nrm / n + da * tc) * sign;
-        let j = Matrix2::new(dr.x, dr.y, da.x, da.y);
-        cov += j * pts[i].cov * j.transpose();
+        let (pxx, pyy, pxy) = (p.cov[(0, 0)], p.cov[(1, 1)], 0.5 * (p.cov[(0, 1)] + p.cov[(1, 0)]));
+        let cnn = cc * pxx + 2.0 * cs * pxy + ss * pyy;
+        let cnt = cs * (pyy - pxx) + c2s2 * pxy;
+        let ctt = ss * pxx - 2.0 * cs * pxy + cc * pyy;
+        a_aa += u * u * cnn + 2.0 * u * d * cnt + d * d * ctt;
+        a_na += u * cnn + d * cnt;
+        a_nn += cnn;
     }
-    let cov = 0.5 * (cov + cov.transpose());
+    let s_aa = a_aa / (gap * gap);
+    let s_na = -a_na / gap;
+    let cov_ra = sign * (s_na / n + tc * s_aa);
+    let var_rho = a_nn / (n * n) + 2.0 * tc * s_na / n + tc * tc * s_aa;
+    let cov = Matrix2::new(var_rho, cov_ra, cov_ra, s_aa);
     Some(LineFit { line, cov, max_residual: max_res, rms_residual: (sq / n).sqrt() })
 }
 
@@ -181,7 +277,7 @@ mod tests {
     use super::*;
     use crate::laser::scan::polar_point_covariance;
     use crate::numdiff::{jacobians_agree, numerical_jacobian};
-    use nalgebra::{SMatrix, SVector};
+    use nalgebra::{SMatrix, SVector, Vector2};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
     use rand_distr::{Distribution, Normal};
@@ -296,5 +392,99 @@ mod tests {
         let signed = if d >= 0.0 { 1.0 } else { -1.0 };
         assert!((c * signed - a.alpha.cos()).abs() < 1e-9 && (s * signed - a.alpha.sin()).abs() < 1e-9);
         assert!((d.abs() - a.rho).abs() < 1e-9);
+    }
+
+    #[test]
+    fn closed_form_covariance_equals_the_jacobian_sandwich_with_full_point_covariances() {
+        // Seven points near a tilted line with correlated, unequal point covariances: the
+        // closed-form sums must equal J·blockdiag(Cᵢ)·Jᵀ with J from central differences.
+        let base: Vec<(f64, f64)> =
+            (0..7).map(|i| (1.5 + 0.3 * i as f64, -2.0 + 0.2 * i as f64 + 0.01 * ((i * 7) % 3) as f64)).collect();
+        let covs: Vec<Matrix2<f64>> = (0..7)
+            .map(|i| {
+                let a = 1e-4 * (1.0 + i as f64);
+                let b = 3e-5 * (2.0 + (i % 3) as f64);
+                let r = 0.5 * (a * b).sqrt() * if i % 2 == 0 { 1.0 } else { -1.0 };
+                Matrix2::new(a, r, r, b)
+            })
+            .collect();
+        let f = |v: &SVector<f64, 14>| {
+            let pts: Vec<_> = (0..7).map(|i| pt(v[2 * i], v[2 * i + 1], Matrix2::zeros())).collect();
+            let l = fit_line(&pts, &[0, 1, 2, 3, 4, 5, 6]).unwrap().line;
+            Vector2::new(l.rho, l.alpha)
+        };
+        let x0 = SVector::<f64, 14>::from_iterator(base.iter().flat_map(|p| [p.0, p.1]));
+        let jn: SMatrix<f64, 2, 14> = numerical_jacobian(f, &x0, 1e-6, &[1]);
+        let mut expected = Matrix2::zeros();
+        for (i, c) in covs.iter().enumerate() {
+            let j = jn.fixed_view::<2, 2>(0, 2 * i);
+            expected += j * c * j.transpose();
+        }
+        let pts: Vec<_> = (0..7).map(|i| pt(base[i].0, base[i].1, covs[i])).collect();
+        let cov = fit_line(&pts, &[0, 1, 2, 3, 4, 5, 6]).unwrap().cov;
+        // Central differences at h = 1e-6 are good to about 1e-9 relative here.
+        assert!(jacobians_agree(&cov, &expected, 1e-6, 1e-12), "{cov}\n{expected}");
+    }
+
+    #[test]
+    fn the_division_free_distance_test_agrees_with_the_normal() {
+        let c = Matrix2::identity() * 1e-4;
+        for tilt in [0.0, 0.3, 1.2, std::f64::consts::FRAC_PI_2, 2.5, -0.7] {
+            let (dx, dy) = (f64::cos(tilt), f64::sin(tilt));
+            let pts: Vec<_> = (0..9)
+                .map(|i| {
+                    let (s, e) = (i as f64 * 0.2, 0.004 * ((i * 5) % 3) as f64 - 0.004);
+                    pt(3.0 + s * dx - e * dy, -1.0 + s * dy + e * dx, c)
+                })
+                .collect();
+            let mut m = Moments::default();
+            pts.iter().for_each(|p| m.add(&p.point));
+            let (nx, ny, d) = m.normal().unwrap();
+            let test = m.distance_test().unwrap();
+            for k in 0..200 {
+                let q = Point2::new(2.0 + 0.013 * k as f64, -2.0 + 0.011 * k as f64);
+                let dist = (nx * q.x + ny * q.y - d).abs();
+                // Away from the boundary (1e-9 m) both tests give the same answer.
+                if (dist - 0.05).abs() > 1e-9 {
+                    assert_eq!(test(&q, 0.05), dist <= 0.05, "tilt {tilt} q {q}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_trigonometry_free_normal_is_the_line_normal_in_every_direction() {
+        // Every direction of the wall, including the branches den < 0 with num < 0, = 0, > 0.
+        let c = Matrix2::identity() * 1e-4;
+        for k in 0..72 {
+            let tilt = k as f64 * 5f64.to_radians();
+            let (dx, dy) = (tilt.cos(), tilt.sin());
+            let pts: Vec<_> = (0..9)
+                .map(|i| {
+                    let (s, e) = (i as f64 * 0.2, 0.004 * ((i * 5) % 3) as f64 - 0.004);
+                    pt(3.0 + s * dx - e * dy, -1.0 + s * dy + e * dx, c)
+                })
+                .collect();
+            let mut m = Moments::default();
+            pts.iter().for_each(|p| m.add(&p.point));
+            let (nx, ny, d) = m.normal().unwrap();
+            let l = m.line().unwrap();
+            let sign = (nx * l.alpha.cos() + ny * l.alpha.sin()).signum();
+            assert!((nx - sign * l.alpha.cos()).abs() < 1e-9 && (ny - sign * l.alpha.sin()).abs() < 1e-9, "tilt {k}");
+            assert!((d - sign * l.rho).abs() < 1e-9 && (nx * nx + ny * ny - 1.0).abs() < 1e-12);
+            // The orientation is (cos α, sin α) with α = ½ atan2(·) in (−π/2, π/2].
+            assert!(nx > -1e-12 && (nx > 1e-9 || ny > 0.0), "tilt {k}: {nx} {ny}");
+            let ((sx, sy, sd), mx, my, _) = m.normal_and_spread().unwrap();
+            assert_eq!((sx, sy, sd), (nx, ny, d));
+            let (ex, ey, _) = m.spread();
+            assert!((mx - ex).abs() < 1e-12 && (my - ey).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn moments_of_duplicates_have_no_line() {
+        let mut dup = Moments::default();
+        (0..3).for_each(|_| dup.add(&Point2::new(1.0, 1.0)));
+        assert!(dup.distance_test().is_none() && dup.normal().is_none());
     }
 }

@@ -1,6 +1,7 @@
 //! Incremental line extraction (line tracking): start a line with the first points of a
 //! cluster, add the next point while it lies within the threshold of the line of the points so
-//! far (updated in constant time from running sums), and start a new line where it does not.
+//! far (updated in constant time from running sums, and tested without division or
+//! trigonometry), and start a new line where it does not.
 
 use super::fit::Moments;
 use super::prepare::Prepared;
@@ -34,21 +35,15 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
                 m.add(&p.point);
             }
             // A seed that does not fit a line (a corner inside it) restarts one point later.
-            let seed_fits =
-                m.line().is_some_and(|l| pts[a..seed_end].iter().all(|p| l.signed_distance(&p.point).abs() <= thr));
+            let seed_fits = m.distance_test().is_some_and(|fits| pts[a..seed_end].iter().all(|p| fits(&p.point, thr)));
             if !seed_fits {
                 a += 1;
                 continue;
             }
             let mut j = seed_end;
-            while j < cluster.end {
-                match m.normal() {
-                    Some((c, s, d)) if (c * pts[j].point.x + s * pts[j].point.y - d).abs() <= thr => {
-                        m.add(&pts[j].point);
-                        j += 1;
-                    }
-                    _ => break,
-                }
+            while j < cluster.end && m.distance_test().is_some_and(|fits| fits(&pts[j].point, thr)) {
+                m.add(&pts[j].point);
+                j += 1;
             }
             out.push((a..j).collect());
             a = j;

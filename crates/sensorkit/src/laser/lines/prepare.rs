@@ -54,6 +54,12 @@ impl BreakRule {
 
     /// The adaptive rule alone, with `floor` in place of `min_gap`.
     fn exceeds(&self, a: &ScanPoint, b: &ScanPoint, floor: f64) -> bool {
+        self.gap(a, b).exceeds(floor)
+    }
+
+    /// The squared distance of `a` and `b` and the rule's limit before the floor, so that one
+    /// evaluation answers the test with any floor.
+    fn gap(&self, a: &ScanPoint, b: &ScanPoint) -> Gap {
         let gap = if b.index >= a.index {
             b.index - a.index
         } else if self.full_circle {
@@ -65,11 +71,30 @@ impl BreakRule {
             Some(&f) => f,
             None => gap_factor(gap, self.angle_increment, self.lambda),
         };
-        if !(factor.is_finite()) {
-            return true;
+        Gap {
+            always: !(factor.is_finite()),
+            limit: a.range.min(b.range) * factor + self.noise,
+            d2: (b.point - a.point).norm_squared(),
         }
-        let limit = (a.range.min(b.range) * factor + self.noise).max(floor);
-        (b.point - a.point).norm_squared() > limit * limit
+    }
+}
+
+/// One evaluation of the breakpoint rule between two points.
+#[derive(Debug, Clone, Copy)]
+struct Gap {
+    /// The beam gap reaches λ: always a break.
+    always: bool,
+    /// `r sin Δφ / sin(λ − Δφ) + k σ_r` (m).
+    limit: f64,
+    /// Squared distance of the points (m²).
+    d2: f64,
+}
+
+impl Gap {
+    /// The rule with `floor` as the smallest limit.
+    fn exceeds(&self, floor: f64) -> bool {
+        let limit = self.limit.max(floor);
+        self.always || self.d2 > limit * limit
     }
 }
 
@@ -99,43 +124,61 @@ pub fn prepare(points: &ScanPoints, params: &LineExtractionParams) -> Prepared {
     let src = &points.points;
     let n = src.len();
     let circular = points.full_circle && n >= 3;
-    let mut kept = Vec::with_capacity(n);
+    let mut kept: Vec<ScanPoint> = Vec::with_capacity(n);
+    // Positions j in `kept` where kept[j] does not continue the surface of kept[j − 1].
+    let mut breaks: Vec<usize> = Vec::new();
     let mut isolated = 0;
+    // Each rule evaluation between beam neighbours serves three tests: the isolation of either
+    // point and the breakpoint between them. Kept points are copied in runs.
+    let seam = if circular { Some(rule.gap(&src[n - 1], &src[0])) } else { None };
+    let mut before = seam; // between src[i − 1] and src[i]
+    let mut last_kept: Option<usize> = None;
+    let mut run_start = 0;
     for i in 0..n {
-        let neighbours = if i > 0 && i + 1 < n {
-            Some((i - 1, i + 1))
-        } else if circular {
-            Some(((i + n - 1) % n, (i + 1) % n))
-        } else {
-            None
-        };
-        if params.remove_isolated {
-            if let Some((p, q)) = neighbours {
-                let (a, b, c) = (&src[p], &src[i], &src[q]);
-                if rule.exceeds(a, b, 0.0) && rule.exceeds(b, c, 0.0) && !rule.is_break(a, c) {
-                    isolated += 1;
-                    continue;
-                }
+        let after = if i + 1 < n { Some(rule.gap(&src[i], &src[i + 1])) } else { seam };
+        let drop = match (before, after) {
+            (Some(p), Some(q)) if params.remove_isolated => {
+                p.exceeds(0.0) && q.exceeds(0.0) && !rule.is_break(&src[(i + n - 1) % n], &src[(i + 1) % n])
             }
+            _ => false,
+        };
+        if drop {
+            isolated += 1;
+            kept.extend_from_slice(&src[run_start..i]);
+            run_start = i + 1;
+        } else {
+            let broken = match (last_kept, before) {
+                (None, _) => false,
+                (Some(l), Some(g)) if l + 1 == i => g.exceeds(rule.min_gap),
+                (Some(l), _) => rule.is_break(&src[l], &src[i]),
+            };
+            if broken {
+                breaks.push(kept.len() + i - run_start);
+            }
+            last_kept = Some(i);
         }
-        kept.push(src[i]);
+        before = after;
     }
+    kept.extend_from_slice(&src[run_start..n]);
     let m = kept.len();
     let mut closed_loop = false;
     if points.full_circle && m >= 2 {
         // Start right after the first breakpoint in circular order, if there is one.
-        match (0..m).find(|&i| rule.is_break(&kept[(i + m - 1) % m], &kept[i])) {
-            Some(start) => kept.rotate_left(start),
-            None => closed_loop = true,
+        if !rule.is_break(&kept[m - 1], &kept[0]) {
+            match breaks.first() {
+                Some(&start) => {
+                    kept.rotate_left(start);
+                    breaks.iter_mut().for_each(|b| *b -= start);
+                }
+                None => closed_loop = true,
+            }
         }
     }
-    let mut clusters = Vec::new();
+    let mut clusters = Vec::with_capacity(breaks.len() + 1);
     let mut start = 0;
-    for i in 1..m {
-        if rule.is_break(&kept[i - 1], &kept[i]) {
-            clusters.push(start..i);
-            start = i;
-        }
+    for &b in breaks.iter().filter(|&&b| b > 0) {
+        clusters.push(start..b);
+        start = b;
     }
     if m > 0 {
         clusters.push(start..m);

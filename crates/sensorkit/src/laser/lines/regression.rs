@@ -26,13 +26,15 @@ impl Default for RegressionParams {
 }
 
 /// A window fit: the line as a unit normal and offset (c, s, d), and the approximate variances
-/// of its offset and angle for a perpendicular σ.
+/// of its offset and angle for a perpendicular σ, as the gate uses them without division:
+/// `var_ρ = rho_den / rho_num`, `var_α = 1 / w_alpha`.
 struct Window {
     start: usize,
     line: (f64, f64, f64),
     ok: bool,
-    var_rho: f64,
-    var_alpha: f64,
+    rho_num: f64,
+    rho_den: f64,
+    w_alpha: f64,
 }
 
 /// The candidate point sets of line regression.
@@ -42,6 +44,8 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
     // Perpendicular σ implied by the threshold (threshold ≈ 3σ⊥ at the defaults).
     let sigma = thr / 3.0;
     let w = params.regression.window.max(3);
+    let (sigma2, wf) = (sigma * sigma, w as f64);
+    let inv_sigma2 = 1.0 / sigma2;
     let mut clusters: Vec<(usize, usize, (f64, f64, f64))> = Vec::new();
     let mut windows: Vec<Window> = Vec::new();
     for cluster in &prep.clusters {
@@ -54,21 +58,22 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
         for s in cluster.start..=cluster.end - w {
             m.add(&pts[s + w - 1].point);
             let win = &pts[s..s + w];
-            windows.push(match m.normal() {
-                Some((c, sn, d)) => {
+            windows.push(match m.normal_and_spread() {
+                Some(((c, sn, d), mx, my, along)) => {
                     let ok = win.iter().all(|p| (c * p.point.x + sn * p.point.y - d).abs() <= thr);
-                    let (mx, my, along) = m.spread();
-                    let var_alpha = sigma * sigma / along.max(1e-12);
+                    // var_α = σ² / along, var_ρ = σ² / w + (t·c)² var_α = σ² (along + w (t·c)²) / (w along).
+                    let along = along.max(1e-12);
                     let tc = -sn * mx + c * my;
                     Window {
                         start: s,
                         line: (c, sn, d),
                         ok,
-                        var_rho: sigma * sigma / w as f64 + tc * tc * var_alpha,
-                        var_alpha,
+                        rho_num: wf * along,
+                        rho_den: sigma2 * (along + wf * tc * tc),
+                        w_alpha: along * inv_sigma2,
                     }
                 }
-                None => Window { start: s, line: (1.0, 0.0, 0.0), ok: false, var_rho: 0.0, var_alpha: 0.0 },
+                None => Window { start: s, line: (1.0, 0.0, 0.0), ok: false, rho_num: 0.0, rho_den: 0.0, w_alpha: 0.0 },
             });
             m.remove(&pts[s].point);
         }
@@ -87,7 +92,8 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
             while j < windows.len() && windows[j].ok {
                 let wj = &windows[j];
                 let (dr, da) = line_difference(&line, &wj.line);
-                if dr * dr / wj.var_rho + da * da / wj.var_alpha > params.regression.gate {
+                // dr² / var_ρ + dα² / var_α > gate, multiplied by rho_den > 0.
+                if dr * dr * wj.rho_num + da * da * wj.w_alpha * wj.rho_den > params.regression.gate * wj.rho_den {
                     break;
                 }
                 cm.add(&pts[wj.start + w - 1].point);

@@ -24,7 +24,7 @@ impl Default for SplitMergeParams {
 pub(crate) fn farthest_from_chord(pts: &[ScanPoint], a: usize, b: usize) -> (usize, f64) {
     let (p, q) = (pts[a].point, pts[b - 1].point);
     let (ex, ey) = (q.x - p.x, q.y - p.y);
-    let len = ex.hypot(ey);
+    let len = (ex * ex + ey * ey).sqrt();
     let (mut best, mut k) = (-1.0, a);
     if len < 1e-12 {
         // Degenerate chord (a closed loop, duplicates): farthest from the first point.
@@ -76,65 +76,76 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
             }
         }
     }
-    let mut parts: Vec<Vec<(usize, usize)>> = leaves.into_iter().map(|l| vec![l]).collect();
-    if params.split_merge.merge {
-        parts = merge(pts, parts, thr, params.max_skipped);
+    if !params.split_merge.merge {
+        return leaves.into_iter().map(|(a, b)| (a..b).collect()).collect();
     }
-    parts.into_iter().map(|p| p.into_iter().flat_map(|(a, b)| a..b).collect()).collect()
+    let (flat, starts) = merge(pts, &leaves, thr, params.max_skipped);
+    (0..starts.len())
+        .map(|k| {
+            let part = &flat[starts[k]..starts.get(k + 1).copied().unwrap_or(flat.len())];
+            let mut c = Vec::with_capacity(points_in(part));
+            part.iter().for_each(|&(a, b)| c.extend(a..b));
+            c
+        })
+        .collect()
 }
 
-/// The farthest distance of the points of `parts` from the chord between their first and last.
-fn chord_distance(pts: &[ScanPoint], parts: &[(usize, usize)]) -> f64 {
-    let (Some(first), Some(last)) = (parts.first(), parts.last()) else { return 0.0 };
-    let (p, q) = (pts[first.0].point, pts[last.1 - 1].point);
+/// Number of points of the leaves `part`.
+fn points_in(part: &[(usize, usize)]) -> usize {
+    part.iter().map(|r| r.1 - r.0).sum()
+}
+
+/// True when every point of the leaves `part` and of the leaf `next` lies within `thr` of the
+/// chord from the first point of `part` to the last point of `next` (and the chord has a length).
+fn chord_fits(pts: &[ScanPoint], part: &[(usize, usize)], next: (usize, usize), thr: f64) -> bool {
+    let Some(first) = part.first() else { return false };
+    let (p, q) = (pts[first.0].point, pts[next.1 - 1].point);
     let (ex, ey) = (q.x - p.x, q.y - p.y);
-    let len = ex.hypot(ey);
-    if len < 1e-12 {
-        return f64::INFINITY;
+    let len = (ex * ex + ey * ey).sqrt();
+    if !(len >= 1e-12) {
+        return false;
     }
-    let mut best = 0.0f64;
-    for &(a, b) in parts {
-        for s in &pts[a..b] {
-            best = best.max(((s.point.x - p.x) * ey - (s.point.y - p.y) * ex).abs());
-        }
-    }
-    best / len
+    let limit = thr * len;
+    part.iter()
+        .chain(std::iter::once(&next))
+        .all(|&(a, b)| pts[a..b].iter().all(|s| ((s.point.x - p.x) * ey - (s.point.y - p.y) * ex).abs() <= limit))
 }
 
-/// Merges consecutive segments whose common chord keeps every point within `thr`. Segments
+/// Merges consecutive leaves whose common chord keeps every point within `thr`. Leaves
 /// separated by at most `max_skipped` points (a spurious return, a breakpoint it caused) are
-/// consecutive too; the skipped points stay unsupported.
-fn merge(pts: &[ScanPoint], parts: Vec<Vec<(usize, usize)>>, thr: f64, max_skipped: usize) -> Vec<Vec<(usize, usize)>> {
-    let mut out: Vec<Vec<(usize, usize)>> = Vec::with_capacity(parts.len());
-    for cur in parts {
-        if let Some(prev) = out.last_mut() {
-            let (pe, cs) = (prev.last().map_or(0, |r| r.1), cur.first().map_or(0, |r| r.0));
-            let small = |p: &Vec<(usize, usize)>| p.iter().map(|r| r.1 - r.0).sum::<usize>() <= 2;
-            if cs >= pe && cs - pe <= max_skipped && !small(prev) && !small(&cur) {
-                let mut joined = prev.clone();
-                joined.extend_from_slice(&cur);
-                if chord_distance(pts, &joined) <= thr {
-                    *prev = joined;
-                    continue;
-                }
+/// consecutive too; the skipped points stay unsupported. The parts come out as one list of
+/// leaves, `flat`, and the position in it where each part starts.
+fn merge(
+    pts: &[ScanPoint],
+    leaves: &[(usize, usize)],
+    thr: f64,
+    max_skipped: usize,
+) -> (Vec<(usize, usize)>, Vec<usize>) {
+    let mut flat: Vec<(usize, usize)> = Vec::with_capacity(leaves.len());
+    let mut starts: Vec<usize> = Vec::with_capacity(leaves.len());
+    for &cur in leaves {
+        let parts = starts.len();
+        let near = |part: &[(usize, usize)]| part.last().is_some_and(|r| cur.0 >= r.1 && cur.0 - r.1 <= max_skipped);
+        if parts >= 1 {
+            let prev = &flat[starts[parts - 1]..];
+            if near(prev) && points_in(prev) > 2 && cur.1 - cur.0 > 2 && chord_fits(pts, prev, cur, thr) {
+                flat.push(cur);
+                continue;
             }
         }
         // A tiny leaf (a spike, a corner point) between two parts of one wall: try to bridge it.
-        if out.len() >= 2 {
-            let n = out.len();
-            let tiny = out[n - 1].iter().map(|r| r.1 - r.0).sum::<usize>() <= max_skipped;
-            let (pe, cs) = (out[n - 2].last().map_or(0, |r| r.1), cur.first().map_or(0, |r| r.0));
-            if tiny && cs >= pe && cs - pe <= max_skipped {
-                let mut joined = out[n - 2].clone();
-                joined.extend_from_slice(&cur);
-                if chord_distance(pts, &joined) <= thr {
-                    out.pop();
-                    out[n - 2] = joined;
-                    continue;
-                }
+        if parts >= 2 {
+            let tiny = points_in(&flat[starts[parts - 1]..]) <= max_skipped;
+            let before = &flat[starts[parts - 2]..starts[parts - 1]];
+            if tiny && near(before) && chord_fits(pts, before, cur, thr) {
+                flat.truncate(starts[parts - 1]);
+                starts.pop();
+                flat.push(cur);
+                continue;
             }
         }
-        out.push(cur);
+        starts.push(flat.len());
+        flat.push(cur);
     }
-    out
+    (flat, starts)
 }
