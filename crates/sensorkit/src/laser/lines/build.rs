@@ -3,9 +3,10 @@
 //! The boundary exchange and the trimming work on running sums ([`Moments`]), updated point by
 //! point; the TLS fit with its covariance ([`fit_line`]) runs once, on each final segment.
 
-use super::fit::{fit_line, Moments};
+use super::fit::{fit_line, fit_line_with_normal, Moments};
 use super::prepare::Prepared;
 use super::{DropDiagnostics, LineExtraction, LineExtractionParams, LineSegment};
+use crate::geometry::Point2;
 use crate::laser::scan::{ScanPoint, ScanPoints};
 
 /// Turns a method's candidate point sets (positions in `prep.points`, in working order, disjoint)
@@ -25,19 +26,26 @@ pub fn build(
         isolated: prep.isolated,
         ..Default::default()
     };
-    let mut used = vec![false; prep.points.len()];
+    let pts = &prep.points;
+    let mut used = vec![false; pts.len()];
+    let mut taken = 0;
+    let mut moments = Vec::with_capacity(candidates.len());
     for c in &mut candidates {
         c.retain(|&i| i < used.len() && !std::mem::replace(&mut used[i], true));
+        taken += c.len();
+        moments.push(moments_of(pts, c));
     }
-    dropped.unsupported = used.iter().filter(|u| !**u).count();
-    candidates.retain(|c| !c.is_empty());
-    if !candidates.is_sorted_by_key(|c| c[0]) {
+    dropped.unsupported = pts.len() - taken;
+    if candidates.iter().any(|c| c.is_empty()) || !candidates.is_sorted_by_key(|c| c[0]) {
+        candidates.retain(|c| !c.is_empty());
         candidates.sort_by_key(|c| c[0]);
+        moments = candidates.iter().map(|c| moments_of(pts, c)).collect();
     }
-    if prep.closed_loop && candidates.len() >= 2 {
-        merge_across_seam(prep, &mut candidates);
+    if prep.closed_loop && candidates.len() >= 2 && merge_across_seam(prep, &mut candidates) {
+        moments.pop();
+        moments[0] = moments_of(pts, &candidates[0]);
     }
-    let moments = refine_boundaries(prep, &mut candidates);
+    refine_boundaries(prep, &mut candidates, &mut moments);
     let mut segments = Vec::with_capacity(candidates.len());
     for (mut c, m) in candidates.into_iter().zip(moments) {
         let mut trimmed = 0;
@@ -59,10 +67,9 @@ fn moments_of(pts: &[ScanPoint], c: &[usize]) -> Moments {
 
 /// Moves the points at the boundary of two touching candidates (consecutive positions) to the
 /// line they are nearer to: at a corner, the point of the next wall that a method took in is
-/// handed over. Returns the running sums of every candidate after the exchange.
-fn refine_boundaries(prep: &Prepared, candidates: &mut [Vec<usize>]) -> Vec<Moments> {
+/// handed over. `moments` holds the running sums of every candidate and follows the exchange.
+fn refine_boundaries(prep: &Prepared, candidates: &mut [Vec<usize>], moments: &mut [Moments]) {
     let pts = &prep.points;
-    let mut moments: Vec<Moments> = candidates.iter().map(|c| moments_of(pts, c)).collect();
     let dist = |l: &(f64, f64, f64), i: usize| (l.0 * pts[i].point.x + l.1 * pts[i].point.y - l.2).abs();
     let n = pts.len();
     let exchange = |a: &mut Vec<usize>, ma: &mut Moments, b: &mut Vec<usize>, mb: &mut Moments| {
@@ -109,22 +116,24 @@ fn refine_boundaries(prep: &Prepared, candidates: &mut [Vec<usize>]) -> Vec<Mome
             exchange(last, ml, &mut head[0], &mut mh[0]);
         }
     }
-    moments
 }
 
-/// Merges the last candidate into the first when they meet across the seam and one line fits.
-fn merge_across_seam(prep: &Prepared, candidates: &mut Vec<Vec<usize>>) {
+/// Merges the last candidate into the first when they meet across the seam and one line fits;
+/// true when it did.
+fn merge_across_seam(prep: &Prepared, candidates: &mut Vec<Vec<usize>>) -> bool {
     let n = prep.points.len();
     let (first, last) = (&candidates[0], &candidates[candidates.len() - 1]);
     let touches = first.first() == Some(&0) && last.last() == Some(&(n - 1));
     if !touches || prep.breaks.is_break(&prep.points[n - 1], &prep.points[0]) {
-        return;
+        return false;
     }
     let joined: Vec<usize> = last.iter().chain(first.iter()).copied().collect();
     if fit_line(&prep.points, &joined).is_some_and(|f| f.max_residual <= prep.threshold) {
         candidates.pop();
         candidates[0] = joined;
+        return true;
     }
+    false
 }
 
 /// The segment of one candidate with running sums `m`, or `None` when it is pruned. End points
@@ -174,9 +183,12 @@ fn segment(
     if ((q.x - p.x) * ny - (q.y - p.y) * nx).abs() < params.min_length * (1.0 - 1e-9) {
         return None;
     }
-    let fit = fit_line(pts, c)?;
-    let start = fit.line.project(&p);
-    let end = fit.line.project(&q);
+    let (fit, (nx, ny)) = fit_line_with_normal(pts, c)?;
+    let project = |p: Point2| {
+        let e = nx * p.x + ny * p.y - fit.line.rho;
+        Point2::new(p.x - nx * e, p.y - ny * e)
+    };
+    let (start, end) = (project(p), project(q));
     if !((end - start).norm() >= params.min_length
         && fit.cov[(1, 1)] <= params.max_alpha_sigma.powi(2)
         && fit.cov[(0, 0)] <= params.max_rho_sigma.powi(2))

@@ -43,7 +43,8 @@ pub struct Moments {
     sxy: f64,
 }
 
-/// The TLS line of some moments: unit normal (c, s), offset d, 1/N, and the scatter along the line.
+/// The TLS line of some moments: unit normal (c, s), offset d, 1/N, and the scatter along and
+/// across the line.
 #[derive(Debug, Clone, Copy)]
 struct ScaledLine {
     c: f64,
@@ -51,15 +52,18 @@ struct ScaledLine {
     d: f64,
     inv_n: f64,
     along: f64,
+    across: f64,
 }
 
 /// True when the central moments define a direction: not isotropic, not empty, finite.
+#[inline]
 fn has_direction(cxx: f64, cyy: f64, gap: f64) -> bool {
     gap > 1e-12 * (cxx + cyy).max(1e-300) && gap.is_finite()
 }
 
 impl Moments {
     /// Adds a point.
+    #[inline]
     pub fn add(&mut self, p: &Point2) {
         self.n += 1.0;
         self.sx += p.x;
@@ -72,13 +76,16 @@ impl Moments {
     /// The unit normal `n` and offset `c = n·centroid` of the TLS line, without trigonometry,
     /// so that `|n·p − c|` is the distance of `p`; `None` as for [`Moments::line`]. The normal
     /// is `(cos α, sin α)` with `α = ½ atan2(−2 S_xy, S_yy − S_xx)` (not flipped to make `c ≥ 0`).
+    #[inline]
     pub fn normal(&self) -> Option<(f64, f64, f64)> {
         self.scaled_line().map(|l| (l.c, l.s, l.d))
     }
 
-    /// [`Moments::normal`] and [`Moments::spread`] at once: `((c, s, d), mx, my, along)`.
-    pub(crate) fn normal_and_spread(&self) -> Option<((f64, f64, f64), f64, f64, f64)> {
-        self.scaled_line().map(|l| ((l.c, l.s, l.d), self.sx * l.inv_n, self.sy * l.inv_n, l.along))
+    /// [`Moments::normal`] and [`Moments::spread`] at once, with the scatter across the line
+    /// (the smaller eigenvalue, `Σ dᵢ²` of the TLS line): `((c, s, d), mx, my, along, across)`.
+    #[inline]
+    pub(crate) fn normal_and_spread(&self) -> Option<((f64, f64, f64), f64, f64, f64, f64)> {
+        self.scaled_line().map(|l| ((l.c, l.s, l.d), self.sx * l.inv_n, self.sy * l.inv_n, l.along, l.across))
     }
 
     /// The TLS line from the moments scaled by N, with two square roots and one division:
@@ -89,6 +96,7 @@ impl Moments {
     /// ```
     /// `v` is `2h cos α (cos α, sin α)` or `2h |sin α| (cos α, sin α)`, a positive multiple of the
     /// normal that is never small; `n = v / |v|`, `c = v·Σp / (N |v|)`.
+    #[inline]
     fn scaled_line(&self) -> Option<ScaledLine> {
         if self.n < 2.0 {
             return None;
@@ -118,10 +126,12 @@ impl Moments {
             d: (vx * self.sx + vy * self.sy) * k,
             inv_n,
             along: 0.5 * (cxx + cyy + h) * inv_n,
+            across: 0.5 * (cxx + cyy - h) * inv_n,
         })
     }
 
     /// The centroid and the central second moments `(mx, my, cxx, cyy, cxy)`; needs `n > 0`.
+    #[inline]
     pub(crate) fn central(&self) -> (f64, f64, f64, f64, f64) {
         let (mx, my) = (self.sx / self.n, self.sy / self.n);
         (mx, my, self.sxx - self.n * mx * mx, self.syy - self.n * my * my, self.sxy - self.n * mx * my)
@@ -137,6 +147,7 @@ impl Moments {
     /// v = (h + den, num) when den ≥ 0, else (num, h − den)      (both are multiples of n)
     /// e = v·(N p − Σp),   |n·p − c| ≤ thr  ⇔  e² ≤ thr² N² |v|²
     /// ```
+    #[inline]
     pub(crate) fn distance_test(&self) -> Option<impl Fn(&Point2, f64) -> bool> {
         if self.n < 2.0 {
             return None;
@@ -173,6 +184,7 @@ impl Moments {
     }
 
     /// Removes a point added before.
+    #[inline]
     pub fn remove(&mut self, p: &Point2) {
         self.n -= 1.0;
         self.sx -= p.x;
@@ -217,6 +229,12 @@ impl Moments {
 /// σ_α² = S_αα,   σ_ρα = ±(S_nα / N + (t·c) S_αα),   σ_ρ² = S_nn / N² + 2 (t·c) S_nα / N + (t·c)² S_αα
 /// ```
 pub fn fit_line(pts: &[ScanPoint], indices: &[usize]) -> Option<LineFit> {
+    fit_line_with_normal(pts, indices).map(|(fit, _)| fit)
+}
+
+/// [`fit_line`] with the unit normal `(cos α, sin α)` of the fitted line, to project points
+/// without trigonometry.
+pub(crate) fn fit_line_with_normal(pts: &[ScanPoint], indices: &[usize]) -> Option<(LineFit, (f64, f64))> {
     if indices.len() < 2 {
         return None;
     }
@@ -269,7 +287,8 @@ pub fn fit_line(pts: &[ScanPoint], indices: &[usize]) -> Option<LineFit> {
     let cov_ra = sign * (s_na / n + tc * s_aa);
     let var_rho = a_nn / (n * n) + 2.0 * tc * s_na / n + tc * tc * s_aa;
     let cov = Matrix2::new(var_rho, cov_ra, cov_ra, s_aa);
-    Some(LineFit { line, cov, max_residual: max_res, rms_residual: (sq / n).sqrt() })
+    let fit = LineFit { line, cov, max_residual: max_res, rms_residual: (sq / n).sqrt() };
+    Some((fit, (sign * c, sign * s)))
 }
 
 #[cfg(test)]
@@ -474,8 +493,11 @@ mod tests {
             assert!((d - sign * l.rho).abs() < 1e-9 && (nx * nx + ny * ny - 1.0).abs() < 1e-12);
             // The orientation is (cos α, sin α) with α = ½ atan2(·) in (−π/2, π/2].
             assert!(nx > -1e-12 && (nx > 1e-9 || ny > 0.0), "tilt {k}: {nx} {ny}");
-            let ((sx, sy, sd), mx, my, _) = m.normal_and_spread().unwrap();
+            let ((sx, sy, sd), mx, my, _, across) = m.normal_and_spread().unwrap();
             assert_eq!((sx, sy, sd), (nx, ny, d));
+            let sq: f64 = pts.iter().map(|p| (nx * p.point.x + ny * p.point.y - d).powi(2)).sum();
+            // `across` cancels (S_xx + S_yy − h) of size ~1e3: good to ~1e-13 here.
+            assert!((across - sq).abs() < 1e-10, "tilt {k}: {across} vs {sq}");
             let (ex, ey, _) = m.spread();
             assert!((mx - ex).abs() < 1e-12 && (my - ey).abs() < 1e-12);
         }

@@ -73,7 +73,7 @@ impl BreakRule {
         };
         Gap {
             always: !(factor.is_finite()),
-            limit: a.range.min(b.range) * factor + self.noise,
+            limit: if a.range < b.range { a.range } else { b.range } * factor + self.noise,
             d2: (b.point - a.point).norm_squared(),
         }
     }
@@ -93,7 +93,8 @@ struct Gap {
 impl Gap {
     /// The rule with `floor` as the smallest limit.
     fn exceeds(&self, floor: f64) -> bool {
-        let limit = self.limit.max(floor);
+        // `max` that keeps `floor` when the limit is NaN, without the NaN handling of f64::max.
+        let limit = if self.limit > floor { self.limit } else { floor };
         self.always || self.d2 > limit * limit
     }
 }
@@ -108,6 +109,20 @@ fn gap_factor(gap: usize, step: f64, lambda: f64) -> f64 {
     }
 }
 
+/// [`gap_factor`] for k = 0…7 with two `sin_cos` calls: `sin kΔφ` and `cos kΔφ` by the angle
+/// addition recurrence, `sin(λ − kΔφ) = sin λ cos kΔφ − cos λ sin kΔφ`.
+fn gap_factors(step: f64, lambda: f64) -> [f64; 8] {
+    let (sd, cd) = step.sin_cos();
+    let (sl, cl) = lambda.sin_cos();
+    let (mut sk, mut ck) = (0.0, 1.0);
+    let mut out = [0.0; 8];
+    for (k, f) in out.iter_mut().enumerate() {
+        *f = if (k as f64) * step < lambda { sk / (sl * ck - cl * sk) } else { f64::INFINITY };
+        (sk, ck) = (sk * cd + ck * sd, ck * cd - sk * sd);
+    }
+    out
+}
+
 /// Prepares the points of a scan: drops isolated points (a jump by the adaptive rule, without
 /// the `min_gap` floor, from both neighbours that do not break from each other), finds breakpoints and clusters.
 pub fn prepare(points: &ScanPoints, params: &LineExtractionParams) -> Prepared {
@@ -118,7 +133,7 @@ pub fn prepare(points: &ScanPoints, params: &LineExtractionParams) -> Prepared {
         noise: params.breakpoint_sigmas * points.range_sigma,
         full_circle: points.full_circle,
         min_gap: params.breakpoint_min_gap,
-        factors: std::array::from_fn(|k| gap_factor(k, points.angle_increment, params.breakpoint_lambda)),
+        factors: gap_factors(points.angle_increment, params.breakpoint_lambda),
     };
     let threshold = params.distance_threshold(points.range_sigma);
     let src = &points.points;
@@ -237,5 +252,20 @@ mod tests {
         let scan = LaserPreset { angle_min: 0.0, angle_increment: 0.01, ..preset }.scan(ranges, Pose2::identity());
         let prep = prepare(&scan.points_in_sensor(), &LineExtractionParams::default());
         assert_eq!(prep.clusters, vec![0..4, 4..8]);
+    }
+
+    #[test]
+    fn the_gap_factor_table_matches_the_direct_formula() {
+        for (step, lambda) in [
+            (0.5f64.to_radians(), 10f64.to_radians()),
+            (0.25f64.to_radians(), 0.2),
+            (2f64.to_radians(), 10f64.to_radians()),
+        ] {
+            let table = gap_factors(step, lambda);
+            for (k, &f) in table.iter().enumerate() {
+                let direct = gap_factor(k, step, lambda);
+                assert!(f == direct || (f - direct).abs() <= 1e-12 * direct.abs(), "k {k}: {f} vs {direct}");
+            }
+        }
     }
 }

@@ -59,8 +59,11 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
             m.add(&pts[s + w - 1].point);
             let win = &pts[s..s + w];
             windows.push(match m.normal_and_spread() {
-                Some(((c, sn, d), mx, my, along)) => {
-                    let ok = win.iter().all(|p| (c * p.point.x + sn * p.point.y - d).abs() <= thr);
+                Some(((c, sn, d), mx, my, along, across)) => {
+                    // Every residual is at most √(Σ dᵢ²): a window whose squared residuals sum to
+                    // half the squared threshold fits without looking at its points.
+                    let ok = across <= 0.5 * thr * thr
+                        || win.iter().all(|p| (c * p.point.x + sn * p.point.y - d).abs() <= thr);
                     // var_α = σ² / along, var_ρ = σ² / w + (t·c)² var_α = σ² (along + w (t·c)²) / (w along).
                     let along = along.max(1e-12);
                     let tc = -sn * mx + c * my;
