@@ -3,7 +3,7 @@
 //! The boundary exchange and the trimming work on running sums ([`Moments`]), updated point by
 //! point; the TLS fit with its covariance ([`fit_line`]) runs once, on each final segment.
 
-use super::fit::{fit_line, fit_line_with_normal, Moments};
+use super::fit::{fit_line, fit_line_from_moments, Moments};
 use super::prepare::Prepared;
 use super::{DropDiagnostics, LineExtraction, LineExtractionParams, LineSegment};
 use crate::geometry::Point2;
@@ -31,9 +31,16 @@ pub fn build(
     let mut taken = 0;
     let mut moments = Vec::with_capacity(candidates.len());
     for c in &mut candidates {
-        c.retain(|&i| i < used.len() && !std::mem::replace(&mut used[i], true));
+        let mut m = Moments::default();
+        c.retain(|&i| {
+            let keep = i < used.len() && !std::mem::replace(&mut used[i], true);
+            if keep {
+                m.add(&pts[i].point);
+            }
+            keep
+        });
         taken += c.len();
-        moments.push(moments_of(pts, c));
+        moments.push(m);
     }
     dropped.unsupported = pts.len() - taken;
     if candidates.iter().any(|c| c.is_empty()) || !candidates.is_sorted_by_key(|c| c[0]) {
@@ -183,7 +190,7 @@ fn segment(
     if ((q.x - p.x) * ny - (q.y - p.y) * nx).abs() < params.min_length * (1.0 - 1e-9) {
         return None;
     }
-    let (fit, (nx, ny)) = fit_line_with_normal(pts, c)?;
+    let (fit, (nx, ny)) = fit_line_from_moments(pts, c, &m)?;
     let project = |p: Point2| {
         let e = nx * p.x + ny * p.y - fit.line.rho;
         Point2::new(p.x - nx * e, p.y - ny * e)

@@ -220,12 +220,11 @@ impl Moments {
 /// `None` when the points do not define a direction (fewer than two distinct points).
 ///
 /// Two passes: the centroid and central moments (sums taken from the first point, so that far
-/// points lose no precision), then the residuals and the covariance. With the point covariance
-/// `Cᵢ` in the (n, t) frame (`c_nn = nᵀCᵢn`, `c_nt = nᵀCᵢt`, `c_tt = tᵀCᵢt`) and
-/// `G = Σuᵢ² − Σdᵢ²`, the sum `Σ Jᵢ Cᵢ Jᵢᵀ` reduces to three scalar sums:
+/// points lose no precision), then the residuals and the covariance. With `G = Σuᵢ² − Σdᵢ²`
+/// and `aᵢ = ∂α/∂pᵢ`, the sum `Σ Jᵢ Cᵢ Jᵢᵀ` reduces to three scalar sums:
 ///
 /// ```text
-/// S_αα = Σ (uᵢ² c_nn + 2 uᵢ dᵢ c_nt + dᵢ² c_tt) / G²,   S_nα = −Σ (uᵢ c_nn + dᵢ c_nt) / G,   S_nn = Σ c_nn
+/// S_αα = Σ aᵢᵀCᵢaᵢ,   S_nα = Σ nᵀCᵢaᵢ,   S_nn = Σ nᵀCᵢn
 /// σ_α² = S_αα,   σ_ρα = ±(S_nα / N + (t·c) S_αα),   σ_ρ² = S_nn / N² + 2 (t·c) S_nα / N + (t·c)² S_αα
 /// ```
 pub fn fit_line(pts: &[ScanPoint], indices: &[usize]) -> Option<LineFit> {
@@ -251,7 +250,36 @@ pub(crate) fn fit_line_with_normal(pts: &[ScanPoint], indices: &[usize]) -> Opti
     }
     let (ox, oy) = (sx / n, sy / n);
     let (cxx, cyy, cxy) = (sxx - sx * ox, syy - sy * oy, sxy - sx * oy);
-    let (mx, my) = (o.x + ox, o.y + oy);
+    fit_from_central(pts, indices, (o.x + ox, o.y + oy), (cxx, cyy, cxy))
+}
+
+/// [`fit_line_with_normal`] given the running sums `m` of exactly the points `indices`, which
+/// saves the first pass. The centroid and central moments then come from raw sums, which in
+/// the sensor frame (coordinates of metres, residuals of millimetres) costs about 1e-12 of
+/// relative precision; the residuals and the covariance are computed from the points as always.
+pub(crate) fn fit_line_from_moments(
+    pts: &[ScanPoint],
+    indices: &[usize],
+    m: &Moments,
+) -> Option<(LineFit, (f64, f64))> {
+    if indices.len() < 2 || m.n != indices.len() as f64 {
+        return fit_line_with_normal(pts, indices);
+    }
+    let (mx, my, cxx, cyy, cxy) = m.central();
+    fit_from_central(pts, indices, (mx, my), (cxx, cyy, cxy))
+}
+
+/// The second pass of the fit: the line from the centroid and the central moments, then the
+/// residuals and the covariance. With `wᵢ = uᵢ n + dᵢ t` (so that `∂α/∂pᵢ = −wᵢ / G`) and
+/// `wᵢ = (−sin 2α qx + cos 2α qy, cos 2α qx + sin 2α qy)` for `qᵢ = pᵢ − c`, the sums are
+/// `S_αα = Σ wᵢᵀCᵢwᵢ / G²`, `S_nα = −Σ nᵀCᵢwᵢ / G` and `S_nn = nᵀ(Σ Cᵢ)n`.
+fn fit_from_central(
+    pts: &[ScanPoint],
+    indices: &[usize],
+    (mx, my): (f64, f64),
+    (cxx, cyy, cxy): (f64, f64, f64),
+) -> Option<(LineFit, (f64, f64))> {
+    let n = indices.len() as f64;
     let (num, den) = (-2.0 * cxy, cyy - cxx);
     let gap = (num * num + den * den).sqrt();
     if !has_direction(cxx, cyy, gap) {
@@ -265,23 +293,26 @@ pub(crate) fn fit_line_with_normal(pts: &[ScanPoint], indices: &[usize]) -> Opti
     let line = Line2::new(rho0, alpha0);
     let sign = if rho0 < 0.0 { -1.0 } else { 1.0 };
     let tc = c * my - s * mx;
-    let (cc, ss, cs, c2s2) = (c * c, s * s, c * s, c * c - s * s);
-    let (mut a_aa, mut a_na, mut a_nn) = (0.0, 0.0, 0.0);
+    let (c2, s2) = (c * c - s * s, 2.0 * c * s);
+    let (mut a_aa, mut a_na) = (0.0, 0.0);
+    let (mut sum_xx, mut sum_yy, mut sum_xy) = (0.0, 0.0, 0.0);
     let (mut max_res, mut sq) = (0.0f64, 0.0);
     for &i in indices {
         let p = &pts[i];
         let (qx, qy) = (p.point.x - mx, p.point.y - my);
-        let (d, u) = (c * qx + s * qy, c * qy - s * qx);
+        let d = c * qx + s * qy;
         max_res = max_res.max(d.abs());
         sq += d * d;
+        let (wx, wy) = (c2 * qy - s2 * qx, c2 * qx + s2 * qy);
         let (pxx, pyy, pxy) = (p.cov[(0, 0)], p.cov[(1, 1)], 0.5 * (p.cov[(0, 1)] + p.cov[(1, 0)]));
-        let cnn = cc * pxx + 2.0 * cs * pxy + ss * pyy;
-        let cnt = cs * (pyy - pxx) + c2s2 * pxy;
-        let ctt = ss * pxx - 2.0 * cs * pxy + cc * pyy;
-        a_aa += u * u * cnn + 2.0 * u * d * cnt + d * d * ctt;
-        a_na += u * cnn + d * cnt;
-        a_nn += cnn;
+        let (cwx, cwy) = (pxx * wx + pxy * wy, pxy * wx + pyy * wy);
+        a_aa += wx * cwx + wy * cwy;
+        a_na += c * cwx + s * cwy;
+        sum_xx += pxx;
+        sum_yy += pyy;
+        sum_xy += pxy;
     }
+    let a_nn = c * c * sum_xx + 2.0 * c * s * sum_xy + s * s * sum_yy;
     let s_aa = a_aa / (gap * gap);
     let s_na = -a_na / gap;
     let cov_ra = sign * (s_na / n + tc * s_aa);
@@ -396,6 +427,29 @@ mod tests {
     }
 
     #[test]
+    fn the_fit_from_running_sums_equals_the_two_pass_fit() {
+        let pts: Vec<_> = (0..40)
+            .map(|i| {
+                let phi = (i as f64 - 20.0).to_radians();
+                let r = 4.0 / (phi - 0.3).cos() + 0.01 * ((i * 7) % 5) as f64 - 0.02;
+                pt(r * phi.cos(), r * phi.sin(), polar_point_covariance(r, phi, 0.01, 1e-3))
+            })
+            .collect();
+        let idx: Vec<usize> = (3..37).collect();
+        let mut m = Moments::default();
+        idx.iter().for_each(|&i| m.add(&pts[i].point));
+        let (a, na) = fit_line_from_moments(&pts, &idx, &m).unwrap();
+        let (b, nb) = fit_line_with_normal(&pts, &idx).unwrap();
+        // Raw sums of coordinates of ~4 m against residuals of ~1 cm: 1e-12 of relative precision.
+        assert!((a.line.rho - b.line.rho).abs() < 1e-10 && (a.line.alpha - b.line.alpha).abs() < 1e-10);
+        assert!(jacobians_agree(&a.cov, &b.cov, 1e-18, 1e-9), "{}\n{}", a.cov, b.cov);
+        assert!((na.0 - nb.0).abs() < 1e-10 && (na.1 - nb.1).abs() < 1e-10);
+        assert!((na.0 - b.line.alpha.cos()).abs() < 1e-12 && (na.1 - b.line.alpha.sin()).abs() < 1e-12);
+        // Moments of other points fall back to the two-pass fit.
+        assert_eq!(fit_line_from_moments(&pts, &idx[1..], &m).unwrap().0, fit_line(&pts, &idx[1..]).unwrap());
+    }
+
+    #[test]
     fn moments_line_matches_the_batch_fit() {
         let c = Matrix2::identity() * 1e-4;
         let pts: Vec<_> =
@@ -441,8 +495,8 @@ mod tests {
         }
         let pts: Vec<_> = (0..7).map(|i| pt(base[i].0, base[i].1, covs[i])).collect();
         let cov = fit_line(&pts, &[0, 1, 2, 3, 4, 5, 6]).unwrap().cov;
-        // Central differences at h = 1e-6 are good to about 1e-9 relative here.
-        assert!(jacobians_agree(&cov, &expected, 1e-6, 1e-12), "{cov}\n{expected}");
+        // Central differences at h = 1e-6 are good to about 1e-9 relative; entries are ~1e-5.
+        assert!(jacobians_agree(&cov, &expected, 1e-15, 1e-6), "{cov}\n{expected}");
     }
 
     #[test]
