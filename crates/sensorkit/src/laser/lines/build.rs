@@ -43,7 +43,7 @@ pub fn build(
         moments.push(m);
     }
     dropped.unsupported = pts.len() - taken;
-    if candidates.iter().any(|c| c.is_empty()) || !candidates.is_sorted_by_key(|c| c[0]) {
+    if candidates.iter().any(|c| c.is_empty()) || !candidates.windows(2).all(|w| w[0][0] <= w[1][0]) {
         candidates.retain(|c| !c.is_empty());
         candidates.sort_by_key(|c| c[0]);
         moments = candidates.iter().map(|c| moments_of(pts, c)).collect();

@@ -43,16 +43,23 @@ pub struct Moments {
     sxy: f64,
 }
 
-/// The TLS line of some moments: unit normal (c, s), offset d, 1/N, and the scatter along and
-/// across the line.
+/// The TLS line of some moments, from [`Moments::tls`].
 #[derive(Debug, Clone, Copy)]
-struct ScaledLine {
-    c: f64,
-    s: f64,
-    d: f64,
-    inv_n: f64,
-    along: f64,
-    across: f64,
+pub(crate) struct TlsLine {
+    /// Unit normal `(c, s) = (cos α, sin α)`, α as in [`Moments::normal`].
+    pub c: f64,
+    /// See `c`.
+    pub s: f64,
+    /// Offset: `c·mx + s·my`.
+    pub d: f64,
+    /// Centroid.
+    pub mx: f64,
+    /// See `mx`.
+    pub my: f64,
+    /// Scatter along the line `Σ (t·(pᵢ − m))²` (the larger eigenvalue).
+    pub along: f64,
+    /// Scatter across the line `Σ dᵢ²` (the smaller eigenvalue).
+    pub across: f64,
 }
 
 /// True when the central moments define a direction: not isotropic, not empty, finite.
@@ -78,17 +85,11 @@ impl Moments {
     /// is `(cos α, sin α)` with `α = ½ atan2(−2 S_xy, S_yy − S_xx)` (not flipped to make `c ≥ 0`).
     #[inline]
     pub fn normal(&self) -> Option<(f64, f64, f64)> {
-        self.scaled_line().map(|l| (l.c, l.s, l.d))
+        self.tls().map(|l| (l.c, l.s, l.d))
     }
 
-    /// [`Moments::normal`] and [`Moments::spread`] at once, with the scatter across the line
-    /// (the smaller eigenvalue, `Σ dᵢ²` of the TLS line): `((c, s, d), mx, my, along, across)`.
-    #[inline]
-    pub(crate) fn normal_and_spread(&self) -> Option<((f64, f64, f64), f64, f64, f64, f64)> {
-        self.scaled_line().map(|l| ((l.c, l.s, l.d), self.sx * l.inv_n, self.sy * l.inv_n, l.along, l.across))
-    }
-
-    /// The TLS line from the moments scaled by N, with two square roots and one division:
+    /// [`Moments::normal`] and [`Moments::spread`] at once, with the scatter across the line,
+    /// from the moments scaled by N, with two square roots and one division:
     ///
     /// ```text
     /// S_xx = N Σx² − (Σx)²  (and S_yy, S_xy, all N × the central moments),  num = −2 S_xy,  den = S_yy − S_xx
@@ -97,7 +98,7 @@ impl Moments {
     /// `v` is `2h cos α (cos α, sin α)` or `2h |sin α| (cos α, sin α)`, a positive multiple of the
     /// normal that is never small; `n = v / |v|`, `c = v·Σp / (N |v|)`.
     #[inline]
-    fn scaled_line(&self) -> Option<ScaledLine> {
+    pub(crate) fn tls(&self) -> Option<TlsLine> {
         if self.n < 2.0 {
             return None;
         }
@@ -120,11 +121,12 @@ impl Moments {
         let norm = (vx * vx + vy * vy).sqrt();
         let k = 1.0 / (norm * n);
         let inv_n = norm * k;
-        Some(ScaledLine {
+        Some(TlsLine {
             c: vx * n * k,
             s: vy * n * k,
             d: (vx * self.sx + vy * self.sy) * k,
-            inv_n,
+            mx: self.sx * inv_n,
+            my: self.sy * inv_n,
             along: 0.5 * (cxx + cyy + h) * inv_n,
             across: 0.5 * (cxx + cyy - h) * inv_n,
         })
@@ -547,7 +549,7 @@ mod tests {
             assert!((d - sign * l.rho).abs() < 1e-9 && (nx * nx + ny * ny - 1.0).abs() < 1e-12);
             // The orientation is (cos α, sin α) with α = ½ atan2(·) in (−π/2, π/2].
             assert!(nx > -1e-12 && (nx > 1e-9 || ny > 0.0), "tilt {k}: {nx} {ny}");
-            let ((sx, sy, sd), mx, my, _, across) = m.normal_and_spread().unwrap();
+            let TlsLine { c: sx, s: sy, d: sd, mx, my, across, .. } = m.tls().unwrap();
             assert_eq!((sx, sy, sd), (nx, ny, d));
             let sq: f64 = pts.iter().map(|p| (nx * p.point.x + ny * p.point.y - d).powi(2)).sum();
             // `across` cancels (S_xx + S_yy − h) of size ~1e3: good to ~1e-13 here.

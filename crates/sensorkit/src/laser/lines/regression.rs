@@ -3,7 +3,7 @@
 //! the window fit's uncertainty — form one cluster, and the points of a cluster's windows
 //! support one line. A point shared by two clusters goes to the line it is nearer to.
 
-use super::fit::Moments;
+use super::fit::{Moments, TlsLine};
 use super::prepare::Prepared;
 use super::LineExtractionParams;
 
@@ -58,8 +58,8 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
         for s in cluster.start..=cluster.end - w {
             m.add(&pts[s + w - 1].point);
             let win = &pts[s..s + w];
-            windows.push(match m.normal_and_spread() {
-                Some(((c, sn, d), mx, my, along, across)) => {
+            windows.push(match m.tls() {
+                Some(TlsLine { c, s: sn, d, mx, my, along, across }) => {
                     // Every residual is at most √(Σ dᵢ²): a window whose squared residuals sum to
                     // half the squared threshold fits without looking at its points.
                     let ok = across <= 0.5 * thr * thr
