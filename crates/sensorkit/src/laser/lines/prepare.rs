@@ -54,6 +54,12 @@ impl BreakRule {
 
     /// The adaptive rule alone, with `floor` in place of `min_gap`.
     fn exceeds(&self, a: &ScanPoint, b: &ScanPoint, floor: f64) -> bool {
+        self.gap(a, b).exceeds(floor)
+    }
+
+    /// The squared distance of `a` and `b` and the rule's limit before the floor, so that one
+    /// evaluation answers the test with any floor.
+    fn gap(&self, a: &ScanPoint, b: &ScanPoint) -> Gap {
         let gap = if b.index >= a.index {
             b.index - a.index
         } else if self.full_circle {
@@ -65,11 +71,31 @@ impl BreakRule {
             Some(&f) => f,
             None => gap_factor(gap, self.angle_increment, self.lambda),
         };
-        if !(factor.is_finite()) {
-            return true;
+        Gap {
+            always: !(factor.is_finite()),
+            limit: if a.range < b.range { a.range } else { b.range } * factor + self.noise,
+            d2: (b.point - a.point).norm_squared(),
         }
-        let limit = (a.range.min(b.range) * factor + self.noise).max(floor);
-        (b.point - a.point).norm_squared() > limit * limit
+    }
+}
+
+/// One evaluation of the breakpoint rule between two points.
+#[derive(Debug, Clone, Copy)]
+struct Gap {
+    /// The beam gap reaches λ: always a break.
+    always: bool,
+    /// `r sin Δφ / sin(λ − Δφ) + k σ_r` (m).
+    limit: f64,
+    /// Squared distance of the points (m²).
+    d2: f64,
+}
+
+impl Gap {
+    /// The rule with `floor` as the smallest limit.
+    fn exceeds(&self, floor: f64) -> bool {
+        // `max` that keeps `floor` when the limit is NaN, without the NaN handling of f64::max.
+        let limit = if self.limit > floor { self.limit } else { floor };
+        self.always || self.d2 > limit * limit
     }
 }
 
@@ -83,6 +109,20 @@ fn gap_factor(gap: usize, step: f64, lambda: f64) -> f64 {
     }
 }
 
+/// [`gap_factor`] for k = 0…7 with two `sin_cos` calls: `sin kΔφ` and `cos kΔφ` by the angle
+/// addition recurrence, `sin(λ − kΔφ) = sin λ cos kΔφ − cos λ sin kΔφ`.
+fn gap_factors(step: f64, lambda: f64) -> [f64; 8] {
+    let (sd, cd) = step.sin_cos();
+    let (sl, cl) = lambda.sin_cos();
+    let (mut sk, mut ck) = (0.0, 1.0);
+    let mut out = [0.0; 8];
+    for (k, f) in out.iter_mut().enumerate() {
+        *f = if (k as f64) * step < lambda { sk / (sl * ck - cl * sk) } else { f64::INFINITY };
+        (sk, ck) = (sk * cd + ck * sd, ck * cd - sk * sd);
+    }
+    out
+}
+
 /// Prepares the points of a scan: drops isolated points (a jump by the adaptive rule, without
 /// the `min_gap` floor, from both neighbours that do not break from each other), finds breakpoints and clusters.
 pub fn prepare(points: &ScanPoints, params: &LineExtractionParams) -> Prepared {
@@ -93,49 +133,67 @@ pub fn prepare(points: &ScanPoints, params: &LineExtractionParams) -> Prepared {
         noise: params.breakpoint_sigmas * points.range_sigma,
         full_circle: points.full_circle,
         min_gap: params.breakpoint_min_gap,
-        factors: std::array::from_fn(|k| gap_factor(k, points.angle_increment, params.breakpoint_lambda)),
+        factors: gap_factors(points.angle_increment, params.breakpoint_lambda),
     };
     let threshold = params.distance_threshold(points.range_sigma);
     let src = &points.points;
     let n = src.len();
     let circular = points.full_circle && n >= 3;
-    let mut kept = Vec::with_capacity(n);
+    let mut kept: Vec<ScanPoint> = Vec::with_capacity(n);
+    // Positions j in `kept` where kept[j] does not continue the surface of kept[j − 1].
+    let mut breaks: Vec<usize> = Vec::new();
     let mut isolated = 0;
+    // Each rule evaluation between beam neighbours serves three tests: the isolation of either
+    // point and the breakpoint between them. Kept points are copied in runs.
+    let seam = if circular { Some(rule.gap(&src[n - 1], &src[0])) } else { None };
+    let mut before = seam; // between src[i − 1] and src[i]
+    let mut last_kept: Option<usize> = None;
+    let mut run_start = 0;
     for i in 0..n {
-        let neighbours = if i > 0 && i + 1 < n {
-            Some((i - 1, i + 1))
-        } else if circular {
-            Some(((i + n - 1) % n, (i + 1) % n))
-        } else {
-            None
-        };
-        if params.remove_isolated {
-            if let Some((p, q)) = neighbours {
-                let (a, b, c) = (&src[p], &src[i], &src[q]);
-                if rule.exceeds(a, b, 0.0) && rule.exceeds(b, c, 0.0) && !rule.is_break(a, c) {
-                    isolated += 1;
-                    continue;
-                }
+        let after = if i + 1 < n { Some(rule.gap(&src[i], &src[i + 1])) } else { seam };
+        let drop = match (before, after) {
+            (Some(p), Some(q)) if params.remove_isolated => {
+                p.exceeds(0.0) && q.exceeds(0.0) && !rule.is_break(&src[(i + n - 1) % n], &src[(i + 1) % n])
             }
+            _ => false,
+        };
+        if drop {
+            isolated += 1;
+            kept.extend_from_slice(&src[run_start..i]);
+            run_start = i + 1;
+        } else {
+            let broken = match (last_kept, before) {
+                (None, _) => false,
+                (Some(l), Some(g)) if l + 1 == i => g.exceeds(rule.min_gap),
+                (Some(l), _) => rule.is_break(&src[l], &src[i]),
+            };
+            if broken {
+                breaks.push(kept.len() + i - run_start);
+            }
+            last_kept = Some(i);
         }
-        kept.push(src[i]);
+        before = after;
     }
+    kept.extend_from_slice(&src[run_start..n]);
     let m = kept.len();
     let mut closed_loop = false;
     if points.full_circle && m >= 2 {
         // Start right after the first breakpoint in circular order, if there is one.
-        match (0..m).find(|&i| rule.is_break(&kept[(i + m - 1) % m], &kept[i])) {
-            Some(start) => kept.rotate_left(start),
-            None => closed_loop = true,
+        if !rule.is_break(&kept[m - 1], &kept[0]) {
+            match breaks.first() {
+                Some(&start) => {
+                    kept.rotate_left(start);
+                    breaks.iter_mut().for_each(|b| *b -= start);
+                }
+                None => closed_loop = true,
+            }
         }
     }
-    let mut clusters = Vec::new();
+    let mut clusters = Vec::with_capacity(breaks.len() + 1);
     let mut start = 0;
-    for i in 1..m {
-        if rule.is_break(&kept[i - 1], &kept[i]) {
-            clusters.push(start..i);
-            start = i;
-        }
+    for &b in breaks.iter().filter(|&&b| b > 0) {
+        clusters.push(start..b);
+        start = b;
     }
     if m > 0 {
         clusters.push(start..m);
@@ -194,5 +252,20 @@ mod tests {
         let scan = LaserPreset { angle_min: 0.0, angle_increment: 0.01, ..preset }.scan(ranges, Pose2::identity());
         let prep = prepare(&scan.points_in_sensor(), &LineExtractionParams::default());
         assert_eq!(prep.clusters, vec![0..4, 4..8]);
+    }
+
+    #[test]
+    fn the_gap_factor_table_matches_the_direct_formula() {
+        for (step, lambda) in [
+            (0.5f64.to_radians(), 10f64.to_radians()),
+            (0.25f64.to_radians(), 0.2),
+            (2f64.to_radians(), 10f64.to_radians()),
+        ] {
+            let table = gap_factors(step, lambda);
+            for (k, &f) in table.iter().enumerate() {
+                let direct = gap_factor(k, step, lambda);
+                assert!(f == direct || (f - direct).abs() <= 1e-12 * direct.abs(), "k {k}: {f} vs {direct}");
+            }
+        }
     }
 }
