@@ -7,10 +7,8 @@
 //! ```
 
 use super::model::{MeasurementModel, MotionModel};
-use super::update::{
-    checked_noise, checked_prediction, checked_state, innovation_statistics, joseph_covariance, Update, UpdateParams,
-};
-use crate::error::{Error, Result};
+use super::update::{checked_noise, linear_prediction, linear_update, Update, UpdateParams};
+use crate::error::Result;
 use crate::uncertainty::Gaussian;
 use nalgebra::SVector;
 
@@ -26,7 +24,7 @@ pub fn ekf_predict<const N: usize, Mo: MotionModel<N>>(
     let q = checked_noise(&model.noise(&state.mean, u), "process noise Q")?;
     let f = model.jacobian(&state.mean, u);
     let mean = model.normalize_state(&model.predict(&state.mean, u));
-    checked_prediction(mean, &(f * state.cov * f.transpose() + q))
+    linear_prediction(mean, &state.cov, &f, &q)
 }
 
 /// The EKF update with measurement `z` through `model`; see [`Update`] for what it reports.
@@ -46,19 +44,5 @@ pub fn ekf_update<const N: usize, const M: usize, Me: MeasurementModel<N, M>>(
     let r = checked_noise(&model.noise(), "measurement noise R")?;
     let h = model.jacobian(&state.mean);
     let nu = model.residual(z, &model.predict(&state.mean));
-    let s = crate::uncertainty::covariance::symmetrize(&(h * state.cov * h.transpose() + r));
-    let (chol, nis) = innovation_statistics(&nu, &s)?;
-    // K = P Hᵀ S⁻¹ = (S⁻¹ H P)ᵀ, S and P symmetric.
-    let gain = chol.solve(&(h * state.cov)).transpose();
-    if !gain.iter().all(|v| v.is_finite()) {
-        return Err(Error::not_pd("Kalman gain is not finite"));
-    }
-    let accepted = params.gate.map_or(true, |g| nis <= g);
-    let posterior = if accepted {
-        let mean = model.normalize_state(&(state.mean + gain * nu));
-        checked_state(mean, &joseph_covariance(&state.cov, &gain, &h, &r))?
-    } else {
-        *state
-    };
-    Ok(Update { state: posterior, innovation: nu, innovation_cov: s, nis, gain, accepted })
+    linear_update(state, &nu, &h, &r, params, |x| model.normalize_state(x))
 }

@@ -22,9 +22,8 @@
 //! # Ok::<(), sensorkit::Error>(())
 //! ```
 
-use super::ekf::{ekf_predict, ekf_update};
 use super::model::{MeasurementModel, MotionModel};
-use super::update::{Update, UpdateParams};
+use super::update::{checked_noise, linear_prediction, linear_update, Update, UpdateParams};
 use crate::error::Result;
 use crate::uncertainty::Gaussian;
 use nalgebra::{SMatrix, SVector};
@@ -74,17 +73,19 @@ impl<const N: usize, const M: usize> MeasurementModel<N, M> for LinearMeasuremen
     }
 }
 
-/// The KF prediction `x⁻ = F x`, `P⁻ = F P Fᵀ + Q`.
+/// The KF prediction `x⁻ = F x`, `P⁻ = F P Fᵀ + Q`; see [`super::ekf_predict`].
 #[inline]
 pub fn kf_predict<const N: usize>(
     state: &Gaussian<N>,
     f: &SMatrix<f64, N, N>,
     q: &SMatrix<f64, N, N>,
 ) -> Result<Gaussian<N>> {
-    ekf_predict(state, &LinearMotion { f: *f, q: *q }, &())
+    // The EKF's steps with the matrices themselves (no model struct to copy them into).
+    let q = checked_noise(q, "process noise Q")?;
+    linear_prediction(*f * state.mean, &state.cov, f, &q)
 }
 
-/// The KF update with `z = H x + offset + w` (Joseph form); see [`ekf_update`].
+/// The KF update with `z = H x + offset + w` (Joseph form); see [`super::ekf_update`].
 #[inline]
 pub fn kf_update<const N: usize, const M: usize>(
     state: &Gaussian<N>,
@@ -94,5 +95,7 @@ pub fn kf_update<const N: usize, const M: usize>(
     r: &SMatrix<f64, M, M>,
     params: &UpdateParams,
 ) -> Result<Update<N, M>> {
-    ekf_update(state, z, &LinearMeasurement { h: *h, offset: *offset, r: *r }, params)
+    let r = checked_noise(r, "measurement noise R")?;
+    let nu = z - (*h * state.mean + offset);
+    linear_update(state, &nu, h, &r, params, |x| *x)
 }

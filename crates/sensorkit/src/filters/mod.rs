@@ -23,6 +23,7 @@ pub mod consistency;
 pub mod ekf;
 pub mod kf;
 pub mod model;
+mod small;
 pub mod ukf;
 pub mod update;
 

@@ -11,9 +11,10 @@
 //! short form is public only so that this can be shown (see the tests).
 
 use super::chol::SmallCholesky;
+use super::small::{mul, mul_t};
 use crate::error::{Error, Result};
 use crate::uncertainty::chi2_quantile;
-use crate::uncertainty::covariance::{cholesky, symmetrize, validate_covariance};
+use crate::uncertainty::covariance::{cholesky, symmetrize, validate_covariance, SYMMETRY_TOLERANCE};
 use crate::uncertainty::Gaussian;
 use nalgebra::{SMatrix, SVector};
 
@@ -60,9 +61,67 @@ pub fn joseph_covariance<const N: usize, const M: usize>(
     r: &SMatrix<f64, M, M>,
 ) -> SMatrix<f64, N, N> {
     // Multiply owned copies: the by-reference products are not inlined for fixed sizes.
-    let (p, k, h, r) = (*p, *k, *h, *r);
-    let a = SMatrix::<f64, N, N>::identity() - k * h;
-    symmetrize(&(a * p * a.transpose() + k * r * k.transpose()))
+    let (p, h) = (*p, *h);
+    joseph_with_hp(&p, &(h * p), k, &h, r)
+}
+
+/// [`joseph_covariance`] when `H P` is known already (the update computed it for S and K):
+/// the first factor `(I − K H) P` is evaluated as `P − K (H P)`, which is the same product.
+#[inline]
+fn joseph_with_hp<const N: usize, const M: usize>(
+    p: &SMatrix<f64, N, N>,
+    hp: &SMatrix<f64, M, N>,
+    k: &SMatrix<f64, N, M>,
+    h: &SMatrix<f64, M, N>,
+    r: &SMatrix<f64, M, M>,
+) -> SMatrix<f64, N, N> {
+    let a = SMatrix::<f64, N, N>::identity() - mul(k, h);
+    let ap = p - mul(k, hp);
+    symmetrize(&(mul_t(&ap, &a) + mul_t(&mul(k, r), k)))
+}
+
+/// The update of a linear(ized) measurement: innovation `nu`, Jacobian `h` and a checked
+/// noise `r`, shared by the KF and the EKF. `H P` is formed once and gives S, the gain and the
+/// first Joseph factor; S is factored once for the NIS and the gain; `normalize` brings the
+/// updated mean to its canonical form.
+#[inline]
+pub(crate) fn linear_update<const N: usize, const M: usize>(
+    state: &Gaussian<N>,
+    nu: &SVector<f64, M>,
+    h: &SMatrix<f64, M, N>,
+    r: &SMatrix<f64, M, M>,
+    params: &UpdateParams,
+    normalize: impl Fn(&SVector<f64, N>) -> SVector<f64, N>,
+) -> Result<Update<N, M>> {
+    let (p, nu) = (&state.cov, *nu);
+    let hp = mul(h, p);
+    let s = symmetrize(&(mul_t(&hp, h) + r));
+    let (chol, nis) = innovation_statistics(&nu, &s)?;
+    // K = P Hᵀ S⁻¹ = (S⁻¹ H P)ᵀ, S and P symmetric.
+    let gain = chol.solve(&hp).transpose();
+    if !gain.iter().all(|v| v.is_finite()) {
+        return Err(Error::not_pd("Kalman gain is not finite"));
+    }
+    let accepted = params.gate.map_or(true, |g| nis <= g);
+    let posterior = if accepted {
+        let mean = normalize(&(state.mean + gain * nu));
+        checked_state(mean, &joseph_with_hp(p, &hp, &gain, h, r))?
+    } else {
+        *state
+    };
+    Ok(Update { state: posterior, innovation: nu, innovation_cov: s, nis, gain, accepted })
+}
+
+/// The linear(ized) prediction `x⁻ = mean`, `P⁻ = F P Fᵀ + Q` with a checked `q`, shared by
+/// the KF and the EKF.
+#[inline]
+pub(crate) fn linear_prediction<const N: usize>(
+    mean: SVector<f64, N>,
+    p: &SMatrix<f64, N, N>,
+    f: &SMatrix<f64, N, N>,
+    q: &SMatrix<f64, N, N>,
+) -> Result<Gaussian<N>> {
+    checked_prediction(mean, &(mul_t(&mul(f, p), f) + q))
 }
 
 /// The short-form posterior covariance `(I − K H) P`: correct only for the optimal gain, and
@@ -110,34 +169,41 @@ pub(crate) fn innovation_statistics<const M: usize>(
     Ok((chol, nis))
 }
 
-/// True when `a` is exactly symmetric and positive definite (finite entries follow): the fast
-/// path of the checks below. Anything else (round-off asymmetry, a singular but valid matrix,
-/// bad entries) goes through the general test, which tolerates or names the problem.
+/// The symmetrized `a` when `a` is finite, symmetric to [`SYMMETRY_TOLERANCE`] (relative, as
+/// in [`validate_covariance`]) and positive definite: the fast path of the checks below.
+/// Anything else (a singular but valid matrix, bad entries) goes through the general test,
+/// which tolerates or names the problem.
 #[inline]
-fn quickly_positive_definite<const N: usize>(a: &SMatrix<f64, N, N>) -> bool {
-    for i in 0..N {
-        for j in 0..i {
-            if a[(i, j)] != a[(j, i)] {
-                return false;
-            }
+fn quickly_positive_definite<const N: usize>(a: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+    let mut scale = 0.0f64;
+    let mut asym = 0.0f64;
+    for j in 0..N {
+        for i in 0..N {
+            scale = scale.max(a[(i, j)].abs());
+            asym = asym.max((a[(i, j)] - a[(j, i)]).abs());
         }
     }
-    SmallCholesky::new(a).is_some()
+    // Written so that NaN fails (a non-finite entry also fails the factorization).
+    if !(asym <= SYMMETRY_TOLERANCE * scale) {
+        return None;
+    }
+    let sym = symmetrize(a);
+    SmallCholesky::new(&sym).map(|_| sym)
 }
 
-/// Checks a posterior: finite mean, and a finite, symmetric, positive semidefinite covariance
-/// (Cholesky first, an eigenvalue test when it is singular).
+/// Checks a posterior: finite mean, and a finite, positive semidefinite covariance (Cholesky
+/// first, an eigenvalue test when it is singular). `cov` comes symmetrized from one of the
+/// covariance forms above (`(A + Aᵀ)/2` is exactly symmetric), so only the factorization is
+/// needed on the fast path.
 #[inline]
 pub(crate) fn checked_state<const N: usize>(mean: SVector<f64, N>, cov: &SMatrix<f64, N, N>) -> Result<Gaussian<N>> {
     if !mean.iter().all(|v| v.is_finite()) {
         return Err(Error::invalid("filter state became non-finite"));
     }
-    let cov = symmetrize(cov);
-    // Exactly symmetric now, so only the factorization is needed on the fast path.
-    if SmallCholesky::new(&cov).is_some() {
-        return Ok(Gaussian { mean, cov });
+    if SmallCholesky::new(cov).is_some() {
+        return Ok(Gaussian { mean, cov: *cov });
     }
-    Ok(Gaussian { mean, cov: validate_covariance(&cov, "P")? })
+    Ok(Gaussian { mean, cov: validate_covariance(cov, "P")? })
 }
 
 /// Checks a predicted state: finite mean and covariance, symmetrized. `F P Fᵀ + Q` (or the
@@ -167,8 +233,11 @@ fn is_valid_diagonal<const N: usize>(a: &SMatrix<f64, N, N>) -> bool {
 /// Checks a noise covariance given by a model (finite, symmetric, positive semidefinite).
 #[inline]
 pub(crate) fn checked_noise<const N: usize>(cov: &SMatrix<f64, N, N>, name: &str) -> Result<SMatrix<f64, N, N>> {
-    if is_valid_diagonal(cov) || quickly_positive_definite(cov) {
-        return Ok(symmetrize(cov));
+    if is_valid_diagonal(cov) {
+        return Ok(*cov);
+    }
+    if let Some(sym) = quickly_positive_definite(cov) {
+        return Ok(sym);
     }
     validate_covariance(cov, name)
 }
