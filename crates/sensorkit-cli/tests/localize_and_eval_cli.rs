@@ -143,7 +143,7 @@ fn eval_rejects_bad_max_dt_and_delta_as_usage_errors() {
 }
 
 #[test]
-fn localize_estimates_the_range_scale_of_a_range_only_log() {
+fn localize_estimates_the_range_scale_and_sigma_of_a_range_only_log() {
     let dir = tmp("range-scale");
     let map = dir.join("map.json");
     std::fs::write(
@@ -186,6 +186,33 @@ fn localize_estimates_the_range_scale_of_a_range_only_log() {
     }
     for bad in ["0", "-1", "nan", "fast"] {
         assert_eq!(run(bad).status.code(), Some(2), "{bad}");
+    }
+    // The range σ: estimated with the scale by default (the scaled ranges are exact here, so the
+    // search ends at its lower bound, 0.01 m), or given, or the records' own (0.05, reported null).
+    let run_sigma = |sigma: &str| {
+        sensorkit(&[
+            "localize",
+            log_path.to_str().unwrap(),
+            "--map",
+            map.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--range-sigma",
+            sigma,
+        ])
+    };
+    for (arg, sigma, source) in [("auto", Some(0.01), "estimated"), ("none", None, "none"), ("0.2", Some(0.2), "given")]
+    {
+        let o = run_sigma(arg);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(s["range_sigma"].as_f64(), sigma, "{arg}: {s}");
+        assert_eq!(s["range_sigma_source"], source, "{s}");
+        assert!((s["range_scale"].as_f64().unwrap() - 1.05).abs() < 1.5e-3, "{arg}: {s}");
+    }
+    for bad in ["0", "inf", "slow"] {
+        assert_eq!(run_sigma(bad).status.code(), Some(2), "{bad}");
     }
     std::fs::remove_dir_all(dir).ok();
 }

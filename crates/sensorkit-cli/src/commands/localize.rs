@@ -8,8 +8,9 @@ use sensorkit::io::map::{read_map, write_map};
 use sensorkit::io::plaza::{read_plaza, PlazaOptions};
 use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
 use sensorkit::localization::{
-    estimate_range_scale, has_only_range_observations, localize, scale_ranges, FilterKind, LocalizationParams,
-    RangeScaleParams,
+    estimate_range_model, estimate_range_scale, estimate_range_sigma, has_only_range_observations, localize,
+    scale_ranges, set_range_sigma, FilterKind, LocalizationParams, RangeModelParams, RangeScaleParams,
+    RangeSigmaParams,
 };
 use sensorkit::log::Record;
 use sensorkit::trajectory::{Trajectory, TrajectoryPoint};
@@ -29,7 +30,7 @@ pub enum Filter {
 /// Arguments of `sensorkit localize`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit localize run.jsonl --map map.json --out out/\n  sensorkit localize ../shared/data/plaza-range-only-cmu/Plaza1 --out out/ --filter ukf\n\nLOG is a JSON Lines log (odometry, control, landmarks, ranges, truth records), or the prefix of a\nCMU Plaza data set (PREFIX_DR.txt.gz ... exist), whose beacons are the map when --map is not given.\nWrites DIR/trajectory.jsonl (pose and covariance), DIR/trajectory.tum and DIR/summary.json\n(counts, timings, NIS, and with truth records ate_rmse and NEES statistics, and DIR/truth.tum for\n`sensorkit eval ate --reference DIR/truth.tum --estimate DIR/trajectory.tum`).\n\n--range-scale (default auto): every range is divided by the scale. auto estimates it, for logs whose\nonly observations are ranges, as the scale in 0.90..1.10 (step 0.01, then 0.001) that minimizes the\nmean NIS of the range updates (capped at the gate): the innovations alone, no truth. Other logs keep\ntheir ranges. none keeps the raw ranges; a number is used as given. summary.json reports range_scale\nand range_scale_source (estimated, given, none)."
+    after_help = "Examples:\n  sensorkit localize run.jsonl --map map.json --out out/\n  sensorkit localize ../shared/data/plaza-range-only-cmu/Plaza1 --out out/ --filter ukf\n\nLOG is a JSON Lines log (odometry, control, landmarks, ranges, truth records), or the prefix of a\nCMU Plaza data set (PREFIX_DR.txt.gz ... exist), whose beacons are the map when --map is not given.\nWrites DIR/trajectory.jsonl (pose and covariance), DIR/trajectory.tum and DIR/summary.json\n(counts, timings, NIS, and with truth records ate_rmse and NEES statistics, and DIR/truth.tum for\n`sensorkit eval ate --reference DIR/truth.tum --estimate DIR/trajectory.tum`).\n\n--range-scale (default auto): every range is divided by the scale. auto estimates it, for logs whose\nonly observations are ranges, as the scale in 0.90..1.10 (step 0.01, then 0.001) that minimizes the\nmean NIS of the range updates (capped at the gate): the innovations alone, no truth. Other logs keep\ntheir ranges. none keeps the raw ranges; a number is used as given. summary.json reports range_scale\nand range_scale_source (estimated, given, none).\n\n--range-sigma (default auto): the σ of every range. auto estimates it, for logs whose only\nobservations are ranges, by covariance matching: the σ at which the mean NIS of the range updates\ninside the gate is its expected value (0.988 for the default gate), found by bisection in\n0.01..10 m, together with an auto scale (the two searches alternate until the scale repeats).\nOther logs keep their records' σ. none keeps the records' σ; a number is used as given.\nsummary.json reports range_sigma (null: the records' own) and range_sigma_source."
 )]
 pub struct LocalizeArgs {
     /// The log.
@@ -46,6 +47,9 @@ pub struct LocalizeArgs {
     /// Range scale: auto (estimate from the innovations, range-only logs), none, or a number.
     #[arg(long, default_value = "auto")]
     range_scale: String,
+    /// Range σ (m): auto (estimate from the innovations, range-only logs), none, or a number.
+    #[arg(long, default_value = "auto")]
+    range_sigma: String,
     /// Stop at a decreasing time stamp instead of warning.
     #[arg(long)]
     strict: bool,
@@ -57,27 +61,29 @@ fn plaza_prefix(log: &Path) -> Option<(PathBuf, String)> {
     dir.join(format!("{name}_DR.txt.gz")).is_file().then_some((dir, name))
 }
 
-/// What `--range-scale` asks for.
+/// What `--range-scale` and `--range-sigma` ask for.
+#[derive(Clone, Copy)]
 enum RangeScale {
     Auto,
     None,
     Given(f64),
 }
 
-fn parse_range_scale(text: &str) -> Result<RangeScale, CliError> {
+fn parse_range_scale(text: &str, option: &str) -> Result<RangeScale, CliError> {
     match text {
         "auto" => Ok(RangeScale::Auto),
         "none" => Ok(RangeScale::None),
         _ => match text.parse::<f64>() {
             Ok(v) if v.is_finite() && v > 0.0 => Ok(RangeScale::Given(v)),
-            _ => Err(CliError::Usage(format!("--range-scale must be auto, none or a number > 0, got \"{text}\""))),
+            _ => Err(CliError::Usage(format!("--{option} must be auto, none or a number > 0, got \"{text}\""))),
         },
     }
 }
 
 /// Runs the localization.
 pub fn run(args: LocalizeArgs) -> CliResult {
-    let range_scale = parse_range_scale(&args.range_scale)?;
+    let range_scale = parse_range_scale(&args.range_scale, "range-scale")?;
+    let range_sigma = parse_range_scale(&args.range_sigma, "range-sigma")?;
     let started = Instant::now();
     let mut warnings = Vec::new();
     let (records, map) = match plaza_prefix(&args.log) {
@@ -106,28 +112,53 @@ pub fn run(args: LocalizeArgs) -> CliResult {
     };
     let params = LocalizationParams { filter, ..Default::default() };
     let t_scale = Instant::now();
+    let range_only = has_only_range_observations(&records);
+    let (mut sigma, mut sigma_source): (Option<f64>, &str) = match range_sigma {
+        RangeScale::Given(v) => (Some(v), "given"),
+        _ => (None, "none"),
+    };
     let (scale, scale_source) = match range_scale {
         RangeScale::None => (1.0, "none"),
         RangeScale::Given(v) => (v, "given"),
-        RangeScale::Auto if has_only_range_observations(&records) => {
+        RangeScale::Auto if range_only && matches!(range_sigma, RangeScale::Auto) => {
+            let search = RangeModelParams {
+                scale: RangeScaleParams { localization: params, ..Default::default() },
+                ..Default::default()
+            };
+            match estimate_range_model(&records, &map, &search)? {
+                Some(e) => {
+                    (sigma, sigma_source) = (Some(e.sigma.sigma), "estimated");
+                    (e.scale.scale, "estimated")
+                }
+                None => (1.0, "none"),
+            }
+        }
+        RangeScale::Auto if range_only => {
             let search = RangeScaleParams { localization: params, ..Default::default() };
-            match estimate_range_scale(&records, &map, &search)? {
+            let input = match sigma {
+                Some(v) => set_range_sigma(&records, v),
+                None => records.clone(),
+            };
+            match estimate_range_scale(&input, &map, &search)? {
                 Some(e) => (e.scale, "estimated"),
                 None => (1.0, "none"),
             }
         }
         RangeScale::Auto => (1.0, "none"),
     };
+    let mut used = if scale == 1.0 { records.clone() } else { scale_ranges(&records, scale) };
+    if range_only && matches!(range_sigma, RangeScale::Auto) && sigma_source == "none" {
+        let search = RangeSigmaParams { localization: params, ..Default::default() };
+        if let Some(e) = estimate_range_sigma(&used, &map, &search)? {
+            (sigma, sigma_source) = (Some(e.sigma), "estimated");
+        }
+    }
+    if let Some(v) = sigma {
+        used = set_range_sigma(&used, v);
+    }
     let scale_s = t_scale.elapsed().as_secs_f64();
-    let scaled;
-    let used = if scale == 1.0 {
-        &records
-    } else {
-        scaled = scale_ranges(&records, scale);
-        &scaled
-    };
     let t0 = Instant::now();
-    let out = localize(used, &map, &params)?;
+    let out = localize(&used, &map, &params)?;
     let run_s = t0.elapsed().as_secs_f64();
     std::fs::create_dir_all(&args.out).map_err(|e| CliError::Input(format!("{}: {e}", args.out.display())))?;
     write_trajectory(&args.out.join("trajectory.jsonl"), &out.trajectory, TrajectoryFormat::JsonLines)?;
@@ -168,6 +199,8 @@ pub fn run(args: LocalizeArgs) -> CliResult {
         "gate_probability": params.gate_probability,
         "range_scale": scale,
         "range_scale_source": scale_source,
+        "range_sigma": sigma,
+        "range_sigma_source": sigma_source,
         "timing_s": { "read": read_s, "range_scale": scale_s, "localize": run_s, "per_record_us": 1e6 * run_s / records.len().max(1) as f64 },
     });
     if !s.nis.is_empty() {

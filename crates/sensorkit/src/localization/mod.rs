@@ -9,16 +9,23 @@
 //! - [`Localizer`]: one EKF or UKF step at a time, with gated association.
 //! - [`localize`]: a whole log, with trajectory, counts, NIS and errors against truth.
 //! - [`range_scale`]: a range scale factor estimated from the innovations, without truth.
+//! - [`range_noise`]: the range σ estimated from the innovations (covariance matching), alone or
+//!   together with the scale.
 
 pub mod localizer;
 pub mod map;
 pub mod measurements;
 pub mod motion;
+pub mod range_noise;
 pub mod range_scale;
 pub mod run;
 
 pub use localizer::{FilterKind, LocalizationParams, LocalizationStats, Localizer, Observation, OdometryNoiseDefaults};
 pub use map::{Landmark, LandmarkKind, LandmarkMap};
+pub use range_noise::{
+    estimate_range_model, estimate_range_sigma, set_range_sigma, RangeModelEstimate, RangeModelParams,
+    RangeSigmaEstimate, RangeSigmaParams,
+};
 pub use range_scale::{
     estimate_range_scale, has_only_range_observations, scale_ranges, RangeScaleEstimate, RangeScaleParams,
 };
