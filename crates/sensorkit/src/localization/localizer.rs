@@ -235,6 +235,42 @@ impl<'a> Localizer<'a> {
         RangeBearing { noise: noise + jl * l.cov * jl.transpose(), ..m }
     }
 
+    fn wall_line_model(&self, l: &Landmark, noise: &Matrix2<f64>) -> WallLine {
+        let m = WallLine { line_in_world: Line2::new(l.mean.x, l.mean.y), noise: *noise };
+        let jl = m.jacobian_wrt_landmark(&self.state.mean);
+        WallLine { noise: noise + jl * l.cov * jl.transpose(), ..m }
+    }
+
+    /// Gated nearest neighbour: the map landmark of `kind` whose model (built by `model`) gives
+    /// `z` the smallest NIS `νᵀS⁻¹ν`, `S = H P Hᵀ + R` (EKF linearization), if that NIS is inside
+    /// the χ²₂ gate; else counts the observation as unassociated.
+    fn nearest<Me: MeasurementModel<3, 2>>(
+        &mut self,
+        z: &Vector2<f64>,
+        kind: LandmarkKind,
+        model: impl Fn(&Self, &Landmark) -> Me,
+    ) -> Option<Landmark> {
+        let mut best: Option<(f64, Landmark)> = None;
+        for l in self.map.of_kind(kind) {
+            let m = model(self, l);
+            let h = m.jacobian(&self.state.mean);
+            let s = h * self.state.cov * h.transpose() + m.noise();
+            let nu = m.residual(z, &m.predict(&self.state.mean));
+            if let Ok(d) = crate::filters::consistency::nis(&nu, &s) {
+                if best.map_or(true, |(b, _)| d < b) {
+                    best = Some((d, *l));
+                }
+            }
+        }
+        match best {
+            Some((d, l)) if d <= self.gates[1] => Some(l),
+            _ => {
+                self.stats.unassociated += 1;
+                None
+            }
+        }
+    }
+
     /// Observes a point landmark at `range`, `bearing` with noise covariance `noise`; by id
     /// when given, else by gated nearest neighbour among the map's points.
     pub fn observe_point(
@@ -245,35 +281,19 @@ impl<'a> Localizer<'a> {
         noise: &Matrix2<f64>,
     ) -> Result<Observation> {
         let z = Vector2::new(range, bearing);
-        let landmark = match id {
-            Some(id) => match self.landmark(id, LandmarkKind::Point) {
-                Some(l) => l,
-                None => return Ok(Observation::Unknown),
-            },
-            None => {
-                let mut best: Option<(f64, Landmark)> = None;
-                for l in self.map.of_kind(LandmarkKind::Point) {
-                    let m = self.range_bearing_model(l, noise);
-                    let h = m.jacobian(&self.state.mean);
-                    let s = h * self.state.cov * h.transpose() + m.noise;
-                    let nu = m.residual(&z, &m.predict(&self.state.mean));
-                    if let Ok(d) = crate::filters::consistency::nis(&nu, &s) {
-                        if best.map_or(true, |(b, _)| d < b) {
-                            best = Some((d, *l));
-                        }
-                    }
-                }
-                match best {
-                    Some((d, l)) if d <= self.gates[1] => l,
-                    _ => {
-                        self.stats.unassociated += 1;
-                        return Ok(Observation::Unassociated);
-                    }
-                }
-            }
+        let found = match id {
+            Some(id) => self.landmark(id, LandmarkKind::Point).ok_or(Observation::Unknown),
+            None => self
+                .nearest(&z, LandmarkKind::Point, |me, l| me.range_bearing_model(l, noise))
+                .ok_or(Observation::Unassociated),
         };
-        let model = self.range_bearing_model(&landmark, noise);
-        self.apply(landmark.id, &z, &model)
+        match found {
+            Ok(landmark) => {
+                let model = self.range_bearing_model(&landmark, noise);
+                self.apply(landmark.id, &z, &model)
+            }
+            Err(no_op) => Ok(no_op),
+        }
     }
 
     /// Observes the range to beacon `id` with variance `variance`.
@@ -293,35 +313,17 @@ impl<'a> Localizer<'a> {
         let Some(l) = self.landmark(id, LandmarkKind::Line) else {
             return Ok(Observation::Unknown);
         };
-        let m = WallLine { line_in_world: Line2::new(l.mean.x, l.mean.y), noise: *noise };
-        let jl = m.jacobian_wrt_landmark(&self.state.mean);
-        let noise = noise + jl * l.cov * jl.transpose();
-        self.apply(id, &Vector2::new(line_in_robot.rho, line_in_robot.alpha), &WallLine { noise, ..m })
+        let model = self.wall_line_model(&l, noise);
+        self.apply(id, &Vector2::new(line_in_robot.rho, line_in_robot.alpha), &model)
     }
 
     /// Observes a line (in the robot frame) with noise covariance `noise` over `(ρ, α)`, and
     /// associates it with the map line of smallest NIS `νᵀS⁻¹ν` within the χ²₂ gate.
     pub fn observe_line_nearest(&mut self, line_in_robot: &Line2, noise: &Matrix2<f64>) -> Result<Observation> {
         let z = Vector2::new(line_in_robot.rho, line_in_robot.alpha);
-        let mut best: Option<(f64, u64)> = None;
-        for l in self.map.of_kind(LandmarkKind::Line) {
-            let m = WallLine { line_in_world: Line2::new(l.mean.x, l.mean.y), noise: *noise };
-            let jl = m.jacobian_wrt_landmark(&self.state.mean);
-            let h = m.jacobian(&self.state.mean);
-            let s = h * self.state.cov * h.transpose() + m.noise + jl * l.cov * jl.transpose();
-            let nu = m.residual(&z, &m.predict(&self.state.mean));
-            if let Ok(d) = crate::filters::consistency::nis(&nu, &s) {
-                if best.map_or(true, |(b, _)| d < b) {
-                    best = Some((d, l.id));
-                }
-            }
-        }
-        match best {
-            Some((d, id)) if d <= self.gates[1] => self.observe_line(id, line_in_robot, noise),
-            _ => {
-                self.stats.unassociated += 1;
-                Ok(Observation::Unassociated)
-            }
+        match self.nearest(&z, LandmarkKind::Line, |me, l| me.wall_line_model(l, noise)) {
+            Some(l) => self.observe_line(l.id, line_in_robot, noise),
+            None => Ok(Observation::Unassociated),
         }
     }
 

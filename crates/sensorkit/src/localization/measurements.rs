@@ -17,13 +17,22 @@
 
 use crate::filters::MeasurementModel;
 use crate::geometry::{Line2, Point2, Pose2};
-use nalgebra::{Matrix1, Matrix1x2, Matrix1x3, Matrix2, Matrix2x3, Vector1, Vector2, Vector3};
+use nalgebra::{Matrix1, Matrix1x2, Matrix1x3, Matrix2, Matrix2x3, SMatrix, SVector, Vector1, Vector2, Vector3};
 
 /// The state index of the heading in a pose state `(x, y, θ)`.
 const POSE_ANGLES: [usize; 1] = [2];
 
 fn offset(x: &Vector3<f64>, l: &Point2) -> (f64, f64) {
     (l.x - x[0], l.y - x[1])
+}
+
+/// The pose Jacobian of a point model from its landmark Jacobian: h depends on the position
+/// only through `d = l − t`, so `∂h/∂(x, y) = −∂h/∂l`, and `∂h/∂θ` is the heading column.
+fn wrt_pose<const M: usize>(wrt_landmark: &SMatrix<f64, M, 2>, wrt_heading: SVector<f64, M>) -> SMatrix<f64, M, 3> {
+    let mut h = SMatrix::<f64, M, 3>::zeros();
+    h.fixed_columns_mut::<2>(0).copy_from(&-wrt_landmark);
+    h.set_column(2, &wrt_heading);
+    h
 }
 
 /// Range and bearing `(r, b)` to a known point landmark (bearing in the robot frame).
@@ -51,10 +60,7 @@ impl MeasurementModel<3, 2> for RangeBearing {
         Vector2::new(dx.hypot(dy), crate::angle::wrap_angle(dy.atan2(dx) - x[2]))
     }
     fn jacobian(&self, x: &Vector3<f64>) -> Matrix2x3<f64> {
-        let (dx, dy) = offset(x, &self.landmark);
-        let q = dx * dx + dy * dy;
-        let r = q.sqrt();
-        Matrix2x3::new(-dx / r, -dy / r, 0.0, dy / q, -dx / q, -1.0)
+        wrt_pose(&self.jacobian_wrt_landmark(x), Vector2::new(0.0, -1.0))
     }
     fn noise(&self) -> Matrix2<f64> {
         self.noise
@@ -91,9 +97,7 @@ impl MeasurementModel<3, 1> for RangeOnly {
         Vector1::new(dx.hypot(dy))
     }
     fn jacobian(&self, x: &Vector3<f64>) -> Matrix1x3<f64> {
-        let (dx, dy) = offset(x, &self.beacon);
-        let r = dx.hypot(dy);
-        Matrix1x3::new(-dx / r, -dy / r, 0.0)
+        wrt_pose(&self.jacobian_wrt_landmark(x), Vector1::new(0.0))
     }
     fn noise(&self) -> Matrix1<f64> {
         Matrix1::new(self.variance)
@@ -127,9 +131,7 @@ impl MeasurementModel<3, 1> for BearingOnly {
         Vector1::new(crate::angle::wrap_angle(dy.atan2(dx) - x[2]))
     }
     fn jacobian(&self, x: &Vector3<f64>) -> Matrix1x3<f64> {
-        let (dx, dy) = offset(x, &self.landmark);
-        let q = dx * dx + dy * dy;
-        Matrix1x3::new(dy / q, -dx / q, -1.0)
+        wrt_pose(&self.jacobian_wrt_landmark(x), Vector1::new(-1.0))
     }
     fn noise(&self) -> Matrix1<f64> {
         Matrix1::new(self.variance)
@@ -164,9 +166,10 @@ impl MeasurementModel<3, 2> for WallLine {
         Vector2::new(l.rho, l.alpha)
     }
     fn jacobian(&self, x: &Vector3<f64>) -> Matrix2x3<f64> {
+        // The chain J_line,pose(⊖x) · J⊖(x).
         let world_from_robot = Pose2::from_vector(x);
-        let j = self.line_in_world.transform_jacobians(&world_from_robot.inverse());
-        j.wrt_pose * world_from_robot.inverse_jacobian()
+        self.line_in_world.transform_jacobians(&world_from_robot.inverse()).wrt_pose
+            * world_from_robot.inverse_jacobian()
     }
     fn noise(&self) -> Matrix2<f64> {
         self.noise

@@ -25,10 +25,10 @@
 
 use super::localizer::LocalizationParams;
 use super::map::LandmarkMap;
-use super::range_scale::{estimate_range_scale, scale_ranges, RangeScaleEstimate, RangeScaleParams};
+use super::range_scale::{estimate_range_scale, map_ranges, scale_ranges, RangeScaleEstimate, RangeScaleParams};
 use super::run::localize;
 use crate::error::{ensure_positive, Error, Result};
-use crate::log::{Record, Stamped};
+use crate::log::Stamped;
 use crate::uncertainty::chi2::{chi2_cdf, chi2_quantile};
 
 /// The search of [`estimate_range_sigma`].
@@ -75,16 +75,7 @@ pub struct RangeSigmaEstimate {
 
 /// The log with the σ of every `ranges` record set to `sigma`.
 pub fn set_range_sigma(records: &[Stamped], sigma: f64) -> Vec<Stamped> {
-    records
-        .iter()
-        .map(|s| match &s.record {
-            Record::Ranges { observations, .. } => Stamped {
-                t: s.t,
-                record: Record::Ranges { observations: observations.clone(), range_sigma: Some(sigma) },
-            },
-            _ => s.clone(),
-        })
-        .collect()
+    map_ranges(records, |obs, _| (obs.to_vec(), Some(sigma)))
 }
 
 /// `F₃(g) / F₁(g)`: the mean of a χ²₁ variable below the gate g.
@@ -242,7 +233,7 @@ pub fn estimate_range_model(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::log::RangeObservation;
+    use crate::log::{RangeObservation, Record};
 
     #[test]
     fn the_target_is_the_mean_of_a_chi2_1_below_the_gate() {

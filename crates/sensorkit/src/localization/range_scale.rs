@@ -25,7 +25,7 @@ use super::localizer::LocalizationParams;
 use super::map::LandmarkMap;
 use super::run::localize;
 use crate::error::{Error, Result};
-use crate::log::{Record, Stamped};
+use crate::log::{RangeObservation, Record, Stamped};
 use crate::uncertainty::chi2_quantile;
 
 /// The search of [`estimate_range_scale`].
@@ -69,21 +69,28 @@ pub struct RangeScaleEstimate {
     pub evaluated: Vec<(f64, f64)>,
 }
 
-/// The log with every range of its `ranges` records divided by `scale`.
-pub fn scale_ranges(records: &[Stamped], scale: f64) -> Vec<Stamped> {
+/// The log with every `ranges` record's observations and σ replaced by `f(observations, σ)`.
+pub(crate) fn map_ranges(
+    records: &[Stamped],
+    f: impl Fn(&[RangeObservation], Option<f64>) -> (Vec<RangeObservation>, Option<f64>),
+) -> Vec<Stamped> {
     records
         .iter()
         .map(|s| match &s.record {
             Record::Ranges { observations, range_sigma } => {
-                let mut observations = observations.clone();
-                for o in &mut observations {
-                    o.range /= scale;
-                }
-                Stamped { t: s.t, record: Record::Ranges { observations, range_sigma: *range_sigma } }
+                let (observations, range_sigma) = f(observations, *range_sigma);
+                Stamped { t: s.t, record: Record::Ranges { observations, range_sigma } }
             }
             _ => s.clone(),
         })
         .collect()
+}
+
+/// The log with every range of its `ranges` records divided by `scale`.
+pub fn scale_ranges(records: &[Stamped], scale: f64) -> Vec<Stamped> {
+    map_ranges(records, |obs, sigma| {
+        (obs.iter().map(|o| RangeObservation { range: o.range / scale, ..*o }).collect(), sigma)
+    })
 }
 
 /// True when the log has range observations and no other kind of landmark observation (the
