@@ -148,8 +148,19 @@ pub fn general_gain_covariance<const N: usize, const M: usize>(
     symmetrize(&(p - kx - kx.transpose() + k * s * k.transpose()))
 }
 
+/// The error of an S that failed the fast factorization: the general routine names the
+/// failure (non-finite entry or not positive definite). Out of line, so that the checks inline.
+#[cold]
+#[inline(never)]
+fn innovation_covariance_error<const M: usize>(s: &SMatrix<f64, M, M>) -> Error {
+    match cholesky(s, "innovation covariance S") {
+        Err(e) => e,
+        Ok(_) => Error::not_pd("innovation covariance S is not positive definite"),
+    }
+}
+
 /// Checks `S` (finite, symmetric positive definite) and returns its Cholesky factor and the NIS.
-#[inline]
+#[inline(always)]
 pub(crate) fn innovation_statistics<const M: usize>(
     nu: &SVector<f64, M>,
     s: &SMatrix<f64, M, M>,
@@ -158,9 +169,7 @@ pub(crate) fn innovation_statistics<const M: usize>(
         return Err(Error::invalid("innovation has a non-finite entry (measurement or prediction)"));
     }
     let Some(chol) = SmallCholesky::new(s) else {
-        // The general routine names the failure (non-finite entry or not positive definite).
-        cholesky(s, "innovation covariance S")?;
-        return Err(Error::not_pd("innovation covariance S is not positive definite"));
+        return Err(innovation_covariance_error(s));
     };
     let nis = chol.quadratic_form(nu);
     if !nis.is_finite() {
