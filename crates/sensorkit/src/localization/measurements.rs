@@ -28,6 +28,7 @@ fn offset(x: &Vector3<f64>, l: &Point2) -> (f64, f64) {
 
 /// The pose Jacobian of a point model from its landmark Jacobian: h depends on the position
 /// only through `d = l − t`, so `∂h/∂(x, y) = −∂h/∂l`, and `∂h/∂θ` is the heading column.
+#[inline]
 fn wrt_pose<const M: usize>(wrt_landmark: &SMatrix<f64, M, 2>, wrt_heading: SVector<f64, M>) -> SMatrix<f64, M, 3> {
     let mut h = SMatrix::<f64, M, 3>::zeros();
     h.fixed_columns_mut::<2>(0).copy_from(&-wrt_landmark);
@@ -46,6 +47,7 @@ pub struct RangeBearing {
 
 impl RangeBearing {
     /// `∂h/∂l`, the Jacobian with respect to the landmark: `[[dx/r, dy/r], [−dy/q, dx/q]]`.
+    #[inline]
     pub fn jacobian_wrt_landmark(&self, x: &Vector3<f64>) -> Matrix2<f64> {
         let (dx, dy) = offset(x, &self.landmark);
         let q = dx * dx + dy * dy;
@@ -55,10 +57,12 @@ impl RangeBearing {
 }
 
 impl MeasurementModel<3, 2> for RangeBearing {
+    #[inline]
     fn predict(&self, x: &Vector3<f64>) -> Vector2<f64> {
         let (dx, dy) = offset(x, &self.landmark);
         Vector2::new(dx.hypot(dy), crate::angle::wrap_angle(dy.atan2(dx) - x[2]))
     }
+    #[inline]
     fn jacobian(&self, x: &Vector3<f64>) -> Matrix2x3<f64> {
         wrt_pose(&self.jacobian_wrt_landmark(x), Vector2::new(0.0, -1.0))
     }

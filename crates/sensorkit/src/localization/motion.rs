@@ -25,12 +25,15 @@ pub struct OdometryMotion;
 
 impl MotionModel<3> for OdometryMotion {
     type Input = OdometryStep;
+    #[inline]
     fn predict(&self, x: &Vector3<f64>, u: &OdometryStep) -> Vector3<f64> {
         Pose2::from_vector(x).compose(&u.delta).to_vector()
     }
+    #[inline]
     fn jacobian(&self, x: &Vector3<f64>, u: &OdometryStep) -> Matrix3<f64> {
         Pose2::from_vector(x).compose_jacobians(&u.delta).wrt_a
     }
+    #[inline]
     fn noise(&self, x: &Vector3<f64>, u: &OdometryStep) -> Matrix3<f64> {
         let j2 = Pose2::from_vector(x).compose_jacobians(&u.delta).wrt_b;
         j2 * u.cov * j2.transpose()
