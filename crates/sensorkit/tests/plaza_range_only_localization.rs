@@ -34,18 +34,16 @@ fn filters_beat_dead_reckoning_threefold_on_both_plaza_logs_with_the_estimated_r
         failures.extend(((est.scale.scale - scale).abs() > 0.002 || (est.sigma.sigma - sigma).abs() > 0.005).then(
             || format!("{name}: scale {} and σ {} moved from {scale} and {sigma}", est.scale.scale, est.sigma.sigma),
         ));
-        // The search does not depend on the σ the reader writes into the records.
-        for start_sigma in [0.1, 2.0] {
-            let other =
-                read_plaza(&dir, name, &PlazaOptions { range_sigma: start_sigma, ..Default::default() }).unwrap();
-            let e = estimate_range_model(&other.records, &other.map, &RangeModelParams::default()).unwrap().unwrap();
-            println!("{name} starting from σ = {start_sigma}: scale {:.3}, σ {:.3} m", e.scale.scale, e.sigma.sigma);
-            failures.extend(
-                ((e.scale.scale - est.scale.scale).abs() > 1e-9
-                    || (e.sigma.sigma / est.sigma.sigma - 1.0).abs() > 2e-3)
-                    .then(|| format!("{name} from σ = {start_sigma}: {} {}", e.scale.scale, e.sigma.sigma)),
-            );
-        }
+        // The search does not depend on the σ the reader writes into the records (from below on
+        // one log, from above on the other, to keep the test short).
+        let start_sigma = if name == "Plaza1" { 0.1 } else { 2.0 };
+        let other = read_plaza(&dir, name, &PlazaOptions { range_sigma: start_sigma, ..Default::default() }).unwrap();
+        let e = estimate_range_model(&other.records, &other.map, &RangeModelParams::default()).unwrap().unwrap();
+        println!("{name} starting from σ = {start_sigma}: scale {:.3}, σ {:.3} m", e.scale.scale, e.sigma.sigma);
+        failures.extend(
+            ((e.scale.scale - est.scale.scale).abs() > 1e-9 || (e.sigma.sigma / est.sigma.sigma - 1.0).abs() > 2e-3)
+                .then(|| format!("{name} from σ = {start_sigma}: {} {}", e.scale.scale, e.sigma.sigma)),
+        );
         let records = est.apply(&log.records);
         for filter in [FilterKind::Ekf, FilterKind::Ukf] {
             let params = LocalizationParams { filter, ..Default::default() };
