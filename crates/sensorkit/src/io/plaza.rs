@@ -71,7 +71,8 @@ pub struct PlazaOptions {
     /// 1.071 on Plaza1 and 1.070 on Plaza2) and apply it with
     /// [`crate::localization::scale_ranges`], as `sensorkit localize` does by default.
     pub range_scale: f64,
-    /// The range σ written into each `ranges` record (default 0.5 m).
+    /// The range σ written into each `ranges` record (default 0.5 m). Localization re-estimates it from the
+    /// innovations (`localization::estimate_range_model`); this is only its starting value.
     pub range_sigma: f64,
 }
 
