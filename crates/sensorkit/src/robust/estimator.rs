@@ -63,9 +63,12 @@ pub trait Estimator {
     /// The scores of several hypotheses, `out[k] = score(models[k])`.
     ///
     /// `beat` is the inlier count to beat (0 when every score is wanted exactly): a model that
-    /// cannot reach `beat` inliers may be abandoned early and given any count below `beat`,
-    /// which cannot change the outcome of the search. The default scores every model fully,
-    /// one after the other (in parallel with the `parallel` feature).
+    /// cannot reach `beat` inliers may be abandoned early and given any count below `beat`.
+    /// When `beat > 0`, a model that cannot have more inliers than an earlier, fully counted
+    /// model of the same batch may also be abandoned and given any count not above that
+    /// model's (ties keep the earlier model). Neither can change the outcome of the search.
+    /// The default scores every model fully, one after the other (in parallel with the
+    /// `parallel` feature).
     fn score_batch(
         &self,
         models: &[Self::Model],

@@ -1,7 +1,10 @@
 //! The Hough engine: a dense 2D vote grid, pluggable voting rules, peaks with wrap-around.
 //!
 //! The accumulator is plain data: two [`HoughAxis`] and a row-major grid of votes that can be
-//! read ([`HoughAccumulator::votes`]) and plotted. What votes where is the caller's
+//! read ([`HoughAccumulator::votes`]) and plotted. It also keeps the list of the cells that
+//! were voted, so that finding peaks and clearing the grid cost in proportion to the votes,
+//! not to the size of the grid; [`HoughAccumulator::reset`] makes one accumulator reusable
+//! from scan to scan without allocating or zeroing the whole grid again. What votes where is the caller's
 //! [`VotingRule`]: a laser point votes along `ρ = x cos α + y sin α`, a sonar return votes over
 //! the arc of its beam, an edge pixel votes in a narrow band of α around its gradient.
 
@@ -79,11 +82,19 @@ impl HoughAxis {
     }
 
     /// Index `i + delta`, wrapped on a wrapping axis, `None` past the ends of a linear one.
+    #[inline]
     fn offset(&self, i: usize, delta: isize) -> Option<usize> {
         let j = i as isize + delta;
         let n = self.bins as isize;
         if self.wraps {
-            Some(j.rem_euclid(n) as usize)
+            // One wrap is enough for offsets within a turn; a division only beyond.
+            Some(if j < 0 && j >= -n {
+                (j + n) as usize
+            } else if j >= n && j < 2 * n {
+                (j - n) as usize
+            } else {
+                j.rem_euclid(n) as usize
+            })
         } else {
             (0..n).contains(&j).then_some(j as usize)
         }
@@ -91,11 +102,26 @@ impl HoughAxis {
 }
 
 /// A dense vote grid over two parameter axes; `votes[i0 · bins1 + i1]`.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Besides the grid it lists the cells that went from zero to non-zero (the voted cells):
+/// [`HoughAccumulator::peaks`] and [`HoughAccumulator::reset`] visit only those. Two
+/// accumulators are equal when their axes and votes are.
+#[derive(Debug, Clone)]
 pub struct HoughAccumulator {
     /// The two axes, e.g. (ρ, α) for lines or (x, y) for points.
     pub axes: [HoughAxis; 2],
     votes: Vec<f64>,
+    /// Flat indices of the cells voted since the last reset, in `voted[..n_voted]` (a cell may
+    /// appear twice when its votes went back to zero and it was voted again). The slots past
+    /// `n_voted` are scratch, so that recording a vote needs no branch.
+    voted: Vec<usize>,
+    n_voted: usize,
+}
+
+impl PartialEq for HoughAccumulator {
+    fn eq(&self, other: &Self) -> bool {
+        self.axes == other.axes && self.votes == other.votes
+    }
 }
 
 /// Casts the votes of one item into an accumulator: the plug point of the Hough engine.
@@ -154,7 +180,34 @@ pub struct HoughPeak {
 impl HoughAccumulator {
     /// An empty accumulator over `axis0 × axis1`.
     pub fn new(axis0: HoughAxis, axis1: HoughAxis) -> Self {
-        HoughAccumulator { axes: [axis0, axis1], votes: vec![0.0; axis0.bins * axis1.bins] }
+        HoughAccumulator {
+            axes: [axis0, axis1],
+            votes: vec![0.0; axis0.bins * axis1.bins],
+            voted: Vec::new(),
+            n_voted: 0,
+        }
+    }
+
+    /// Clears every vote and gives the accumulator the axes `axis0 × axis1`, reusing its memory:
+    /// only the voted cells are zeroed, so a reused accumulator costs in proportion to the
+    /// votes of the last use, not to the grid size.
+    ///
+    /// ```
+    /// use sensorkit::robust::{HoughAccumulator, HoughAxis};
+    /// let mut acc = HoughAccumulator::new(HoughAxis::linear(0.0, 1.0, 10)?, HoughAxis::angle(36)?);
+    /// acc.add(3, 4, 1.0);
+    /// acc.reset(HoughAxis::linear(0.0, 2.0, 20)?, HoughAxis::angle(36)?);
+    /// assert_eq!(acc.votes().len(), 20 * 36);
+    /// assert!(acc.votes().iter().all(|&v| v == 0.0));
+    /// # Ok::<(), sensorkit::Error>(())
+    /// ```
+    pub fn reset(&mut self, axis0: HoughAxis, axis1: HoughAxis) {
+        for &k in &self.voted[..self.n_voted] {
+            self.votes[k] = 0.0;
+        }
+        self.n_voted = 0;
+        self.axes = [axis0, axis1];
+        self.votes.resize(axis0.bins * axis1.bins, 0.0);
     }
 
     /// The votes, row-major: `votes()[i0 * axes[1].bins + i1]`.
@@ -172,10 +225,47 @@ impl HoughAccumulator {
     }
 
     /// Adds `weight` to cell `(i0, i1)`; out-of-range cells are ignored.
+    #[inline]
     pub fn add(&mut self, i0: usize, i1: usize, weight: f64) {
         if i0 < self.axes[0].bins && i1 < self.axes[1].bins {
-            self.votes[i0 * self.axes[1].bins + i1] += weight;
+            let k = i0 * self.axes[1].bins + i1;
+            let fresh = (self.votes[k] == 0.0) & (weight != 0.0);
+            self.votes[k] += weight;
+            if self.n_voted == self.voted.len() {
+                self.grow_voted();
+            }
+            // Written always, kept only when the cell was fresh: no unpredictable branch.
+            self.voted[self.n_voted] = k;
+            self.n_voted += usize::from(fresh);
         }
+    }
+
+    /// Adds `weight` to every cell `(i0, i1)` of `cells` (out-of-range cells are ignored): the
+    /// same as [`HoughAccumulator::add`] on each, in one loop that keeps its bookkeeping in
+    /// registers; the fast way to cast many votes.
+    pub fn add_cells(&mut self, cells: impl IntoIterator<Item = (usize, usize)>, weight: f64) {
+        let [b0, b1] = [self.axes[0].bins, self.axes[1].bins];
+        let nonzero = weight != 0.0;
+        let mut n = self.n_voted;
+        for (i0, i1) in cells {
+            if i0 < b0 && i1 < b1 {
+                let k = i0 * b1 + i1;
+                let old = self.votes[k];
+                self.votes[k] = old + weight;
+                if n == self.voted.len() {
+                    self.grow_voted();
+                }
+                self.voted[n] = k;
+                n += usize::from((old == 0.0) & nonzero);
+            }
+        }
+        self.n_voted = n;
+    }
+
+    /// Doubles the slots of the voted-cell list.
+    #[cold]
+    fn grow_voted(&mut self) {
+        self.voted.resize((2 * self.voted.len()).max(1024), 0);
     }
 
     /// Adds `weight` to the cell holding parameters `(v0, v1)`; returns false when outside.
@@ -217,32 +307,57 @@ impl HoughAccumulator {
     /// The peaks: cells with at least `min_votes` that beat every other cell in their
     /// suppression window (the window wraps on an angle axis; ties go to the lower index),
     /// strongest first, at most `max_peaks`.
+    ///
+    /// Only the voted cells are visited (a cell never voted holds 0 and cannot be a peak).
     pub fn peaks(&self, params: &HoughPeakParams) -> Vec<HoughPeak> {
         let [a0, a1] = self.axes;
         let [r0, r1] = params.suppression_radius.map(|r| r as isize);
+        // The voted cells with enough votes, gathered without branches (most have too few).
+        let voted = &self.voted[..self.n_voted];
+        let mut candidates = vec![0usize; voted.len()];
+        let mut count = 0;
+        for &flat in voted {
+            let v = self.votes[flat];
+            candidates[count] = flat;
+            count += usize::from((v >= params.min_votes) & (v > 0.0));
+        }
+        // The window offsets, nearest rings first: most cells that are not peaks lose to a
+        // close neighbour, and the order does not change the answer.
+        let mut window: Vec<(isize, isize)> =
+            (-r0..=r0).flat_map(|d0| (-r1..=r1).map(move |d1| (d0, d1))).filter(|&d| d != (0, 0)).collect();
+        window.sort_by_key(|&(d0, d1)| (d0.abs().max(d1.abs()), d0.abs() + d1.abs()));
+        let stride = a1.bins as isize;
+        let deltas: Vec<isize> = window.iter().map(|&(d0, d1)| d0 * stride + d1).collect();
+        let (n0, n1) = (a0.bins as isize, a1.bins as isize);
         let mut peaks = Vec::new();
-        for i0 in 0..a0.bins {
-            'cell: for i1 in 0..a1.bins {
-                let flat = i0 * a1.bins + i1;
-                let v = self.votes[flat];
-                if !(v >= params.min_votes && v > 0.0) {
-                    continue;
-                }
-                for d0 in -r0..=r0 {
-                    let Some(j0) = a0.offset(i0, d0) else { continue };
-                    for d1 in -r1..=r1 {
-                        let Some(j1) = a1.offset(i1, d1) else { continue };
+        for &flat in &candidates[..count] {
+            let v = self.votes[flat];
+            let (i0, i1) = (flat / a1.bins, flat % a1.bins);
+            let beats = |other: usize| {
+                let w = self.votes[other];
+                w > v || (w == v && other < flat)
+            };
+            let (s0, s1) = (i0 as isize, i1 as isize);
+            let interior = s0 >= r0 && s0 + r0 < n0 && s1 >= r1 && s1 + r1 < n1;
+            let beaten = if interior {
+                // The whole window is inside the grid: plain offsets of the flat index.
+                deltas.iter().any(|&d| beats((flat as isize + d) as usize))
+            } else {
+                window.iter().any(|&(d0, d1)| match (a0.offset(i0, d0), a1.offset(i1, d1)) {
+                    (Some(j0), Some(j1)) => {
                         let other = j0 * a1.bins + j1;
-                        let w = self.votes[other];
-                        if other != flat && (w > v || (w == v && other < flat)) {
-                            continue 'cell;
-                        }
+                        other != flat && beats(other)
                     }
-                }
+                    _ => false,
+                })
+            };
+            if !beaten {
                 peaks.push(HoughPeak { index: [i0, i1], value: [a0.center(i0), a1.center(i1)], votes: v });
             }
         }
         peaks.sort_by(|a, b| b.votes.total_cmp(&a.votes).then(a.index.cmp(&b.index)));
+        // A cell listed twice (voted, back to zero, voted again) is the same peak.
+        peaks.dedup_by_key(|p| p.index);
         peaks.truncate(params.max_peaks);
         peaks
     }

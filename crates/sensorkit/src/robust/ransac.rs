@@ -138,34 +138,23 @@ fn better(a: &Score, b: &Score, scoring: Scoring) -> bool {
     }
 }
 
-/// Draws `n` distinct indices below `len` into `out` (rejection sampling; `n` is small).
+/// Draws `n` distinct indices below `len` and appends them to `out` (repeats are redrawn; `n`
+/// is small).
+///
+/// Each index is `⌊u · len / 2³²⌋` for one 32-bit draw `u` (multiply-shift): one draw per
+/// index, no division. Its bias is below `len / 2³²` (under 1e-3 even for a million points),
+/// which RANSAC cannot notice. Beyond 2³² points the unbiased range draw is used.
 fn draw_sample<R: Rng + ?Sized>(rng: &mut R, len: usize, n: usize, out: &mut Vec<usize>) {
-    out.clear();
-    while out.len() < n {
-        let i = rng.random_range(0..len);
-        if !out.contains(&i) {
+    let start = out.len();
+    while out.len() - start < n {
+        let i = match u32::try_from(len) {
+            Ok(l) => ((u64::from(rng.next_u32()) * u64::from(l)) >> 32) as usize,
+            Err(_) => rng.random_range(0..len),
+        };
+        if !out[start..].contains(&i) {
             out.push(i);
         }
     }
-}
-
-/// Scores the non-degenerate hypotheses of a batch through [`Estimator::score_batch`].
-fn score_batch<E>(
-    est: &E,
-    models: &[Option<E::Model>],
-    points: &[E::Point],
-    params: &RansacParams,
-    beat: usize,
-) -> Vec<Option<Score>>
-where
-    E: Estimator + Sync,
-    E::Model: Send + Sync,
-    E::Point: Sync,
-{
-    let msac = params.scoring == Scoring::Msac;
-    let valid: Vec<E::Model> = models.iter().flatten().cloned().collect();
-    let mut scores = est.score_batch(&valid, points, params.threshold, msac, beat).into_iter();
-    models.iter().map(|m| m.as_ref().and_then(|_| scores.next())).collect()
 }
 
 /// Indices of the points within `threshold` of `model`.
@@ -226,25 +215,35 @@ where
     let mut degenerate = 0;
     let mut best: Option<(E::Model, Score)> = None;
     let mut stop = StopReason::MaxTrials;
-    let mut sample = Vec::with_capacity(n);
+    let msac = params.scoring == Scoring::Msac;
+    let mut samples = Vec::with_capacity(n * BATCH);
+    // Buffers reused by every batch: the non-degenerate hypotheses, and which trials had one.
+    let mut models: Vec<E::Model> = Vec::with_capacity(BATCH);
+    let mut fitted = [false; BATCH];
     'search: while trials < needed {
         let batch = BATCH.min(needed - trials);
-        let models: Vec<Option<E::Model>> = (0..batch)
-            .map(|_| {
-                draw_sample(rng, points.len(), n, &mut sample);
-                estimator.fit_minimal(points, &sample)
-            })
-            .collect();
+        // All samples of the batch first, then the fits, which are independent of each other.
+        samples.clear();
+        for _ in 0..batch {
+            draw_sample(rng, points.len(), n, &mut samples);
+        }
+        models.clear();
+        for (ok, sample) in fitted.iter_mut().zip(samples.chunks_exact(n)) {
+            let model = estimator.fit_minimal(points, sample);
+            *ok = model.is_some();
+            models.extend(model);
+        }
         // Under plain RANSAC a hypothesis only matters if it can beat the best so far.
         let beat = match (params.scoring, &best) {
             (Scoring::Ransac, Some((_, s))) => s.inliers + 1,
             _ => 0,
         };
-        let scores = score_batch(estimator, &models, points, params, beat);
-        for (model, score) in models.into_iter().zip(scores) {
+        let scores = estimator.score_batch(&models, points, params.threshold, msac, beat);
+        let mut scored = models.drain(..).zip(scores);
+        for &ok in &fitted[..batch] {
             trials += 1;
-            match (model, score) {
-                (Some(model), Some(score)) => {
+            match ok.then(|| scored.next()).flatten() {
+                Some((model, score)) => {
                     if best.as_ref().map_or(true, |(_, b)| better(&score, b, params.scoring)) {
                         best = Some((model, score));
                         if params.adaptive && params.consensus_threshold.is_none() {
@@ -253,7 +252,7 @@ where
                         }
                     }
                 }
-                _ => degenerate += 1,
+                None => degenerate += 1,
             }
             let best_inliers = best.as_ref().map_or(0, |(_, s)| s.inliers);
             if params.consensus_threshold.is_some_and(|th| best_inliers >= th) {
@@ -270,7 +269,6 @@ where
         return None;
     }
     let (mut model, mut score) = best?;
-    let msac = params.scoring == Scoring::Msac;
     let mut inliers = inlier_indices(estimator, &model, points, params.threshold);
     for _ in 0..params.refit_iterations {
         let Some(refit) = estimator.refit(points, &inliers) else { break };

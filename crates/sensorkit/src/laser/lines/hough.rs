@@ -12,8 +12,8 @@
 use super::fit::Moments;
 use super::prepare::{runs, Prepared};
 use super::LineExtractionParams;
-use crate::geometry::Line2;
 use crate::robust::{HoughAccumulator, HoughAxis, HoughPeakParams};
+use std::cell::RefCell;
 use std::f64::consts::PI;
 
 /// Hough line options.
@@ -51,6 +51,45 @@ impl Default for HoughLineParams {
     }
 }
 
+/// Running sums of a point set, `[n, Σx, Σy, Σx², Σy², Σxy]`; differences of prefix sums give
+/// the sums of any window.
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums([f64; 6]);
+
+impl Sums {
+    fn add(&mut self, x: f64, y: f64) {
+        let s = &mut self.0;
+        (s[0], s[1], s[2], s[3], s[4], s[5]) =
+            (s[0] + 1.0, s[1] + x, s[2] + y, s[3] + x * x, s[4] + y * y, s[5] + x * y);
+    }
+
+    fn minus(&self, earlier: &Sums) -> Sums {
+        Sums(std::array::from_fn(|k| self.0[k] - earlier.0[k]))
+    }
+
+    /// The direction α of the TLS normal, pointing away from the origin (ρ ≥ 0); `None` for
+    /// fewer than two points or an isotropic scatter. Half-angle formulas: one square root for
+    /// the eigenvalue gap, one `atan2`.
+    fn normal_direction(&self) -> Option<f64> {
+        let [n, sx, sy, sxx, syy, sxy] = self.0;
+        if n < 2.0 {
+            return None;
+        }
+        let (mx, my) = (sx / n, sy / n);
+        let (cxx, cyy, cxy) = (sxx - n * mx * mx, syy - n * my * my, sxy - n * mx * my);
+        let (num, den) = (-2.0 * cxy, cyy - cxx);
+        let gap = (num * num + den * den).sqrt();
+        if !(gap > 1e-12 * (cxx + cyy).max(1e-300)) || !gap.is_finite() {
+            return None;
+        }
+        let c2 = den / gap;
+        let c = (0.5 * (1.0 + c2)).max(0.0).sqrt();
+        let s = (0.5 * (1.0 - c2)).max(0.0).sqrt().copysign(if num == 0.0 { 1.0 } else { num });
+        let flip = if c * mx + s * my < 0.0 { -1.0 } else { 1.0 };
+        Some((flip * s).atan2(flip * c))
+    }
+}
+
 /// The local normal direction of each point: the TLS normal of its neighbours in the same
 /// cluster, at least `k` on each side and more until they span `span` metres (at most 8k), so
 /// that dense scans do not give normals made of noise. Windows come from prefix sums.
@@ -63,10 +102,10 @@ fn local_normals(prep: &Prepared, k: usize, span: f64) -> Vec<Option<f64>> {
             continue;
         }
         prefix.clear();
-        let mut m = Moments::default();
+        let mut m = Sums::default();
         prefix.push(m);
         for p in &pts[c.clone()] {
-            m.add(&p.point);
+            m.add(p.point.x, p.point.y);
             prefix.push(m);
         }
         for i in c.clone() {
@@ -76,7 +115,7 @@ fn local_normals(prep: &Prepared, k: usize, span: f64) -> Vec<Option<f64>> {
                 h *= 2;
                 (a, b) = (i.saturating_sub(h).max(c.start), (i + h + 1).min(c.end));
             }
-            out[i] = prefix[b - c.start].minus(&prefix[a - c.start]).line().map(|l| l.alpha);
+            out[i] = prefix[b - c.start].minus(&prefix[a - c.start]).normal_direction();
         }
     }
     out
@@ -98,27 +137,81 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
     else {
         return Vec::new();
     };
-    let mut acc = HoughAccumulator::new(rho_axis, alpha_axis);
-    let (cos, sin): (Vec<f64>, Vec<f64>) =
-        (0..alpha_bins).map(|j| alpha_axis.center(j).sin_cos()).map(|(s, c)| (c, s)).unzip();
+    // One workspace per thread, reused from scan to scan: `reset` clears only the cells the
+    // last scan voted, instead of allocating and zeroing the whole grid for every scan.
+    WORKSPACE.with(|cell| {
+        let mut slot = cell.borrow_mut();
+        let ws = slot.get_or_insert_with(|| Workspace {
+            acc: HoughAccumulator::new(rho_axis, alpha_axis),
+            cos: Vec::new(),
+            sin: Vec::new(),
+        });
+        ws.reset(rho_axis, alpha_axis);
+        vote_and_extract(prep, params, ws)
+    })
+}
+
+/// The reusable state of [`candidates`]: the accumulator and the cos/sin of the α cell centres,
+/// stored twice over (`cos[j + bins] = cos[j]`) so that a window of α cells that wraps around
+/// the turn is one contiguous slice.
+struct Workspace {
+    acc: HoughAccumulator,
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+}
+
+impl Workspace {
+    /// Clears the votes and shapes the grid; recomputes the tables when the α axis changed.
+    fn reset(&mut self, rho_axis: HoughAxis, alpha_axis: HoughAxis) {
+        let same_alpha = self.acc.axes[1] == alpha_axis && self.cos.len() == 2 * alpha_axis.bins;
+        self.acc.reset(rho_axis, alpha_axis);
+        if !same_alpha {
+            (self.cos, self.sin) = (0..2 * alpha_axis.bins)
+                .map(|j| alpha_axis.center(j % alpha_axis.bins).sin_cos())
+                .map(|(s, c)| (c, s))
+                .unzip();
+        }
+    }
+}
+
+thread_local! {
+    /// The workspace of [`candidates`] on this thread.
+    static WORKSPACE: RefCell<Option<Workspace>> = const { RefCell::new(None) };
+}
+
+/// Votes every point into the workspace's accumulator (already shaped and cleared), then turns
+/// the peaks into candidate point sets.
+fn vote_and_extract(prep: &Prepared, params: &LineExtractionParams, ws: &mut Workspace) -> Vec<Vec<usize>> {
+    let h = &params.hough;
+    let min_points = params.min_points.max(2);
+    let pts = &prep.points;
+    let Workspace { acc, cos, sin } = ws;
+    let [_, alpha_axis] = acc.axes;
+    let alpha_bins = alpha_axis.bins;
     let normals = local_normals(prep, h.normal_neighbours, h.normal_span);
     let window = (h.vote_window / alpha_axis.width()).ceil() as isize;
+    let full = (2 * window as usize + 1) >= alpha_bins;
+    let mut rhos: Vec<f64> = Vec::with_capacity(alpha_bins);
     for (p, normal) in pts.iter().zip(&normals) {
         let (x, y) = (p.point.x, p.point.y);
-        let mut vote = |j: usize| {
-            let rho = x * cos[j] + y * sin[j];
-            if rho >= 0.0 {
-                acc.add((rho / h.rho_resolution) as usize, j, 1.0);
-            }
+        // The α cells a point votes in: centre − window ..= centre + window, wrapped around
+        // the turn, or all of them without a local normal.
+        // The cell of the normal direction: `atan2` gives α in [−π, π], so no wrapping is
+        // needed beyond folding α = π onto the first cell.
+        let centre = normal.map(|a| (((a - alpha_axis.min) / alpha_axis.width()) as u32 as usize) % alpha_bins);
+        let (first, count) = match centre {
+            Some(centre) if !full => ((centre + alpha_bins - window as usize) % alpha_bins, 2 * window as usize + 1),
+            _ => (0, alpha_bins),
         };
-        match normal.and_then(|a| alpha_axis.bin(a)) {
-            Some(centre) if (2 * window as usize + 1) < alpha_bins => {
-                for d in -window..=window {
-                    vote((centre as isize + d).rem_euclid(alpha_bins as isize) as usize);
-                }
-            }
-            _ => (0..alpha_bins).for_each(&mut vote),
-        }
+        // ρ of every cell first (a loop that vectorises), then the votes.
+        rhos.clear();
+        rhos.extend(cos[first..first + count].iter().zip(&sin[first..first + count]).map(|(c, s)| x * c + y * s));
+        let cells = rhos.iter().enumerate().filter(|(_, &rho)| rho >= 0.0).map(|(t, &rho)| {
+            let j = first + t;
+            // ρ < 2²⁰ cells (the axis is capped there), so u32 holds every cell index.
+            ((rho / h.rho_resolution) as u32 as usize, if j >= alpha_bins { j - alpha_bins } else { j })
+        });
+        acc.add_cells(cells, 1.0);
     }
     let peaks = acc.peaks(&HoughPeakParams {
         min_votes: min_points as f64,
@@ -126,25 +219,42 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
         max_peaks: h.max_peaks,
     });
     let thr = params.ransac.threshold_fraction * prep.threshold;
-    let mut free = vec![true; pts.len()];
+    let (xs, ys): (Vec<f64>, Vec<f64>) = pts.iter().map(|p| (p.point.x, p.point.y)).unzip();
+    // The points not yet assigned, in order; compacted whenever a peak takes some.
+    let mut free: Vec<usize> = (0..pts.len()).collect();
+    let mut taken = vec![false; pts.len()];
+    let mut support = vec![0usize; pts.len()];
     let mut out = Vec::new();
     for peak in peaks {
-        let mut line = Line2 { rho: peak.value[0], alpha: peak.value[1] };
-        let mut support: Vec<usize> = Vec::new();
+        // The line as (cos α, sin α, ρ): the distance of a point is then `x c + y s − ρ`.
+        let (s, c) = peak.value[1].sin_cos();
+        let mut line = (c, s, peak.value[0]);
+        let mut len = 0;
         for _ in 0..2 {
-            support = (0..pts.len()).filter(|&i| free[i] && line.signed_distance(&pts[i].point).abs() <= thr).collect();
+            let (c, s, rho) = line;
+            // The free points within the threshold, gathered without branches.
+            len = 0;
+            for &i in &free {
+                support[len] = i;
+                len += usize::from((xs[i] * c + ys[i] * s - rho).abs() <= thr);
+            }
             let mut m = Moments::default();
-            support.iter().for_each(|&i| m.add(&pts[i].point));
-            match m.line() {
-                Some(l) => line = l,
+            support[..len].iter().for_each(|&i| m.add(&pts[i].point));
+            match m.normal() {
+                Some(normal) => line = normal,
                 None => break,
             }
         }
-        for run in runs(prep, &support, params.max_skipped) {
+        let mut took = false;
+        for run in runs(prep, &support[..len], params.max_skipped) {
             if run.len() >= min_points {
-                run.iter().for_each(|&i| free[i] = false);
+                run.iter().for_each(|&i| taken[i] = true);
+                took = true;
                 out.push(run);
             }
+        }
+        if took {
+            free.retain(|&i| !taken[i]);
         }
     }
     out

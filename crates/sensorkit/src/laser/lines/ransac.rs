@@ -48,6 +48,10 @@ impl RansacLineParams {
     }
 }
 
+/// Points scored per step of the counting kernel; after each step, hypotheses that can no
+/// longer win are dropped.
+const CHUNK: usize = 64;
+
 /// A line as a unit normal and offset, `n·p = d`: hypotheses need no trigonometry.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct NormalLine {
@@ -56,13 +60,51 @@ struct NormalLine {
     d: f64,
 }
 
-/// The scan-line estimator of the engine: two-point hypotheses as normals (no trigonometry), a
-/// TLS refit from moments, and a branch-free counting kernel that counts exactly the points with
-/// `|n·p − d| ≤ threshold`, as the contract requires.
-#[derive(Debug, Clone, Copy, Default)]
-struct ScanLineEstimator;
+impl NormalLine {
+    /// `(nx, ny, d)` in f32, the precision of the counting kernel.
+    fn coefficients(&self) -> [f32; 3] {
+        [self.nx as f32, self.ny as f32, self.d as f32]
+    }
+}
 
-impl Estimator for ScanLineEstimator {
+/// The residual `n·p − d` in f32, in the operation order of the kernel.
+fn residual32(c: &[f32; 3], x: f32, y: f32) -> f32 {
+    c[0] * x + c[1] * y - c[2]
+}
+
+/// The largest f32 not above `t`, so that for any f32 `r`: `r ≤ t` ⇔ `r ≤ threshold32(t)`.
+fn threshold32(t: f64) -> f32 {
+    let t32 = t as f32;
+    if f64::from(t32) > t && t32 > 0.0 {
+        f32::from_bits(t32.to_bits() - 1)
+    } else {
+        t32
+    }
+}
+
+/// Number of points `(xs[i], ys[i])` with `|residual32| ≤ t`; branch-free, so it vectorises.
+fn count_within(xs: &[f32], ys: &[f32], c: &[f32; 3], t: f32) -> usize {
+    let mut count = 0u32;
+    for (&x, &y) in xs.iter().zip(ys) {
+        count += u32::from(residual32(c, x, y).abs() <= t);
+    }
+    count as usize
+}
+
+/// The scan-line estimator of the engine: two-point hypotheses as normals (no trigonometry), a
+/// TLS refit from moments, and a counting kernel over the f32 coordinates `xs`, `ys`, which
+/// mirror the points handed to the engine (structure of arrays, built once per round).
+///
+/// The residual is evaluated in f32, by the kernel and by [`Estimator::residual`] alike, so the
+/// kernel counts exactly the points with `|residual| ≤ threshold`, as the contract requires
+/// (f32 resolves 1 µm at 8 m, far below the centimetre threshold).
+#[derive(Debug, Clone, Copy)]
+struct ScanLineEstimator<'a> {
+    xs: &'a [f32],
+    ys: &'a [f32],
+}
+
+impl Estimator for ScanLineEstimator<'_> {
     type Point = Point2;
     type Model = NormalLine;
 
@@ -73,7 +115,7 @@ impl Estimator for ScanLineEstimator {
     fn fit_minimal(&self, points: &[Point2], sample: &[usize]) -> Option<NormalLine> {
         let (a, b) = (points[sample[0]], points[sample[1]]);
         let (ex, ey) = (b.x - a.x, b.y - a.y);
-        let len = ex.hypot(ey);
+        let len = (ex * ex + ey * ey).sqrt();
         if !(len > 1e-12 && len.is_finite()) {
             return None;
         }
@@ -82,7 +124,7 @@ impl Estimator for ScanLineEstimator {
     }
 
     fn residual(&self, model: &NormalLine, point: &Point2) -> f64 {
-        model.nx * point.x + model.ny * point.y - model.d
+        f64::from(residual32(&model.coefficients(), point.x as f32, point.y as f32))
     }
 
     fn refit(&self, points: &[Point2], inliers: &[usize]) -> Option<NormalLine> {
@@ -91,25 +133,43 @@ impl Estimator for ScanLineEstimator {
         m.normal().map(|(nx, ny, d)| NormalLine { nx, ny, d })
     }
 
-    fn score(&self, model: &NormalLine, points: &[Point2], threshold: f64, msac: bool) -> Score {
-        let t2 = threshold * threshold;
-        let (nx, ny, d) = (model.nx, model.ny, model.d);
-        if msac {
-            let cost = points.iter().map(|p| (nx * p.x + ny * p.y - d).powi(2).min(t2)).sum();
-            let inliers = points.iter().filter(|p| (nx * p.x + ny * p.y - d).abs() <= threshold).count();
-            return Score { inliers, cost };
+    fn score_batch(
+        &self,
+        models: &[NormalLine],
+        points: &[Point2],
+        threshold: f64,
+        msac: bool,
+        beat: usize,
+    ) -> Vec<Score> {
+        let (xs, ys) = (self.xs, self.ys);
+        let n = points.len();
+        if msac || xs.len() != n || ys.len() != n {
+            return models.iter().map(|m| self.score(m, points, threshold, msac)).collect();
         }
-        // Four independent counters so that the loop vectorises.
-        let mut counts = [0u64; 4];
-        let chunks = points.chunks_exact(4);
-        let rest = chunks.remainder();
-        for c in chunks {
-            for (k, p) in c.iter().enumerate() {
-                counts[k] += u64::from((nx * p.x + ny * p.y - d).abs() <= threshold);
-            }
-        }
-        let tail = rest.iter().filter(|p| (nx * p.x + ny * p.y - d).abs() <= threshold).count();
-        Score { inliers: counts.iter().sum::<u64>() as usize + tail, cost: 0.0 }
+        let t = threshold32(threshold);
+        // The count a hypothesis must reach to matter: `beat`, or one more than the best fully
+        // counted hypothesis of this batch (ties keep the earlier one).
+        let mut need = beat;
+        models
+            .iter()
+            .map(|m| {
+                let c = m.coefficients();
+                let mut count = 0;
+                let mut start = 0;
+                while start < n {
+                    let end = (start + CHUNK).min(n);
+                    count += count_within(&xs[start..end], &ys[start..end], &c, t);
+                    start = end;
+                    if count + (n - end) < need {
+                        break; // abandoned: cannot win; its count stays below `need`
+                    }
+                }
+                if beat > 0 && start == n && count >= need {
+                    need = count + 1;
+                }
+                Score { inliers: count, cost: 0.0 }
+            })
+            .collect()
     }
 }
 
@@ -127,22 +187,38 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
         ..Default::default()
     };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(p.seed);
+    // The pool of points not yet taken, as positions in `prep.points`, their coordinates, and
+    // their f32 coordinates for the kernel; compacted in place after each round.
     let mut pool: Vec<usize> = (0..prep.points.len()).collect();
+    let mut sub: Vec<Point2> = prep.points.iter().map(|q| q.point).collect();
+    let mut xs: Vec<f32> = sub.iter().map(|q| q.x as f32).collect();
+    let mut ys: Vec<f32> = sub.iter().map(|q| q.y as f32).collect();
+    let mut mark = vec![false; prep.points.len()];
     let mut out = Vec::new();
-    let mut sub: Vec<Point2> = Vec::with_capacity(pool.len());
     while pool.len() >= min_points {
-        sub.clear();
-        sub.extend(pool.iter().map(|&i| prep.points[i].point));
-        let Some(fit) = ransac(&sub, &ScanLineEstimator, &engine, &mut rng) else { break };
+        let estimator = ScanLineEstimator { xs: &xs, ys: &ys };
+        let Some(fit) = ransac(&sub, &estimator, &engine, &mut rng) else { break };
         let inliers: Vec<usize> = fit.inliers.iter().map(|&k| pool[k]).collect();
         let (long, _short): (Vec<Vec<usize>>, Vec<Vec<usize>>) =
             runs(prep, &inliers, params.max_skipped).into_iter().partition(|r| r.len() >= min_points);
         // Without any run long enough the line is clutter: its inliers leave the pool so that
         // the rounds progress; otherwise only the accepted runs leave it.
-        let taken: Vec<usize> = if long.is_empty() { inliers } else { long.iter().flatten().copied().collect() };
-        let mut mark = vec![false; prep.points.len()];
-        taken.iter().for_each(|&i| mark[i] = true);
-        pool.retain(|&i| !mark[i]);
+        if long.is_empty() {
+            inliers.iter().for_each(|&i| mark[i] = true);
+        } else {
+            long.iter().flatten().for_each(|&i| mark[i] = true);
+        }
+        let mut keep = 0;
+        for k in 0..pool.len() {
+            if !mark[pool[k]] {
+                (pool[keep], sub[keep], xs[keep], ys[keep]) = (pool[k], sub[k], xs[k], ys[k]);
+                keep += 1;
+            }
+        }
+        pool.truncate(keep);
+        sub.truncate(keep);
+        xs.truncate(keep);
+        ys.truncate(keep);
         out.extend(long);
     }
     out
