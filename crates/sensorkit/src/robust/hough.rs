@@ -367,6 +367,74 @@ impl HoughAccumulator {
 mod tests {
     use super::*;
 
+    /// The peaks by the definition, over every cell of the grid.
+    fn peaks_by_full_scan(acc: &HoughAccumulator, params: &HoughPeakParams) -> Vec<HoughPeak> {
+        let [a0, a1] = acc.axes;
+        let [r0, r1] = params.suppression_radius.map(|r| r as isize);
+        let mut peaks = Vec::new();
+        for i0 in 0..a0.bins {
+            for i1 in 0..a1.bins {
+                let (flat, v) = (i0 * a1.bins + i1, acc.get(i0, i1));
+                if !(v >= params.min_votes && v > 0.0) {
+                    continue;
+                }
+                let beaten = (-r0..=r0).any(|d0| {
+                    (-r1..=r1).any(|d1| match (a0.offset(i0, d0), a1.offset(i1, d1)) {
+                        (Some(j0), Some(j1)) => {
+                            let (other, w) = (j0 * a1.bins + j1, acc.get(j0, j1));
+                            other != flat && (w > v || (w == v && other < flat))
+                        }
+                        _ => false,
+                    })
+                });
+                if !beaten {
+                    peaks.push(HoughPeak { index: [i0, i1], value: [a0.center(i0), a1.center(i1)], votes: v });
+                }
+            }
+        }
+        peaks.sort_by(|a, b| b.votes.total_cmp(&a.votes).then(a.index.cmp(&b.index)));
+        peaks.truncate(params.max_peaks);
+        peaks
+    }
+
+    #[test]
+    fn reused_accumulator_finds_the_peaks_of_a_full_scan_after_votes_are_removed() {
+        // Three lines of points (one across the α = ±π seam), voted, partly unvoted to zero,
+        // re-voted, then the accumulator is reset and reshaped for another set.
+        let rho_axis = HoughAxis::linear(0.0, 4.0, 80).unwrap();
+        let mut acc = HoughAccumulator::new(rho_axis, HoughAxis::angle(90).unwrap());
+        let line = |rho: f64, alpha: f64, n: usize| -> Vec<Point2> {
+            let (c, s) = (alpha.cos(), alpha.sin());
+            (0..n)
+                .map(|i| Point2::new(rho * c - s * (i as f64 * 0.07 - 1.0), rho * s + c * (i as f64 * 0.07 - 1.0)))
+                .collect()
+        };
+        let mut pts = line(2.0, PI - 0.01, 25);
+        pts.extend(line(1.0, 0.3, 18));
+        pts.extend(line(3.0, -1.2, 30));
+        let params = HoughPeakParams { min_votes: 5.0, suppression_radius: [3, 2], max_peaks: 10 };
+        acc.vote_all(&pts, &PointLineVote);
+        assert_eq!(acc.peaks(&params), peaks_by_full_scan(&acc, &params));
+        // Remove the votes of the second line: its cells go back to zero, then vote it again.
+        let unvote =
+            |p: &Point2, a: &mut HoughAccumulator| a.vote_curve(None, -1.0, |al| p.x * al.cos() + p.y * al.sin());
+        acc.vote_all(&pts[25..43], &unvote);
+        let without = acc.peaks(&params);
+        assert_eq!(without, peaks_by_full_scan(&acc, &params));
+        acc.vote_all(&pts[25..43], &PointLineVote);
+        let peaks = acc.peaks(&params);
+        assert_eq!(peaks, peaks_by_full_scan(&acc, &params));
+        assert!(peaks.len() > without.len() && peaks.len() >= 3, "{peaks:?}");
+        // Reset and reshape: no trace of the old votes.
+        acc.reset(HoughAxis::linear(0.0, 5.0, 100).unwrap(), HoughAxis::angle(120).unwrap());
+        assert!(acc.votes().iter().all(|&v| v == 0.0) && acc.peaks(&params).is_empty());
+        let cells: Vec<(usize, usize)> = (0..40).map(|k| (50 + k % 3, 7)).collect();
+        acc.add_cells(cells.iter().copied(), 1.0);
+        let peaks = acc.peaks(&params);
+        assert_eq!(peaks, peaks_by_full_scan(&acc, &params));
+        assert_eq!((peaks.len(), peaks[0].index, peaks[0].votes), (1, [50, 7], 14.0));
+    }
+
     #[test]
     fn angle_axis_bins_wrap_at_plus_and_minus_pi() {
         let axis = HoughAxis::angle(36).unwrap();

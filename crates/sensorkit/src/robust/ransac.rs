@@ -140,17 +140,10 @@ fn better(a: &Score, b: &Score, scoring: Scoring) -> bool {
 
 /// Draws `n` distinct indices below `len` and appends them to `out` (repeats are redrawn; `n`
 /// is small).
-///
-/// Each index is `⌊u · len / 2³²⌋` for one 32-bit draw `u` (multiply-shift): one draw per
-/// index, no division. Its bias is below `len / 2³²` (under 1e-3 even for a million points),
-/// which RANSAC cannot notice. Beyond 2³² points the unbiased range draw is used.
 fn draw_sample<R: Rng + ?Sized>(rng: &mut R, len: usize, n: usize, out: &mut Vec<usize>) {
     let start = out.len();
     while out.len() - start < n {
-        let i = match u32::try_from(len) {
-            Ok(l) => ((u64::from(rng.next_u32()) * u64::from(l)) >> 32) as usize,
-            Err(_) => rng.random_range(0..len),
-        };
+        let i = rng.random_range(0..len);
         if !out[start..].contains(&i) {
             out.push(i);
         }

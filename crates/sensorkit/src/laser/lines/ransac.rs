@@ -223,3 +223,61 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::Rng;
+
+    #[test]
+    fn kernel_counts_exactly_what_the_residual_says_and_abandons_only_losers() {
+        // Seed 3 (also checked by hand with seeds 0..20): 203 points, a third of them on
+        // y = 0.5 x + 1 with 1 cm noise (boundary cases), the rest uniform in a 10 m box.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let points: Vec<Point2> = (0..203)
+            .map(|i| {
+                let x: f64 = rng.random_range(-5.0..5.0);
+                let y = if i % 3 == 0 {
+                    0.5 * x + 1.0 + rng.random_range(-0.01..0.01)
+                } else {
+                    rng.random_range(-5.0..5.0)
+                };
+                Point2::new(x, y)
+            })
+            .collect();
+        let xs: Vec<f32> = points.iter().map(|p| p.x as f32).collect();
+        let ys: Vec<f32> = points.iter().map(|p| p.y as f32).collect();
+        let est = ScanLineEstimator { xs: &xs, ys: &ys };
+        // Every fourth hypothesis through two points of the line, the others through two others.
+        let pairs = (0..16).map(|k: usize| if k % 4 == 0 { [3 * k, 3 * k + 30] } else { [3 * k + 1, 5 * k + 50] });
+        let models: Vec<NormalLine> = pairs.filter_map(|pair| est.fit_minimal(&points, &pair)).collect();
+        assert_eq!(models.len(), 16);
+        let t = 0.006;
+        let exact: Vec<usize> =
+            models.iter().map(|m| points.iter().filter(|p| est.residual(m, p).abs() <= t).count()).collect();
+        let full: Vec<usize> = est.score_batch(&models, &points, t, false, 0).iter().map(|s| s.inliers).collect();
+        assert_eq!(full, exact);
+        assert!(exact.iter().any(|&c| c > 30), "some hypothesis lies on the line: {exact:?}");
+        // With a count to beat, a hypothesis is exact or below what it needed to win; the winner
+        // (first with the most inliers) and its count are unchanged.
+        for beat in [1, 10, 40, 200] {
+            let scores: Vec<usize> =
+                est.score_batch(&models, &points, t, false, beat).iter().map(|s| s.inliers).collect();
+            let mut need = beat;
+            for (k, (&s, &e)) in scores.iter().zip(&exact).enumerate() {
+                assert!(s == e || (s < need && e < need), "beat {beat}, model {k}: {s} vs {e}");
+                if e >= need {
+                    need = e + 1;
+                }
+            }
+            let winner = |c: &[usize]| {
+                (0..c.len()).fold(None, |b: Option<usize>, k| match b {
+                    Some(j) if c[j] >= c[k] => Some(j),
+                    _ if c[k] >= beat => Some(k),
+                    _ => b,
+                })
+            };
+            assert_eq!(winner(&scores), winner(&exact), "beat {beat}");
+        }
+    }
+}
