@@ -192,6 +192,9 @@ fn vote_and_extract(prep: &Prepared, params: &LineExtractionParams, ws: &mut Wor
     let window = (h.vote_window / alpha_axis.width()).ceil() as isize;
     let full = (2 * window as usize + 1) >= alpha_bins;
     let mut rhos: Vec<f64> = Vec::with_capacity(alpha_bins);
+    // ρ cells per metre: a product instead of a quotient per vote (they can differ only when ρ
+    // lies within a rounding error of a cell edge, where either cell is right).
+    let per_cell = 1.0 / h.rho_resolution;
     for (p, normal) in pts.iter().zip(&normals) {
         let (x, y) = (p.point.x, p.point.y);
         // The α cells a point votes in: centre − window ..= centre + window, wrapped around
@@ -209,7 +212,7 @@ fn vote_and_extract(prep: &Prepared, params: &LineExtractionParams, ws: &mut Wor
         let cells = rhos.iter().enumerate().filter(|(_, &rho)| rho >= 0.0).map(|(t, &rho)| {
             let j = first + t;
             // ρ < 2²⁰ cells (the axis is capped there), so u32 holds every cell index.
-            ((rho / h.rho_resolution) as u32 as usize, if j >= alpha_bins { j - alpha_bins } else { j })
+            ((rho * per_cell) as u32 as usize, if j >= alpha_bins { j - alpha_bins } else { j })
         });
         acc.add_cells(cells, 1.0);
     }
