@@ -138,12 +138,23 @@ fn better(a: &Score, b: &Score, scoring: Scoring) -> bool {
     }
 }
 
+/// Below this many points an index is drawn by multiply-shift (see [`draw_sample`]).
+const FAST_DRAW_LIMIT: usize = 1 << 16;
+
 /// Draws `n` distinct indices below `len` and appends them to `out` (repeats are redrawn; `n`
 /// is small).
+///
+/// Below [`FAST_DRAW_LIMIT`] points each index is `⌊u · len / 2³²⌋` for one 32-bit draw `u`
+/// (multiply-shift: one draw, no rejection), whose bias, below `len / 2³² < 2⁻¹⁶` relative, no
+/// RANSAC can notice; larger sets use the unbiased range draw.
 fn draw_sample<R: Rng + ?Sized>(rng: &mut R, len: usize, n: usize, out: &mut Vec<usize>) {
     let start = out.len();
     while out.len() - start < n {
-        let i = rng.random_range(0..len);
+        let i = if len < FAST_DRAW_LIMIT {
+            ((u64::from(rng.next_u32()) * len as u64) >> 32) as usize
+        } else {
+            rng.random_range(0..len)
+        };
         if !out[start..].contains(&i) {
             out.push(i);
         }
