@@ -4,9 +4,11 @@
 //! read ([`HoughAccumulator::votes`]) and plotted. It also keeps the list of the cells that
 //! were voted, so that finding peaks and clearing the grid cost in proportion to the votes,
 //! not to the size of the grid; [`HoughAccumulator::reset`] makes one accumulator reusable
-//! from scan to scan without allocating or zeroing the whole grid again. What votes where is the caller's
-//! [`VotingRule`]: a laser point votes along `ρ = x cos α + y sin α`, a sonar return votes over
-//! the arc of its beam, an edge pixel votes in a narrow band of α around its gradient.
+//! from scan to scan without allocating or zeroing the whole grid again.
+//!
+//! What votes where is the caller's [`VotingRule`]: a laser point votes along
+//! `ρ = x cos α + y sin α`, a sonar return votes over the arc of its beam, an edge pixel votes
+//! in a narrow band of α around its gradient.
 
 use crate::angle::{angle_diff, wrap_angle};
 use crate::error::{Error, Result};
