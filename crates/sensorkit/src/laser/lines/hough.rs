@@ -197,11 +197,11 @@ fn vote_and_extract(prep: &Prepared, params: &LineExtractionParams, ws: &mut Wor
     let per_cell = 1.0 / h.rho_resolution;
     for (p, normal) in pts.iter().zip(&normals) {
         let (x, y) = (p.point.x, p.point.y);
-        // The α cells a point votes in: centre − window ..= centre + window, wrapped around
-        // the turn, or all of them without a local normal.
         // The cell of the normal direction: `atan2` gives α in [−π, π], so no wrapping is
         // needed beyond folding α = π onto the first cell.
         let centre = normal.map(|a| (((a - alpha_axis.min) / alpha_axis.width()) as u32 as usize) % alpha_bins);
+        // The α cells a point votes in: centre − window ..= centre + window, wrapped around
+        // the turn (the tables hold two turns), or all of them without a local normal.
         let (first, count) = match centre {
             Some(centre) if !full => ((centre + alpha_bins - window as usize) % alpha_bins, 2 * window as usize + 1),
             _ => (0, alpha_bins),
