@@ -163,7 +163,7 @@ fn localize_estimates_the_range_scale_and_sigma_of_a_range_only_log() {
     let log_path = dir.join("log.jsonl");
     std::fs::write(&log_path, log).unwrap();
     let out = dir.join("out");
-    let run = |scale: &str| {
+    let localize_with = |option: &str, value: &str| {
         sensorkit(&[
             "localize",
             log_path.to_str().unwrap(),
@@ -171,10 +171,11 @@ fn localize_estimates_the_range_scale_and_sigma_of_a_range_only_log() {
             map.to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
-            "--range-scale",
-            scale,
+            option,
+            value,
         ])
     };
+    let run = |scale: &str| localize_with("--range-scale", scale);
     for (arg, scale, source) in [("auto", 1.05, "estimated"), ("none", 1.0, "none"), ("1.02", 1.02, "given")] {
         let o = run(arg);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -189,18 +190,7 @@ fn localize_estimates_the_range_scale_and_sigma_of_a_range_only_log() {
     }
     // The range σ: estimated with the scale by default (the scaled ranges are exact here, so the
     // search ends at its lower bound, 0.01 m), or given, or the records' own (0.05, reported null).
-    let run_sigma = |sigma: &str| {
-        sensorkit(&[
-            "localize",
-            log_path.to_str().unwrap(),
-            "--map",
-            map.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--range-sigma",
-            sigma,
-        ])
-    };
+    let run_sigma = |sigma: &str| localize_with("--range-sigma", sigma);
     for (arg, sigma, source) in [("auto", Some(0.01), "estimated"), ("none", None, "none"), ("0.2", Some(0.2), "given")]
     {
         let o = run_sigma(arg);

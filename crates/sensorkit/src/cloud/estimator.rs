@@ -32,16 +32,6 @@ fn residual32(c: &[f32; 4], x: f32, y: f32, z: f32) -> f32 {
     c[0] * x + c[1] * y + c[2] * z + c[3]
 }
 
-/// The largest f32 not above `t`, so that for any f32 `r`: `r ≤ t` ⇔ `r ≤ threshold32(t)`.
-fn threshold32(t: f64) -> f32 {
-    let t32 = t as f32;
-    if f64::from(t32) > t && t32 > 0.0 {
-        f32::from_bits(t32.to_bits() - 1)
-    } else {
-        t32
-    }
-}
-
 /// Scores every hypothesis on one block of points (already transposed).
 fn score_block(xs: &[f32], ys: &[f32], zs: &[f32], coefs: &[[f32; 4]], t: f32, msac: bool, out: &mut [(usize, f64)]) {
     let n = xs.len();
@@ -131,7 +121,7 @@ impl Estimator for CloudPlaneEstimator {
         beat: usize,
     ) -> Vec<Score> {
         let coefs: Vec<[f32; 4]> = models.iter().map(coefficients).collect();
-        let t = threshold32(threshold);
+        let t = crate::robust::threshold32(threshold);
         let mut scores = vec![Score::default(); models.len()];
         #[cfg(feature = "parallel")]
         {
@@ -229,6 +219,7 @@ mod tests {
         for (e, b) in exact.iter().zip(&bounded) {
             assert!(if e.inliers >= beat { b.inliers == e.inliers } else { b.inliers < beat }, "{e:?} {b:?}");
         }
-        assert!(f64::from(threshold32(0.01)) <= 0.01 && f64::from(threshold32(0.01) * 1.000_001) > 0.01);
+        let t = crate::robust::threshold32(0.01);
+        assert!(f64::from(t) <= 0.01 && f64::from(t * 1.000_001) > 0.01);
     }
 }

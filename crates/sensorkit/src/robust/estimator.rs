@@ -94,3 +94,14 @@ pub trait Estimator {
         }
     }
 }
+
+/// For f32 inlier kernels: the largest f32 not above `t`, so that for any f32 `r`:
+/// `r ≤ t` ⇔ `r ≤ threshold32(t)`.
+pub(crate) fn threshold32(t: f64) -> f32 {
+    let t32 = t as f32;
+    if f64::from(t32) > t && t32 > 0.0 {
+        f32::from_bits(t32.to_bits() - 1)
+    } else {
+        t32
+    }
+}

@@ -21,6 +21,7 @@ mod plane;
 mod ransac;
 
 pub use circle::{fit_circle, Circle2, CircleEstimator};
+pub(crate) use estimator::threshold32;
 pub use estimator::{Estimator, Score};
 pub use hough::{HoughAccumulator, HoughAxis, HoughPeak, HoughPeakParams, PointLineVote, VotingRule};
 pub use line::{fit_line_tls, LineEstimator};

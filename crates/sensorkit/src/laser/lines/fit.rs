@@ -99,18 +99,8 @@ impl Moments {
     /// normal that is never small; `n = v / |v|`, `c = v·Σp / (N |v|)`.
     #[inline]
     pub(crate) fn tls(&self) -> Option<TlsLine> {
-        if self.n < 2.0 {
-            return None;
-        }
+        let (cxx, cyy, num, den, h) = self.scaled_moments()?;
         let n = self.n;
-        let cxx = n * self.sxx - self.sx * self.sx;
-        let cyy = n * self.syy - self.sy * self.sy;
-        let cxy = n * self.sxy - self.sx * self.sy;
-        let (num, den) = (-2.0 * cxy, cyy - cxx);
-        let h = (num * num + den * den).sqrt();
-        if !has_direction(cxx, cyy, h) {
-            return None;
-        }
         let (vx, vy) = if den >= 0.0 {
             (h + den, num)
         } else if num < 0.0 {
@@ -132,6 +122,22 @@ impl Moments {
         })
     }
 
+    /// The moments scaled by N, `(S_xx, S_yy, num, den, h)` of [`Moments::tls`], or `None` with fewer
+    /// than 2 points or without a direction (all points the same).
+    #[inline]
+    fn scaled_moments(&self) -> Option<(f64, f64, f64, f64, f64)> {
+        if self.n < 2.0 {
+            return None;
+        }
+        let n = self.n;
+        let cxx = n * self.sxx - self.sx * self.sx;
+        let cyy = n * self.syy - self.sy * self.sy;
+        let cxy = n * self.sxy - self.sx * self.sy;
+        let (num, den) = (-2.0 * cxy, cyy - cxx);
+        let h = (num * num + den * den).sqrt();
+        has_direction(cxx, cyy, h).then_some((cxx, cyy, num, den, h))
+    }
+
     /// The centroid and the central second moments `(mx, my, cxx, cyy, cxy)`; needs `n > 0`.
     #[inline]
     pub(crate) fn central(&self) -> (f64, f64, f64, f64, f64) {
@@ -151,18 +157,8 @@ impl Moments {
     /// ```
     #[inline]
     pub(crate) fn distance_test(&self) -> Option<impl Fn(&Point2, f64) -> bool> {
-        if self.n < 2.0 {
-            return None;
-        }
+        let (_, _, num, den, h) = self.scaled_moments()?;
         let n = self.n;
-        let cxx = n * self.sxx - self.sx * self.sx;
-        let cyy = n * self.syy - self.sy * self.sy;
-        let cxy = n * self.sxy - self.sx * self.sy;
-        let (num, den) = (-2.0 * cxy, cyy - cxx);
-        let h = (num * num + den * den).sqrt();
-        if !has_direction(cxx, cyy, h) {
-            return None;
-        }
         let (vx, vy) = if den >= 0.0 { (h + den, num) } else { (num, h - den) };
         let scale = n * n * (vx * vx + vy * vy);
         let (sx, sy) = (self.sx, self.sy);
@@ -501,19 +497,24 @@ mod tests {
         assert!(jacobians_agree(&cov, &expected, 1e-15, 1e-6), "{cov}\n{expected}");
     }
 
+    /// 9 points along a 1.6 m wall through (3, −1) in direction `tilt`, off it by ±4 mm, and their moments.
+    fn tilted_wall(tilt: f64) -> (Vec<Point2>, Moments) {
+        let (dx, dy) = (tilt.cos(), tilt.sin());
+        let points: Vec<Point2> = (0..9)
+            .map(|i| {
+                let (s, e) = (i as f64 * 0.2, 0.004 * ((i * 5) % 3) as f64 - 0.004);
+                Point2::new(3.0 + s * dx - e * dy, -1.0 + s * dy + e * dx)
+            })
+            .collect();
+        let mut m = Moments::default();
+        points.iter().for_each(|p| m.add(p));
+        (points, m)
+    }
+
     #[test]
     fn the_division_free_distance_test_agrees_with_the_normal() {
-        let c = Matrix2::identity() * 1e-4;
         for tilt in [0.0, 0.3, 1.2, std::f64::consts::FRAC_PI_2, 2.5, -0.7] {
-            let (dx, dy) = (f64::cos(tilt), f64::sin(tilt));
-            let pts: Vec<_> = (0..9)
-                .map(|i| {
-                    let (s, e) = (i as f64 * 0.2, 0.004 * ((i * 5) % 3) as f64 - 0.004);
-                    pt(3.0 + s * dx - e * dy, -1.0 + s * dy + e * dx, c)
-                })
-                .collect();
-            let mut m = Moments::default();
-            pts.iter().for_each(|p| m.add(&p.point));
+            let (_, m) = tilted_wall(tilt);
             let (nx, ny, d) = m.normal().unwrap();
             let test = m.distance_test().unwrap();
             for k in 0..200 {
@@ -530,18 +531,8 @@ mod tests {
     #[test]
     fn the_trigonometry_free_normal_is_the_line_normal_in_every_direction() {
         // Every direction of the wall, including the branches den < 0 with num < 0, = 0, > 0.
-        let c = Matrix2::identity() * 1e-4;
         for k in 0..72 {
-            let tilt = k as f64 * 5f64.to_radians();
-            let (dx, dy) = (tilt.cos(), tilt.sin());
-            let pts: Vec<_> = (0..9)
-                .map(|i| {
-                    let (s, e) = (i as f64 * 0.2, 0.004 * ((i * 5) % 3) as f64 - 0.004);
-                    pt(3.0 + s * dx - e * dy, -1.0 + s * dy + e * dx, c)
-                })
-                .collect();
-            let mut m = Moments::default();
-            pts.iter().for_each(|p| m.add(&p.point));
+            let (pts, m) = tilted_wall(k as f64 * 5f64.to_radians());
             let (nx, ny, d) = m.normal().unwrap();
             let l = m.line().unwrap();
             let sign = (nx * l.alpha.cos() + ny * l.alpha.sin()).signum();
@@ -551,7 +542,7 @@ mod tests {
             assert!(nx > -1e-12 && (nx > 1e-9 || ny > 0.0), "tilt {k}: {nx} {ny}");
             let TlsLine { c: sx, s: sy, d: sd, mx, my, across, .. } = m.tls().unwrap();
             assert_eq!((sx, sy, sd), (nx, ny, d));
-            let sq: f64 = pts.iter().map(|p| (nx * p.point.x + ny * p.point.y - d).powi(2)).sum();
+            let sq: f64 = pts.iter().map(|p| (nx * p.x + ny * p.y - d).powi(2)).sum();
             // `across` cancels (S_xx + S_yy − h) of size ~1e3: good to ~1e-13 here.
             assert!((across - sq).abs() < 1e-10, "tilt {k}: {across} vs {sq}");
             let (ex, ey, _) = m.spread();

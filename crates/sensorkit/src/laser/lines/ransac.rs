@@ -72,16 +72,6 @@ fn residual32(c: &[f32; 3], x: f32, y: f32) -> f32 {
     c[0] * x + c[1] * y - c[2]
 }
 
-/// The largest f32 not above `t`, so that for any f32 `r`: `r ≤ t` ⇔ `r ≤ threshold32(t)`.
-fn threshold32(t: f64) -> f32 {
-    let t32 = t as f32;
-    if f64::from(t32) > t && t32 > 0.0 {
-        f32::from_bits(t32.to_bits() - 1)
-    } else {
-        t32
-    }
-}
-
 /// Number of points `(xs[i], ys[i])` with `|residual32| ≤ t`; branch-free, so it vectorises.
 fn count_within(xs: &[f32], ys: &[f32], c: &[f32; 3], t: f32) -> usize {
     let mut count = 0u32;
@@ -146,7 +136,7 @@ impl Estimator for ScanLineEstimator<'_> {
         if msac || xs.len() != n || ys.len() != n {
             return models.iter().map(|m| self.score(m, points, threshold, msac)).collect();
         }
-        let t = threshold32(threshold);
+        let t = crate::robust::threshold32(threshold);
         // The count a hypothesis must reach to matter: `beat`, or one more than the best fully
         // counted hypothesis of this batch (ties keep the earlier one).
         let mut need = beat;
