@@ -125,6 +125,40 @@ fn voxel_grid_averages_points_per_cell() {
 }
 
 #[test]
+fn voxel_grid_equals_a_plain_map_of_cells_in_first_met_order() {
+    use rand::Rng;
+    // Sparse random points: most cells hold one or two points, so the table grows several times.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut points: Vec<[f32; 3]> = (0..5000).map(|_| [0; 3].map(|_: i32| rng.random_range(-1.0f32..1.0))).collect();
+    points.extend_from_within(..2000); // repeated points land in cells met long before
+    points.push([f32::INFINITY, 0.0, 0.0]);
+    let leaf = 0.05;
+    let mut order: Vec<[i64; 3]> = Vec::new();
+    let mut sums: std::collections::HashMap<[i64; 3], [f64; 4]> = std::collections::HashMap::new();
+    for p in points.iter().filter(|p| p.iter().all(|v| v.is_finite())) {
+        let key = p.map(|v| (f64::from(v) / leaf).floor() as i64);
+        let acc = sums.entry(key).or_insert_with(|| {
+            order.push(key);
+            [0.0; 4]
+        });
+        for k in 0..3 {
+            acc[k] += f64::from(p[k]);
+        }
+        acc[3] += 1.0;
+    }
+    let expected: Vec<[f32; 3]> = order
+        .iter()
+        .map(|k| {
+            let a = sums[k];
+            [(a[0] / a[3]) as f32, (a[1] / a[3]) as f32, (a[2] / a[3]) as f32]
+        })
+        .collect();
+    assert!(expected.len() > 4000, "{}", expected.len());
+    // The same sums in the same order: equal to the bit.
+    assert_eq!(voxel_downsample(&points, leaf).unwrap(), expected);
+}
+
+#[test]
 fn extrinsics_move_the_cloud_and_its_planes_consistently() {
     use crate::geometry::transform3_from_xyz_quat;
     let cloud =

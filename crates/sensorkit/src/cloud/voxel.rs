@@ -122,16 +122,15 @@ pub(crate) fn voxel_key(p: &[f32; 3], inv_leaf: f64) -> Option<[i64; 3]> {
 pub fn voxel_downsample(points: &[[f32; 3]], leaf: f64) -> Result<Vec<[f32; 3]>> {
     ensure_positive(leaf, "voxel leaf size")?;
     let inv = 1.0 / leaf;
-    // Cells are packed in 21 bits per axis; the table holds (packed key, slot) pairs so that a
-    // look-up touches one cache line.
+    // Cells are packed in 21 bits per axis. The table holds only slot numbers (4 bytes each, so it
+    // stays in cache); the packed key sits beside the cell's sums, which a hit reads anyway.
     const BIAS: i64 = 1 << 20;
-    const EMPTY: u64 = u64::MAX;
     let mut size = (points.len() / 2).max(16).next_power_of_two();
-    let mut table: Vec<(u64, u32)> = vec![(EMPTY, 0); size];
+    let mut table: Vec<u32> = vec![EMPTY; size];
     let mut bits = size.trailing_zeros();
     let hash = |k: u64, bits: u32| (k.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - bits)) as usize;
-    let mut sums: Vec<[f64; 4]> = Vec::with_capacity(points.len() / 4);
-    let mut last = (EMPTY, 0usize);
+    let mut cells: Vec<(u64, [f64; 4])> = Vec::with_capacity(points.len() / 4);
+    let mut last = (u64::MAX, 0usize);
     for p in points {
         let Some(key) = voxel_key(p, inv) else { continue };
         if key.iter().any(|&k| !(-BIAS..BIAS).contains(&k)) {
@@ -146,38 +145,38 @@ pub fn voxel_downsample(points: &[[f32; 3]], leaf: f64) -> Result<Vec<[f32; 3]>>
             let mut i = hash(packed, bits);
             let mask = size - 1;
             let s = loop {
-                let (k, s) = table[i];
-                if k == packed {
-                    break s as usize;
-                }
-                if k == EMPTY {
-                    let s = sums.len();
-                    table[i] = (packed, s as u32);
-                    sums.push([0.0; 4]);
+                let s = table[i];
+                if s == EMPTY {
+                    let s = cells.len();
+                    table[i] = s as u32;
+                    cells.push((packed, [0.0; 4]));
                     break s;
+                }
+                if cells[s as usize].0 == packed {
+                    break s as usize;
                 }
                 i = (i + 1) & mask;
             };
-            if sums.len() * 2 > size {
+            if cells.len() * 2 > size {
                 size *= 2;
                 bits += 1;
-                let old = std::mem::replace(&mut table, vec![(EMPTY, 0); size]);
-                for (k, s) in old.into_iter().filter(|e| e.0 != EMPTY) {
-                    let mut i = hash(k, bits);
-                    while table[i].0 != EMPTY {
+                table = vec![EMPTY; size];
+                for (slot, cell) in cells.iter().enumerate() {
+                    let mut i = hash(cell.0, bits);
+                    while table[i] != EMPTY {
                         i = (i + 1) & (size - 1);
                     }
-                    table[i] = (k, s);
+                    table[i] = slot as u32;
                 }
             }
             s
         };
         last = (packed, s);
-        let acc = &mut sums[s];
+        let acc = &mut cells[s].1;
         acc[0] += f64::from(p[0]);
         acc[1] += f64::from(p[1]);
         acc[2] += f64::from(p[2]);
         acc[3] += 1.0;
     }
-    Ok(sums.iter().map(|a| [(a[0] / a[3]) as f32, (a[1] / a[3]) as f32, (a[2] / a[3]) as f32]).collect())
+    Ok(cells.iter().map(|(_, a)| [(a[0] / a[3]) as f32, (a[1] / a[3]) as f32, (a[2] / a[3]) as f32]).collect())
 }
