@@ -28,16 +28,19 @@ fn planes_prints_largest_first_with_normals_toward_the_sensor_and_writes_labels(
     sensorkit::io::pcd::write_pcd(&cloud, &two_planes(), None, false).unwrap();
     let labels = tmp("two.labels");
     let coloured = tmp("two.ply");
-    let out = sensorkit(&[
-        "planes",
-        cloud.to_str().unwrap(),
-        "--labels",
-        labels.to_str().unwrap(),
-        "--cloud-out",
-        coloured.to_str().unwrap(),
-        "--seed",
-        "3",
-    ]);
+    let run = || {
+        sensorkit(&[
+            "planes",
+            cloud.to_str().unwrap(),
+            "--labels",
+            labels.to_str().unwrap(),
+            "--cloud-out",
+            coloured.to_str().unwrap(),
+            "--seed",
+            "3",
+        ])
+    };
+    let out = run();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let planes = v["planes"].as_array().unwrap();
@@ -60,16 +63,7 @@ fn planes_prints_largest_first_with_normals_toward_the_sensor_and_writes_labels(
     assert_eq!((l[0], l[700], l[900]), (0, 1, -1));
     assert_eq!(sensorkit::io::ply::read_ply(&coloured).unwrap().len(), 901);
     // Same seed, same bytes.
-    let again = sensorkit(&[
-        "planes",
-        cloud.to_str().unwrap(),
-        "--labels",
-        labels.to_str().unwrap(),
-        "--cloud-out",
-        coloured.to_str().unwrap(),
-        "--seed",
-        "3",
-    ]);
+    let again = run();
     assert_eq!(out.stdout, again.stdout);
 }
 

@@ -216,22 +216,17 @@ mod tests {
         assert!((fm - 0.1).abs() < 6.0 * (0.09 / n as f64).sqrt(), "{fm}");
         assert!((fs - 0.2).abs() < 6.0 * (0.16 / n as f64).sqrt(), "{fs}");
         // The same seed gives the same scan.
-        let a = simulate_scan(
-            &walls,
-            &preset,
-            &Pose2::identity(),
-            &Pose2::identity(),
-            &p,
-            &mut ChaCha8Rng::seed_from_u64(5),
-        );
-        let b = simulate_scan(
-            &walls,
-            &preset,
-            &Pose2::identity(),
-            &Pose2::identity(),
-            &p,
-            &mut ChaCha8Rng::seed_from_u64(5),
-        );
+        let scan_with_seed_5 = || {
+            simulate_scan(
+                &walls,
+                &preset,
+                &Pose2::identity(),
+                &Pose2::identity(),
+                &p,
+                &mut ChaCha8Rng::seed_from_u64(5),
+            )
+        };
+        let (a, b) = (scan_with_seed_5(), scan_with_seed_5());
         assert_eq!(
             a.scan.ranges.iter().map(|r| r.to_bits()).collect::<Vec<_>>(),
             b.scan.ranges.iter().map(|r| r.to_bits()).collect::<Vec<_>>()
