@@ -48,6 +48,7 @@ pub mod sim;
 pub mod testdata;
 pub mod trajectory;
 pub mod uncertainty;
+pub mod vision;
 
 #[cfg(feature = "io")]
 pub mod io;
