@@ -1,8 +1,14 @@
 //! sensorkit: sensor models with their uncertainty, feature extraction, localization and SLAM
 //! for mobile robots.
 //!
-//! The crate is organised by domain, and dependencies point one way (see `ARCHITECTURE.md`):
-//! `geometry` ← `uncertainty` ← estimators, and `geometry` ← robust estimation ← sensors.
+//! This crate is the facade: it re-exports the workspace's layers under one name, so that users
+//! write `sensorkit::geometry::Pose2` whichever crate holds it. The layers (see
+//! `ARCHITECTURE.md`), each a crate whose `Cargo.toml` allows only the arrows below:
+//!
+//! ```text
+//! core ← robust ← sensors ← estimation
+//!          ↖ vision        sim ← report        io (readers and writers)
+//! ```
 //!
 //! Conventions: SI units and radians, right-handed frames (x forward, y left, z up), angles
 //! wrapped to (−π, π] by [`angle::wrap_angle`], transforms named `a_from_b`. Pose Jacobians use
@@ -27,33 +33,21 @@
 //! # Ok::<(), sensorkit::Error>(())
 //! ```
 
-// Library code never unwraps data-dependent values (tests, benches and examples may).
-#![warn(clippy::unwrap_used)]
+pub use sensorkit_core::{angle, error, geometry, log, map, numdiff, testdata, trajectory, uncertainty};
+pub use sensorkit_core::{Error, Result};
+pub use sensorkit_estimation::{eval, filters, localization};
+pub use sensorkit_report::{plot, report};
+/// Robust estimation: the generic RANSAC engine and Hough accumulator (`sensorkit-robust`).
+pub use sensorkit_robust as robust;
+pub use sensorkit_sensors::{cloud, laser, odometry};
+/// The seeded simulator (`sensorkit-sim`).
+pub use sensorkit_sim as sim;
+/// Vision: images, cameras, edges, lines, keypoints and stereo (`sensorkit-vision`).
+pub use sensorkit_vision as vision;
 
-pub mod angle;
-pub mod cloud;
-pub mod error;
-pub mod eval;
-pub mod filters;
-pub mod geometry;
-pub mod laser;
-pub mod localization;
-pub mod log;
-pub mod numdiff;
-pub mod odometry;
-pub mod plot;
-pub mod report;
-pub mod robust;
-pub mod sim;
-pub mod testdata;
-pub mod trajectory;
-pub mod uncertainty;
-pub mod vision;
-
+/// Readers and writers (`sensorkit-io`, feature `io`).
 #[cfg(feature = "io")]
-pub mod io;
-
-pub use error::{Error, Result};
+pub use sensorkit_io as io;
 
 #[doc = include_str!("../../../README.md")]
 #[cfg(doctest)]

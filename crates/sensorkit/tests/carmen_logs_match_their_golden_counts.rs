@@ -29,7 +29,7 @@ fn every_carmen_log_has_its_golden_scan_counts_times_and_range_sums() {
     let Some(dir) = dataset("carmen-radish-corrected") else { return };
     for (file, scans, beams, valid, t0, t1, sum) in GOLDEN {
         let log = read_carmen(&dir.join(file), &CarmenOptions::default()).unwrap();
-        let scan_records: Vec<(f64, &sensorkit::log::ScanData)> = log
+        let scan_records: Vec<(f64, &sensorkit::laser::LaserScan)> = log
             .records
             .iter()
             .filter_map(|s| match &s.record {

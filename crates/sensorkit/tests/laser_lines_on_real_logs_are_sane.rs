@@ -5,10 +5,11 @@
 use sensorkit::io::carmen::{read_carmen, CarmenOptions};
 use sensorkit::io::{read_any_log, ReadOptions};
 use sensorkit::laser::lines::{extract_lines, LineExtractionParams, LineMethod};
-use sensorkit::log::{Record, ScanData, Stamped};
+use sensorkit::laser::LaserScan;
+use sensorkit::log::{Record, Stamped};
 use sensorkit::testdata::dataset;
 
-fn scans(records: &[Stamped], every: usize) -> Vec<&ScanData> {
+fn scans(records: &[Stamped], every: usize) -> Vec<&LaserScan> {
     records
         .iter()
         .filter_map(|s| match &s.record {
@@ -20,7 +21,7 @@ fn scans(records: &[Stamped], every: usize) -> Vec<&ScanData> {
 }
 
 /// Checks every method on the scans; returns the mean number of lines per scan per method.
-fn check(name: &str, scans: &[&ScanData]) -> Vec<f64> {
+fn check(name: &str, scans: &[&LaserScan]) -> Vec<f64> {
     assert!(!scans.is_empty(), "{name}: no scans");
     LineMethod::ALL
         .iter()

@@ -2,9 +2,9 @@
 //! associated by gated nearest neighbour with the known wall lines of the office.
 
 use sensorkit::laser::{LaserPreset, LmsStep};
-use sensorkit::localization::map::{LandmarkKind, LandmarkMap};
 use sensorkit::localization::{localize, LocalizationParams};
-use sensorkit::odometry::dead_reckoning::{dead_reckon_log, DeadReckoningParams};
+use sensorkit::map::{LandmarkKind, LandmarkMap};
+use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams};
 use sensorkit::sim::{ground_truth_map, scenario, simulate, LaserSensor, SimParams};
 
 #[test]

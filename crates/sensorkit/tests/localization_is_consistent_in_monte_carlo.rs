@@ -21,7 +21,8 @@ use sensorkit::angle::{angle_diff, wrap_angle};
 use sensorkit::filters::consistency::{anees, nees, time_averaged_nis};
 use sensorkit::geometry::Pose2;
 use sensorkit::localization::motion::OdometryStep;
-use sensorkit::localization::{FilterKind, Landmark, LandmarkKind, LandmarkMap, LocalizationParams, Localizer};
+use sensorkit::localization::{FilterKind, LocalizationParams, Localizer};
+use sensorkit::map::{Landmark, LandmarkKind, LandmarkMap};
 use sensorkit::uncertainty::Gaussian;
 
 const RUNS: usize = 1000;

@@ -15,8 +15,9 @@ use rand_distr::{Distribution, Normal};
 use sensorkit::angle::wrap_angle;
 use sensorkit::filters::consistency::{anees, time_averaged_nis};
 use sensorkit::geometry::Pose2;
-use sensorkit::localization::{localize, FilterKind, Landmark, LandmarkKind, LandmarkMap, LocalizationParams};
+use sensorkit::localization::{localize, FilterKind, LocalizationParams};
 use sensorkit::log::{LandmarkObservation, Record};
+use sensorkit::map::{Landmark, LandmarkKind, LandmarkMap};
 use sensorkit::sim::{park, simulate, LandmarkKind as SimKind, RobotSimParams, SimParams, SimSensor, World};
 
 const RUNS: u64 = 1000;

@@ -5,10 +5,11 @@ use clap::Args;
 use sensorkit::geometry::{Point2, Pose2};
 use sensorkit::io::jsonl::{record_json, write_log};
 use sensorkit::log::{Record, Stamped};
+use sensorkit::plot::plot_world;
 use sensorkit::plot::{Color, Style, SvgPlot};
 use sensorkit::sim::{
-    ground_truth_map, plot_world, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, World,
-    MAX_STEPS, SCENARIO_NAMES,
+    ground_truth_map, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, World, MAX_STEPS,
+    SCENARIO_NAMES,
 };
 use serde_json::json;
 use std::io::Write;

@@ -1,0 +1,160 @@
+//! The sensor-log data model: the records of a robot log, in memory.
+//!
+//! This is the in-memory form of the JSON Lines log of `INTERFACES.md`; readers of real logs
+//! (`sensorkit_io`) convert to it, the simulator writes it, and every command consumes it.
+//! It depends on no I/O crate.
+
+use crate::geometry::Pose2;
+use crate::scan::LaserScan;
+use nalgebra::Matrix3;
+
+/// One record with its time stamp.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stamped {
+    /// Time (s).
+    pub t: f64,
+    /// The record.
+    pub record: Record,
+}
+
+/// Each wheel's distance variance per metre travelled (m²/m): `σ² = k |ΔU|`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OdometryNoise {
+    /// Left wheel.
+    pub k_left: f64,
+    /// Right wheel.
+    pub k_right: f64,
+}
+
+/// Differential-drive robot parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotParams {
+    /// Nominal wheel diameter D_n (m).
+    pub wheel_diameter: f64,
+    /// Encoder resolution C_e (ticks per motor turn).
+    pub encoder_resolution: f64,
+    /// Gear ratio n (motor turns per wheel turn).
+    pub gear_ratio: f64,
+    /// Distance between the wheels b (m).
+    pub wheelbase: f64,
+    /// Per-wheel noise model, if known.
+    pub odometry_noise: Option<OdometryNoise>,
+    /// Width of the unsigned encoder counters, if they wrap.
+    pub encoder_bits: Option<u32>,
+}
+
+/// One sonar reading of a ring.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SonarReading {
+    /// Mounting pose `robot_from_sonar`.
+    pub sensor_pose: Pose2,
+    /// Range (m).
+    pub range: f64,
+}
+
+/// A range-bearing observation of a point landmark.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LandmarkObservation {
+    /// Range (m).
+    pub range: f64,
+    /// Bearing (rad), in the robot frame.
+    pub bearing: f64,
+    /// Known identity, when association is given.
+    pub id: Option<u64>,
+}
+
+/// A range-only observation of a known beacon.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RangeObservation {
+    /// Range (m).
+    pub range: f64,
+    /// Beacon identity.
+    pub id: u64,
+}
+
+/// A log record; see the table in `INTERFACES.md`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Record {
+    /// Robot parameters, once, before any `encoders` record.
+    Robot(RobotParams),
+    /// The initial pose and its covariance.
+    Start {
+        /// Initial pose.
+        pose: Pose2,
+        /// Initial covariance (zero when absent).
+        cov: Option<Matrix3<f64>>,
+    },
+    /// Cumulative encoder ticks.
+    Encoders {
+        /// Left wheel ticks.
+        left: i64,
+        /// Right wheel ticks.
+        right: i64,
+    },
+    /// An odometry increment in the previous robot frame.
+    Odometry {
+        /// The increment.
+        delta: Pose2,
+        /// Its covariance, if given.
+        cov: Option<Matrix3<f64>>,
+    },
+    /// Velocity command or measurement, applied until the next record.
+    Control {
+        /// Speed (m/s).
+        speed: f64,
+        /// Steering angle (rad), Ackermann.
+        steering: Option<f64>,
+        /// Turn rate (rad/s).
+        omega: Option<f64>,
+    },
+    /// A laser scan.
+    Scan(LaserScan),
+    /// One firing of a sonar ring.
+    Sonar {
+        /// Beam width (rad).
+        beam_width: f64,
+        /// Maximum range (m).
+        range_max: f64,
+        /// The readings.
+        readings: Vec<SonarReading>,
+    },
+    /// Range-bearing observations of point landmarks.
+    Landmarks {
+        /// The observations.
+        observations: Vec<LandmarkObservation>,
+        /// Range σ (m).
+        range_sigma: Option<f64>,
+        /// Bearing σ (rad).
+        bearing_sigma: Option<f64>,
+    },
+    /// Range-only observations of beacons.
+    Ranges {
+        /// The observations.
+        observations: Vec<RangeObservation>,
+        /// Range σ (m).
+        range_sigma: Option<f64>,
+    },
+    /// Ground truth in the world frame; estimators must not read it.
+    Truth {
+        /// The true pose.
+        pose: Pose2,
+    },
+}
+
+impl Record {
+    /// The `"type"` name of the record in JSON Lines.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Record::Robot(_) => "robot",
+            Record::Start { .. } => "start",
+            Record::Encoders { .. } => "encoders",
+            Record::Odometry { .. } => "odometry",
+            Record::Control { .. } => "control",
+            Record::Scan(_) => "scan",
+            Record::Sonar { .. } => "sonar",
+            Record::Landmarks { .. } => "landmarks",
+            Record::Ranges { .. } => "ranges",
+            Record::Truth { .. } => "truth",
+        }
+    }
+}

@@ -1,0 +1,125 @@
+//! Time-stamped trajectories with covariance, and interpolation at any time.
+//!
+//! A [`Trajectory`] is what dead reckoning and the filters produce and what the trajectory
+//! metrics consume. Its JSON Lines and TUM forms are in `sensorkit_io::trajectory`.
+
+use crate::error::{Error, Result};
+use crate::geometry::Pose2;
+use nalgebra::Matrix3;
+
+/// One pose of a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrajectoryPoint {
+    /// Time (s).
+    pub t: f64,
+    /// `world_from_robot`.
+    pub pose: Pose2,
+    /// Covariance over (x, y, θ), if known.
+    pub cov: Option<Matrix3<f64>>,
+}
+
+/// A trajectory with non-decreasing time stamps.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trajectory {
+    /// The poses, in time order.
+    pub points: Vec<TrajectoryPoint>,
+}
+
+impl Trajectory {
+    /// A trajectory; times must be finite and non-decreasing.
+    pub fn new(points: Vec<TrajectoryPoint>) -> Result<Self> {
+        for (i, w) in points.windows(2).enumerate() {
+            if !(w[1].t >= w[0].t) {
+                return Err(Error::invalid(format!(
+                    "trajectory time decreases at pose {}: {} after {}",
+                    i + 1,
+                    w[1].t,
+                    w[0].t
+                )));
+            }
+        }
+        if let Some(p) = points.iter().find(|p| !p.t.is_finite() || !p.pose.is_finite()) {
+            return Err(Error::invalid(format!("trajectory pose at t = {} is not finite", p.t)));
+        }
+        Ok(Trajectory { points })
+    }
+
+    /// Number of poses.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// True when there are no poses.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The pose at time `t`, interpolated between the two neighbouring poses (linear in
+    /// translation, shortest arc in heading). `None` outside the time span or when empty.
+    pub fn pose_at(&self, t: f64) -> Option<Pose2> {
+        let (first, last) = (self.points.first()?, self.points.last()?);
+        if !(t >= first.t && t <= last.t) {
+            return None;
+        }
+        // The first pose with time ≥ t.
+        let i = self.points.partition_point(|p| p.t < t);
+        let b = &self.points[i];
+        if i == 0 || b.t == t {
+            return Some(b.pose);
+        }
+        let a = &self.points[i - 1];
+        let s = (t - a.t) / (b.t - a.t);
+        Some(a.pose.interpolate(&b.pose, s))
+    }
+
+    /// The index of the pose nearest in time to `t` within `max_dt`, if any.
+    pub fn nearest_index(&self, t: f64, max_dt: f64) -> Option<usize> {
+        let i = self.points.partition_point(|p| p.t < t);
+        let candidates = [i.checked_sub(1), (i < self.points.len()).then_some(i)];
+        candidates
+            .into_iter()
+            .flatten()
+            .map(|j| (j, (self.points[j].t - t).abs()))
+            .filter(|&(_, dt)| dt <= max_dt)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(j, _)| j)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn traj() -> Trajectory {
+        let p = |t, x, th| TrajectoryPoint { t, pose: Pose2::new(x, 0.0, th), cov: None };
+        Trajectory::new(vec![p(0.0, 0.0, 3.0), p(1.0, 1.0, -3.0), p(3.0, 5.0, -3.0)]).unwrap()
+    }
+
+    #[test]
+    fn interpolation_between_stamps_is_linear_and_wraps_heading() {
+        let t = traj();
+        let m = t.pose_at(0.5).unwrap();
+        assert!((m.x - 0.5).abs() < 1e-15);
+        // 3.0 → −3.0 the short way passes through π.
+        assert!((m.theta.abs() - std::f64::consts::PI).abs() < 1e-12);
+        assert!((t.pose_at(2.0).unwrap().x - 3.0).abs() < 1e-15);
+        assert_eq!(t.pose_at(1.0).unwrap().x, 1.0);
+        assert!(t.pose_at(-0.1).is_none() && t.pose_at(3.1).is_none() && t.pose_at(f64::NAN).is_none());
+        assert!(Trajectory::default().pose_at(0.0).is_none());
+    }
+
+    #[test]
+    fn nearest_pose_respects_max_dt() {
+        let t = traj();
+        assert_eq!(t.nearest_index(0.9, 0.2), Some(1));
+        assert_eq!(t.nearest_index(2.0, 0.5), None);
+        assert_eq!(t.nearest_index(3.005, 0.01), Some(2));
+    }
+
+    #[test]
+    fn decreasing_or_non_finite_times_are_rejected() {
+        let p = |t| TrajectoryPoint { t, pose: Pose2::identity(), cov: None };
+        assert!(Trajectory::new(vec![p(1.0), p(0.5)]).is_err());
+        assert!(Trajectory::new(vec![p(f64::NAN)]).is_err());
+    }
+}

@@ -1,0 +1,33 @@
+//! Map-based localization: the course's answer to unbounded odometry drift.
+//!
+//! Given the map M, the odometry U and the measurements Z, estimate the poses X. The parts:
+//!
+//! - [`measurements`]: range-bearing, range-only, bearing-only and wall-line models of a pose
+//!   `(x, y, θ)` with their Jacobians, and the inverse models (landmark from measurement).
+//! - [`motion`]: odometry composition `x ⊕ u` and velocity commands.
+//! - the known map: `sensorkit_core::map` (points, beacons, lines with covariances).
+//! - [`Localizer`]: one EKF or UKF step at a time, with gated association.
+//! - [`localize`]: a whole log, with trajectory, counts, NIS and errors against truth.
+//! - [`range_scale`]: a range scale factor estimated from the innovations, without truth.
+//! - [`range_noise`]: the range σ estimated from the innovations (covariance matching), alone or
+//!   together with the scale.
+
+pub mod localizer;
+pub mod measurements;
+pub mod motion;
+pub mod range_noise;
+pub mod range_scale;
+pub mod run;
+
+pub use localizer::{FilterKind, LocalizationParams, LocalizationStats, Localizer, Observation};
+pub use range_noise::{
+    estimate_range_model, estimate_range_sigma, set_range_sigma, RangeModelEstimate, RangeModelParams,
+    RangeSigmaEstimate, RangeSigmaParams,
+};
+pub use range_scale::{
+    estimate_range_scale, has_only_range_observations, scale_ranges, RangeScaleEstimate, RangeScaleParams,
+};
+pub use run::{localize, Localization, TruthError};
+
+#[cfg(test)]
+mod tests;

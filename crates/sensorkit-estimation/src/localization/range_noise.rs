@@ -1,0 +1,269 @@
+//! Estimating the range noise σ from the innovations alone, without ground truth.
+//!
+//! A range sensor's σ is rarely known: the data sheet gives a best case, and multipath, the
+//! antennas and the timing add their own. Choosing σ against a ground-truth path tunes the
+//! product to one data set; here it is chosen by covariance matching, so that the range
+//! updates' innovations are as large as the filter says they should be. Every range record's
+//! σ is set to the candidate, the localizer runs over the whole log, and the statistic is the
+//! mean NIS of the range updates that pass the gate:
+//!
+//! ```text
+//! m(σ) = (1/n) Σ_{νᵢ²/Sᵢ ≤ g} νᵢ²/Sᵢ,   Sᵢ = Hᵢ Pᵢ Hᵢᵀ + σ²,   g = χ²₁(gate_probability)
+//! target = E[χ²₁ | χ²₁ ≤ g] = F₃(g) / F₁(g)      (0.988 for the default gate 0.999)
+//! σ̂ solves m(σ) = target, by bisection on ln σ
+//! ```
+//!
+//! For a consistent filter each NIS is χ²₁, so its mean is 1; the gate removes the tail above
+//! g, and `x f₁(x) = f₃(x)` gives the truncated mean above. `m` falls as σ grows (S grows with
+//! σ², and P with it), so the root is unique in practice; when the bracket does not hold, the
+//! nearer bound is returned with `bracketed = false`.
+//!
+//! σ̂ absorbs whatever the filter does not model elsewhere: with an odometry noise that is too
+//! small, the ranges take the blame. [`estimate_range_model`] estimates the range scale
+//! ([`super::range_scale`]) and σ together, alternating the two searches until the scale stops
+//! moving, because the scale's score is computed with a σ and σ's with a scale.
+
+use super::localizer::LocalizationParams;
+use super::range_scale::{estimate_range_scale, map_ranges, scale_ranges, RangeScaleEstimate, RangeScaleParams};
+use super::run::localize;
+use sensorkit_core::error::{ensure_positive, Error, Result};
+use sensorkit_core::log::Stamped;
+use sensorkit_core::map::LandmarkMap;
+use sensorkit_core::uncertainty::chi2::{chi2_cdf, chi2_quantile};
+
+/// The search of [`estimate_range_sigma`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RangeSigmaParams {
+    /// Smallest σ searched (m) (default 0.01).
+    pub min_sigma: f64,
+    /// Largest σ searched (m) (default 10).
+    pub max_sigma: f64,
+    /// The bisection stops when the bracket's ratio is below `1 + relative_tolerance`
+    /// (default 1e-3: 13 runs of the localizer for the default bracket, plus its two ends).
+    pub relative_tolerance: f64,
+    /// The localizer run for each candidate (default [`LocalizationParams::default`]).
+    pub localization: LocalizationParams,
+}
+
+impl Default for RangeSigmaParams {
+    fn default() -> Self {
+        RangeSigmaParams {
+            min_sigma: 0.01,
+            max_sigma: 10.0,
+            relative_tolerance: 1e-3,
+            localization: LocalizationParams::default(),
+        }
+    }
+}
+
+/// The result of [`estimate_range_sigma`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RangeSigmaEstimate {
+    /// The estimated range σ̂ (m).
+    pub sigma: f64,
+    /// The mean gated NIS of the range updates at σ̂ (+∞ when none passed the gate).
+    pub mean_nis: f64,
+    /// What the mean gated NIS should be, `F₃(g) / F₁(g)`.
+    pub target: f64,
+    /// The number of range updates inside the gate at σ̂.
+    pub count: usize,
+    /// False when the root was not inside `[min_sigma, max_sigma]` (σ̂ is then that bound).
+    pub bracketed: bool,
+    /// Every `(σ, mean gated NIS)` evaluated, in order.
+    pub evaluated: Vec<(f64, f64)>,
+}
+
+/// The log with the σ of every `ranges` record set to `sigma`.
+pub fn set_range_sigma(records: &[Stamped], sigma: f64) -> Vec<Stamped> {
+    map_ranges(records, |obs, _| (obs.to_vec(), Some(sigma)))
+}
+
+/// `F₃(g) / F₁(g)`: the mean of a χ²₁ variable below the gate g.
+fn truncated_chi2_1_mean(gate: f64) -> Result<f64> {
+    Ok(chi2_cdf(gate, 3.0)? / chi2_cdf(gate, 1.0)?)
+}
+
+/// Estimates the range σ of a log from its innovations (see the module doc), or `None` when no
+/// range is associated with the map. The log's ranges are used as they are (scale them first, or
+/// use [`estimate_range_model`]); the σ the records carry is replaced by each candidate.
+///
+/// ```
+/// use sensorkit::localization::{estimate_range_sigma, RangeSigmaParams};
+/// # use sensorkit::map::{Landmark, LandmarkKind, LandmarkMap};
+/// # use sensorkit::log::{RangeObservation, Record, Stamped};
+/// # use sensorkit::geometry::Pose2;
+/// # use nalgebra::{Matrix2, Matrix3, Vector2};
+/// let map = LandmarkMap::new(vec![
+///     Landmark { id: 1, kind: LandmarkKind::Beacon, mean: Vector2::new(10.0, 0.0), cov: Matrix2::zeros() },
+///     Landmark { id: 2, kind: LandmarkKind::Beacon, mean: Vector2::new(0.0, 10.0), cov: Matrix2::zeros() },
+/// ])?;
+/// // A robot standing at the origin, whose ranges alternate ± 0.2 m about the truth; the
+/// // records claim σ = 1 m.
+/// let mut log = vec![Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 1e-4) } }];
+/// for k in 1..200 {
+///     let range = 10.0 + if k % 4 < 2 { 0.2 } else { -0.2 };
+///     let observations = vec![RangeObservation { id: 1 + k % 2, range }];
+///     log.push(Stamped { t: k as f64, record: Record::Ranges { observations, range_sigma: Some(1.0) } });
+/// }
+/// let est = estimate_range_sigma(&log, &map, &RangeSigmaParams::default())?.unwrap();
+/// assert!(est.bracketed && (est.sigma - 0.2).abs() < 0.01, "{}", est.sigma);
+/// # Ok::<(), sensorkit::Error>(())
+/// ```
+pub fn estimate_range_sigma(
+    records: &[Stamped],
+    map: &LandmarkMap,
+    params: &RangeSigmaParams,
+) -> Result<Option<RangeSigmaEstimate>> {
+    let p = params;
+    ensure_positive(p.min_sigma, "range σ search minimum")?;
+    ensure_positive(p.relative_tolerance, "range σ search tolerance")?;
+    if !(p.max_sigma >= p.min_sigma && p.max_sigma.is_finite()) {
+        return Err(Error::invalid(format!("range σ search [{}, {}] is not valid", p.min_sigma, p.max_sigma)));
+    }
+    let gate = chi2_quantile(p.localization.gate_probability, 1.0)?;
+    let target = truncated_chi2_1_mean(gate)?;
+    let mut evaluated = Vec::new();
+    // (mean gated NIS, count) at σ; +∞ when every range fails the gate (σ far too small), None
+    // when there is no range update at all.
+    let mut stat = |sigma: f64| -> Result<Option<(f64, usize)>> {
+        let out = localize(&set_range_sigma(records, sigma), map, &p.localization)?;
+        if !out.stats.nis.iter().any(|n| n.1 == 1) {
+            return Ok(None);
+        }
+        let inside: Vec<f64> = out.stats.nis.iter().filter(|n| n.1 == 1 && n.0 <= gate).map(|n| n.0).collect();
+        let mean = if inside.is_empty() { f64::INFINITY } else { inside.iter().sum::<f64>() / inside.len() as f64 };
+        evaluated.push((sigma, mean));
+        Ok(Some((mean, inside.len())))
+    };
+    let done = |sigma: f64, (mean_nis, count): (f64, usize), bracketed: bool, evaluated: Vec<(f64, f64)>| {
+        Ok(Some(RangeSigmaEstimate { sigma, mean_nis, target, count, bracketed, evaluated }))
+    };
+    let (mut lo, mut hi) = (p.min_sigma, p.max_sigma);
+    let Some(at_lo) = stat(lo)? else { return Ok(None) };
+    if at_lo.0 <= target {
+        return done(lo, at_lo, false, evaluated);
+    }
+    let Some(at_hi) = stat(hi)? else { return Ok(None) };
+    if at_hi.0 >= target {
+        return done(hi, at_hi, false, evaluated);
+    }
+    // m(lo) > target > m(hi): bisect on ln σ.
+    let mut best = if at_lo.0 - target < target - at_hi.0 { (lo, at_lo) } else { (hi, at_hi) };
+    while hi / lo > 1.0 + p.relative_tolerance {
+        let mid = (lo * hi).sqrt();
+        let Some(at_mid) = stat(mid)? else { return Ok(None) };
+        if (at_mid.0 - target).abs() < (best.1 .0 - target).abs() {
+            best = (mid, at_mid);
+        }
+        if at_mid.0 > target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    done(best.0, best.1, true, evaluated)
+}
+
+/// The search of [`estimate_range_model`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RangeModelParams {
+    /// The scale search (its `localization` is used for both searches).
+    pub scale: RangeScaleParams,
+    /// The σ search (its `localization` is replaced by the scale search's).
+    pub sigma: RangeSigmaParams,
+    /// At most this many rounds of (scale, σ) (default 4).
+    pub max_rounds: usize,
+}
+
+impl Default for RangeModelParams {
+    fn default() -> Self {
+        RangeModelParams { scale: RangeScaleParams::default(), sigma: RangeSigmaParams::default(), max_rounds: 4 }
+    }
+}
+
+/// The result of [`estimate_range_model`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RangeModelEstimate {
+    /// The scale of the last round (estimated with the σ of the round before).
+    pub scale: RangeScaleEstimate,
+    /// The σ of the last round (estimated on the ranges divided by `scale.scale`).
+    pub sigma: RangeSigmaEstimate,
+    /// Scale searches run (the last one repeated the scale before it, unless `max_rounds`
+    /// stopped the search).
+    pub rounds: usize,
+}
+
+impl RangeModelEstimate {
+    /// The log with its ranges divided by the estimated scale and the estimated σ in every
+    /// `ranges` record.
+    pub fn apply(&self, records: &[Stamped]) -> Vec<Stamped> {
+        set_range_sigma(&scale_ranges(records, self.scale.scale), self.sigma.sigma)
+    }
+}
+
+/// Estimates the range scale and σ of a log together, without ground truth: the scale search
+/// of [`estimate_range_scale`] with the records' σ, then [`estimate_range_sigma`] on the scaled
+/// ranges, then the scale again with that σ, and so on until the scale repeats (at most
+/// `max_rounds`). `None` when no range is associated with the map.
+pub fn estimate_range_model(
+    records: &[Stamped],
+    map: &LandmarkMap,
+    params: &RangeModelParams,
+) -> Result<Option<RangeModelEstimate>> {
+    let sigma_params = RangeSigmaParams { localization: params.scale.localization, ..params.sigma };
+    let mut with_sigma: Option<Vec<Stamped>> = None;
+    let mut last: Option<RangeModelEstimate> = None;
+    for round in 1..=params.max_rounds.max(1) {
+        let input = with_sigma.as_deref().unwrap_or(records);
+        let Some(scale) = estimate_range_scale(input, map, &params.scale)? else { return Ok(None) };
+        if let Some(prev) = last.as_mut() {
+            if prev.scale.scale == scale.scale {
+                prev.rounds = round;
+                break;
+            }
+        }
+        let scaled = scale_ranges(records, scale.scale);
+        let Some(sigma) = estimate_range_sigma(&scaled, map, &sigma_params)? else { return Ok(None) };
+        with_sigma = Some(set_range_sigma(records, sigma.sigma));
+        last = Some(RangeModelEstimate { scale, sigma, rounds: round });
+    }
+    Ok(last)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sensorkit_core::log::{RangeObservation, Record};
+
+    #[test]
+    fn the_target_is_the_mean_of_a_chi2_1_below_the_gate() {
+        // scipy: chi2.cdf(g, 3) / chi2.cdf(g, 1) at g = chi2.ppf(0.999, 1) = 10.8276.
+        let g = chi2_quantile(0.999, 1.0).unwrap();
+        assert!((truncated_chi2_1_mean(g).unwrap() - 0.988_292_507_8).abs() < 1e-8);
+        // Without a gate it is the plain mean, 1.
+        assert!((truncated_chi2_1_mean(1e6).unwrap() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_searches_are_errors_and_logs_without_ranges_have_no_estimate() {
+        let map = LandmarkMap::new(vec![]).unwrap();
+        let log = vec![Stamped { t: 0.0, record: Record::Ranges { observations: vec![], range_sigma: None } }];
+        let p = RangeSigmaParams::default();
+        for bad in [
+            RangeSigmaParams { min_sigma: 0.0, ..p },
+            RangeSigmaParams { max_sigma: 0.001, ..p },
+            RangeSigmaParams { max_sigma: f64::INFINITY, ..p },
+            RangeSigmaParams { relative_tolerance: f64::NAN, ..p },
+        ] {
+            assert!(estimate_range_sigma(&log, &map, &bad).is_err(), "{bad:?}");
+        }
+        assert_eq!(estimate_range_sigma(&log, &map, &p).unwrap(), None);
+        assert_eq!(estimate_range_model(&log, &map, &RangeModelParams::default()).unwrap(), None);
+        let obs = vec![RangeObservation { id: 1, range: 2.0 }];
+        let log = vec![Stamped { t: 1.0, record: Record::Ranges { observations: obs, range_sigma: None } }];
+        let set = set_range_sigma(&log, 0.3);
+        assert!(
+            matches!(&set[0].record, Record::Ranges { range_sigma: Some(s), observations } if *s == 0.3 && observations.len() == 1)
+        );
+    }
+}

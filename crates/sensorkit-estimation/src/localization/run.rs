@@ -1,0 +1,178 @@
+//! Running the localizer over a sensor log: motion from the motion front-end, updates from
+//! `landmarks`, `ranges` and laser lines, and errors against `truth` when the log has it.
+//!
+//! Records are processed in file order. All records with the same time stamp form one step;
+//! after each step the pose and its covariance go to the trajectory, and a `truth` record of
+//! that step is compared with it (the estimator never reads truth otherwise). Motion comes
+//! from [`MotionFrontEnd`] with [`LocalizationParams::motion`], exactly as dead reckoning
+//! does: the source is `encoders`, else `odometry`, else `control` (or the one
+//! `motion.source` names), and records of the other motion types are skipped and counted.
+//! The initial pose is [`initial_pose`] (without a `start` record, `[0, 0, 0]` with zero
+//! covariance, as in `INTERFACES.md`).
+
+use super::localizer::{LocalizationParams, LocalizationStats, Localizer};
+use super::motion::OdometryStep;
+use crate::filters::consistency::nees;
+use nalgebra::Vector3;
+use sensorkit_core::angle::angle_diff;
+use sensorkit_core::error::{Error, Result};
+use sensorkit_core::geometry::Pose2;
+use sensorkit_core::log::{Record, Stamped};
+use sensorkit_core::map::{LandmarkKind, LandmarkMap};
+use sensorkit_core::trajectory::{Trajectory, TrajectoryPoint};
+use sensorkit_core::uncertainty::Gaussian;
+use sensorkit_sensors::laser::lines::{extract_lines, LineExtractionParams};
+use sensorkit_sensors::odometry::{default_source, initial_pose, MotionFrontEnd, OdometrySource};
+
+/// The error of the estimate against one `truth` record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TruthError {
+    /// Time (s).
+    pub t: f64,
+    /// `truth − estimate` over `(x, y, θ)`, heading differenced on the circle.
+    pub error: Vector3<f64>,
+    /// NEES of the error, when the covariance is positive definite.
+    pub nees: Option<f64>,
+}
+
+/// The result of [`localize`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Localization {
+    /// The estimated trajectory with covariance, one pose per time step.
+    pub trajectory: Trajectory,
+    /// Counts and NIS.
+    pub stats: LocalizationStats,
+    /// Errors against the log's `truth` records.
+    pub truth_errors: Vec<TruthError>,
+    /// Records the localizer does not use (`scan`, `sonar`, and the odometry source not chosen).
+    pub skipped_records: usize,
+}
+
+impl Localization {
+    /// The position RMSE against truth, `√(mean ‖t_true − t_est‖²)`, or `None` without truth.
+    pub fn ate_rmse(&self) -> Option<f64> {
+        if self.truth_errors.is_empty() {
+            return None;
+        }
+        let s: f64 = self.truth_errors.iter().map(|e| e.error[0].powi(2) + e.error[1].powi(2)).sum();
+        Some((s / self.truth_errors.len() as f64).sqrt())
+    }
+}
+
+/// Localizes along the log `records` against `map`.
+///
+/// ```
+/// use sensorkit::geometry::Pose2;
+/// use sensorkit::localization::{localize, LocalizationParams};
+/// use sensorkit::map::{Landmark, LandmarkKind, LandmarkMap};
+/// use sensorkit::log::{LandmarkObservation, Record, Stamped};
+/// use nalgebra::{Matrix2, Matrix3, Vector2};
+///
+/// let map = LandmarkMap::new(vec![Landmark { id: 7, kind: LandmarkKind::Point,
+///     mean: Vector2::new(5.0, 0.0), cov: Matrix2::zeros() }])?;
+/// let log = vec![
+///     Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 0.01) } },
+///     Stamped { t: 1.0, record: Record::Odometry { delta: Pose2::new(1.0, 0.0, 0.0), cov: None } },
+///     Stamped { t: 1.0, record: Record::Landmarks { observations: vec![
+///         LandmarkObservation { range: 4.0, bearing: 0.0, id: Some(7) }], range_sigma: Some(0.05), bearing_sigma: None } },
+/// ];
+/// let out = localize(&log, &map, &LocalizationParams::default())?;
+/// assert_eq!(out.stats.applied, 1);
+/// assert!((out.trajectory.points.last().unwrap().pose.x - 1.0).abs() < 1e-9);
+/// # Ok::<(), sensorkit::Error>(())
+/// ```
+pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationParams) -> Result<Localization> {
+    let mut motion = match MotionFrontEnd::new(records, &params.motion) {
+        Ok(front) => Some(front),
+        // A log without motion records can still be localized from its observations alone.
+        Err(_) if default_source(records).is_none() && params.motion.source.is_none() => None,
+        Err(e) => return Err(e),
+    };
+    let source = motion.as_ref().map(|m| m.source()).unwrap_or(OdometrySource::Odometry);
+    let (start, _) = initial_pose(records, source)?;
+    let mut loc = Localizer::new(map, *params, Gaussian::new(start.mean.checked("start pose")?.to_vector(), start.cov)?)?;
+    let mut out = Localization::default();
+    let mut points = Vec::new();
+    let mut last_t: Option<f64> = None;
+    let mut truth: Option<Pose2> = None;
+    let use_lines = params.scan_lines && map.of_kind(LandmarkKind::Line).next().is_some();
+    let line_params = LineExtractionParams::default();
+    for (i, s) in records.iter().enumerate() {
+        if !s.t.is_finite() {
+            return Err(Error::invalid(format!("record {} has a non-finite time", i + 1)));
+        }
+        // Close step t0 first (its pose and truth belong to t0), then move over (t0, s.t].
+        if let Some(t0) = last_t {
+            if s.t > t0 {
+                finish_step(&loc, t0, truth.take(), &mut points, &mut out)?;
+            }
+        }
+        last_t = Some(last_t.map_or(s.t, |t0: f64| t0.max(s.t)));
+        if let Some(front) = motion.as_mut() {
+            if let Some(inc) = front.step(i, s)? {
+                loc.predict(&OdometryStep { delta: inc.increment.mean, cov: inc.increment.cov })?;
+            }
+        }
+        match &s.record {
+            Record::Landmarks { observations, range_sigma, bearing_sigma } => {
+                let noise = loc.range_bearing_noise(*range_sigma, *bearing_sigma)?;
+                for o in observations {
+                    loc.observe_point(o.range, o.bearing, o.id, &noise)?;
+                }
+            }
+            Record::Ranges { observations, range_sigma } => {
+                let var = loc.range_variance(*range_sigma)?;
+                for o in observations {
+                    loc.observe_range(o.id, o.range, var)?;
+                }
+            }
+            Record::Truth { pose } => truth = Some(*pose),
+            Record::Scan(scan) if use_lines => {
+                for seg in extract_lines(scan, &line_params).segments {
+                    // The line in the robot frame, its covariance through the mounting transform.
+                    let j = seg.line.transform_jacobians(&scan.sensor_pose).wrt_line;
+                    let line_in_robot = seg.line.transform(&scan.sensor_pose);
+                    loc.observe_line_nearest(&line_in_robot, &(j * seg.cov * j.transpose()))?;
+                }
+            }
+            Record::Encoders { .. } | Record::Odometry { .. } | Record::Control { .. } => {
+                if !is_motion_of(&s.record, source) {
+                    out.skipped_records += 1
+                }
+            }
+            Record::Scan(_) | Record::Sonar { .. } => out.skipped_records += 1,
+            Record::Robot(_) | Record::Start { .. } => {}
+        }
+    }
+    if let Some(t0) = last_t {
+        finish_step(&loc, t0, truth.take(), &mut points, &mut out)?;
+    }
+    out.trajectory = Trajectory::new(points)?;
+    out.stats = loc.stats;
+    Ok(out)
+}
+
+fn is_motion_of(record: &Record, source: OdometrySource) -> bool {
+    matches!(
+        (record, source),
+        (Record::Encoders { .. }, OdometrySource::Encoders)
+            | (Record::Odometry { .. }, OdometrySource::Odometry)
+            | (Record::Control { .. }, OdometrySource::Control)
+    )
+}
+
+fn finish_step(
+    loc: &Localizer,
+    t: f64,
+    truth: Option<Pose2>,
+    points: &mut Vec<TrajectoryPoint>,
+    out: &mut Localization,
+) -> Result<()> {
+    let est = Pose2::from_vector(&loc.state.mean);
+    points.push(TrajectoryPoint { t, pose: est, cov: Some(loc.state.cov) });
+    if let Some(tp) = truth {
+        let error = Vector3::new(tp.x - est.x, tp.y - est.y, angle_diff(tp.theta, est.theta));
+        out.truth_errors.push(TruthError { t, error, nees: nees(&error, &loc.state.cov).ok() });
+    }
+    Ok(())
+}

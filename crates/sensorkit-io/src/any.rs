@@ -1,0 +1,192 @@
+//! Reading any supported log: the format is picked by file name, then by content.
+//!
+//! | format | recognised by |
+//! |---|---|
+//! | JSON Lines | `.jsonl` (or `.jsonl.gz`), or a first line starting with `{` |
+//! | BreezySLAM | `.dat` (or `.dat.gz`), or a first data line of ≥ 706 numbers |
+//! | MRPT text | a first data line starting with `ODOM` or `SCAN` |
+//! | Victoria Park | a `# Victoria Park` header, or a name with `dead_reckoning` |
+//! | CARMEN | a `.clf` name, or a `FLASER`, `ROBOTLASER1` or `PARAM` line among the first 500 |
+//! | CMU Plaza | a name `<log>_DR.txt(.gz)` (or `_DRp`, `_GT`, `_TD`, `_TL`): the whole set of that log |
+//!
+//! A log whose first data line is `ODOM` is MRPT text unless it has CARMEN lines (a CARMEN log
+//! may begin with `ODOM` too). The CARMEN reader takes no [`ReadOptions`]: it has no lenient
+//! mode (a malformed line is an error), and a bad or decreasing time stamp keeps the last good
+//! time with a warning, never an error.
+
+use super::breezyslam::read_breezyslam;
+use super::carmen::{is_carmen_log, read_carmen, CarmenLog, CarmenOptions};
+use super::jsonl::{read_log, Log, LogReadOptions};
+use super::mrpt::read_mrpt;
+use super::plaza::{read_plaza, PlazaOptions};
+use super::real_log::ReadOptions;
+use super::text::open_text;
+use super::victoria::read_victoria_dead_reckoning;
+use sensorkit_core::error::{Error, Result};
+use std::io::BufRead;
+use std::path::Path;
+
+/// The log formats that [`read_any_log`] knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LogFormat {
+    /// sensorkit's JSON Lines.
+    JsonLines,
+    /// BreezySLAM / CoreSLAM `.dat`.
+    BreezySlam,
+    /// MRPT text (`ODOM` / `SCAN` lines).
+    Mrpt,
+    /// Victoria Park dead reckoning (`time_ms speed steering`).
+    VictoriaPark,
+    /// The CMU Plaza range-only files of one log (`<log>_DR.txt.gz` and its siblings).
+    Plaza,
+    /// CARMEN (`.clf`, `.log`, and `.gz`).
+    Carmen,
+}
+
+/// The log name of a Plaza file name such as `Plaza1_DR.txt.gz` (`"Plaza1"`).
+fn plaza_log_name(file_name: &str) -> Option<&str> {
+    let stem = file_name.strip_suffix(".gz").unwrap_or(file_name).strip_suffix(".txt")?;
+    let (name, part) = stem.rsplit_once('_')?;
+    (["DR", "DRp", "GT", "TD", "TL"].contains(&part) && !name.is_empty()).then_some(name)
+}
+
+/// Guesses the format of a log from its name, then from its first lines.
+pub fn detect_log_format(path: &Path) -> Result<LogFormat> {
+    let name = path.file_name().map(|n| n.to_string_lossy().to_lowercase()).unwrap_or_default();
+    let stem = name.strip_suffix(".gz").unwrap_or(&name);
+    if stem.ends_with(".jsonl") {
+        return Ok(LogFormat::JsonLines);
+    }
+    if stem.ends_with(".dat") {
+        return Ok(LogFormat::BreezySlam);
+    }
+    if stem.contains("dead_reckoning") {
+        return Ok(LogFormat::VictoriaPark);
+    }
+    if path.file_name().and_then(|n| n.to_str()).and_then(plaza_log_name).is_some() {
+        return Ok(LogFormat::Plaza);
+    }
+    if stem.ends_with(".clf") {
+        return Ok(LogFormat::Carmen);
+    }
+    let reader = open_text(path)?;
+    for (i, line) in reader.lines().take(50).enumerate() {
+        let line = line.map_err(|e| Error::Parse {
+            path: path.into(),
+            line: i + 1,
+            message: format!("unreadable line: {e}"),
+        })?;
+        let l = line.trim_start();
+        if l.is_empty() {
+            continue;
+        }
+        if l.starts_with('#') {
+            if l.contains("Victoria Park") {
+                return Ok(LogFormat::VictoriaPark);
+            }
+            continue;
+        }
+        if l.starts_with('{') {
+            return Ok(LogFormat::JsonLines);
+        }
+        let first = l.split_ascii_whitespace().next().unwrap_or("");
+        if matches!(first, "FLASER" | "ROBOTLASER1" | "PARAM") {
+            return Ok(LogFormat::Carmen);
+        }
+        if first == "ODOM" || first == "SCAN" {
+            return Ok(if is_carmen_log(path)? { LogFormat::Carmen } else { LogFormat::Mrpt });
+        }
+        if l.split_ascii_whitespace().count() >= 706 {
+            return Ok(LogFormat::BreezySlam);
+        }
+        break;
+    }
+    if is_carmen_log(path)? {
+        return Ok(LogFormat::Carmen);
+    }
+    Err(Error::Parse {
+        path: path.into(),
+        line: 0,
+        message: "unknown log format (expected JSON Lines, BreezySLAM .dat, MRPT text, Victoria Park or CARMEN)".into(),
+    })
+}
+
+/// Reads a log of any supported format into records.
+///
+/// ```no_run
+/// use sensorkit::io::{read_any_log, ReadOptions};
+/// let log = read_any_log(std::path::Path::new("exp1.dat.gz"), &ReadOptions::default())?;
+/// println!("{} records", log.records.len());
+/// # Ok::<(), sensorkit::Error>(())
+/// ```
+pub fn read_any_log(path: &Path, options: &ReadOptions) -> Result<Log> {
+    match detect_log_format(path)? {
+        LogFormat::JsonLines => read_log(path, &LogReadOptions { strict: options.strict }),
+        LogFormat::BreezySlam => read_breezyslam(path, options),
+        LogFormat::Mrpt => read_mrpt(path, options),
+        LogFormat::VictoriaPark => read_victoria_dead_reckoning(path, options),
+        LogFormat::Plaza => {
+            let file_name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+            let name = plaza_log_name(file_name).ok_or_else(|| Error::Parse {
+                path: path.into(),
+                line: 0,
+                message: "not a Plaza file name (<log>_DR.txt.gz)".into(),
+            })?;
+            let dir = path.parent().unwrap_or_else(|| Path::new("."));
+            let plaza = read_plaza(dir, name, &PlazaOptions::default())?;
+            Ok(Log { records: plaza.records, ..Log::default() })
+        }
+        LogFormat::Carmen => Ok(carmen_to_log(path, read_carmen(path, &CarmenOptions::default())?)),
+    }
+}
+
+/// A CARMEN log as a [`Log`]: its bad stamps become a warning; its lines of other message
+/// types (and comments) are counted as unknown records, not as skipped malformed lines.
+fn carmen_to_log(path: &Path, carmen: CarmenLog) -> Log {
+    let mut warnings = Vec::new();
+    if carmen.bad_stamps > 0 {
+        warnings.push(format!(
+            "{}: {} records had a bad or decreasing time stamp and keep the last good time",
+            path.display(),
+            carmen.bad_stamps
+        ));
+    }
+    Log { records: carmen.records, warnings, unknown_records: carmen.skipped_lines, skipped_lines: 0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plaza_names_are_recognised() {
+        assert_eq!(plaza_log_name("Plaza1_DR.txt.gz"), Some("Plaza1"));
+        assert_eq!(plaza_log_name("Plaza2_TD.txt"), Some("Plaza2"));
+        assert_eq!(plaza_log_name("my_log_GT.txt.gz"), Some("my_log"));
+        assert_eq!(plaza_log_name("Plaza1_XX.txt.gz"), None);
+        assert_eq!(plaza_log_name("_DR.txt"), None);
+        assert_eq!(plaza_log_name("exp1.dat.gz"), None);
+    }
+
+    #[test]
+    fn carmen_and_mrpt_logs_that_begin_with_odom_are_told_apart() {
+        let dir = std::env::temp_dir().join(format!("sensorkit-any-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let cases = [
+            ("a.log", "# c\nODOM 0 0 0 0 0 0 1 h 1\nFLASER 2 1 1 0 0 0 0 0 0 1 h 1\n", LogFormat::Carmen),
+            ("b.txt", "ODOM 0 0 0.1 0 0 0 0 0\nSCAN 0 5 0 0 0 0 3.1 1 30 2 1 2 1 1\n", LogFormat::Mrpt),
+            ("c.log", "PARAM robot_front_laser_max 10 h 0\n", LogFormat::Carmen),
+            ("d.log", "SYNC 1\nTRUEPOS 1 2 3\nFLASER 2 1 1 0 0 0 0 0 0 1 h 1\n", LogFormat::Carmen),
+            ("e.clf", "", LogFormat::Carmen),
+        ];
+        for (name, text, format) in cases {
+            let path = dir.join(name);
+            std::fs::write(&path, text).unwrap();
+            assert_eq!(detect_log_format(&path).unwrap(), format, "{name}");
+        }
+        let log = read_any_log(&dir.join("a.log"), &ReadOptions::default()).unwrap();
+        // start, scan, truth; the comment is an unknown line; stamp 1 of FLASER is good.
+        assert_eq!((log.records.len(), log.unknown_records, log.warnings.len()), (3, 1, 0));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -1,0 +1,29 @@
+//! Readers and writers: logs, trajectories, clouds and images (feature `io`).
+//!
+//! Every reader reports the file and the line of a malformed record through
+//! [`sensorkit_core::Error::Parse`]. Files ending in `.gz` are decompressed transparently.
+
+// Library code never unwraps data-dependent values (tests, benches and examples may).
+#![warn(clippy::unwrap_used)]
+
+pub mod any;
+pub mod breezyslam;
+pub mod carmen;
+pub mod cloud_file;
+mod cloud_util;
+pub mod depth_png;
+pub mod jsonl;
+pub mod kitti;
+pub mod map;
+pub mod mrpt;
+pub mod pcd;
+pub mod plaza;
+pub mod ply;
+mod real_log;
+mod text;
+pub mod trajectory;
+pub mod victoria;
+
+pub use any::{detect_log_format, read_any_log, LogFormat};
+pub use real_log::ReadOptions;
+pub use text::{create_text, numbered_lines, open_text, read_bytes, read_text_lines};

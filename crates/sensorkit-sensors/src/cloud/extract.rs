@@ -1,0 +1,172 @@
+//! Multi-plane extraction from a point cloud: sequential RANSAC with a PCA refit.
+
+use super::connected::largest_connected_subset;
+use super::estimator::{pca_plane, CloudPlaneEstimator};
+use super::plane_cov::{plane_covariance, PlaneCovariance};
+use super::PointCloud;
+use rand::Rng;
+use sensorkit_core::error::{ensure_positive, Error, Result};
+use sensorkit_core::geometry::{Plane3, Point3};
+use sensorkit_robust::{ransac, RansacParams, Scoring};
+
+/// Parameters of [`extract_planes`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlaneExtractionParams {
+    /// Inlier distance threshold (m). Default 0.02: three times the Kinect depth noise
+    /// `σ_z = 1.425e-3 z²` at z ≈ 2.2 m, the middle of the indoor range, and about five
+    /// times the noise of a typical 3D laser.
+    pub threshold: f64,
+    /// A plane must hold at least this fraction of the valid points. Default 0.03.
+    pub min_fraction: f64,
+    /// At most this many planes. Default 10.
+    pub max_planes: usize,
+    /// RANSAC trial budget per plane. Default 1000.
+    pub max_trials: usize,
+    /// Adaptive-stopping confidence. Default 0.99.
+    pub confidence: f64,
+    /// Hypothesis ranking. Default [`Scoring::Ransac`].
+    pub scoring: Scoring,
+    /// When set, each plane keeps only the largest connected cluster of its inliers at this
+    /// scale (m), see [`largest_connected_subset`]; the rest go back to the pool. Default
+    /// `None`.
+    pub connectivity: Option<f64>,
+    /// Point noise σ (m) for the plane covariance; `None` estimates it from the residuals.
+    /// Default `None`.
+    pub sigma: Option<f64>,
+}
+
+impl Default for PlaneExtractionParams {
+    fn default() -> Self {
+        PlaneExtractionParams {
+            threshold: 0.02,
+            min_fraction: 0.03,
+            max_planes: 10,
+            max_trials: 1000,
+            confidence: 0.99,
+            scoring: Scoring::Ransac,
+            connectivity: None,
+            sigma: None,
+        }
+    }
+}
+
+/// One plane found in a cloud.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DetectedPlane {
+    /// `n·p + d = 0`, normal toward the cloud's origin (the sensor), d ≥ 0.
+    pub plane: Plane3,
+    /// Indices into the cloud's points, increasing.
+    pub inliers: Vec<usize>,
+    /// Centroid of the inliers.
+    pub centroid: Point3,
+    /// RMS distance of the inliers to the plane (m).
+    pub rms: f64,
+    /// Covariance of the plane parameters, when it could be computed.
+    pub covariance: Option<PlaneCovariance>,
+    /// RANSAC trials spent on this plane.
+    pub trials: usize,
+}
+
+/// The planes of a cloud and the label of every point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlaneExtraction {
+    /// The planes, largest first.
+    pub planes: Vec<DetectedPlane>,
+    /// Per input point: the index of its plane in `planes`, or −1.
+    pub labels: Vec<i32>,
+    /// Points with finite coordinates.
+    pub valid_points: usize,
+    /// Points skipped because a coordinate was not finite.
+    pub invalid_points: usize,
+}
+
+/// Planes in a point cloud, largest first, by sequential RANSAC on 3-point samples with a PCA
+/// refit ([`CloudPlaneEstimator`], the generic engine of [`sensorkit_robust`]).
+///
+/// Each round runs [`ransac`] on the points not yet assigned, keeps the plane when it holds
+/// at least `min_fraction` of the valid points (after the optional connectivity filter),
+/// refits it by PCA with its covariance ([`plane_covariance`]) and removes its inliers. It
+/// stops after `max_planes` planes or when no plane is large enough. Non-finite points are
+/// skipped and counted; an empty cloud gives no plane. Errors only on invalid parameters.
+///
+/// ```
+/// use sensorkit::cloud::{extract_planes, synthetic_room_cloud, PlaneExtractionParams};
+/// use rand::SeedableRng;
+/// let room = synthetic_room_cloud(0);
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+/// let found = extract_planes(&room.cloud, &PlaneExtractionParams::default(), &mut rng)?;
+/// assert!(found.planes.len() >= 4);
+/// assert!(found.planes[0].plane.d > 0.0);
+/// # Ok::<(), sensorkit::Error>(())
+/// ```
+pub fn extract_planes<R: Rng + ?Sized>(
+    cloud: &PointCloud,
+    params: &PlaneExtractionParams,
+    rng: &mut R,
+) -> Result<PlaneExtraction> {
+    ensure_positive(params.threshold, "plane threshold")?;
+    if !(0.0..=1.0).contains(&params.min_fraction) {
+        return Err(Error::invalid(format!("min_fraction {} is outside [0, 1]", params.min_fraction)));
+    }
+    if let Some(r) = params.connectivity {
+        ensure_positive(r, "connectivity radius")?;
+    }
+    let valid = cloud.valid_indices();
+    let invalid_points = cloud.len() - valid.len();
+    let mut remaining = valid.clone();
+    let mut subset: Vec<[f32; 3]> = valid.iter().map(|&i| cloud.points[i]).collect();
+    let min_count = ((params.min_fraction * valid.len() as f64).ceil() as usize).max(3);
+    let ransac_params = RansacParams {
+        threshold: params.threshold,
+        scoring: params.scoring,
+        max_trials: params.max_trials,
+        confidence: params.confidence,
+        min_inliers: min_count,
+        ..RansacParams::default()
+    };
+    let mut planes = Vec::new();
+    while planes.len() < params.max_planes && subset.len() >= min_count {
+        let Some(found) = ransac(&subset, &CloudPlaneEstimator, &ransac_params, rng) else { break };
+        let inliers = match params.connectivity {
+            Some(r) => largest_connected_subset(&subset, &found.inliers, r),
+            None => found.inliers,
+        };
+        if inliers.len() < min_count {
+            break;
+        }
+        let Some(fit) = pca_plane(&subset, &inliers) else { break };
+        let covariance = plane_covariance(&fit, params.sigma);
+        let rms = (fit.eigenvalues[0].max(0.0) / fit.count as f64).sqrt();
+        let original: Vec<usize> = inliers.iter().map(|&i| remaining[i]).collect();
+        planes.push(DetectedPlane {
+            plane: fit.plane,
+            inliers: original,
+            centroid: fit.centroid,
+            rms,
+            covariance,
+            trials: found.trials,
+        });
+        let mut taken = vec![false; subset.len()];
+        for &i in &inliers {
+            taken[i] = true;
+        }
+        let mut keep = 0;
+        for i in 0..subset.len() {
+            if !taken[i] {
+                remaining[keep] = remaining[i];
+                subset[keep] = subset[i];
+                keep += 1;
+            }
+        }
+        remaining.truncate(keep);
+        subset.truncate(keep);
+    }
+    planes.sort_by_key(|p| std::cmp::Reverse(p.inliers.len()));
+    let mut labels = vec![-1i32; cloud.len()];
+    for (k, p) in planes.iter().enumerate() {
+        for &i in &p.inliers {
+            labels[i] = k as i32;
+        }
+    }
+    Ok(PlaneExtraction { planes, labels, valid_points: valid.len(), invalid_points })
+}

@@ -1,0 +1,190 @@
+//! Plane extraction on synthetic clouds, bad inputs and determinism.
+
+use super::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+#[test]
+fn room_planes_are_found_with_their_true_parameters() {
+    let seed = 3;
+    println!("seed {seed}");
+    let room = synthetic_room_cloud(0);
+    let found =
+        extract_planes(&room.cloud, &PlaneExtractionParams::default(), &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
+    assert!(found.planes.len() >= 4, "{}", found.planes.len());
+    // Floor: n·p = 1 with n = R (0, 1, 0) pointing away from the camera, so the plane toward
+    // the sensor is −n, d = 1.
+    let (s, c) = 20f64.to_radians().sin_cos();
+    let floor_n = nalgebra::Vector3::new(0.0, -c, -s);
+    let floor = found.planes.iter().find(|p| (p.plane.normal.into_inner() - floor_n).norm() < 0.01).expect("floor");
+    // 2 cm threshold over noise of a few mm: d within 5 mm, normal within 0.01 (checked above).
+    assert!((floor.plane.d - 1.0).abs() < 5e-3, "{:?}", floor.plane);
+    let floor_truth = room.labels.iter().filter(|&&l| l == 0).count();
+    let correct = floor.inliers.iter().filter(|&&i| room.labels[i] == 0).count();
+    assert!(correct as f64 > 0.95 * floor_truth as f64 && correct as f64 > 0.95 * floor.inliers.len() as f64);
+    for w in found.planes.windows(2) {
+        assert!(w[0].inliers.len() >= w[1].inliers.len());
+    }
+    for p in &found.planes {
+        assert!(p.plane.d >= 0.0 && p.inliers.len() as f64 >= 0.03 * found.valid_points as f64);
+        let cov = p.covariance.expect("covariance");
+        assert!(cov.cov[(2, 2)] > 0.0 && cov.cov[(2, 2)].sqrt() < 1e-3);
+    }
+    assert_eq!(found.labels.len(), room.cloud.len());
+}
+
+#[test]
+fn same_seed_gives_the_same_planes_with_or_without_parallel() {
+    let room = synthetic_room_cloud(1);
+    let params = PlaneExtractionParams { threshold: 0.01, ..Default::default() };
+    let a = extract_planes(&room.cloud, &params, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
+    let b = extract_planes(&room.cloud, &params, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
+    assert_eq!(a, b);
+    let summary: Vec<(usize, usize)> = a.planes.iter().map(|p| (p.inliers.len(), p.trials)).collect();
+    println!("{summary:?} {:.17}", a.planes[0].plane.d);
+    // Golden values, the same for `--features parallel`.
+    assert_eq!(summary, GOLDEN);
+    assert_eq!(a.planes[0].plane.d, 1.000_115_682_065_585_4);
+}
+const GOLDEN: [(usize, usize); 6] =
+    [(168211, 27), (33471, 334), (23222, 220), (23103, 530), (16387, 222), (11483, 309)];
+
+#[test]
+fn degenerate_clouds_give_no_plane_and_no_panic() {
+    let params = PlaneExtractionParams::default();
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let empty = PointCloud::default();
+    let r = extract_planes(&empty, &params, &mut rng).unwrap();
+    assert!(r.planes.is_empty() && r.labels.is_empty());
+    let two = PointCloud::from_points(vec![[0.0, 0.0, 1.0], [1.0, 0.0, 1.0]]);
+    assert!(extract_planes(&two, &params, &mut rng).unwrap().planes.is_empty());
+    let same = PointCloud::from_points(vec![[0.5, 0.5, 1.0]; 100]);
+    assert!(extract_planes(&same, &params, &mut rng).unwrap().planes.is_empty());
+    let line = PointCloud::from_points((0..100).map(|i| [i as f32 * 0.01, 0.0, 1.0]).collect());
+    assert!(extract_planes(&line, &params, &mut rng).unwrap().planes.is_empty());
+    let nan = PointCloud::from_points(vec![[f32::NAN, 0.0, 1.0]; 50]);
+    let r = extract_planes(&nan, &params, &mut rng).unwrap();
+    assert!(r.planes.is_empty() && r.invalid_points == 50 && r.labels == vec![-1; 50]);
+    let bad = PlaneExtractionParams { threshold: -1.0, ..Default::default() };
+    assert!(extract_planes(&line, &bad, &mut rng).is_err());
+}
+
+#[test]
+fn nan_points_are_skipped_and_counted() {
+    let mut pts: Vec<[f32; 3]> = (0..400).map(|i| [(i % 20) as f32 * 0.05, (i / 20) as f32 * 0.05, 2.0]).collect();
+    pts.extend(vec![[f32::NAN, f32::NAN, f32::NAN]; 30]);
+    pts.push([0.1, f32::INFINITY, 2.0]);
+    let cloud = PointCloud::from_points(pts);
+    let r = extract_planes(&cloud, &PlaneExtractionParams::default(), &mut ChaCha8Rng::seed_from_u64(2)).unwrap();
+    assert_eq!((r.invalid_points, r.valid_points, r.planes.len()), (31, 400, 1));
+    assert_eq!(r.planes[0].inliers.len(), 400);
+    assert!((r.planes[0].plane.d - 2.0).abs() < 1e-6 && (r.planes[0].plane.normal.z + 1.0).abs() < 1e-6);
+}
+
+#[test]
+fn zero_by_zero_depth_image_gives_an_empty_cloud_and_bad_sizes_an_error() {
+    let cloud = depth_to_cloud(&DepthImage::default(), &DepthParams::default()).unwrap();
+    assert!(cloud.is_empty());
+    let bad = DepthImage { width: 3, height: 2, data: vec![1; 5] };
+    assert!(depth_to_cloud(&bad, &DepthParams::default()).is_err());
+    let ok = DepthImage { width: 2, height: 1, data: vec![0, 5000] };
+    let c = depth_to_cloud(&ok, &DepthParams { scale: 5000.0, ..Default::default() }).unwrap();
+    assert!(c.points[0][2].is_nan() && (c.points[1][2] - 1.0).abs() < 1e-7);
+    assert!(depth_to_cloud(&ok, &DepthParams { scale: 0.0, ..Default::default() }).is_err());
+    // 2^63 × 2 wraps to 0 = data.len(): the product must be checked, not wrapped.
+    let wraps = DepthImage { width: 1 << 63, height: 2, data: vec![] };
+    assert!(depth_to_cloud(&wraps, &DepthParams::default()).is_err());
+}
+
+#[test]
+fn connectivity_keeps_the_largest_cluster_of_a_plane() {
+    // Two coplanar patches 1 m apart on z = 2: 300 and 100 points.
+    let mut pts: Vec<[f32; 3]> = (0..300).map(|i| [(i % 20) as f32 * 0.02, (i / 20) as f32 * 0.02, 2.0]).collect();
+    pts.extend((0..100).map(|i| [1.5 + (i % 10) as f32 * 0.02, (i / 10) as f32 * 0.02, 2.0]));
+    let cloud = PointCloud::from_points(pts);
+    let params = PlaneExtractionParams { connectivity: Some(0.05), min_fraction: 0.2, ..Default::default() };
+    let r = extract_planes(&cloud, &params, &mut ChaCha8Rng::seed_from_u64(4)).unwrap();
+    assert_eq!(r.planes.len(), 2);
+    assert_eq!((r.planes[0].inliers.len(), r.planes[1].inliers.len()), (300, 100));
+    let all: Vec<usize> = (0..400).collect();
+    assert_eq!(largest_connected_subset(&cloud.points, &all, 0.05).len(), 300);
+    assert!(largest_connected_subset(&cloud.points, &all, f64::NAN).is_empty());
+}
+
+#[test]
+fn voxel_grid_averages_points_per_cell() {
+    let room = synthetic_room_cloud(0);
+    let down = voxel_downsample(&room.cloud.points, 0.02).unwrap();
+    // 307 200 points with depth noise of up to 5 cm at 6 m: about 90 000 cells of 2 cm.
+    assert!(down.len() > 50_000 && down.len() < room.cloud.len() / 2, "{}", down.len());
+    assert!(voxel_downsample(&room.cloud.points, 0.0).is_err());
+    assert!(voxel_downsample(&[], 0.1).unwrap().is_empty());
+    assert_eq!(voxel_downsample(&[[f32::NAN, 0.0, 0.0]], 0.1).unwrap().len(), 0);
+    // Negative coordinates floor down: −0.001 and +0.001 are in different cells.
+    assert_eq!(voxel_downsample(&[[-0.001, 0.0, 0.0], [0.001, 0.0, 0.0]], 0.1).unwrap().len(), 2);
+}
+
+#[test]
+fn voxel_grid_equals_a_plain_map_of_cells_in_first_met_order() {
+    use rand::Rng;
+    // Sparse random points: most cells hold one or two points, so the table grows several times.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut points: Vec<[f32; 3]> = (0..5000).map(|_| [0; 3].map(|_: i32| rng.random_range(-1.0f32..1.0))).collect();
+    points.extend_from_within(..2000); // repeated points land in cells met long before
+    points.push([f32::INFINITY, 0.0, 0.0]);
+    let leaf = 0.05;
+    let mut order: Vec<[i64; 3]> = Vec::new();
+    let mut sums: std::collections::HashMap<[i64; 3], [f64; 4]> = std::collections::HashMap::new();
+    for p in points.iter().filter(|p| p.iter().all(|v| v.is_finite())) {
+        let key = p.map(|v| (f64::from(v) / leaf).floor() as i64);
+        let acc = sums.entry(key).or_insert_with(|| {
+            order.push(key);
+            [0.0; 4]
+        });
+        for k in 0..3 {
+            acc[k] += f64::from(p[k]);
+        }
+        acc[3] += 1.0;
+    }
+    let expected: Vec<[f32; 3]> = order
+        .iter()
+        .map(|k| {
+            let a = sums[k];
+            [(a[0] / a[3]) as f32, (a[1] / a[3]) as f32, (a[2] / a[3]) as f32]
+        })
+        .collect();
+    assert!(expected.len() > 4000, "{}", expected.len());
+    // The same sums in the same order: equal to the bit.
+    assert_eq!(voxel_downsample(&points, leaf).unwrap(), expected);
+}
+
+#[test]
+fn extrinsics_move_the_cloud_and_its_planes_consistently() {
+    use sensorkit_core::geometry::transform3_from_xyz_quat;
+    let cloud =
+        PointCloud::from_points((0..100).map(|i| [(i % 10) as f32 * 0.1, (i / 10) as f32 * 0.1, 2.0]).collect());
+    // world_from_camera: the optical z axis becomes world x, optical x becomes world −y, 1 m up.
+    let world_from_camera = transform3_from_xyz_quat([0.1, 0.0, 1.0], [-0.5, 0.5, -0.5, 0.5]).unwrap();
+    let moved = cloud.transformed(&world_from_camera);
+    let p = moved.points[0];
+    assert!((p[0] - 2.1).abs() < 1e-6 && p[1].abs() < 1e-6 && (p[2] - 1.0).abs() < 1e-6, "{p:?}");
+    let p = moved.points[1];
+    assert!((p[1] + 0.1).abs() < 1e-6, "{p:?}");
+    // The plane of the moved cloud is the moved plane of the cloud (normal toward the new origin).
+    let params = PlaneExtractionParams::default();
+    let in_camera = extract_planes(&cloud, &params, &mut ChaCha8Rng::seed_from_u64(1)).unwrap().planes[0].plane;
+    let in_world = extract_planes(&moved, &params, &mut ChaCha8Rng::seed_from_u64(1)).unwrap().planes[0].plane;
+    let expected = in_camera.transform(&world_from_camera);
+    // f32 storage of the moved points: 1e-6 m.
+    assert!((in_world.normal.into_inner() - expected.normal.into_inner()).norm() < 1e-5, "{in_world:?} {expected:?}");
+    assert!((in_world.d - expected.d).abs() < 1e-5 && (in_world.d - 2.1).abs() < 1e-5);
+}
+
+#[test]
+fn synthetic_room_has_the_peer_cloud_surfaces() {
+    // The peer generator's label counts (same geometry, independent noise):
+    // floor 169 512, back 100 598, left 16 316, right 4 233, box 16 541.
+    let room = synthetic_room_cloud(0);
+    let count = |l: i32| room.labels.iter().filter(|&&x| x == l).count();
+    assert_eq!([count(0), count(1), count(2), count(3), count(9)], [169_512, 100_598, 16_316, 4_233, 16_541]);
+}

@@ -1,0 +1,264 @@
+//! Hough-transform line extraction on the points, on the generic accumulator
+//! [`sensorkit_robust::HoughAccumulator`].
+//!
+//! The grid is (ρ, α) with ρ from 0 to the farthest point of the scan and α over the full turn
+//! (so that ρ ≥ 0), at the resolutions of [`HoughLineParams`]. Each point votes along
+//! `ρ = x cos α + y sin α` within a window of α around its local normal (the TLS normal of its
+//! neighbours), which keeps the votes few without losing the point's line. Peaks are found by
+//! non-maximum suppression that wraps around in α. Each peak, strongest first, takes the
+//! unassigned points within the threshold of its line, refits the line, and splits its support
+//! into runs of neighbouring beams; runs with `min_points` points are candidate segments.
+
+use super::fit::Moments;
+use super::prepare::{runs, Prepared};
+use super::LineExtractionParams;
+use sensorkit_robust::{HoughAccumulator, HoughAxis, HoughPeakParams};
+use std::cell::RefCell;
+use std::f64::consts::PI;
+
+/// Hough line options.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoughLineParams {
+    /// ρ cell size (m). Default 0.01 m.
+    pub rho_resolution: f64,
+    /// α cell size (rad). Default 0.9°.
+    pub alpha_resolution: f64,
+    /// Half-width of the α window a point votes in, around its local normal (rad); points
+    /// without a local normal vote over the full turn. Default 15°.
+    pub vote_window: f64,
+    /// Neighbours on each side for the local normal, at least. Default 3.
+    pub normal_neighbours: usize,
+    /// The neighbours of a local normal span at least this (m), up to 8 × `normal_neighbours`
+    /// on each side. Default 0.15 m.
+    pub normal_span: f64,
+    /// Non-maximum suppression radius in cells, (ρ, α). Default (5, 3).
+    pub suppression_radius: [usize; 2],
+    /// At most this many peaks. Default 40.
+    pub max_peaks: usize,
+}
+
+impl Default for HoughLineParams {
+    fn default() -> Self {
+        HoughLineParams {
+            rho_resolution: 0.01,
+            alpha_resolution: 0.9f64.to_radians(),
+            vote_window: 15f64.to_radians(),
+            normal_neighbours: 3,
+            normal_span: 0.15,
+            suppression_radius: [5, 3],
+            max_peaks: 40,
+        }
+    }
+}
+
+/// Running sums of a point set, `[n, Σx, Σy, Σx², Σy², Σxy]`; differences of prefix sums give
+/// the sums of any window.
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums([f64; 6]);
+
+impl Sums {
+    fn add(&mut self, x: f64, y: f64) {
+        let s = &mut self.0;
+        (s[0], s[1], s[2], s[3], s[4], s[5]) =
+            (s[0] + 1.0, s[1] + x, s[2] + y, s[3] + x * x, s[4] + y * y, s[5] + x * y);
+    }
+
+    fn minus(&self, earlier: &Sums) -> Sums {
+        Sums(std::array::from_fn(|k| self.0[k] - earlier.0[k]))
+    }
+
+    /// The direction α of the TLS normal, pointing away from the origin (ρ ≥ 0); `None` for
+    /// fewer than two points or an isotropic scatter. Half-angle formulas: one square root for
+    /// the eigenvalue gap, one `atan2`.
+    fn normal_direction(&self) -> Option<f64> {
+        let [n, sx, sy, sxx, syy, sxy] = self.0;
+        if n < 2.0 {
+            return None;
+        }
+        let (mx, my) = (sx / n, sy / n);
+        let (cxx, cyy, cxy) = (sxx - n * mx * mx, syy - n * my * my, sxy - n * mx * my);
+        let (num, den) = (-2.0 * cxy, cyy - cxx);
+        let gap = (num * num + den * den).sqrt();
+        if !(gap > 1e-12 * (cxx + cyy).max(1e-300)) || !gap.is_finite() {
+            return None;
+        }
+        let c2 = den / gap;
+        let c = (0.5 * (1.0 + c2)).max(0.0).sqrt();
+        let s = (0.5 * (1.0 - c2)).max(0.0).sqrt().copysign(if num == 0.0 { 1.0 } else { num });
+        let flip = if c * mx + s * my < 0.0 { -1.0 } else { 1.0 };
+        Some((flip * s).atan2(flip * c))
+    }
+}
+
+/// The local normal direction of each point: the TLS normal of its neighbours in the same
+/// cluster, at least `k` on each side and more until they span `span` metres (at most 8k), so
+/// that dense scans do not give normals made of noise. Windows come from prefix sums.
+fn local_normals(prep: &Prepared, k: usize, span: f64) -> Vec<Option<f64>> {
+    let pts = &prep.points;
+    let mut out = vec![None; pts.len()];
+    let mut prefix = Vec::with_capacity(pts.len() + 1);
+    for c in &prep.clusters {
+        if c.len() < 3 {
+            continue;
+        }
+        prefix.clear();
+        let mut m = Sums::default();
+        prefix.push(m);
+        for p in &pts[c.clone()] {
+            m.add(p.point.x, p.point.y);
+            prefix.push(m);
+        }
+        for i in c.clone() {
+            let mut h = k.max(1);
+            let (mut a, mut b) = (i.saturating_sub(h).max(c.start), (i + h + 1).min(c.end));
+            while h < 8 * k.max(1) && (pts[b - 1].point - pts[a].point).norm() < span && (a > c.start || b < c.end) {
+                h *= 2;
+                (a, b) = (i.saturating_sub(h).max(c.start), (i + h + 1).min(c.end));
+            }
+            out[i] = prefix[b - c.start].minus(&prefix[a - c.start]).normal_direction();
+        }
+    }
+    out
+}
+
+/// The candidate point sets of the Hough transform.
+pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usize>> {
+    let h = &params.hough;
+    let min_points = params.min_points.max(2);
+    let pts = &prep.points;
+    if pts.len() < min_points || !(h.rho_resolution > 0.0 && h.alpha_resolution > 0.0) {
+        return Vec::new();
+    }
+    let rho_max = pts.iter().map(|p| p.point.coords.norm()).fold(0.0, f64::max);
+    let rho_bins = ((rho_max / h.rho_resolution).ceil() as usize + 1).min(1 << 20);
+    let alpha_bins = ((2.0 * PI / h.alpha_resolution).round() as usize).max(1);
+    let (Ok(rho_axis), Ok(alpha_axis)) =
+        (HoughAxis::linear(0.0, rho_bins as f64 * h.rho_resolution, rho_bins), HoughAxis::angle(alpha_bins))
+    else {
+        return Vec::new();
+    };
+    // One workspace per thread, reused from scan to scan: `reset` clears only the cells the
+    // last scan voted, instead of allocating and zeroing the whole grid for every scan.
+    WORKSPACE.with(|cell| {
+        let mut slot = cell.borrow_mut();
+        let ws = slot.get_or_insert_with(|| Workspace {
+            acc: HoughAccumulator::new(rho_axis, alpha_axis),
+            cos: Vec::new(),
+            sin: Vec::new(),
+        });
+        ws.reset(rho_axis, alpha_axis);
+        vote_and_extract(prep, params, ws)
+    })
+}
+
+/// The reusable state of [`candidates`]: the accumulator and the cos/sin of the α cell centres,
+/// stored twice over (`cos[j + bins] = cos[j]`) so that a window of α cells that wraps around
+/// the turn is one contiguous slice.
+struct Workspace {
+    acc: HoughAccumulator,
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+}
+
+impl Workspace {
+    /// Clears the votes and shapes the grid; recomputes the tables when the α axis changed.
+    fn reset(&mut self, rho_axis: HoughAxis, alpha_axis: HoughAxis) {
+        let same_alpha = self.acc.axes[1] == alpha_axis && self.cos.len() == 2 * alpha_axis.bins;
+        self.acc.reset(rho_axis, alpha_axis);
+        if !same_alpha {
+            (self.cos, self.sin) = (0..2 * alpha_axis.bins)
+                .map(|j| alpha_axis.center(j % alpha_axis.bins).sin_cos())
+                .map(|(s, c)| (c, s))
+                .unzip();
+        }
+    }
+}
+
+thread_local! {
+    /// The workspace of [`candidates`] on this thread.
+    static WORKSPACE: RefCell<Option<Workspace>> = const { RefCell::new(None) };
+}
+
+/// Votes every point into the workspace's accumulator (already shaped and cleared), then turns
+/// the peaks into candidate point sets.
+fn vote_and_extract(prep: &Prepared, params: &LineExtractionParams, ws: &mut Workspace) -> Vec<Vec<usize>> {
+    let h = &params.hough;
+    let min_points = params.min_points.max(2);
+    let pts = &prep.points;
+    let Workspace { acc, cos, sin } = ws;
+    let [_, alpha_axis] = acc.axes;
+    let alpha_bins = alpha_axis.bins;
+    let normals = local_normals(prep, h.normal_neighbours, h.normal_span);
+    let window = (h.vote_window / alpha_axis.width()).ceil() as isize;
+    let full = (2 * window as usize + 1) >= alpha_bins;
+    let mut rhos: Vec<f64> = Vec::with_capacity(alpha_bins);
+    // ρ cells per metre: a product instead of a quotient per vote (they can differ only when ρ
+    // lies within a rounding error of a cell edge, where either cell is right).
+    let per_cell = 1.0 / h.rho_resolution;
+    for (p, normal) in pts.iter().zip(&normals) {
+        let (x, y) = (p.point.x, p.point.y);
+        // The cell of the normal direction: `atan2` gives α in [−π, π], so no wrapping is
+        // needed beyond folding α = π onto the first cell.
+        let centre = normal.map(|a| (((a - alpha_axis.min) / alpha_axis.width()) as u32 as usize) % alpha_bins);
+        // The α cells a point votes in: centre − window ..= centre + window, wrapped around
+        // the turn (the tables hold two turns), or all of them without a local normal.
+        let (first, count) = match centre {
+            Some(centre) if !full => ((centre + alpha_bins - window as usize) % alpha_bins, 2 * window as usize + 1),
+            _ => (0, alpha_bins),
+        };
+        // ρ of every cell first (a loop that vectorises), then the votes.
+        rhos.clear();
+        rhos.extend(cos[first..first + count].iter().zip(&sin[first..first + count]).map(|(c, s)| x * c + y * s));
+        let cells = rhos.iter().enumerate().filter(|(_, &rho)| rho >= 0.0).map(|(t, &rho)| {
+            let j = first + t;
+            // ρ < 2²⁰ cells (the axis is capped there), so u32 holds every cell index.
+            ((rho * per_cell) as u32 as usize, if j >= alpha_bins { j - alpha_bins } else { j })
+        });
+        acc.add_cells(cells, 1.0);
+    }
+    let peaks = acc.peaks(&HoughPeakParams {
+        min_votes: min_points as f64,
+        suppression_radius: h.suppression_radius,
+        max_peaks: h.max_peaks,
+    });
+    let thr = params.ransac.threshold_fraction * prep.threshold;
+    let (xs, ys): (Vec<f64>, Vec<f64>) = pts.iter().map(|p| (p.point.x, p.point.y)).unzip();
+    // The points not yet assigned, in order; compacted whenever a peak takes some.
+    let mut free: Vec<usize> = (0..pts.len()).collect();
+    let mut taken = vec![false; pts.len()];
+    let mut support = vec![0usize; pts.len()];
+    let mut out = Vec::new();
+    for peak in peaks {
+        // The line as (cos α, sin α, ρ): the distance of a point is then `x c + y s − ρ`.
+        let (s, c) = peak.value[1].sin_cos();
+        let mut line = (c, s, peak.value[0]);
+        let mut len = 0;
+        for _ in 0..2 {
+            let (c, s, rho) = line;
+            // The free points within the threshold, gathered without branches.
+            len = 0;
+            for &i in &free {
+                support[len] = i;
+                len += usize::from((xs[i] * c + ys[i] * s - rho).abs() <= thr);
+            }
+            let mut m = Moments::default();
+            support[..len].iter().for_each(|&i| m.add(&pts[i].point));
+            match m.normal() {
+                Some(normal) => line = normal,
+                None => break,
+            }
+        }
+        let mut took = false;
+        for run in runs(prep, &support[..len], params.max_skipped) {
+            if run.len() >= min_points {
+                run.iter().for_each(|&i| taken[i] = true);
+                took = true;
+                out.push(run);
+            }
+        }
+        if took {
+            free.retain(|&i| !taken[i]);
+        }
+    }
+    out
+}

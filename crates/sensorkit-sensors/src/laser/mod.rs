@@ -1,0 +1,23 @@
+//! Laser range finders: the scan model, sensor presets, ray-cast simulation, and line
+//! extraction with covariances.
+//!
+//! - [`scan`]: [`LaserScan`] (the log's `LaserScan`) with REP 117 reading classes and points with
+//!   their 2×2 covariance in the sensor, robot and world frames.
+//! - [`presets`]: SICK LMS200/LMS291, Hokuyo URG-04LX/UTM-30LX and 360° scanners.
+//! - [`simulate`]: ray casting in a world of wall segments, with noise, quantization, missed
+//!   and spurious returns.
+//! - [`lines`]: five line extractors with one result type.
+//! - [`corners`]: corners at the intersections of adjacent lines, with covariance.
+//! - [`evaluate`]: scoring extracted lines against ground-truth walls.
+
+pub mod corners;
+pub mod evaluate;
+pub mod lines;
+pub mod presets;
+pub mod simulate;
+
+pub use presets::{LaserPreset, LmsStep};
+pub use sensorkit_core::scan::{
+    classify_range, polar_point_covariance, LaserScan, ReadingClass, ReadingCounts, ScanPoint, ScanPoints,
+    DEFAULT_BEARING_SIGMA, DEFAULT_RANGE_SIGMA,
+};
