@@ -86,7 +86,8 @@ fn ackermann_and_synchro_controls_give_the_same_trajectory_and_covariance() {
         encoder_bits: None,
     };
     let start = Record::Start { pose: Pose2::new(1.0, -2.0, 0.3), cov: Some(Matrix3::identity() * 1e-3) };
-    let mut ackermann = vec![Stamped { t: 0.0, record: Record::Robot(robot) }, Stamped { t: 0.0, record: start.clone() }];
+    let mut ackermann =
+        vec![Stamped { t: 0.0, record: Record::Robot(robot) }, Stamped { t: 0.0, record: start.clone() }];
     let mut synchro = vec![Stamped { t: 0.0, record: start }];
     for k in 0..40 {
         let t = 0.1 * k as f64;

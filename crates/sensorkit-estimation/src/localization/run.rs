@@ -90,7 +90,8 @@ pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationPar
     };
     let source = motion.as_ref().map(|m| m.source()).unwrap_or(OdometrySource::Odometry);
     let (start, _) = initial_pose(records, source)?;
-    let mut loc = Localizer::new(map, *params, Gaussian::new(start.mean.checked("start pose")?.to_vector(), start.cov)?)?;
+    let mut loc =
+        Localizer::new(map, *params, Gaussian::new(start.mean.checked("start pose")?.to_vector(), start.cov)?)?;
     let mut out = Localization::default();
     let mut points = Vec::new();
     let mut last_t: Option<f64> = None;

@@ -76,10 +76,17 @@ fn unknown_landmarks_zero_time_steps_and_zero_noise_are_documented_no_ops() {
             },
         },
     ];
-    let out = localize(&log, &map(), &LocalizationParams::default()).unwrap();
+    // Motion comes from one source, as in dead reckoning: the controls here, so the odometry
+    // record is skipped and counted.
+    let motion = sensorkit_sensors::odometry::DeadReckoningParams {
+        source: Some(sensorkit_sensors::odometry::OdometrySource::Control),
+        ..Default::default()
+    };
+    let out = localize(&log, &map(), &LocalizationParams { motion, ..Default::default() }).unwrap();
     assert_eq!(out.stats.unknown, 1);
     assert_eq!(out.stats.applied, 1);
-    // 1 s at 1 m/s by the control, then a zero odometry increment with Q = 0.
+    assert_eq!(out.skipped_records, 1);
+    // 1 s at 1 m/s by the control.
     let last = out.trajectory.points.last().unwrap();
     assert!((last.pose.x - 1.0).abs() < 0.05, "{last:?}");
     assert!(out.trajectory.points.iter().all(|p| p.pose.is_finite() && p.cov.unwrap().iter().all(|v| v.is_finite())));

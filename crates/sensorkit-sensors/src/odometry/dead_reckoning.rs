@@ -17,7 +17,6 @@ use sensorkit_core::trajectory::{Trajectory, TrajectoryPoint};
 use sensorkit_core::uncertainty::covariance::validate_covariance;
 use sensorkit_core::uncertainty::UncertainPose2;
 
-
 /// One odometry increment `prev_from_next` with its covariance, at the time it ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TimedIncrement {

@@ -189,8 +189,9 @@ impl MotionFrontEnd {
         if let Some((tc, speed, steering, omega)) = self.pending_control {
             let dt = t - tc;
             if dt > 0.0 || matches!(s.record, Record::Control { .. }) {
-                let inc = control_increment(speed, steering, omega, dt, t, self.robot.as_ref(), &self.params.control_noise)
-                    .map_err(|e| Error::invalid(format!("{}: {e}", at())))?;
+                let inc =
+                    control_increment(speed, steering, omega, dt, t, self.robot.as_ref(), &self.params.control_noise)
+                        .map_err(|e| Error::invalid(format!("{}: {e}", at())))?;
                 out = Some(inc);
             }
             self.pending_control = Some((t, speed, steering, omega));
@@ -389,7 +390,7 @@ mod tests {
     }
 
     #[test]
-    fn ackermann_controls_need_a_wheelbase_and_odometry_increments_get_the_rtr_covariance() {
+    fn ackermann_controls_need_a_wheelbase_and_odometry_increments_get_the_distance_covariance() {
         let control = stamped(0.0, Record::Control { speed: 2.0, steering: Some(0.1), omega: None });
         let end = stamped(1.0, Record::Control { speed: 0.0, steering: Some(0.1), omega: None });
         assert!(dead_reckon_log(&[control.clone(), end.clone()], &DeadReckoningParams::default()).is_err());
@@ -415,8 +416,8 @@ mod tests {
         let dr = dead_reckon_log(&log, &DeadReckoningParams::default()).unwrap();
         let p1 = dr.trajectory.points[1];
         assert!((p1.pose.y - 1.0).abs() < 1e-15);
-        // Facing +y, the increment's along-track variance α₃ d² = 1e-3 lands on y.
-        assert!((p1.cov.unwrap()[(1, 1)] - 1e-3).abs() < 1e-15);
+        // Facing +y, the increment's forward variance k_d d + ε = 0.005 + 1e-8 lands on y.
+        assert!((p1.cov.unwrap()[(1, 1)] - (0.005 + 1e-8)).abs() < 1e-15);
         let bad = vec![stamped(0.0, Record::Odometry { delta, cov: Some(-Matrix3::identity()) })];
         assert!(dead_reckon_log(&bad, &DeadReckoningParams::default()).is_err());
     }
