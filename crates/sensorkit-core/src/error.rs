@@ -55,6 +55,17 @@ impl Error {
     pub fn not_pd(what: impl Into<String>) -> Self {
         Error::NotPositiveDefinite { what: what.into() }
     }
+
+    /// The same error with `place` (e.g. `record 12 (t = 3.5)`) put in front of its message, so
+    /// that an error that stops a run names where it happened. The variant is kept.
+    pub fn at(self, place: &str) -> Self {
+        match self {
+            Error::InvalidInput { what } => Error::InvalidInput { what: format!("{place}: {what}") },
+            Error::NotPositiveDefinite { what } => Error::NotPositiveDefinite { what: format!("{place}: {what}") },
+            Error::Parse { path, line, message } => Error::Parse { path, line, message: format!("{place}: {message}") },
+            e @ Error::Io { .. } => e,
+        }
+    }
 }
 
 /// Returns `Err(InvalidInput)` unless `value` is finite.

@@ -17,6 +17,7 @@ pub mod geometry;
 pub mod log;
 pub mod map;
 pub mod numdiff;
+pub mod observation;
 pub mod scan;
 pub mod testdata;
 pub mod trajectory;

@@ -129,10 +129,7 @@ mod tests {
         assert_eq!(id, Some(3));
         assert!((cov[(0, 0)] - 0.04).abs() < 1e-15 && (cov[(1, 1)] - 1e-4).abs() < 1e-15);
         assert_eq!(out[1], Observation::Range { range: 2.0, variance: 0.1f64.powi(2), id: 9 });
-        let bad = Stamped {
-            t: 3.0,
-            record: Record::Ranges { observations: vec![], range_sigma: Some(f64::NAN) },
-        };
+        let bad = Stamped { t: 3.0, record: Record::Ranges { observations: vec![], range_sigma: Some(f64::NAN) } };
         assert!(front.observe(&bad, &mut out).is_err());
     }
 }

@@ -5,6 +5,7 @@
 
 use crate::error::{Error, Result};
 use crate::geometry::Pose2;
+use crate::log::{Record, Stamped};
 use nalgebra::Matrix3;
 
 /// One pose of a trajectory.
@@ -26,7 +27,12 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    /// A trajectory; times must be finite and non-decreasing.
+    /// The length of the path through the positions, `Σ ‖t_{k+1} − t_k‖` (m).
+    pub fn path_length(&self) -> f64 {
+        self.points.windows(2).map(|w| (w[1].pose.translation() - w[0].pose.translation()).norm()).sum()
+    }
+
+    /// A trajectory; times must not decrease and poses must be finite.
     pub fn new(points: Vec<TrajectoryPoint>) -> Result<Self> {
         for (i, w) in points.windows(2).enumerate() {
             if !(w[1].t >= w[0].t) {
@@ -122,4 +128,22 @@ mod tests {
         assert!(Trajectory::new(vec![p(1.0), p(0.5)]).is_err());
         assert!(Trajectory::new(vec![p(f64::NAN)]).is_err());
     }
+}
+
+/// The `truth` records of a log as a trajectory (without covariance), for scoring estimators.
+///
+/// The poses are sorted by time (stably, so records with the same stamp keep the file order):
+/// real logs may carry a few stamps out of order, and a simulated log never does.
+pub fn truth_trajectory(log: &[Stamped]) -> Trajectory {
+    let mut points: Vec<TrajectoryPoint> = log
+        .iter()
+        .filter_map(|s| match s.record {
+            Record::Truth { pose } if s.t.is_finite() && pose.is_finite() => {
+                Some(TrajectoryPoint { t: s.t, pose, cov: None })
+            }
+            _ => None,
+        })
+        .collect();
+    points.sort_by(|a, b| a.t.total_cmp(&b.t));
+    Trajectory { points }
 }

@@ -4,7 +4,7 @@
 //! - [`filters`]: KF, EKF and UKF over fixed-size states, with Joseph-form updates, χ² gates
 //!   and NEES/NIS tooling.
 //! - [`localization`]: the robot pose against a known map, from the motion front-end and
-//!   observations of any sensor ([`localization::Observation`]).
+//!   observations of any sensor (`sensorkit_core::observation::Observation`).
 //! - [`eval`]: ATE and RPE as `evo` computes them.
 //!
 //! Sensors reach the estimators only through observations, never through a feature extractor

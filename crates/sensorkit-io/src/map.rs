@@ -52,15 +52,15 @@ fn parse_landmark(l: &Value) -> std::result::Result<Landmark, String> {
             Matrix2::new(r0[0], r0[1], r1[0], r1[1])
         }
     };
-    Ok(Landmark { id, kind, mean: Vector2::new(m[0], m[1]), cov })
+    Ok(Landmark::from_mean(id, kind, Vector2::new(m[0], m[1]), cov))
 }
 
 /// Writes a map file.
 pub fn write_map(path: &Path, map: &LandmarkMap) -> Result<()> {
     let landmarks: Vec<Value> = map
-        .landmarks
+        .landmarks()
         .iter()
-        .map(|l| json!({"id": l.id, "kind": l.kind.name(), "mean": [l.mean.x, l.mean.y], "cov": matrix_json(&l.cov)}))
+        .map(|l| json!({"id": l.id, "kind": l.kind().name(), "mean": [l.mean().x, l.mean().y], "cov": matrix_json(&l.cov)}))
         .collect();
     let text = serde_json::to_string_pretty(&json!({ "landmarks": landmarks }))
         .map_err(|e| Error::invalid(format!("cannot serialize map: {e}")))?;
@@ -79,14 +79,9 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("sensorkit-map-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let map = LandmarkMap::new(vec![
-            Landmark {
-                id: 1,
-                kind: LandmarkKind::Point,
-                mean: Vector2::new(1.0, 2.0),
-                cov: Matrix2::identity() * 0.01,
-            },
-            Landmark { id: 5, kind: LandmarkKind::Line, mean: Vector2::new(3.0, -0.5), cov: Matrix2::zeros() },
-            Landmark { id: 9, kind: LandmarkKind::Beacon, mean: Vector2::new(-4.0, 0.0), cov: Matrix2::zeros() },
+            Landmark::from_mean(1, LandmarkKind::Point, Vector2::new(1.0, 2.0), Matrix2::identity() * 0.01),
+            Landmark::from_mean(5, LandmarkKind::Line, Vector2::new(3.0, -0.5), Matrix2::zeros()),
+            Landmark::from_mean(9, LandmarkKind::Beacon, Vector2::new(-4.0, 0.0), Matrix2::zeros()),
         ])
         .unwrap();
         let path = dir.join("m.json");

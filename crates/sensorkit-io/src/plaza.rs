@@ -101,12 +101,7 @@ pub fn read_plaza(dir: &Path, name: &str, options: &PlazaOptions) -> Result<Plaz
     let mut landmarks = Vec::new();
     for r in &tl {
         let id = beacon_id(r[0], &file("TL"))?;
-        landmarks.push(Landmark {
-            id,
-            kind: LandmarkKind::Beacon,
-            mean: Vector2::new(r[1], r[2]),
-            cov: Matrix2::zeros(),
-        });
+        landmarks.push(Landmark::from_mean(id, LandmarkKind::Beacon, Vector2::new(r[1], r[2]), Matrix2::zeros()));
     }
     let flip = heading_points_backwards(&gt);
     let mut timed: Vec<(f64, u8, Record)> = Vec::with_capacity(dr.len() + gt.len() + td.len() + 1);

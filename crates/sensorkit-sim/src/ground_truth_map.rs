@@ -18,7 +18,7 @@ pub const CORNER_ID0: u64 = 20_000;
 /// concave polygon corners as `point`s.
 pub fn ground_truth_map(world: &World) -> Result<LandmarkMap> {
     let mut landmarks = Vec::new();
-    let landmark = |id, kind, mean| Landmark { id, kind, mean, cov: Matrix2::zeros() };
+    let landmark = |id, kind, mean| Landmark::from_mean(id, kind, mean, Matrix2::zeros());
     for l in &world.landmarks {
         let kind = if l.kind == WorldKind::Beacon { LandmarkKind::Beacon } else { LandmarkKind::Point };
         landmarks.push(landmark(l.id, kind, l.position.coords));
@@ -49,7 +49,7 @@ mod tests {
         assert_eq!(map.of_kind(LandmarkKind::Beacon).count(), 4);
         assert!(map.of_kind(LandmarkKind::Line).count() >= 4);
         // The outer room's corner (0, 0) is a map point.
-        assert!(map.of_kind(LandmarkKind::Point).any(|l| l.mean.norm() < 1e-12));
-        assert!(map.landmarks.iter().all(|l| l.kind != LandmarkKind::Line || l.mean[0] >= 0.0));
+        assert!(map.of_kind(LandmarkKind::Point).any(|l| l.mean().norm() < 1e-12));
+        assert!(map.landmarks().iter().all(|l| l.kind() != LandmarkKind::Line || l.mean()[0] >= 0.0));
     }
 }

@@ -17,7 +17,7 @@
 //! - [`scenario`] gives the built-in scenarios by name ([`SCENARIO_NAMES`]).
 //! - [`SimSensor`] is the plug point for simulated sensors; each one lives in its own file here.
 //!
-//! - [`truth_trajectory`] collects a log's `truth` records for scoring.
+//! - `sensorkit::trajectory::truth_trajectory` collects a log's `truth` records for scoring.
 //!
 //! Everything random takes a seed and uses `ChaCha8Rng`: the same seed gives the same records.
 //!
@@ -26,14 +26,15 @@
 //!
 //! ```
 //! use sensorkit::geometry::{Point2, Pose2};
-//! use sensorkit::sim::{simulate, truth_trajectory, RobotSimParams, Scenario, SimParams, World};
+//! use sensorkit::sim::{simulate, RobotSimParams, Scenario, SimParams, World};
+//! use sensorkit::trajectory::truth_trajectory;
 //!
 //! // Open ground, 20 s (200 steps): straight, then a left turn.
 //! let route = vec![Point2::new(4.0, 0.0), Point2::new(4.0, 10.0)];
 //! let open = Scenario::new("open", "no walls", World::default(), Pose2::identity(), route);
 //! let params = SimParams { robot: RobotSimParams::model_matched(1e-5), duration: Some(20.0), ..SimParams::default() };
 //! let log = simulate(&open, 7, &params)?;
-//! assert_eq!(truth_trajectory(&log)?.len(), 201);
+//! assert_eq!(truth_trajectory(&log).len(), 201);
 //! # Ok::<(), sensorkit::Error>(())
 //! ```
 
@@ -61,6 +62,6 @@ pub use robot::RobotSimParams;
 pub use scenario::Scenario;
 pub use scenarios::{corridor, default_sensors, office, park, scenario, scenario_with_sensors, SCENARIO_NAMES};
 pub use sensor::SimSensor;
-pub use simulate::{simulate, truth_trajectory, SimParams, Steering, MAX_STEPS};
+pub use simulate::{simulate, SimParams, Steering, MAX_STEPS};
 pub use umbmark::{umbmark, umbmark_square, UmbmarkParams, UmbmarkRuns};
 pub use world::{FreeSide, HitTarget, Landmark, LandmarkKind, ObstacleKind, Polygon, RayHit, World};

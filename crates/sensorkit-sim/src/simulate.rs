@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use sensorkit_core::error::{ensure_positive, Error, Result};
 use sensorkit_core::geometry::{Point2, Pose2};
 use sensorkit_core::log::{Record, Stamped};
-use sensorkit_core::trajectory::{Trajectory, TrajectoryPoint};
+
 use sensorkit_sensors::odometry::differential::{DifferentialDrive, PoseUpdateForm};
 
 /// The most robot steps one simulation may take (a day at 100 Hz is 8.6 million), so that a
@@ -169,21 +169,6 @@ pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Ve
         out.extend(at_end.into_iter().map(|s| Stamped { t: t1, ..s }));
     }
     Ok(out)
-}
-
-/// The `truth` records of a log as a trajectory (without covariance), for scoring estimators.
-///
-/// # Errors
-/// `InvalidInput` when the truth stamps decrease (never in a log [`simulate`] wrote).
-pub fn truth_trajectory(log: &[Stamped]) -> Result<Trajectory> {
-    let points = log
-        .iter()
-        .filter_map(|s| match s.record {
-            Record::Truth { pose } => Some(TrajectoryPoint { t: s.t, pose, cov: None }),
-            _ => None,
-        })
-        .collect();
-    Trajectory::new(points)
 }
 
 /// One integration step: the arc of length `ds` turning by `dtheta` from `from`, over (t0, t1].

@@ -33,7 +33,7 @@
 //! # Ok::<(), sensorkit::Error>(())
 //! ```
 
-pub use sensorkit_core::{angle, error, geometry, log, map, numdiff, testdata, trajectory, uncertainty};
+pub use sensorkit_core::{angle, error, geometry, log, map, numdiff, observation, testdata, trajectory, uncertainty};
 pub use sensorkit_core::{Error, Result};
 pub use sensorkit_estimation::{eval, filters, localization};
 pub use sensorkit_report::{plot, report};

@@ -44,12 +44,12 @@ fn monte_carlo(filter: FilterKind, seed: u64) -> McResult {
             .map(|i| {
                 let a = i as f64 * std::f64::consts::TAU / 8.0;
                 let r = if i % 2 == 0 { 8.0 } else { 2.5 };
-                Landmark {
-                    id: i,
-                    kind: LandmarkKind::Point,
-                    mean: Vector2::new(r * a.cos(), 5.0 + r * a.sin()),
-                    cov: Matrix2::zeros(),
-                }
+                Landmark::from_mean(
+                    i,
+                    LandmarkKind::Point,
+                    Vector2::new(r * a.cos(), 5.0 + r * a.sin()),
+                    Matrix2::zeros(),
+                )
             })
             .collect(),
     )
@@ -67,14 +67,14 @@ fn monte_carlo(filter: FilterKind, seed: u64) -> McResult {
         let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(1_000_003).wrapping_add(run as u64));
         let start = Gaussian::new(Vector3::zeros(), p0).unwrap();
         let mut truth = Pose2::from_vector(&start.sample(&mut rng));
-        let mut loc = Localizer::new(&map, params, start).unwrap();
+        let mut loc = Localizer::new(map.clone(), params, start).unwrap();
         for k in 1..=STEPS {
             let v =
                 Pose2::new(q_sigma[0] * normal(&mut rng), q_sigma[1] * normal(&mut rng), q_sigma[2] * normal(&mut rng));
             truth = truth.compose(&Pose2::new(u.x + v.x, u.y + v.y, u.theta + v.theta));
             loc.predict(&OdometryStep { delta: u, cov: q }).unwrap();
-            for l in &map.landmarks {
-                let (dx, dy) = (l.mean.x - truth.x, l.mean.y - truth.y);
+            for l in map.landmarks() {
+                let (dx, dy) = (l.mean().x - truth.x, l.mean().y - truth.y);
                 let range = dx.hypot(dy);
                 if range > 6.0 {
                     continue;

@@ -70,11 +70,13 @@ fn check(filter: FilterKind) {
             .world
             .landmarks_of(SimKind::Tree)
             .iter()
-            .map(|l| Landmark {
-                id: l.id,
-                kind: LandmarkKind::Point,
-                mean: Vector2::new(l.position.x, l.position.y),
-                cov: Matrix2::zeros(),
+            .map(|l| {
+                Landmark::from_mean(
+                    l.id,
+                    LandmarkKind::Point,
+                    Vector2::new(l.position.x, l.position.y),
+                    Matrix2::zeros(),
+                )
             })
             .collect(),
     )

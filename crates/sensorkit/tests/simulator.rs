@@ -8,8 +8,7 @@ use sensorkit::geometry::{Point2, Pose2};
 use sensorkit::io::jsonl::{read_log, write_log, LogReadOptions};
 use sensorkit::log::{RangeObservation, Record, Stamped};
 use sensorkit::sim::{
-    corridor, office, scenario, simulate, truth_trajectory, RobotSimParams, Scenario, SimParams, SimSensor, World,
-    SCENARIO_NAMES,
+    corridor, office, scenario, simulate, RobotSimParams, Scenario, SimParams, SimSensor, World, SCENARIO_NAMES,
 };
 use sensorkit::uncertainty::{chi2_quantile, UncertainPose2};
 
@@ -101,7 +100,7 @@ fn time_never_decreases_and_the_log_starts_with_robot_and_start() {
         assert_eq!(log[0].record.type_name(), "robot");
         assert_eq!(log[1].record.type_name(), "start");
         // 20 s at 10 Hz: 201 truth records, the last at exactly t = 20.
-        let path = truth_trajectory(&log).unwrap();
+        let path = sensorkit::trajectory::truth_trajectory(&log);
         assert_eq!(path.len(), 201);
         assert_eq!(path.points.last().unwrap().t, 20.0);
     }

@@ -12,8 +12,7 @@ use sensorkit::localization::{
     scale_ranges, set_range_sigma, FilterKind, LocalizationParams, RangeModelParams, RangeScaleParams,
     RangeSigmaParams,
 };
-use sensorkit::log::Record;
-use sensorkit::trajectory::{Trajectory, TrajectoryPoint};
+use sensorkit::trajectory::truth_trajectory;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -166,18 +165,9 @@ pub fn run(args: LocalizeArgs) -> CliResult {
     if args.map.is_none() {
         write_map(&args.out.join("map.json"), &map)?;
     }
-    let truth: Vec<TrajectoryPoint> = records
-        .iter()
-        .filter_map(|s| match s.record {
-            Record::Truth { pose } => Some(TrajectoryPoint { t: s.t, pose, cov: None }),
-            _ => None,
-        })
-        .collect();
+    let truth = truth_trajectory(&records);
     if !truth.is_empty() {
-        // Sorted by time for readers that need it (a log's truth stamps never decrease in practice).
-        let mut truth = truth;
-        truth.sort_by(|a, b| a.t.total_cmp(&b.t));
-        write_trajectory(&args.out.join("truth.tum"), &Trajectory::new(truth)?, TrajectoryFormat::Tum)?;
+        write_trajectory(&args.out.join("truth.tum"), &truth, TrajectoryFormat::Tum)?;
     }
     for w in &warnings {
         eprintln!("warning: {w}");
@@ -187,7 +177,7 @@ pub fn run(args: LocalizeArgs) -> CliResult {
         "command": "localize",
         "filter": match filter { FilterKind::Ekf => "ekf", FilterKind::Ukf => "ukf" },
         "records": records.len(),
-        "landmarks_in_map": map.landmarks.len(),
+        "landmarks_in_map": map.landmarks().len(),
         "poses": out.trajectory.len(),
         "predictions": s.predictions,
         "updates_applied": s.applied,

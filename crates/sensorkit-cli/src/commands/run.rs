@@ -21,7 +21,7 @@ use sensorkit::plot::plot_world;
 use sensorkit::plot::{Color, Style, SvgPlot};
 use sensorkit::report::HtmlReport;
 use sensorkit::sim::{ground_truth_map, scenario_with_sensors, simulate, SimParams, World};
-use sensorkit::trajectory::{Trajectory, TrajectoryPoint};
+use sensorkit::trajectory::{truth_trajectory, Trajectory};
 use serde_json::{json, Value};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -45,18 +45,6 @@ pub struct RunArgs {
     /// Seed of the built-in simulation.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-}
-
-/// The log's `truth` records as a trajectory (empty when it has none).
-fn truth_trajectory(records: &[Stamped]) -> Trajectory {
-    let points = records
-        .iter()
-        .filter_map(|s| match &s.record {
-            Record::Truth { pose } => Some(TrajectoryPoint { t: s.t, pose: *pose, cov: None }),
-            _ => None,
-        })
-        .collect();
-    Trajectory::new(points).unwrap_or_default()
 }
 
 /// ATE RMSE (no alignment) of a trajectory against the truth, with the matching rule of `eval`.
@@ -141,13 +129,7 @@ fn trajectory_plot(world: Option<&World>, records: &[Stamped], odo: &Trajectory,
     if let Some(w) = world {
         plot_world(&mut plot, w);
     }
-    let truth: Vec<Pose2> = records
-        .iter()
-        .filter_map(|s| match &s.record {
-            Record::Truth { pose } => Some(*pose),
-            _ => None,
-        })
-        .collect();
+    let truth: Vec<Pose2> = truth_trajectory(records).points.iter().map(|p| p.pose).collect();
     if !truth.is_empty() {
         plot.add_path(&truth, Style::stroke(Color::BLUE).with_width(1.5)).add_legend("truth", Color::BLUE);
     }

@@ -2,15 +2,17 @@
 
 use super::{emit_json, CliError, CliResult};
 use clap::Args;
-use sensorkit::geometry::{Point2, Pose2};
+use sensorkit::geometry::Pose2;
 use sensorkit::io::jsonl::{record_json, write_log};
-use sensorkit::log::{Record, Stamped};
+use sensorkit::log::Stamped;
+use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams};
 use sensorkit::plot::plot_world;
 use sensorkit::plot::{Color, Style, SvgPlot};
 use sensorkit::sim::{
     ground_truth_map, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, World, MAX_STEPS,
     SCENARIO_NAMES,
 };
+use sensorkit::trajectory::truth_trajectory;
 use serde_json::json;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -66,27 +68,17 @@ fn unknown(name: &str) -> CliError {
 }
 
 fn draw(path: &Path, name: &str, world: &World, log: &[Stamped]) -> CliResult {
-    let mut truth = Vec::new();
-    let mut odometry: Vec<Pose2> = Vec::new();
-    for s in log {
-        match &s.record {
-            Record::Truth { pose } => truth.push(Point2::new(pose.x, pose.y)),
-            Record::Start { pose, .. } => odometry.push(*pose),
-            Record::Odometry { delta, .. } => {
-                if let Some(last) = odometry.last().copied() {
-                    odometry.push(last.compose(delta));
-                }
-            }
-            _ => {}
-        }
-    }
+    let truth: Vec<Pose2> = truth_trajectory(log).points.iter().map(|p| p.pose).collect();
     let mut plot = SvgPlot::new(900.0, 640.0);
     plot.set_title(&format!("scenario {name}"));
     plot_world(&mut plot, world);
-    plot.add_polyline(&truth, Style::stroke(Color::BLUE).with_width(1.5))
-        .add_path(&odometry, Style::stroke(Color::ORANGE).with_width(1.5).dashed())
-        .add_legend("truth", Color::BLUE)
-        .add_legend("odometry (dead reckoning)", Color::ORANGE);
+    plot.add_path(&truth, Style::stroke(Color::BLUE).with_width(1.5)).add_legend("truth", Color::BLUE);
+    // Dead reckoning exactly as `sensorkit odometry` and the estimators compute it.
+    if let Ok(dr) = dead_reckon_log(log, &DeadReckoningParams::default()) {
+        let odometry: Vec<Pose2> = dr.trajectory.points.iter().map(|p| p.pose).collect();
+        plot.add_path(&odometry, Style::stroke(Color::ORANGE).with_width(1.5).dashed())
+            .add_legend("odometry (dead reckoning)", Color::ORANGE);
+    }
     plot.write(path)?;
     Ok(())
 }
@@ -129,16 +121,7 @@ pub fn run(args: SimulateArgs) -> CliResult {
     }
     let log = simulate(&sc, args.seed, &params)?;
     let duration = log.last().map_or(0.0, |s| s.t);
-    let mut distance = 0.0;
-    let mut last: Option<Pose2> = None;
-    for s in &log {
-        if let Record::Truth { pose } = s.record {
-            if let Some(l) = last {
-                distance += (pose.translation() - l.translation()).norm();
-            }
-            last = Some(pose);
-        }
-    }
+    let distance = truth_trajectory(&log).path_length();
     if let Some(p) = &args.plot {
         draw(p, name, &sc.world, &log)?;
     }

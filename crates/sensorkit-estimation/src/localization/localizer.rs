@@ -11,13 +11,14 @@
 //! Landmark covariances in the map are added to R through the landmark Jacobian:
 //! `R' = R + H_l Σ_l H_lᵀ`.
 
-use super::measurements::{RangeBearing, RangeOnly, WallLine};
+use super::measurements::{BearingOnly, RangeBearing, RangeOnly, WallLine};
 use super::motion::{OdometryMotion, OdometryStep};
 use crate::filters::{ekf_predict, ekf_update, ukf_predict, ukf_update, MeasurementModel, UpdateParams};
 use nalgebra::{Matrix2, SVector, Vector1, Vector2};
 use sensorkit_core::error::Result;
 use sensorkit_core::geometry::{Line2, Point2};
 use sensorkit_core::map::{Landmark, LandmarkKind, LandmarkMap};
+use sensorkit_core::observation::Observation;
 use sensorkit_core::uncertainty::chi2_quantile;
 use sensorkit_core::uncertainty::unscented::UnscentedParams;
 use sensorkit_core::uncertainty::Gaussian;
@@ -40,9 +41,10 @@ pub struct LocalizationParams {
     pub filter: FilterKind,
     /// Probability of the χ² gate for association and outlier rejection (default 0.999).
     pub gate_probability: f64,
-    /// Range σ (m) when a record gives none (default 0.1).
+    /// Range σ (m) of `landmarks` and `ranges` records that give none (default 0.1), for
+    /// [`localize`](super::localize)'s landmark front-end.
     pub range_sigma: f64,
-    /// Bearing σ (rad) when a record gives none (default 0.01).
+    /// Bearing σ (rad) of `landmarks` records that give none (default 0.01).
     pub bearing_sigma: f64,
     /// How motion records become increments: the motion front-end's parameters, the same as
     /// dead reckoning's (source, pose-update form, per-wheel, increment and control noise).
@@ -70,7 +72,7 @@ impl Default for LocalizationParams {
 
 /// What happened to one observation.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Observation {
+pub enum ObservationOutcome {
     /// Associated and applied.
     Applied {
         /// The landmark id.
@@ -110,8 +112,8 @@ pub struct LocalizationStats {
 
 /// A localizer over a known map: the state, the map, the parameters and the counts.
 #[derive(Debug, Clone)]
-pub struct Localizer<'a> {
-    map: &'a LandmarkMap,
+pub struct Localizer {
+    map: LandmarkMap,
     params: LocalizationParams,
     gates: [f64; 2],
     /// The current estimate of `world_from_robot` as `(x, y, θ)`.
@@ -120,14 +122,24 @@ pub struct Localizer<'a> {
     pub stats: LocalizationStats,
 }
 
-impl<'a> Localizer<'a> {
+impl Localizer {
     /// A localizer starting at `start`.
-    pub fn new(map: &'a LandmarkMap, params: LocalizationParams, start: Gaussian<3>) -> Result<Self> {
+    pub fn new(map: LandmarkMap, params: LocalizationParams, start: Gaussian<3>) -> Result<Self> {
         let gates = [chi2_quantile(params.gate_probability, 1.0)?, chi2_quantile(params.gate_probability, 2.0)?];
         for (v, name) in [(params.range_sigma, "range σ"), (params.bearing_sigma, "bearing σ")] {
             sensorkit_core::error::ensure_positive(v, name)?;
         }
         Ok(Localizer { map, params, gates, state: Gaussian::new(start.mean, start.cov)?, stats: Default::default() })
+    }
+
+    /// The map it localizes against.
+    pub fn map(&self) -> &LandmarkMap {
+        &self.map
+    }
+
+    /// The map, to add, move or remove landmarks between steps.
+    pub fn map_mut(&mut self) -> &mut LandmarkMap {
+        &mut self.map
     }
 
     /// The parameters.
@@ -150,7 +162,7 @@ impl<'a> Localizer<'a> {
         id: u64,
         z: &SVector<f64, M>,
         model: &Me,
-    ) -> Result<Observation> {
+    ) -> Result<ObservationOutcome> {
         let params = UpdateParams { gate: Some(self.gates[M - 1]) };
         let up = match self.params.filter {
             FilterKind::Ekf => ekf_update(&self.state, z, model, &params)?,
@@ -160,16 +172,16 @@ impl<'a> Localizer<'a> {
         self.state = up.state;
         if up.accepted {
             self.stats.applied += 1;
-            Ok(Observation::Applied { id, nis: up.nis })
+            Ok(ObservationOutcome::Applied { id, nis: up.nis })
         } else {
             self.stats.rejected += 1;
-            Ok(Observation::Rejected { id, nis: up.nis })
+            Ok(ObservationOutcome::Rejected { id, nis: up.nis })
         }
     }
 
     fn landmark(&mut self, id: u64, kind: LandmarkKind) -> Option<Landmark> {
         match self.map.get(id) {
-            Some(l) if l.kind == kind => Some(*l),
+            Some(l) if l.kind() == kind => Some(*l),
             _ => {
                 self.stats.unknown += 1;
                 None
@@ -178,13 +190,13 @@ impl<'a> Localizer<'a> {
     }
 
     fn range_bearing_model(&self, l: &Landmark, noise: &Matrix2<f64>) -> RangeBearing {
-        let m = RangeBearing { landmark: Point2::new(l.mean.x, l.mean.y), noise: *noise };
+        let m = RangeBearing { landmark: Point2::new(l.mean().x, l.mean().y), noise: *noise };
         let jl = m.jacobian_wrt_landmark(&self.state.mean);
         RangeBearing { noise: noise + jl * l.cov * jl.transpose(), ..m }
     }
 
     fn wall_line_model(&self, l: &Landmark, noise: &Matrix2<f64>) -> WallLine {
-        let m = WallLine { line_in_world: Line2::new(l.mean.x, l.mean.y), noise: *noise };
+        let m = WallLine { line_in_world: Line2::new(l.mean().x, l.mean().y), noise: *noise };
         let jl = m.jacobian_wrt_landmark(&self.state.mean);
         WallLine { noise: noise + jl * l.cov * jl.transpose(), ..m }
     }
@@ -227,13 +239,13 @@ impl<'a> Localizer<'a> {
         bearing: f64,
         id: Option<u64>,
         noise: &Matrix2<f64>,
-    ) -> Result<Observation> {
+    ) -> Result<ObservationOutcome> {
         let z = Vector2::new(range, bearing);
         let found = match id {
-            Some(id) => self.landmark(id, LandmarkKind::Point).ok_or(Observation::Unknown),
+            Some(id) => self.landmark(id, LandmarkKind::Point).ok_or(ObservationOutcome::Unknown),
             None => self
                 .nearest(&z, LandmarkKind::Point, |me, l| me.range_bearing_model(l, noise))
-                .ok_or(Observation::Unassociated),
+                .ok_or(ObservationOutcome::Unassociated),
         };
         match found {
             Ok(landmark) => {
@@ -245,11 +257,11 @@ impl<'a> Localizer<'a> {
     }
 
     /// Observes the range to beacon `id` with variance `variance`.
-    pub fn observe_range(&mut self, id: u64, range: f64, variance: f64) -> Result<Observation> {
+    pub fn observe_range(&mut self, id: u64, range: f64, variance: f64) -> Result<ObservationOutcome> {
         let Some(l) = self.landmark(id, LandmarkKind::Beacon) else {
-            return Ok(Observation::Unknown);
+            return Ok(ObservationOutcome::Unknown);
         };
-        let m = RangeOnly { beacon: Point2::new(l.mean.x, l.mean.y), variance };
+        let m = RangeOnly { beacon: Point2::new(l.mean().x, l.mean().y), variance };
         let jl = m.jacobian_wrt_landmark(&self.state.mean);
         let variance = variance + (jl * l.cov * jl.transpose())[0];
         self.apply(id, &Vector1::new(range), &RangeOnly { variance, ..m })
@@ -257,9 +269,9 @@ impl<'a> Localizer<'a> {
 
     /// Observes a line (in the robot frame) of the known wall `id` with noise covariance `noise`
     /// over `(ρ, α)`.
-    pub fn observe_line(&mut self, id: u64, line_in_robot: &Line2, noise: &Matrix2<f64>) -> Result<Observation> {
+    pub fn observe_line(&mut self, id: u64, line_in_robot: &Line2, noise: &Matrix2<f64>) -> Result<ObservationOutcome> {
         let Some(l) = self.landmark(id, LandmarkKind::Line) else {
-            return Ok(Observation::Unknown);
+            return Ok(ObservationOutcome::Unknown);
         };
         let model = self.wall_line_model(&l, noise);
         self.apply(id, &Vector2::new(line_in_robot.rho, line_in_robot.alpha), &model)
@@ -267,24 +279,38 @@ impl<'a> Localizer<'a> {
 
     /// Observes a line (in the robot frame) with noise covariance `noise` over `(ρ, α)`, and
     /// associates it with the map line of smallest NIS `νᵀS⁻¹ν` within the χ²₂ gate.
-    pub fn observe_line_nearest(&mut self, line_in_robot: &Line2, noise: &Matrix2<f64>) -> Result<Observation> {
+    pub fn observe_line_nearest(&mut self, line_in_robot: &Line2, noise: &Matrix2<f64>) -> Result<ObservationOutcome> {
         let z = Vector2::new(line_in_robot.rho, line_in_robot.alpha);
         match self.nearest(&z, LandmarkKind::Line, |me, l| me.wall_line_model(l, noise)) {
             Some(l) => self.observe_line(l.id, line_in_robot, noise),
-            None => Ok(Observation::Unassociated),
+            None => Ok(ObservationOutcome::Unassociated),
         }
     }
 
-    /// The range noise variance of a record (its σ, else the default).
-    pub fn range_variance(&self, sigma: Option<f64>) -> Result<f64> {
-        let s = sigma.unwrap_or(self.params.range_sigma);
-        Ok(sensorkit_core::error::ensure_positive(s, "range σ")?.powi(2))
+    /// Applies one observation from any sensor's front-end: a range-bearing point (by id, or
+    /// by gated nearest neighbour without one), a beacon range, a bearing to a point of known
+    /// id, or a line associated by gated nearest neighbour with the map's lines.
+    pub fn observe(&mut self, observation: &Observation) -> Result<ObservationOutcome> {
+        match *observation {
+            Observation::RangeBearing { range, bearing, cov, id } => self.observe_point(range, bearing, id, &cov),
+            Observation::Range { range, variance, id } => self.observe_range(id, range, variance),
+            Observation::Bearing { bearing, variance, id: Some(id) } => self.observe_bearing(id, bearing, variance),
+            Observation::Line { line, cov } => self.observe_line_nearest(&line, &cov),
+            _ => {
+                self.stats.unassociated += 1;
+                Ok(ObservationOutcome::Unassociated)
+            }
+        }
     }
 
-    /// The range-bearing noise covariance of a record.
-    pub fn range_bearing_noise(&self, range_sigma: Option<f64>, bearing_sigma: Option<f64>) -> Result<Matrix2<f64>> {
-        let b = bearing_sigma.unwrap_or(self.params.bearing_sigma);
-        sensorkit_core::error::ensure_positive(b, "bearing σ")?;
-        Ok(Matrix2::new(self.range_variance(range_sigma)?, 0.0, 0.0, b * b))
+    /// Observes the bearing (robot frame) of the point landmark `id` with variance `variance`.
+    pub fn observe_bearing(&mut self, id: u64, bearing: f64, variance: f64) -> Result<ObservationOutcome> {
+        let Some(l) = self.landmark(id, LandmarkKind::Point) else {
+            return Ok(ObservationOutcome::Unknown);
+        };
+        let m = BearingOnly { landmark: Point2::new(l.mean().x, l.mean().y), variance };
+        let jl = m.jacobian_wrt_landmark(&self.state.mean);
+        let variance = variance + (jl * l.cov * jl.transpose())[0];
+        self.apply(id, &Vector1::new(bearing), &BearingOnly { variance, ..m })
     }
 }

@@ -19,7 +19,7 @@ pub mod range_noise;
 pub mod range_scale;
 pub mod run;
 
-pub use localizer::{FilterKind, LocalizationParams, LocalizationStats, Localizer, Observation};
+pub use localizer::{FilterKind, LocalizationParams, LocalizationStats, Localizer, ObservationOutcome};
 pub use range_noise::{
     estimate_range_model, estimate_range_sigma, set_range_sigma, RangeModelEstimate, RangeModelParams,
     RangeSigmaEstimate, RangeSigmaParams,
@@ -27,7 +27,7 @@ pub use range_noise::{
 pub use range_scale::{
     estimate_range_scale, has_only_range_observations, scale_ranges, RangeScaleEstimate, RangeScaleParams,
 };
-pub use run::{localize, Localization, TruthError};
+pub use run::{localize, localize_with, Localization, TruthError};
 
 #[cfg(test)]
 mod tests;

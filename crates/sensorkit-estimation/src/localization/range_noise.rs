@@ -94,8 +94,8 @@ fn truncated_chi2_1_mean(gate: f64) -> Result<f64> {
 /// # use sensorkit::geometry::Pose2;
 /// # use nalgebra::{Matrix2, Matrix3, Vector2};
 /// let map = LandmarkMap::new(vec![
-///     Landmark { id: 1, kind: LandmarkKind::Beacon, mean: Vector2::new(10.0, 0.0), cov: Matrix2::zeros() },
-///     Landmark { id: 2, kind: LandmarkKind::Beacon, mean: Vector2::new(0.0, 10.0), cov: Matrix2::zeros() },
+///     Landmark::from_mean(1, LandmarkKind::Beacon, Vector2::new(10.0, 0.0), Matrix2::zeros()),
+///     Landmark::from_mean(2, LandmarkKind::Beacon, Vector2::new(0.0, 10.0), Matrix2::zeros()),
 /// ])?;
 /// // A robot standing at the origin, whose ranges alternate ± 0.2 m about the truth; the
 /// // records claim σ = 1 m.

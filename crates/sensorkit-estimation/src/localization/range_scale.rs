@@ -111,8 +111,8 @@ pub fn has_only_range_observations(records: &[Stamped]) -> bool {
 /// # use sensorkit::geometry::Pose2;
 /// # use nalgebra::{Matrix2, Matrix3, Vector2};
 /// let map = LandmarkMap::new(vec![
-///     Landmark { id: 1, kind: LandmarkKind::Beacon, mean: Vector2::new(10.0, 0.0), cov: Matrix2::zeros() },
-///     Landmark { id: 2, kind: LandmarkKind::Beacon, mean: Vector2::new(0.0, 10.0), cov: Matrix2::zeros() },
+///     Landmark::from_mean(1, LandmarkKind::Beacon, Vector2::new(10.0, 0.0), Matrix2::zeros()),
+///     Landmark::from_mean(2, LandmarkKind::Beacon, Vector2::new(0.0, 10.0), Matrix2::zeros()),
 /// ])?;
 /// // A robot standing at the origin whose ranges are 5 % too long.
 /// let mut log = vec![Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 1e-4) } }];

@@ -19,9 +19,10 @@ use sensorkit_core::error::{Error, Result};
 use sensorkit_core::geometry::Pose2;
 use sensorkit_core::log::{Record, Stamped};
 use sensorkit_core::map::{LandmarkKind, LandmarkMap};
+use sensorkit_core::observation::{FeatureFrontEnd, LandmarkFrontEnd};
 use sensorkit_core::trajectory::{Trajectory, TrajectoryPoint};
 use sensorkit_core::uncertainty::Gaussian;
-use sensorkit_sensors::laser::lines::{extract_lines, LineExtractionParams};
+use sensorkit_sensors::laser::LineFrontEnd;
 use sensorkit_sensors::odometry::{default_source, initial_pose, MotionFrontEnd, OdometrySource};
 
 /// The error of the estimate against one `truth` record.
@@ -59,17 +60,19 @@ impl Localization {
     }
 }
 
-/// Localizes along the log `records` against `map`.
+/// Localizes along the log `records` against `map`, with the default front-ends: the log's
+/// `landmarks` and `ranges` records ([`LandmarkFrontEnd`] with the parameters' default σ), and,
+/// when the map has lines and [`LocalizationParams::scan_lines`] is set, split-and-merge lines
+/// of every `scan` ([`LineFrontEnd`]). [`localize_with`] takes any other front-ends.
 ///
 /// ```
-/// use sensorkit::geometry::Pose2;
+/// use sensorkit::geometry::{Point2, Pose2};
 /// use sensorkit::localization::{localize, LocalizationParams};
-/// use sensorkit::map::{Landmark, LandmarkKind, LandmarkMap};
+/// use sensorkit::map::{Landmark, LandmarkMap};
 /// use sensorkit::log::{LandmarkObservation, Record, Stamped};
-/// use nalgebra::{Matrix2, Matrix3, Vector2};
+/// use nalgebra::{Matrix2, Matrix3};
 ///
-/// let map = LandmarkMap::new(vec![Landmark { id: 7, kind: LandmarkKind::Point,
-///     mean: Vector2::new(5.0, 0.0), cov: Matrix2::zeros() }])?;
+/// let map = LandmarkMap::new(vec![Landmark::point(7, Point2::new(5.0, 0.0), Matrix2::zeros())])?;
 /// let log = vec![
 ///     Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 0.01) } },
 ///     Stamped { t: 1.0, record: Record::Odometry { delta: Pose2::new(1.0, 0.0, 0.0), cov: None } },
@@ -82,6 +85,24 @@ impl Localization {
 /// # Ok::<(), sensorkit::Error>(())
 /// ```
 pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationParams) -> Result<Localization> {
+    let mut landmarks = LandmarkFrontEnd { range_sigma: params.range_sigma, bearing_sigma: params.bearing_sigma };
+    let mut lines = LineFrontEnd::default();
+    if params.scan_lines && map.of_kind(LandmarkKind::Line).next().is_some() {
+        localize_with(records, map, params, &mut [&mut landmarks, &mut lines])
+    } else {
+        localize_with(records, map, params, &mut [&mut landmarks])
+    }
+}
+
+/// Localizes along `records` against `map`, with motion from the motion front-end and
+/// observations from `front_ends` (any sensors'), in record order. An error that stops the
+/// run names the record.
+pub fn localize_with(
+    records: &[Stamped],
+    map: &LandmarkMap,
+    params: &LocalizationParams,
+    front_ends: &mut [&mut dyn FeatureFrontEnd],
+) -> Result<Localization> {
     let mut motion = match MotionFrontEnd::new(records, &params.motion) {
         Ok(front) => Some(front),
         // A log without motion records can still be localized from its observations alone.
@@ -91,14 +112,14 @@ pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationPar
     let source = motion.as_ref().map(|m| m.source()).unwrap_or(OdometrySource::Odometry);
     let (start, _) = initial_pose(records, source)?;
     let mut loc =
-        Localizer::new(map, *params, Gaussian::new(start.mean.checked("start pose")?.to_vector(), start.cov)?)?;
+        Localizer::new(map.clone(), *params, Gaussian::new(start.mean.checked("start pose")?.to_vector(), start.cov)?)?;
     let mut out = Localization::default();
     let mut points = Vec::new();
     let mut last_t: Option<f64> = None;
     let mut truth: Option<Pose2> = None;
-    let use_lines = params.scan_lines && map.of_kind(LandmarkKind::Line).next().is_some();
-    let line_params = LineExtractionParams::default();
+    let mut observations = Vec::new();
     for (i, s) in records.iter().enumerate() {
+        let place = || format!("record {} (t = {})", i + 1, s.t);
         if !s.t.is_finite() {
             return Err(Error::invalid(format!("record {} has a non-finite time", i + 1)));
         }
@@ -111,38 +132,30 @@ pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationPar
         last_t = Some(last_t.map_or(s.t, |t0: f64| t0.max(s.t)));
         if let Some(front) = motion.as_mut() {
             if let Some(inc) = front.step(i, s)? {
-                loc.predict(&OdometryStep { delta: inc.increment.mean, cov: inc.increment.cov })?;
+                let step = OdometryStep { delta: inc.increment.mean, cov: inc.increment.cov };
+                loc.predict(&step).map_err(|e| e.at(&place()))?;
             }
         }
         match &s.record {
-            Record::Landmarks { observations, range_sigma, bearing_sigma } => {
-                let noise = loc.range_bearing_noise(*range_sigma, *bearing_sigma)?;
-                for o in observations {
-                    loc.observe_point(o.range, o.bearing, o.id, &noise)?;
-                }
-            }
-            Record::Ranges { observations, range_sigma } => {
-                let var = loc.range_variance(*range_sigma)?;
-                for o in observations {
-                    loc.observe_range(o.id, o.range, var)?;
-                }
-            }
             Record::Truth { pose } => truth = Some(*pose),
-            Record::Scan(scan) if use_lines => {
-                for seg in extract_lines(scan, &line_params).segments {
-                    // The line in the robot frame, its covariance through the mounting transform.
-                    let j = seg.line.transform_jacobians(&scan.sensor_pose).wrt_line;
-                    let line_in_robot = seg.line.transform(&scan.sensor_pose);
-                    loc.observe_line_nearest(&line_in_robot, &(j * seg.cov * j.transpose()))?;
-                }
-            }
+            Record::Robot(_) | Record::Start { .. } => {}
             Record::Encoders { .. } | Record::Odometry { .. } | Record::Control { .. } => {
                 if !is_motion_of(&s.record, source) {
                     out.skipped_records += 1
                 }
             }
-            Record::Scan(_) | Record::Sonar { .. } => out.skipped_records += 1,
-            Record::Robot(_) | Record::Start { .. } => {}
+            _ => {
+                observations.clear();
+                for front in front_ends.iter_mut() {
+                    front.observe(s, &mut observations).map_err(|e| e.at(&place()))?;
+                }
+                if observations.is_empty() {
+                    out.skipped_records += 1;
+                }
+                for o in &observations {
+                    loc.observe(o).map_err(|e| e.at(&place()))?;
+                }
+            }
         }
     }
     if let Some(t0) = last_t {

@@ -8,10 +8,10 @@ use sensorkit_core::map::{Landmark, LandmarkKind, LandmarkMap};
 
 fn map() -> LandmarkMap {
     LandmarkMap::new(vec![
-        Landmark { id: 1, kind: LandmarkKind::Point, mean: Vector2::new(5.0, 0.0), cov: Matrix2::zeros() },
-        Landmark { id: 2, kind: LandmarkKind::Point, mean: Vector2::new(0.0, 5.0), cov: Matrix2::zeros() },
-        Landmark { id: 3, kind: LandmarkKind::Beacon, mean: Vector2::new(-5.0, 0.0), cov: Matrix2::zeros() },
-        Landmark { id: 4, kind: LandmarkKind::Line, mean: Vector2::new(10.0, 0.0), cov: Matrix2::zeros() },
+        Landmark::from_mean(1, LandmarkKind::Point, Vector2::new(5.0, 0.0), Matrix2::zeros()),
+        Landmark::from_mean(2, LandmarkKind::Point, Vector2::new(0.0, 5.0), Matrix2::zeros()),
+        Landmark::from_mean(3, LandmarkKind::Beacon, Vector2::new(-5.0, 0.0), Matrix2::zeros()),
+        Landmark::from_mean(4, LandmarkKind::Line, Vector2::new(10.0, 0.0), Matrix2::zeros()),
     ])
     .unwrap()
 }
@@ -35,27 +35,30 @@ fn sighting(t: f64, range: f64, bearing: f64, id: Option<u64>) -> Stamped {
 fn nearest_neighbour_association_picks_the_right_landmark_and_rejects_far_ones() {
     let m = map();
     let mut loc = Localizer::new(
-        &m,
+        m.clone(),
         LocalizationParams::default(),
         sensorkit_core::uncertainty::Gaussian::new(nalgebra::Vector3::zeros(), Matrix3::identity() * 0.01).unwrap(),
     )
     .unwrap();
     let noise = Matrix2::new(0.0025, 0.0, 0.0, 1e-4);
     let o = loc.observe_point(5.02, std::f64::consts::FRAC_PI_2 - 0.01, None, &noise).unwrap();
-    assert!(matches!(o, Observation::Applied { id: 2, .. }), "{o:?}");
+    assert!(matches!(o, ObservationOutcome::Applied { id: 2, .. }), "{o:?}");
     // Nothing is 2 m away straight behind.
-    assert_eq!(loc.observe_point(2.0, std::f64::consts::PI, None, &noise).unwrap(), Observation::Unassociated);
+    assert_eq!(loc.observe_point(2.0, std::f64::consts::PI, None, &noise).unwrap(), ObservationOutcome::Unassociated);
     // Known id of a beacon through the point interface: unknown kind, a no-op.
-    assert_eq!(loc.observe_point(5.0, std::f64::consts::PI, Some(3), &noise).unwrap(), Observation::Unknown);
-    assert_eq!(loc.observe_range(99, 3.0, 0.01).unwrap(), Observation::Unknown);
+    assert_eq!(loc.observe_point(5.0, std::f64::consts::PI, Some(3), &noise).unwrap(), ObservationOutcome::Unknown);
+    assert_eq!(loc.observe_range(99, 3.0, 0.01).unwrap(), ObservationOutcome::Unknown);
     // A wall line x = 10 seen at ρ = 10, α = 0.
     let o = loc
         .observe_line(4, &sensorkit_core::geometry::Line2::new(10.0, 0.0), &Matrix2::new(1e-4, 0.0, 0.0, 1e-4))
         .unwrap();
-    assert!(matches!(o, Observation::Applied { id: 4, .. }), "{o:?}");
+    assert!(matches!(o, ObservationOutcome::Applied { id: 4, .. }), "{o:?}");
     // A gross outlier of a known landmark is rejected and leaves the state as it was.
     let before = loc.state;
-    assert!(matches!(loc.observe_point(9.0, 0.0, Some(1), &noise).unwrap(), Observation::Rejected { id: 1, .. }));
+    assert!(matches!(
+        loc.observe_point(9.0, 0.0, Some(1), &noise).unwrap(),
+        ObservationOutcome::Rejected { id: 1, .. }
+    ));
     assert_eq!(loc.state, before);
     assert_eq!((loc.stats.applied, loc.stats.rejected, loc.stats.unknown, loc.stats.unassociated), (2, 1, 2, 1));
 }
@@ -113,7 +116,7 @@ fn bad_inputs_are_typed_errors() {
     let steer = Stamped { t: 1.0, record: Record::Control { speed: 1.0, steering: Some(0.1), omega: None } };
     assert!(localize(&[start(), steer, sighting(2.0, 5.0, 0.0, Some(1))], &m, &LocalizationParams::default()).is_err());
     assert!(Localizer::new(
-        &m,
+        m.clone(),
         LocalizationParams { range_sigma: -1.0, ..Default::default() },
         sensorkit_core::uncertainty::Gaussian::new(nalgebra::Vector3::zeros(), Matrix3::zeros()).unwrap()
     )

@@ -24,7 +24,10 @@ impl FeatureFrontEnd for LineFrontEnd {
         };
         for seg in extract_lines(scan, &self.params).segments {
             let j = seg.line.transform_jacobians(&scan.sensor_pose).wrt_line;
-            out.push(Observation::Line { line: seg.line.transform(&scan.sensor_pose), cov: j * seg.cov * j.transpose() });
+            out.push(Observation::Line {
+                line: seg.line.transform(&scan.sensor_pose),
+                cov: j * seg.cov * j.transpose(),
+            });
         }
         Ok(())
     }

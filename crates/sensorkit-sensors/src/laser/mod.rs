@@ -12,10 +12,12 @@
 
 pub mod corners;
 pub mod evaluate;
+mod front_end;
 pub mod lines;
 pub mod presets;
 pub mod simulate;
 
+pub use front_end::LineFrontEnd;
 pub use presets::{LaserPreset, LmsStep};
 pub use sensorkit_core::scan::{
     classify_range, polar_point_covariance, LaserScan, ReadingClass, ReadingCounts, ScanPoint, ScanPoints,
