@@ -92,6 +92,24 @@ impl Trajectory {
     }
 }
 
+/// The `truth` records of a log as a trajectory (without covariance), for scoring estimators.
+///
+/// The poses are sorted by time (stably, so records with the same stamp keep the file order):
+/// real logs may carry a few stamps out of order, and a simulated log never does.
+pub fn truth_trajectory(log: &[Stamped]) -> Trajectory {
+    let mut points: Vec<TrajectoryPoint> = log
+        .iter()
+        .filter_map(|s| match s.record {
+            Record::Truth { pose } if s.t.is_finite() && pose.is_finite() => {
+                Some(TrajectoryPoint { t: s.t, pose, cov: None })
+            }
+            _ => None,
+        })
+        .collect();
+    points.sort_by(|a, b| a.t.total_cmp(&b.t));
+    Trajectory { points }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -128,22 +146,4 @@ mod tests {
         assert!(Trajectory::new(vec![p(1.0), p(0.5)]).is_err());
         assert!(Trajectory::new(vec![p(f64::NAN)]).is_err());
     }
-}
-
-/// The `truth` records of a log as a trajectory (without covariance), for scoring estimators.
-///
-/// The poses are sorted by time (stably, so records with the same stamp keep the file order):
-/// real logs may carry a few stamps out of order, and a simulated log never does.
-pub fn truth_trajectory(log: &[Stamped]) -> Trajectory {
-    let mut points: Vec<TrajectoryPoint> = log
-        .iter()
-        .filter_map(|s| match s.record {
-            Record::Truth { pose } if s.t.is_finite() && pose.is_finite() => {
-                Some(TrajectoryPoint { t: s.t, pose, cov: None })
-            }
-            _ => None,
-        })
-        .collect();
-    points.sort_by(|a, b| a.t.total_cmp(&b.t));
-    Trajectory { points }
 }
