@@ -36,3 +36,21 @@ pub fn dataset(name: &str) -> Option<PathBuf> {
     eprintln!("skipped: {msg}");
     None
 }
+
+/// The seed of a Monte Carlo test: `$SENSORKIT_MC_SEED` when it is set and parses as a `u64`,
+/// otherwise `default` (the CI seed). The seed is printed, so that a failure can be replayed
+/// with `SENSORKIT_MC_SEED=<seed> cargo test --test <name>`.
+///
+/// # Panics
+/// When `SENSORKIT_MC_SEED` is set but is not a `u64`: a typo must not silently rerun the CI
+/// seed.
+pub fn mc_seed(default: u64) -> u64 {
+    let seed = match std::env::var("SENSORKIT_MC_SEED") {
+        Ok(s) if !s.trim().is_empty() => {
+            s.trim().parse().unwrap_or_else(|_| panic!("SENSORKIT_MC_SEED={s:?} is not an unsigned integer"))
+        }
+        _ => default,
+    };
+    println!("Monte Carlo seed {seed} (SENSORKIT_MC_SEED overrides it)");
+    seed
+}

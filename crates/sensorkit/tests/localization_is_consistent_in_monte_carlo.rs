@@ -106,7 +106,7 @@ fn monte_carlo(filter: FilterKind, seed: u64) -> McResult {
 }
 
 fn seed() -> u64 {
-    std::env::var("SENSORKIT_MC_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(2026)
+    sensorkit::testdata::mc_seed(2026)
 }
 
 fn check(filter: FilterKind) {

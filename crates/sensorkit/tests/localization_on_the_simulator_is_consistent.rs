@@ -61,7 +61,7 @@ impl SimSensor for RangeBearingSensor {
 }
 
 fn check(filter: FilterKind) {
-    let seed: u64 = std::env::var("SENSORKIT_MC_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(2026);
+    let seed = sensorkit::testdata::mc_seed(2026);
     println!("{filter:?}: seed {seed} ({RUNS} simulator runs × {STEPS} steps)");
     let scenario = park().with_sensor(Box::new(RangeBearingSensor { max_range: 8.0 }));
     let map = LandmarkMap::new(

@@ -13,7 +13,7 @@ const SCALE: f64 = 1.04;
 
 #[test]
 fn range_scale_and_sigma_are_recovered_from_a_simulated_range_only_log() {
-    let seed: u64 = std::env::var("SENSORKIT_MC_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(2026);
+    let seed = sensorkit::testdata::mc_seed(2026);
     let scenario =
         office().with_sensor(Box::new(BeaconRangeSensor { range_sigma: SIGMA, ..BeaconRangeSensor::default() }));
     let map = ground_truth_map(&scenario.world).unwrap();
