@@ -3,18 +3,23 @@
 // Helpers outside the #[test] functions unwrap too: a failure there is a test failure.
 #![allow(clippy::unwrap_used)]
 
+mod common;
+
+use common::{anees_looks, print_looks, FAMILY_ALPHA};
+
 use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use sensorkit::angle::angle_diff;
+use sensorkit::filters::consistency::BandCheck;
 use sensorkit::geometry::Pose2;
 use sensorkit::log::{OdometryNoise, Record, RobotParams, Stamped};
 use sensorkit::odometry::{
     dead_reckon, dead_reckon_log, increment_covariance_from_wheels, increment_from_wheels, DeadReckoningParams,
     OdometrySource, PoseUpdateForm, TimedIncrement, WheelDistances,
 };
-use sensorkit::uncertainty::{chi2_quantile, UncertainPose2};
+use sensorkit::uncertainty::UncertainPose2;
 
 fn golden_log() -> Vec<Stamped> {
     let robot = RobotParams {
@@ -115,124 +120,126 @@ fn bad_robot_records_and_missing_parameters_are_clear_errors() {
 }
 
 /// The consistency experiment: a curve of 200 steps of 5.75 mm (left wheel 5 mm, right
-/// 6.5 mm, b = 0.5 m, 0.6 rad in all), driven by wheels whose true
-/// distances are the measured ones plus the per-wheel Gaussian noise σ² = k|ΔU| that the
-/// filter models (exact sampling of the model, composed with the exact arc), with `k` chosen
-/// for a heading noise of `heading_sigma_deg` per step. `right_scale` ≠ 1 adds a systematic
-/// error the filter does not know. Returns the ANEES at 10 evenly spaced steps.
+/// 6.5 mm, b = 0.5 m, 0.6 rad in all), driven by wheels whose true distances are the measured
+/// ones plus the per-wheel Gaussian noise σ² = k|ΔU| that the filter models (exact sampling of
+/// the model, composed with the exact arc), with `k` chosen for a heading noise of
+/// `heading_sigma_deg` per step. `right_scale` ≠ 1 adds a systematic error the filter does not
+/// know. Each of `filter_k_scales` is a dead reckoning whose k is that factor times the true
+/// one (1.0: the model-matched filter), all scored on the same `runs` sampled truths.
 ///
 /// Why short steps: under the per-wheel model the along-track σ is only b/2 times the heading
 /// σ, and the second-order along-track bias of a curved banana, ≈ ΔU σθ² n²/4, grows faster
 /// than it. Its ratio to σ_x is ≈ ΔU σθ n^1.5 / (2b): at 0.5°/step and n = 200 it is 0.12 here
 /// (ANEES ≈ 3.02), but 2.5 with 10 cm steps, where the linearized covariance is no longer
 /// consistent even at this heading noise.
-fn anees(seed: u64, heading_sigma_deg: f64, right_scale: f64) -> Vec<(usize, f64)> {
-    anees_with(seed, heading_sigma_deg, right_scale, 0.005, 1.3)
+struct Experiment {
+    seed: u64,
+    runs: usize,
+    heading_sigma_deg: f64,
+    right_scale: f64,
 }
 
-fn anees_with(seed: u64, heading_sigma_deg: f64, right_scale: f64, step: f64, turn: f64) -> Vec<(usize, f64)> {
-    let (runs, steps, b) = (1000, 200, 0.5);
-    let wheels = WheelDistances { left: step, right: turn * step };
-    let sigma_theta = heading_sigma_deg.to_radians();
-    let k = (sigma_theta * b).powi(2) / (wheels.left.abs() + wheels.right.abs());
-    let noise = OdometryNoise { k_left: k, k_right: k };
-    let form = PoseUpdateForm::Arc;
-    let inc = UncertainPose2 {
-        mean: increment_from_wheels(&wheels, b, form),
-        cov: increment_covariance_from_wheels(&wheels, b, form, &noise),
-    };
-    let incs: Vec<_> = (1..=steps).map(|i| TimedIncrement { t: i as f64, increment: inc }).collect();
-    let filter = dead_reckon(&UncertainPose2::certain(Pose2::identity()), 0.0, &incs).unwrap();
-    let looks: Vec<usize> = (1..=10).map(|i| i * steps / 10).collect();
-    let inverses: Vec<Matrix3<f64>> =
-        looks.iter().map(|&s| filter.points[s].cov.unwrap().try_inverse().unwrap()).collect();
-    let mut sums = vec![0.0; looks.len()];
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    for _ in 0..runs {
-        let mut truth = Pose2::identity();
-        let mut next_look = 0;
-        for step in 1..=steps {
-            let l: f64 = StandardNormal.sample(&mut rng);
-            let r: f64 = StandardNormal.sample(&mut rng);
-            let true_wheels = WheelDistances {
-                left: wheels.left + (k * wheels.left.abs()).sqrt() * l,
-                right: wheels.right * right_scale + (k * wheels.right.abs()).sqrt() * r,
-            };
-            truth = truth.compose(&increment_from_wheels(&true_wheels, b, form));
-            if step == looks[next_look] {
-                let est = filter.points[step].pose;
-                let e = Vector3::new(truth.x - est.x, truth.y - est.y, angle_diff(truth.theta, est.theta));
-                sums[next_look] += e.dot(&(inverses[next_look] * e));
-                next_look = (next_look + 1).min(looks.len() - 1);
+const STEPS: usize = 200;
+const LOOKS: usize = 10;
+
+impl Experiment {
+    /// The NEES of each run at each of the 10 looks, for each filter.
+    fn nees(&self, filter_k_scales: &[f64]) -> Vec<Vec<Vec<f64>>> {
+        let b = 0.5;
+        let step = 0.005;
+        let wheels = WheelDistances { left: step, right: 1.3 * step };
+        let sigma_theta = self.heading_sigma_deg.to_radians();
+        let k = (sigma_theta * b).powi(2) / (wheels.left.abs() + wheels.right.abs());
+        let form = PoseUpdateForm::Arc;
+        let looks: Vec<usize> = (1..=LOOKS).map(|i| i * STEPS / LOOKS).collect();
+        // Each filter: its trajectory (the same mean for all) and the inverse covariances at the looks.
+        let filters: Vec<_> = filter_k_scales
+            .iter()
+            .map(|&scale| {
+                let noise = OdometryNoise { k_left: k * scale, k_right: k * scale };
+                let inc = UncertainPose2 {
+                    mean: increment_from_wheels(&wheels, b, form),
+                    cov: increment_covariance_from_wheels(&wheels, b, form, &noise),
+                };
+                let incs: Vec<_> = (1..=STEPS).map(|i| TimedIncrement { t: i as f64, increment: inc }).collect();
+                let traj = dead_reckon(&UncertainPose2::certain(Pose2::identity()), 0.0, &incs).unwrap();
+                let inverses: Vec<Matrix3<f64>> =
+                    looks.iter().map(|&s| traj.points[s].cov.unwrap().try_inverse().unwrap()).collect();
+                (traj, inverses)
+            })
+            .collect();
+        let mut nees = vec![vec![Vec::with_capacity(self.runs); LOOKS]; filters.len()];
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        for _ in 0..self.runs {
+            let mut truth = Pose2::identity();
+            let mut next_look = 0;
+            for step in 1..=STEPS {
+                let l: f64 = StandardNormal.sample(&mut rng);
+                let r: f64 = StandardNormal.sample(&mut rng);
+                let true_wheels = WheelDistances {
+                    left: wheels.left + (k * wheels.left.abs()).sqrt() * l,
+                    right: wheels.right * self.right_scale + (k * wheels.right.abs()).sqrt() * r,
+                };
+                truth = truth.compose(&increment_from_wheels(&true_wheels, b, form));
+                if step == looks[next_look] {
+                    for ((traj, inverses), nees) in filters.iter().zip(&mut nees) {
+                        let est = traj.points[step].pose;
+                        let e = Vector3::new(truth.x - est.x, truth.y - est.y, angle_diff(truth.theta, est.theta));
+                        nees[next_look].push(e.dot(&(inverses[next_look] * e)));
+                    }
+                    next_look = (next_look + 1).min(LOOKS - 1);
+                }
             }
         }
+        nees
     }
-    looks.iter().zip(sums).map(|(&s, sum)| (s, sum / runs as f64)).collect()
 }
 
-/// The two-sided 99.5 % band of the ANEES of 3 states over 1000 runs: 95 % Bonferroni-corrected
-/// for 10 looks.
-fn band() -> (f64, f64) {
-    let dof = 3.0 * 1000.0;
-    (chi2_quantile(0.0025, dof).unwrap() / 1000.0, chi2_quantile(0.9975, dof).unwrap() / 1000.0)
+/// The looks' ANEES against their bands at the family-wise α = 0.1 % (1 − 0.0001 each), printed.
+fn bands(name: &str, nees: &[Vec<f64>]) -> Vec<BandCheck> {
+    let b = anees_looks(nees, 3, FAMILY_ALPHA);
+    print_looks(name, &(1..=LOOKS).map(|i| i * STEPS / LOOKS).collect::<Vec<_>>(), &b);
+    b
 }
 
-fn inside(anees: &[(usize, f64)]) -> bool {
-    let (lo, hi) = band();
-    anees.iter().all(|&(_, a)| lo <= a && a <= hi)
+fn all_inside(b: &[BandCheck]) -> bool {
+    b.iter().all(|b| b.inside)
 }
 
+/// The check at the family-wise α = 0.1 %: the ANEES at each of the 10 looks inside its exact
+/// χ²(3000)/1000 band at 1 − 0.0001, [2.708, 3.311]. Seed sweep (`SENSORKIT_MC_SEED` = 1…20,
+/// optimized test build): the model-matched dead reckoning passes for all 20 seeds and the CI
+/// seed (looks between 2.749 and 3.228); the one with a 20 % too small k fails for all 20
+/// (every look outside; the lowest 3.436).
 #[test]
-fn dead_reckoning_is_consistent_at_half_a_degree_per_step() {
-    let seed = 20261213;
-    let a = anees(seed, 0.5, 1.0);
-    let (lo, hi) = band();
-    println!("seed {seed}: ANEES band [{lo:.4}, {hi:.4}]");
-    for (step, v) in &a {
-        println!("  step {step:3}: ANEES {v:.4}");
-    }
-    assert!(inside(&a), "{a:?}");
+fn dead_reckoning_is_consistent_at_half_a_degree_per_step_and_a_20_percent_too_small_k_is_caught() {
+    let seed = sensorkit::testdata::mc_seed(20261213);
+    let nees = Experiment { seed, runs: 1000, heading_sigma_deg: 0.5, right_scale: 1.0 }.nees(&[1.0, 0.8]);
+    let (model, small_k) = (bands("model", &nees[0]), bands("k×0.8", &nees[1]));
+    assert!(all_inside(&model), "the model-matched dead reckoning is inconsistent (seed {seed})");
+    assert!(!all_inside(&small_k), "a 20% too small k passes the consistency check (seed {seed})");
 }
 
 #[test]
 fn dead_reckoning_fails_consistency_at_two_degrees_per_step() {
-    let seed = 20261213;
-    let a = anees(seed, 2.0, 1.0);
-    let (lo, hi) = band();
-    let outside: Vec<_> = a.iter().filter(|(_, v)| !(lo <= *v && *v <= hi)).collect();
-    println!("seed {seed}, 2°/step: looks outside [{lo:.4}, {hi:.4}]: {outside:?}");
-    println!("  all looks: {a:?}");
+    let seed = sensorkit::testdata::mc_seed(20261213);
+    // 3000 runs: at 1000 the ANEES of the last looks (≈ 3.4–3.5) is only just above the band's
+    // 3.31 for some seeds (one look of ten outside for seeds 7 and 9). With 3000, seeds 1–20
+    // have 4 to 10 of the 10 looks outside.
+    let nees = Experiment { seed, runs: 3000, heading_sigma_deg: 2.0, right_scale: 1.0 }.nees(&[1.0]);
     // The linearized covariance misses the banana: the late looks fall outside the band.
-    assert!(!outside.is_empty());
+    assert!(!all_inside(&bands("2°/step", &nees[0])), "seed {seed}");
 }
 
 #[test]
 fn an_unmodelled_wheel_diameter_error_makes_the_filter_overconfident() {
-    let seed = 20261213;
+    let seed = sensorkit::testdata::mc_seed(20261213);
     // The right wheel is 5 % larger than the filter believes (the mean diameter is off too).
-    let a = anees(seed, 0.5, 1.05);
-    let (_, hi) = band();
-    println!("seed {seed}, right wheel +5 %: {a:?}");
+    // Seeds 1–20: the last look's ANEES is 4.46 or more.
+    let nees = Experiment { seed, runs: 1000, heading_sigma_deg: 0.5, right_scale: 1.05 }.nees(&[1.0]);
+    let a = bands("right wheel +5%", &nees[0]);
+    assert!(!all_inside(&a), "seed {seed}");
     // The heading bias grows linearly with distance while σθ grows like its square root, so
     // the ANEES keeps climbing; by the last look it is far above the band.
-    assert!(a[9].1 > hi + 1.0 && a[9].1 > a[4].1 && a[4].1 > a[0].1, "{a:?}");
-}
-
-/// Run by hand: `cargo test --test dead_reckoning -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn consistency_passes_for_most_other_seeds() {
-    let passed = (1..=10u64).filter(|&s| {
-        let a = anees(s, 0.5, 1.0);
-        let ok = inside(&a);
-        println!(
-            "seed {s}: {} {:?}",
-            if ok { "pass" } else { "FAIL" },
-            a.iter().map(|x| (x.1 * 1e4).round() / 1e4).collect::<Vec<_>>()
-        );
-        ok
-    });
-    let n = passed.count();
-    println!("{n} of 10 seeds pass");
-    assert!(n >= 8);
+    assert!(a[9].value > a[9].upper + 1.0 && a[9].value > a[4].value && a[4].value > a[0].value, "{a:?}");
 }

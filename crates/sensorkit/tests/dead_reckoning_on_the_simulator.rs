@@ -1,51 +1,123 @@
 //! Dead reckoning of the simulator's encoder logs against its ground truth: with the noise the
-//! robot record declares and no systematic error, the covariance is consistent.
+//! robot record declares and no systematic error, the covariance is consistent; told a 20 %
+//! too small per-wheel k, or over long horizons, or with the simulator's systematic errors, it
+//! is not.
 
 // Helpers outside the #[test] functions unwrap too: a failure there is a test failure.
 #![allow(clippy::unwrap_used)]
 
-use nalgebra::Vector3;
-use sensorkit::angle::angle_diff;
-use sensorkit::log::Record;
-use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams, OdometrySource};
-use sensorkit::sim::{scenario, simulate, RobotSimParams, SimParams};
-use sensorkit::uncertainty::chi2_quantile;
+mod common;
 
-/// ANEES over `runs` simulations (seeds `first_seed..`) at 5 evenly spaced truth times.
-fn anees(first_seed: u64, runs: u64, params: &SimParams) -> Vec<f64> {
-    let office = scenario("office").unwrap();
-    let mut sums = [0.0; 5];
-    for seed in first_seed..first_seed + runs {
-        let log = simulate(&office, seed, params).unwrap();
-        let dr = dead_reckon_log(&log, &DeadReckoningParams::default()).unwrap();
-        assert_eq!(dr.source, OdometrySource::Encoders);
-        let truth: Vec<_> = log
-            .iter()
-            .filter_map(|s| if let Record::Truth { pose } = s.record { Some((s.t, pose)) } else { None })
-            .collect();
-        for (k, sum) in sums.iter_mut().enumerate() {
-            let (t, pose) = truth[(k + 1) * (truth.len() - 1) / 5];
-            let i = dr.trajectory.nearest_index(t, 1e-9).unwrap();
-            let est = &dr.trajectory.points[i];
-            let e = Vector3::new(pose.x - est.pose.x, pose.y - est.pose.y, angle_diff(pose.theta, est.pose.theta));
-            *sum += e.dot(&(est.cov.unwrap().try_inverse().unwrap() * e));
+use common::{anees_looks, print_looks, FAMILY_ALPHA};
+use nalgebra::{Matrix3, Vector3};
+use sensorkit::angle::angle_diff;
+use sensorkit::filters::consistency::{anees, nees, BandCheck};
+use sensorkit::geometry::Pose2;
+use sensorkit::log::{OdometryNoise, Record, Stamped};
+use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams, OdometrySource};
+use sensorkit::sim::{scenario, simulate, truth_trajectory, RobotSimParams, SimParams};
+
+const LOOKS: usize = 5;
+
+/// The log as a dead reckoning told `k_scale` times the robot record's per-wheel k reads it.
+fn with_k_scaled(log: &[Stamped], k_scale: f64) -> Vec<Stamped> {
+    let mut log = log.to_vec();
+    for s in &mut log {
+        if let Record::Robot(r) = &mut s.record {
+            let n = r.odometry_noise.unwrap();
+            r.odometry_noise = Some(OdometryNoise { k_left: n.k_left * k_scale, k_right: n.k_right * k_scale });
         }
     }
-    sums.iter().map(|s| s / runs as f64).collect()
+    log
 }
 
+/// The NEES of `runs` simulations (seeds `first_seed..`) at 5 evenly spaced truth times, and
+/// of the 5 segments between them, for dead reckonings that read the robot record's k times
+/// `k_scale`, each on the first `n` of the runs, for each `(k_scale, n)` of `filters`.
+///
+/// The segment statistic: with `e_k` the error at look k and `Φ_k` = J1⊕ of the segment
+/// `x̂_{k−1} → x̂_k` (the product of the steps' J1⊕), the first-order dead reckoning has
+/// `e_k = Φ_k e_{k−1} + w_k` with `w_k` independent of the past and
+/// `Cov w_k = P_k − Φ_k P_{k−1} Φ_kᵀ`. So the segments' NEES `w_kᵀ Cov(w_k)⁻¹ w_k` are
+/// independent χ²(3), and their sum over the 5 segments and all runs is χ²(15·runs): a pooled
+/// statistic with an exact band, unlike the looks, which share the error of the path so far.
+struct Nees {
+    /// `looks[k][run]`.
+    looks: Vec<Vec<f64>>,
+    /// All segments of all runs.
+    segments: Vec<f64>,
+}
+
+fn nees_of_runs(first_seed: u64, params: &SimParams, filters: &[(f64, u64)]) -> Vec<Nees> {
+    let office = scenario("office").unwrap();
+    let mut out: Vec<Nees> =
+        filters.iter().map(|_| Nees { looks: vec![Vec::new(); LOOKS], segments: Vec::new() }).collect();
+    let runs = filters.iter().map(|f| f.1).max().unwrap_or(0);
+    for seed in first_seed..first_seed + runs {
+        let log = simulate(&office, seed, params).unwrap();
+        let truth = truth_trajectory(&log).unwrap();
+        for (&(k_scale, n), out) in filters.iter().zip(&mut out) {
+            if seed >= first_seed + n {
+                continue;
+            }
+            let dr = if k_scale == 1.0 {
+                dead_reckon_log(&log, &DeadReckoningParams::default()).unwrap()
+            } else {
+                dead_reckon_log(&with_k_scaled(&log, k_scale), &DeadReckoningParams::default()).unwrap()
+            };
+            assert_eq!(dr.source, OdometrySource::Encoders);
+            let start = &dr.trajectory.points[0];
+            let (mut prev_pose, mut prev_cov, mut prev_err) =
+                (start.pose, start.cov.unwrap(), error(&truth.points[0].pose, &start.pose));
+            for k in 0..LOOKS {
+                let t = &truth.points[(k + 1) * (truth.points.len() - 1) / LOOKS];
+                let est = &dr.trajectory.points[dr.trajectory.nearest_index(t.t, 1e-9).unwrap()];
+                let (e, p) = (error(&t.pose, &est.pose), est.cov.unwrap());
+                out.looks[k].push(nees(&e, &p).unwrap());
+                let phi = prev_pose.compose_jacobians(&prev_pose.between(&est.pose)).wrt_a;
+                let seg_cov: Matrix3<f64> = p - phi * prev_cov * phi.transpose();
+                out.segments.push(nees(&(e - phi * prev_err), &seg_cov).unwrap());
+                (prev_pose, prev_cov, prev_err) = (est.pose, p, e);
+            }
+        }
+    }
+    out
+}
+
+/// `truth ⊖ estimate` componentwise, the angle on the circle.
+fn error(truth: &Pose2, est: &Pose2) -> Vector3<f64> {
+    Vector3::new(truth.x - est.x, truth.y - est.y, angle_diff(truth.theta, est.theta))
+}
+
+/// The family check at α = 0.1 %: the looks' ANEES inside their bands at 1 − α/(2·5) each and
+/// the pooled segment ANEES inside its exact χ²(15·runs) band at 1 − α/2. Printed.
+fn consistent(name: &str, n: &Nees) -> bool {
+    let looks = anees_looks(&n.looks, 3, FAMILY_ALPHA / 2.0);
+    let steps: Vec<usize> = (1..=LOOKS).collect();
+    print_looks(&format!("{name} look"), &steps, &looks);
+    let pooled: BandCheck = anees(&n.segments, 3, 1.0 - FAMILY_ALPHA / 2.0).unwrap();
+    println!("  {name}: pooled segment ANEES {:.3} in [{:.3}, {:.3}]", pooled.value, pooled.lower, pooled.upper);
+    looks.iter().all(|b| b.inside) && pooled.inside
+}
+
+/// Seed sweep (`SENSORKIT_MC_SEED` = N runs the 200 seeds from 1000·N; N = 1…21, optimized
+/// test build): the model-matched dead reckoning passes for all 21 blocks (looks' ANEES
+/// 2.737–3.621 in [2.373, 3.721], pooled segment ANEES 2.899–3.229 in [2.738, 3.277]); told a
+/// 20 % too small k it fails for all 21 (pooled segment ANEES 3.584–4.244 against at most 3.396
+/// for its 100 runs).
 #[test]
-fn simulated_encoder_odometry_is_consistent_over_short_horizons_without_systematic_error() {
-    let (first_seed, runs) = (1000, 200);
+fn simulated_encoder_odometry_is_consistent_over_short_horizons_and_a_20_percent_too_small_k_is_caught() {
+    let first_seed = sensorkit::testdata::mc_seed(1) * 1000;
+    let runs = 200;
     // 50 steps: the banana's along-track bias is ≈ ΔU σθ n^1.5 / (2b) ≈ 0.17 σ_x here (see the
     // next test), small enough for the first-order covariance to hold.
     let params = SimParams { robot: RobotSimParams::model_matched(1e-4), duration: Some(5.0), ..Default::default() };
-    let a = anees(first_seed, runs, &params);
-    // Two-sided 99 % per look: 95 % Bonferroni-corrected for 5 looks, 3 states × 200 runs.
-    let dof = 3.0 * runs as f64;
-    let (lo, hi) = (chi2_quantile(0.005, dof).unwrap() / runs as f64, chi2_quantile(0.995, dof).unwrap() / runs as f64);
-    println!("seeds {first_seed}..{}: ANEES {a:?}, band [{lo:.3}, {hi:.3}]", first_seed + runs);
-    assert!(a.iter().all(|&v| lo <= v && v <= hi), "{a:?}");
+    println!("seeds {first_seed}..{}", first_seed + runs);
+    // The 20 % too small k on the first 100 runs: ANEES ≈ 3.75 against an upper bound of 3.40.
+    let n = nees_of_runs(first_seed, &params, &[(1.0, runs), (0.8, 100)]);
+    let (model, small_k) = (consistent("model", &n[0]), consistent("k×0.8", &n[1]));
+    assert!(model, "the model-matched dead reckoning is inconsistent (seeds {first_seed}..)");
+    assert!(!small_k, "a 20% too small k passes the consistency check (seeds {first_seed}..)");
 }
 
 #[test]
@@ -53,36 +125,17 @@ fn over_long_horizons_the_linearized_covariance_misses_the_banana() {
     // 600 steps of 5 cm at ≈ 0.45° of heading noise per step: the second-order along-track
     // bias ≈ ΔU σθ² n²/4 ≈ 0.28 m dwarfs the along-track σ ≈ σθ (b/2) √n ≈ 4 cm.
     let params = SimParams { robot: RobotSimParams::model_matched(1e-4), duration: Some(60.0), ..Default::default() };
-    let a = anees(1000, 50, &params);
-    let hi = chi2_quantile(0.995, 150.0).unwrap() / 50.0;
-    println!("60 s without systematic error: ANEES {a:?}, upper bound {hi:.3}");
-    assert!(a[4] > hi, "{a:?}");
+    let n = nees_of_runs(1000, &params, &[(1.0, 50)]);
+    assert!(!consistent("60 s", &n[0]));
+    let last = anees(&n[0].looks[LOOKS - 1], 3, 1.0 - FAMILY_ALPHA / (2.0 * LOOKS as f64)).unwrap();
+    assert!(last.value > last.upper, "{last:?}");
 }
 
 #[test]
 fn the_simulators_systematic_errors_make_dead_reckoning_overconfident() {
     let params = SimParams { robot: RobotSimParams::default(), duration: Some(60.0), ..Default::default() };
-    let a = anees(1000, 50, &params);
-    let hi = chi2_quantile(0.995, 150.0).unwrap() / 50.0;
-    println!("default robot (diameter and wheelbase errors): ANEES {a:?}, upper bound {hi:.3}");
-    assert!(a[4] > hi, "{a:?}");
-}
-
-/// Run by hand: `cargo test --test dead_reckoning_on_the_simulator -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn short_horizon_consistency_holds_for_other_seed_blocks() {
-    let params = SimParams { robot: RobotSimParams::model_matched(1e-4), duration: Some(5.0), ..Default::default() };
-    let (lo, hi) = (chi2_quantile(0.005, 600.0).unwrap() / 200.0, chi2_quantile(0.995, 600.0).unwrap() / 200.0);
-    let passed = [0u64, 2000, 3000, 4000, 5000, 6000, 7000, 8000, 9000, 10000]
-        .iter()
-        .filter(|&&first| {
-            let a = anees(first, 200, &params);
-            let ok = a.iter().all(|&v| lo <= v && v <= hi);
-            println!("seeds {first}..{}: {} {a:?}", first + 200, if ok { "pass" } else { "FAIL" });
-            ok
-        })
-        .count();
-    println!("{passed} of 10 seed blocks pass");
-    assert!(passed >= 8);
+    let n = nees_of_runs(1000, &params, &[(1.0, 50)]);
+    assert!(!consistent("diameter and wheelbase errors", &n[0]));
+    let last = anees(&n[0].looks[LOOKS - 1], 3, 1.0 - FAMILY_ALPHA / (2.0 * LOOKS as f64)).unwrap();
+    assert!(last.value > last.upper, "{last:?}");
 }

@@ -54,8 +54,8 @@ fn course_1d_example_reproduces_the_printed_digits() {
 
 #[test]
 fn joseph_form_matches_monte_carlo_for_a_suboptimal_gain_and_the_short_form_does_not() {
-    let seed = 20261213;
-    println!("seed {seed}");
+    // Seeds 1–20 pass (SENSORKIT_MC_SEED): the margins are ~6 standard errors.
+    let seed = crate::testdata::mc_seed(20261213);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let p = Matrix2::new(0.5, 0.1, 0.1, 0.3);
     let h = nalgebra::Matrix1x2::new(1.0, 0.5);
@@ -194,19 +194,23 @@ fn angle_innovations_and_states_wrap_across_the_seam() {
 
 #[test]
 fn anees_band_holds_for_chi2_samples_and_rejects_scaled_ones() {
-    let seed = 7;
-    println!("seed {seed}");
+    // Two checks of χ² samples share the family-wise α = 0.1 %: each band at 1 − 0.0005, so a
+    // seed fails about once in a thousand (seeds 1–20 pass, SENSORKIT_MC_SEED); ×1.3 gives
+    // 3.9 against an upper bound of 3.27.
+    let p = 1.0 - 0.0005;
+    let seed = crate::testdata::mc_seed(7);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let samples: Vec<f64> =
         (0..1000).map(|_| (0..3).map(|_| StandardNormal.sample(&mut rng)).map(|v: f64| v * v).sum()).collect();
-    let ok = anees(&samples, 3, 0.99).unwrap();
+    let ok = anees(&samples, 3, p).unwrap();
     assert!(ok.inside, "{ok:?}");
     // The 99% band for N = 1000, n = 3 is about [2.80, 3.20].
-    assert!((ok.lower - 2.804).abs() < 1e-3 && (ok.upper - 3.203).abs() < 1e-3, "{ok:?}");
+    let b99 = anees(&samples, 3, 0.99).unwrap();
+    assert!((b99.lower - 2.804).abs() < 1e-3 && (b99.upper - 3.203).abs() < 1e-3, "{b99:?}");
     let over: Vec<f64> = samples.iter().map(|v| v * 1.3).collect();
-    assert!(!anees(&over, 3, 0.99).unwrap().inside);
-    let tav = time_averaged_nis(&samples.iter().map(|&v| (v, 3)).collect::<Vec<_>>(), 0.95).unwrap();
-    assert!(tav.inside);
+    assert!(!anees(&over, 3, p).unwrap().inside);
+    let tav = time_averaged_nis(&samples.iter().map(|&v| (v, 3)).collect::<Vec<_>>(), p).unwrap();
+    assert!(tav.inside, "{tav:?}");
     assert!(anees(&[], 3, 0.99).is_err() && anees(&[f64::NAN], 3, 0.99).is_err());
     let p = Matrix2::new(2.0, 0.0, 0.0, 0.5);
     assert!((nees(&Vector2::new(2.0, 1.0), &p).unwrap() - 4.0).abs() < 1e-12);
@@ -215,12 +219,14 @@ fn anees_band_holds_for_chi2_samples_and_rejects_scaled_ones() {
 
 #[test]
 fn whiteness_accepts_white_noise_and_rejects_a_random_walk() {
-    let seed = 11;
-    println!("seed {seed}");
+    // At 99.9 % over the 10 lags a white sequence fails for about one seed in a thousand
+    // (seeds 1–20 pass, SENSORKIT_MC_SEED); the AR(1) sequence has ρ(1) ≈ 0.5 against a bound
+    // of ≈ 0.06.
+    let seed = crate::testdata::mc_seed(11);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let white: Vec<SVector<f64, 2>> =
         (0..2000).map(|_| Vector2::new(StandardNormal.sample(&mut rng), StandardNormal.sample(&mut rng))).collect();
-    let w = innovation_whiteness(&white, 10, 0.95).unwrap();
+    let w = innovation_whiteness(&white, 10, 0.999).unwrap();
     assert!(w.white, "{w:?}");
     let mut acc = Vector2::zeros();
     let correlated: Vec<SVector<f64, 2>> = white
@@ -230,7 +236,7 @@ fn whiteness_accepts_white_noise_and_rejects_a_random_walk() {
             acc
         })
         .collect();
-    let c = innovation_whiteness(&correlated, 10, 0.95).unwrap();
+    let c = innovation_whiteness(&correlated, 10, 0.999).unwrap();
     assert!(!c.white && (c.autocorrelation[0] - 0.5).abs() < 0.05, "{c:?}");
     assert!(innovation_whiteness(&white[..5], 10, 0.95).is_err());
 }
