@@ -168,7 +168,7 @@ impl Experiment {
                 (traj, inverses)
             })
             .collect();
-        let mut nees = vec![vec![Vec::with_capacity(self.runs); LOOKS]; filters.len()];
+        let mut nees = vec![vec![Vec::new(); LOOKS]; filters.len()];
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         for _ in 0..self.runs {
             let mut truth = Pose2::identity();

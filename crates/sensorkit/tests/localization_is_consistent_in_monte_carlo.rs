@@ -1,30 +1,41 @@
 //! Monte Carlo consistency of map-based localization with range-bearing observations of known
 //! point landmarks (known association), the simulated noise equal to the filter's model.
 //!
-//! 1000 runs × 500 steps. The robot drives a circle of radius 5 m (0.1 m and 1.15° per step)
-//! among 8 landmarks; odometry noise σ = (1 cm, 0.5 cm, 0.5°) per step; range-bearing noise
-//! σ = (5 cm, 1°); each step observes the landmarks within 6 m. Checks:
-//! - ANEES at 10 evenly spaced steps inside the two-sided χ² band for 3·N dof / N, at
-//!   1 − 0.05/10 = 99.5% (Bonferroni over the 10 looks);
-//! - the time-averaged NIS of each run inside its 95% band (dof = sum of measurement sizes)
-//!   for at least 92% of the runs.
+//! The robot drives a circle of radius 5 m (0.1 m and 1.15° per step, 500 steps) among 8
+//! landmarks; odometry noise σ = (1 cm, 0.5 cm, 0.5°) per step; range-bearing noise
+//! σ = (5 cm, 1°); each step observes the landmarks within 6 m. 800 runs are checked at a
+//! family-wise false-alarm rate of 0.1 % (`common::FilterRuns::consistent`):
+//! - the ANEES at 10 evenly spaced steps inside the exact two-sided χ²(3·N)/N band at
+//!   1 − 0.0009/10 each (Bonferroni over the looks);
+//! - the mean over the runs of `u = Pr{χ²(Σ m) ≤ Σ NIS}` (uniform for a consistent filter)
+//!   within 0.5 ± 3.89/√(12 N) (two-sided, 0.0001).
 //!
-//! The seed is printed; `SENSORKIT_MC_SEED=N` runs another one (seeds 1–10 were checked by hand,
-//! see README).
+//! Power: the same check, on the first 100 runs' truths and measurements, must reject a filter
+//! whose Q is 20 % too small and one whose R is 20 % too small.
+//!
+//! Seed sweep (`SENSORKIT_MC_SEED` = 1…20 and the CI seed 2026, optimized test build), EKF and
+//! UKF alike: the model-matched filter passes for all of them (looks' ANEES 2.800–3.204 in
+//! [2.673, 3.351]; NIS z from −0.58 to 2.96, mean 0.71); Q × 0.8 fails for all (z 6.74–10.19,
+//! while 75–92 % of its runs still have their time-averaged NIS inside the 95 % band) and so
+//! does R × 0.8 (z 17.3: every run's NIS is high).
+//!
+//! The seed is printed; `SENSORKIT_MC_SEED=N` runs another one.
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
+mod common;
+
+use common::FilterRuns;
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use sensorkit::angle::{angle_diff, wrap_angle};
-use sensorkit::filters::consistency::{anees, nees, time_averaged_nis};
+use sensorkit::filters::consistency::nees;
 use sensorkit::geometry::Pose2;
 use sensorkit::localization::motion::OdometryStep;
 use sensorkit::localization::{FilterKind, Landmark, LandmarkKind, LandmarkMap, LocalizationParams, Localizer};
 use sensorkit::uncertainty::Gaussian;
 
-const RUNS: usize = 1000;
 const STEPS: usize = 500;
 const LOOKS: usize = 10;
 
@@ -32,12 +43,17 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
     StandardNormal.sample(rng)
 }
 
-struct McResult {
-    anees: Vec<(f64, f64, f64, bool)>,
-    nis_inside_fraction: f64,
+/// One filter of the experiment: its Q and R are the true ones times `q_scale`, `r_scale`;
+/// it runs on the first `runs` Monte Carlo runs.
+#[derive(Clone, Copy)]
+struct Variant {
+    name: &'static str,
+    q_scale: f64,
+    r_scale: f64,
+    runs: usize,
 }
 
-fn monte_carlo(filter: FilterKind, seed: u64) -> McResult {
+fn monte_carlo(filter: FilterKind, seed: u64, variants: &[Variant]) -> Vec<FilterRuns> {
     let map = LandmarkMap::new(
         (0..8)
             .map(|i| {
@@ -60,18 +76,23 @@ fn monte_carlo(filter: FilterKind, seed: u64) -> McResult {
     let r = Matrix2::new(sr * sr, 0.0, 0.0, sb * sb);
     let p0 = Matrix3::from_diagonal(&Vector3::new(0.01, 0.01, 0.001));
     let params = LocalizationParams { filter, ..Default::default() };
-    let mut nees_at: Vec<Vec<f64>> = (0..LOOKS).map(|_| Vec::with_capacity(RUNS)).collect();
-    let mut nis_inside = 0;
-    for run in 0..RUNS {
+    let steps: Vec<usize> = (1..=LOOKS).map(|k| k * STEPS / LOOKS).collect();
+    let mut out: Vec<FilterRuns> = variants.iter().map(|_| FilterRuns::new(steps.clone())).collect();
+    let total_runs = variants.iter().map(|v| v.runs).max().unwrap_or(0);
+    for run in 0..total_runs {
         let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(1_000_003).wrapping_add(run as u64));
         let start = Gaussian::new(Vector3::zeros(), p0).unwrap();
         let mut truth = Pose2::from_vector(&start.sample(&mut rng));
-        let mut loc = Localizer::new(&map, params, start).unwrap();
+        let active: Vec<usize> = (0..variants.len()).filter(|&i| run < variants[i].runs).collect();
+        let mut locs: Vec<Localizer> = active.iter().map(|_| Localizer::new(&map, params, start).unwrap()).collect();
+        let mut nees_at: Vec<Vec<f64>> = active.iter().map(|_| Vec::with_capacity(LOOKS)).collect();
         for k in 1..=STEPS {
             let v =
                 Pose2::new(q_sigma[0] * normal(&mut rng), q_sigma[1] * normal(&mut rng), q_sigma[2] * normal(&mut rng));
             truth = truth.compose(&Pose2::new(u.x + v.x, u.y + v.y, u.theta + v.theta));
-            loc.predict(&OdometryStep { delta: u, cov: q }).unwrap();
+            for (loc, &i) in locs.iter_mut().zip(&active) {
+                loc.predict(&OdometryStep { delta: u, cov: q * variants[i].q_scale }).unwrap();
+            }
             for l in &map.landmarks {
                 let (dx, dy) = (l.mean.x - truth.x, l.mean.y - truth.y);
                 let range = dx.hypot(dy);
@@ -80,57 +101,50 @@ fn monte_carlo(filter: FilterKind, seed: u64) -> McResult {
                 }
                 let z_r = range + sr * normal(&mut rng);
                 let z_b = wrap_angle(dy.atan2(dx) - truth.theta + sb * normal(&mut rng));
-                loc.observe_point(z_r, z_b, Some(l.id), &r).unwrap();
+                for (loc, &i) in locs.iter_mut().zip(&active) {
+                    loc.observe_point(z_r, z_b, Some(l.id), &(r * variants[i].r_scale)).unwrap();
+                }
             }
             if k % (STEPS / LOOKS) == 0 {
-                let est = loc.state.mean;
-                let e = Vector3::new(truth.x - est[0], truth.y - est[1], angle_diff(truth.theta, est[2]));
-                nees_at[k / (STEPS / LOOKS) - 1].push(nees(&e, &loc.state.cov).unwrap());
+                for (loc, nees_at) in locs.iter().zip(&mut nees_at) {
+                    let est = loc.state.mean;
+                    let e = Vector3::new(truth.x - est[0], truth.y - est[1], angle_diff(truth.theta, est[2]));
+                    nees_at.push(nees(&e, &loc.state.cov).unwrap());
+                }
             }
         }
-        if time_averaged_nis(&loc.stats.nis, 0.95).unwrap().inside {
-            nis_inside += 1;
+        for ((loc, &i), nees_at) in locs.iter().zip(&active).zip(&nees_at) {
+            out[i].add_run(nees_at, &loc.stats.nis);
         }
     }
-    let p_look = 1.0 - 0.05 / LOOKS as f64;
-    McResult {
-        anees: nees_at
-            .iter()
-            .map(|v| {
-                let b = anees(v, 3, p_look).unwrap();
-                (b.value, b.lower, b.upper, b.inside)
-            })
-            .collect(),
-        nis_inside_fraction: nis_inside as f64 / RUNS as f64,
-    }
-}
-
-fn seed() -> u64 {
-    sensorkit::testdata::mc_seed(2026)
+    out
 }
 
 fn check(filter: FilterKind) {
-    let seed = seed();
-    println!("{filter:?}: seed {seed} ({RUNS} runs × {STEPS} steps)");
-    let res = monte_carlo(filter, seed);
-    for (k, (v, lo, hi, inside)) in res.anees.iter().enumerate() {
-        println!(
-            "  step {:3}: ANEES {v:.3} in [{lo:.3}, {hi:.3}] {}",
-            (k + 1) * STEPS / LOOKS,
-            if *inside { "ok" } else { "OUT" }
-        );
-    }
-    println!("  time-averaged NIS inside its 95% band in {:.1}% of runs", 100.0 * res.nis_inside_fraction);
-    assert!(res.anees.iter().all(|a| a.3), "{filter:?}: ANEES outside the Bonferroni band (seed {seed})");
-    assert!(res.nis_inside_fraction >= 0.92, "{filter:?}: {} (seed {seed})", res.nis_inside_fraction);
+    let seed = sensorkit::testdata::mc_seed(2026);
+    let variants = [
+        Variant { name: "model", q_scale: 1.0, r_scale: 1.0, runs: 800 },
+        Variant { name: "Q×0.8", q_scale: 0.8, r_scale: 1.0, runs: 100 },
+        Variant { name: "R×0.8", q_scale: 1.0, r_scale: 0.8, runs: 100 },
+    ];
+    println!("{filter:?}: seed {seed} (800 runs × {STEPS} steps; the faults on the first 100)");
+    let out = monte_carlo(filter, seed, &variants);
+    let verdicts: Vec<bool> = variants.iter().zip(&out).map(|(v, o)| o.consistent(v.name)).collect();
+    println!(
+        "{filter:?} seed {seed}: verdicts {:?}",
+        variants.iter().map(|v| v.name).zip(&verdicts).collect::<Vec<_>>()
+    );
+    assert!(verdicts[0], "{filter:?}: the model-matched filter fails the consistency check (seed {seed})");
+    assert!(!verdicts[1], "{filter:?}: a 20% too small Q passes the consistency check (seed {seed})");
+    assert!(!verdicts[2], "{filter:?}: a 20% too small R passes the consistency check (seed {seed})");
 }
 
 #[test]
-fn ekf_localization_is_consistent_over_1000_runs() {
+fn ekf_localization_is_consistent_and_a_20_percent_noise_error_is_caught() {
     check(FilterKind::Ekf);
 }
 
 #[test]
-fn ukf_localization_is_consistent_over_1000_runs() {
+fn ukf_localization_is_consistent_and_a_20_percent_noise_error_is_caught() {
     check(FilterKind::Ukf);
 }

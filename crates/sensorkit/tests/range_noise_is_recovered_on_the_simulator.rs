@@ -1,6 +1,11 @@
 //! The range scale and σ estimated from the innovations recover the simulator's values: the
 //! office scenario's 4 beacons, a model-matched robot (per-wheel slip only) and a range-only
 //! sensor with a known σ whose ranges are made a known factor too long.
+//!
+//! Seed sweep (`SENSORKIT_MC_SEED` = 1…20, optimized test build): all pass, with σ from 0.2926
+//! to 0.3081 m (±2.7 %, against the 8 % tolerance: the estimates' spread is ≈ 1.7 %, so the
+//! tolerance is ≈ 4.7 standard deviations, a false alarm well below one seed in a thousand) and
+//! the scale 1.040–1.042 (tolerance ±0.004 around 1.04).
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
 use sensorkit::localization::{

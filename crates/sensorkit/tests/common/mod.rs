@@ -40,7 +40,7 @@ pub fn normal_two_sided(alpha: f64) -> f64 {
 /// and the mean of `u` over N runs is `0.5 ± 1/√(12 N)`, normal to a fraction of a percent
 /// in the tails for N ≥ 100. It is the per-run time-averaged NIS test, but instead of counting
 /// the runs inside a 95 % band it keeps where each run falls: a 2 % shift of the NIS (the
-/// localization tests' Q × 0.8) moves the mean of u by ≈ 0.25, 8 standard errors at 100 runs.
+/// localization tests' Q × 0.8) moves the mean of u by ≈ 0.2–0.3, 7–10 standard errors at 100 runs.
 #[derive(Debug, Clone, Default)]
 pub struct FilterRuns {
     /// `looks[k]`: the NEES (3 dof) of every run at look k.
@@ -70,17 +70,23 @@ impl FilterRuns {
         self.nis_u.push(chi2_cdf(sum, dof).expect("a run with measurements"));
     }
 
-    /// The family test at [`FAMILY_ALPHA`]: every look's ANEES inside its exact band at
-    /// `1 − α/(2·looks)`, and the mean of the runs' NIS probabilities `u` within
-    /// `0.5 ± z/√(12 N)`, `z` the two-sided normal quantile at `α/2`. True when the filter
-    /// looks consistent. Prints every number.
+    /// The family test at [`FAMILY_ALPHA`] = α: every look's ANEES inside its exact band at
+    /// `1 − 0.9 α / looks`, and the mean of the runs' NIS probabilities `u` within
+    /// `0.5 ± z/√(12 N)`, `z` the two-sided normal quantile at `0.1 α` (3.89). True when the
+    /// filter looks consistent. Prints every number.
+    ///
+    /// Why the small share for `u`: it is the sharp statistic (a bias of the NIS of 0.1 % moves
+    /// it by one standard error at 800 runs), and the EKF's and UKF's linearizations do bias it a
+    /// little: over 20 seeds of `localization_is_consistent_in_monte_carlo` its z averages 0.71.
+    /// With that shift a 3.89 bound is crossed for about 0.07 % of seeds, a 3.48 bound (α/2) for
+    /// 0.3 %.
     pub fn consistent(&self, name: &str) -> bool {
-        let bands = anees_looks(&self.looks, 3, FAMILY_ALPHA / 2.0);
+        let bands = anees_looks(&self.looks, 3, 0.9 * FAMILY_ALPHA);
         print_looks(name, &self.steps, &bands);
         let n = self.nis_u.len() as f64;
         let mean_u = self.nis_u.iter().sum::<f64>() / n;
         let z = (mean_u - 0.5) * (12.0 * n).sqrt();
-        let z_max = normal_two_sided(FAMILY_ALPHA / 2.0);
+        let z_max = normal_two_sided(0.1 * FAMILY_ALPHA);
         println!(
             "  {name}: NIS probability mean {mean_u:.4} over {n} runs, z = {z:.2} (|z| ≤ {z_max:.2}); \
              time-averaged NIS inside its 95% band in {:.1}% of runs",
