@@ -258,6 +258,8 @@ fn model_matched_noise_gives_a_consistent_dead_reckoning_covariance() {
     // 300 runs of a 20 s route without walls (200 steps): straight, then a left turn. The mean
     // of the final NEES (3 dof) over 300 runs is χ²(900)/300; it must lie in the two-sided
     // 99.9% band, which a correct filter misses once in a thousand seeds.
+    // `SENSORKIT_MC_SEED` = N runs the 300 seeds from 1000·N: N = 1…20 all pass, ANEES 2.796–3.297
+    // (optimized test build).
     let sc = Scenario::new(
         "open",
         "open ground",
@@ -267,7 +269,7 @@ fn model_matched_noise_gives_a_consistent_dead_reckoning_covariance() {
     );
     let params = short(20.0, RobotSimParams::model_matched(K));
     let runs = 300;
-    let seed0 = 1000;
+    let seed0 = sensorkit::testdata::mc_seed(1) * 1000;
     println!("seeds {seed0}..{}", seed0 + runs);
     let mut sum = 0.0;
     for seed in seed0..seed0 + runs {
