@@ -89,22 +89,24 @@ fn error(truth: &Pose2, est: &Pose2) -> Vector3<f64> {
     Vector3::new(truth.x - est.x, truth.y - est.y, angle_diff(truth.theta, est.theta))
 }
 
-/// The family check at α = 0.1 %: the looks' ANEES inside their bands at 1 − α/(2·5) each and
-/// the pooled segment ANEES inside its exact χ²(15·runs) band at 1 − α/2. Printed.
+/// The family check at α = 0.1 %: the looks' ANEES inside their bands at 1 − 0.9 α/5 each and
+/// the pooled segment ANEES inside its exact χ²(15·runs) band at 1 − 0.1 α. Printed. The pooled
+/// statistic gets the small share because it is the sharp one and the first-order covariance
+/// leaves it slightly high (over 21 blocks of 200 runs: mean 3.025, spread 0.089 where the exact
+/// χ² has 0.077); with the 0.1 % share that costs about 0.1 % of seeds, with half of α 0.3 %.
 fn consistent(name: &str, n: &Nees) -> bool {
-    let looks = anees_looks(&n.looks, 3, FAMILY_ALPHA / 2.0);
+    let looks = anees_looks(&n.looks, 3, 0.9 * FAMILY_ALPHA);
     let steps: Vec<usize> = (1..=LOOKS).collect();
     print_looks(&format!("{name} look"), &steps, &looks);
-    let pooled: BandCheck = anees(&n.segments, 3, 1.0 - FAMILY_ALPHA / 2.0).unwrap();
+    let pooled: BandCheck = anees(&n.segments, 3, 1.0 - 0.1 * FAMILY_ALPHA).unwrap();
     println!("  {name}: pooled segment ANEES {:.3} in [{:.3}, {:.3}]", pooled.value, pooled.lower, pooled.upper);
     looks.iter().all(|b| b.inside) && pooled.inside
 }
 
 /// Seed sweep (`SENSORKIT_MC_SEED` = N runs the 200 seeds from 1000·N; N = 1…21, optimized
 /// test build): the model-matched dead reckoning passes for all 21 blocks (looks' ANEES
-/// 2.737–3.621 in [2.373, 3.721], pooled segment ANEES 2.899–3.229 in [2.738, 3.277]); told a
-/// 20 % too small k it fails for all 21 (pooled segment ANEES 3.584–4.244 against at most 3.396
-/// for its 100 runs).
+/// 2.737–3.621 in [2.394, 3.693], pooled segment ANEES 2.899–3.229 in [2.708, 3.311]); told a
+/// 20 % too small k it fails for all 21 (pooled segment ANEES 3.623–4.037).
 #[test]
 fn simulated_encoder_odometry_is_consistent_over_short_horizons_and_a_20_percent_too_small_k_is_caught() {
     let first_seed = sensorkit::testdata::mc_seed(1) * 1000;
@@ -113,8 +115,8 @@ fn simulated_encoder_odometry_is_consistent_over_short_horizons_and_a_20_percent
     // next test), small enough for the first-order covariance to hold.
     let params = SimParams { robot: RobotSimParams::model_matched(1e-4), duration: Some(5.0), ..Default::default() };
     println!("seeds {first_seed}..{}", first_seed + runs);
-    // The 20 % too small k on the first 100 runs: ANEES ≈ 3.75 against an upper bound of 3.40.
-    let n = nees_of_runs(first_seed, &params, &[(1.0, runs), (0.8, 100)]);
+    // The 20 % too small k on the same runs: pooled ANEES ≈ 3.75 against an upper bound of 3.31.
+    let n = nees_of_runs(first_seed, &params, &[(1.0, runs), (0.8, runs)]);
     let (model, small_k) = (consistent("model", &n[0]), consistent("k×0.8", &n[1]));
     assert!(model, "the model-matched dead reckoning is inconsistent (seeds {first_seed}..)");
     assert!(!small_k, "a 20% too small k passes the consistency check (seeds {first_seed}..)");
@@ -127,7 +129,7 @@ fn over_long_horizons_the_linearized_covariance_misses_the_banana() {
     let params = SimParams { robot: RobotSimParams::model_matched(1e-4), duration: Some(60.0), ..Default::default() };
     let n = nees_of_runs(1000, &params, &[(1.0, 50)]);
     assert!(!consistent("60 s", &n[0]));
-    let last = anees(&n[0].looks[LOOKS - 1], 3, 1.0 - FAMILY_ALPHA / (2.0 * LOOKS as f64)).unwrap();
+    let last = anees(&n[0].looks[LOOKS - 1], 3, 1.0 - 0.9 * FAMILY_ALPHA / LOOKS as f64).unwrap();
     assert!(last.value > last.upper, "{last:?}");
 }
 
@@ -136,6 +138,6 @@ fn the_simulators_systematic_errors_make_dead_reckoning_overconfident() {
     let params = SimParams { robot: RobotSimParams::default(), duration: Some(60.0), ..Default::default() };
     let n = nees_of_runs(1000, &params, &[(1.0, 50)]);
     assert!(!consistent("diameter and wheelbase errors", &n[0]));
-    let last = anees(&n[0].looks[LOOKS - 1], 3, 1.0 - FAMILY_ALPHA / (2.0 * LOOKS as f64)).unwrap();
+    let last = anees(&n[0].looks[LOOKS - 1], 3, 1.0 - 0.9 * FAMILY_ALPHA / LOOKS as f64).unwrap();
     assert!(last.value > last.upper, "{last:?}");
 }
