@@ -223,10 +223,10 @@ fn dead_reckoning_is_consistent_at_half_a_degree_per_step_and_a_20_percent_too_s
 #[test]
 fn dead_reckoning_fails_consistency_at_two_degrees_per_step() {
     let seed = sensorkit::testdata::mc_seed(20261213);
-    // 3000 runs: at 1000 the ANEES of the last looks (≈ 3.4–3.5) is only just above the band's
-    // 3.31 for some seeds (one look of ten outside for seeds 7 and 9). With 3000, seeds 1–20
-    // have 4 to 10 of the 10 looks outside.
-    let nees = Experiment { seed, runs: 3000, heading_sigma_deg: 2.0, right_scale: 1.0 }.nees(&[1.0]);
+    // 2000 runs: at 1000 the ANEES of the last looks (≈ 3.4–3.5) is only just above the band's
+    // 3.31 for some seeds (one look of ten outside for seeds 7 and 9). With 2000 (band
+    // [2.792, 3.218]), seeds 1–20 and the CI seed have 3 to 9 of the 10 looks outside.
+    let nees = Experiment { seed, runs: 2000, heading_sigma_deg: 2.0, right_scale: 1.0 }.nees(&[1.0]);
     // The linearized covariance misses the banana: the late looks fall outside the band.
     assert!(!all_inside(&bands("2°/step", &nees[0])), "seed {seed}");
 }
