@@ -8,19 +8,20 @@
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use rand::SeedableRng;
 use sensorkit::geometry::Pose2;
-use sensorkit::laser::evaluate::office_room;
 use sensorkit::laser::lines::{extract_lines, extract_lines_from_points, LineExtractionParams, LineMethod};
 use sensorkit::laser::simulate::{simulate_scan, LaserSimParams};
 use sensorkit::laser::{LaserPreset, LaserScan, LmsStep};
+use sensorkit::sim::office_room;
 
 /// Five seeded scans like the peer's `laser_scan(beams, 180, 0.01, seed)`.
 fn peer_scans(beams: usize) -> Vec<LaserScan> {
     let preset = LaserPreset { range_max: 8.0, ..LaserPreset::sick_lms200(LmsStep::HalfDegree).with_beams(beams) };
     let sim = LaserSimParams { range_sigma: Some(0.01), quantization: Some(0.0), ..Default::default() };
+    let walls = office_room().segments();
     (0..5)
         .map(|seed| {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            simulate_scan(&office_room(), &preset, &Pose2::new(0.0, 0.5, 0.0), &Pose2::identity(), &sim, &mut rng).scan
+            simulate_scan(&walls, &preset, &Pose2::new(0.0, 0.5, 0.0), &Pose2::identity(), &sim, &mut rng).scan
         })
         .collect()
 }
@@ -30,9 +31,11 @@ fn lines(c: &mut Criterion) {
     for beams in [361, 722, 1081] {
         let scans = peer_scans(beams);
         let points: Vec<_> = scans.iter().map(|s| s.points_in_sensor()).collect();
-        for method in LineMethod::ALL {
-            let mut params = LineExtractionParams { method, ..Default::default() };
-            params.ransac.max_trials = 1000; // 1000 trials per line, as the numpy peer
+        for mut method in LineMethod::all() {
+            if let LineMethod::Ransac(r) = &mut method {
+                r.max_trials = 1000; // 1000 trials per line, as the numpy peer
+            }
+            let params = LineExtractionParams { method, ..Default::default() };
             group.bench_with_input(BenchmarkId::new(method.name(), beams), &points, |b, pts| {
                 let mut k = 0;
                 b.iter(|| {

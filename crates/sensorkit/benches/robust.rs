@@ -3,8 +3,6 @@
 //! (`bench_pointcloud_ransac.py`, `run_pcl_plane.sh`): 1 cm threshold, 3-point samples.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use sensorkit::cloud::{synthetic_room_cloud, voxel_downsample, CloudPlaneEstimator};
 use sensorkit::robust::{ransac, RansacParams};
 use std::hint::black_box;
@@ -12,17 +10,13 @@ use std::hint::black_box;
 fn planes(c: &mut Criterion) {
     let room = synthetic_room_cloud(0);
     let points = room.cloud.points.clone();
-    let fixed = RansacParams { threshold: 0.01, max_trials: 1000, adaptive: false, ..Default::default() };
+    let fixed = RansacParams { threshold: 0.01, max_trials: 1000, adaptive: false, seed: 0, ..Default::default() };
     let adaptive =
         RansacParams { threshold: 0.01, max_trials: 1000, adaptive: true, confidence: 0.99, ..Default::default() };
     for (name, params) in [("ransac_plane_1000_hypotheses", &fixed), ("ransac_plane_adaptive_p0.99", &adaptive)] {
-        let r = ransac(&points, &CloudPlaneEstimator, params, &mut ChaCha8Rng::seed_from_u64(0)).expect("plane");
+        let r = ransac(&points, &CloudPlaneEstimator, params).expect("plane");
         println!("{name}: {} trials, {} inliers", r.trials, r.inliers.len());
-        c.bench_function(name, |b| {
-            b.iter(|| {
-                black_box(ransac(black_box(&points), &CloudPlaneEstimator, params, &mut ChaCha8Rng::seed_from_u64(0)))
-            })
-        });
+        c.bench_function(name, |b| b.iter(|| black_box(ransac(black_box(&points), &CloudPlaneEstimator, params))));
     }
     println!("voxel 2 cm: {} points", voxel_downsample(&points, 0.02).expect("leaf").len());
     c.bench_function("voxel_grid_2cm", |b| b.iter(|| black_box(voxel_downsample(black_box(&points), 0.02))));

@@ -8,10 +8,10 @@
 
 use rand::SeedableRng;
 use sensorkit::geometry::Pose2;
-use sensorkit::laser::evaluate::{office_room, office_room_poses};
 use sensorkit::laser::simulate::{simulate_scan, LaserSimParams};
 use sensorkit::laser::{LaserPreset, LmsStep};
 use sensorkit::log::{Record, Stamped};
+use sensorkit::sim::{office_room, office_room_poses};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -20,7 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seed: u64 = args.get(3).map_or(Ok(2026), |s| s.parse())?;
     let preset = LaserPreset::sick_lms200(LmsStep::HalfDegree).with_beams(722);
     let sim = LaserSimParams { range_sigma: Some(0.01), quantization: Some(0.0), miss_rate: 0.0, spurious_rate: 0.05 };
-    let walls = office_room();
+    let walls = office_room().segments();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let mut records = Vec::with_capacity(2 * scans);
     for (k, pose) in office_room_poses(scans, seed).iter().enumerate() {

@@ -1,8 +1,6 @@
 //! Table-plane precision and recall on the mOSD Kinect clouds (per-point labels, table = 1–9),
 //! printed as a Markdown table: `cargo run --release --example plane_evaluation [THRESHOLD]`.
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use sensorkit::cloud::{extract_planes, PlaneExtractionParams};
 use sensorkit::io::pcd::read_pcd;
 use sensorkit::testdata::dataset;
@@ -25,7 +23,7 @@ fn main() -> Result<(), sensorkit::Error> {
         let labels = cloud.label.clone().unwrap_or_default();
         let params = PlaneExtractionParams { threshold, max_planes: 1, ..Default::default() };
         let start = Instant::now();
-        let found = extract_planes(&cloud, &params, &mut ChaCha8Rng::seed_from_u64(0))?;
+        let found = extract_planes(&cloud, &params)?;
         let ms = start.elapsed().as_secs_f64() * 1e3;
         let is_table = |i: usize| (1..=9).contains(&labels[i]);
         let table = (0..cloud.len()).filter(|&i| cloud.points[i][2].is_finite() && is_table(i)).count();

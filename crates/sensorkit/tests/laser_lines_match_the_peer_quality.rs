@@ -6,14 +6,15 @@
 use rand::SeedableRng;
 use sensorkit::angle::angle_diff;
 use sensorkit::geometry::Pose2;
-use sensorkit::laser::evaluate::office_room;
 use sensorkit::laser::lines::{extract_lines, LineExtractionParams, LineMethod};
 use sensorkit::laser::simulate::{simulate_scan, LaserSimParams};
 use sensorkit::laser::{LaserPreset, LmsStep};
+use sensorkit::sim::office_room;
 
 /// (TP, FP) with the peer's greedy one-line-per-wall rule.
 fn peer_score(lines: &[sensorkit::geometry::Line2], origin: Pose2) -> (usize, usize) {
     let truth: Vec<_> = office_room()
+        .segments()
         .iter()
         .map(|w| {
             let a = origin.inverse_transform_point(&w.start);
@@ -42,11 +43,11 @@ fn peer_score(lines: &[sensorkit::geometry::Line2], origin: Pose2) -> (usize, us
 fn every_method_is_at_least_as_good_as_the_python_peer_on_its_scans() {
     // Peer means over its 5 scans at 361 beams (TP, FP), from its run recorded in BENCHMARKS.md.
     let peer = [
-        (LineMethod::SplitAndMerge, 6.4, 0.6),
-        (LineMethod::Incremental, 6.2, 0.8),
-        (LineMethod::Regression, 5.8, 16.8),
-        (LineMethod::Ransac, 5.8, 0.2),
-        (LineMethod::Hough, 5.0, 0.0),
+        (LineMethod::SplitAndMerge(Default::default()), 6.4, 0.6),
+        (LineMethod::Incremental(Default::default()), 6.2, 0.8),
+        (LineMethod::Regression(Default::default()), 5.8, 16.8),
+        (LineMethod::Ransac(Default::default()), 5.8, 0.2),
+        (LineMethod::Hough(Default::default()), 5.0, 0.0),
     ];
     let origin = Pose2::new(0.0, 0.5, 0.0);
     let preset = LaserPreset { range_max: 8.0, ..LaserPreset::sick_lms200(LmsStep::HalfDegree) };
@@ -57,7 +58,7 @@ fn every_method_is_at_least_as_good_as_the_python_peer_on_its_scans() {
         let (mut tp, mut fp) = (0, 0);
         for seed in 0..scans {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            let s = simulate_scan(&office_room(), &preset, &origin, &Pose2::identity(), &sim, &mut rng);
+            let s = simulate_scan(&office_room().segments(), &preset, &origin, &Pose2::identity(), &sim, &mut rng);
             let lines: Vec<_> = extract_lines(&s.scan, &params).segments.iter().map(|s| s.line).collect();
             let (t, f) = peer_score(&lines, origin);
             tp += t;

@@ -22,7 +22,7 @@ fn scans(records: &[Stamped], every: usize) -> Vec<&ScanData> {
 /// Checks every method on the scans; returns the mean number of lines per scan per method.
 fn check(name: &str, scans: &[&ScanData]) -> Vec<f64> {
     assert!(!scans.is_empty(), "{name}: no scans");
-    LineMethod::ALL
+    LineMethod::all()
         .iter()
         .map(|&method| {
             let params = LineExtractionParams { method, ..Default::default() };

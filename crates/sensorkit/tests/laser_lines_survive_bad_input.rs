@@ -46,7 +46,7 @@ fn wall_scan(preset: &LaserPreset, rho: f64, alpha: f64, keep: impl Fn(f64) -> b
 #[test]
 fn empty_and_tiny_scans_give_no_segments() {
     let preset = LaserPreset::sick_lms200(LmsStep::OneDegree);
-    for m in LineMethod::ALL {
+    for m in LineMethod::all() {
         for n in [0usize, 1, 2] {
             let scan = LaserScan { ranges: vec![2.0; n], ..preset.scan(vec![], Pose2::identity()) };
             let r = extract_lines(&scan, &params(m));
@@ -59,7 +59,7 @@ fn empty_and_tiny_scans_give_no_segments() {
 #[test]
 fn all_nan_and_all_max_range_scans_give_no_segments() {
     let preset = LaserPreset::sick_lms200(LmsStep::HalfDegree);
-    for m in LineMethod::ALL {
+    for m in LineMethod::all() {
         let r = extract_lines(&preset.scan(vec![f64::NAN; preset.beams], Pose2::identity()), &params(m));
         assert!(r.segments.is_empty());
         assert_eq!(r.dropped.invalid, preset.beams);
@@ -88,7 +88,7 @@ fn duplicated_points_give_no_segments() {
         range_sigma: 0.01,
         beams: 50,
     };
-    for m in LineMethod::ALL {
+    for m in LineMethod::all() {
         let r = extract_lines_from_points(&pts, &params(m));
         assert!(r.segments.is_empty(), "{}: {:?}", m.name(), r.segments);
         assert_accounted(50, &r);
@@ -105,7 +105,7 @@ fn collinear_points_give_exactly_one_segment_for_vertical_and_horizontal_walls()
     ] {
         for (rho, alpha) in [(2.0, 0.0), (1.5, -PI / 2.0), (1.0, PI / 2.0), (2.5, 0.3)] {
             let scan = wall_scan(&preset, rho, alpha, |phi| (phi - alpha).abs() < 1.0);
-            for m in LineMethod::ALL {
+            for m in LineMethod::all() {
                 let r = extract_lines(&scan, &params(m));
                 assert_eq!(
                     r.segments.len(),
@@ -140,7 +140,7 @@ fn a_wall_across_the_seam_of_a_360_degree_scan_is_one_segment() {
         })
         .collect();
     let room = preset.scan(room, Pose2::identity());
-    for m in LineMethod::ALL {
+    for m in LineMethod::all() {
         let r = extract_lines(&behind, &params(m));
         assert_eq!(r.segments.len(), 1, "{}: {:?}", m.name(), r.segments);
         assert!((r.segments[0].line.rho - 2.0).abs() < 1e-6 && (r.segments[0].line.alpha.abs() - PI).abs() < 1e-6);

@@ -2,8 +2,6 @@
 //! ground-truth labels, PCL test clouds, 3D laser room scans, PbMap RGB-D clouds, KITTI
 //! Velodyne and single RGB-D frames. Every run uses seed 0 and is deterministic.
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use sensorkit::cloud::{
     depth_to_cloud, extract_planes, DepthParams, PinholeIntrinsics, PlaneExtraction, PlaneExtractionParams, PointCloud,
 };
@@ -13,7 +11,7 @@ use sensorkit::testdata::dataset;
 
 fn planes(cloud: &PointCloud, threshold: f64, max_planes: usize) -> PlaneExtraction {
     let params = PlaneExtractionParams { threshold, max_planes, ..Default::default() };
-    extract_planes(cloud, &params, &mut ChaCha8Rng::seed_from_u64(0)).expect("valid parameters")
+    extract_planes(cloud, &params).expect("valid parameters")
 }
 
 fn every_kth(cloud: &PointCloud, k: usize) -> PointCloud {

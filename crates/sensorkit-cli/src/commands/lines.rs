@@ -1,12 +1,12 @@
 //! `sensorkit lines LOG --method M [--evaluate --scenario NAME] [--out FILE] [--plot DIR]`.
 
 use super::{CliError, CliResult};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use sensorkit::geometry::{Point2, Pose2, Segment2};
 use sensorkit::io::jsonl::matrix_json;
 use sensorkit::io::{read_any_log, ReadOptions};
 use sensorkit::laser::corners::{corners, Corner, CornerParams};
-use sensorkit::laser::evaluate::{office_room, score_scan, visible_walls, EvaluationSummary, ScanScore, ScoreParams};
+use sensorkit::laser::evaluate::{score_scan, visible_walls, EvaluationSummary, ScanScore, ScoreParams};
 use sensorkit::laser::lines::{extract_lines, LineExtraction, LineExtractionParams, LineMethod};
 use sensorkit::laser::{LaserPreset, LaserScan};
 use sensorkit::log::{Record, Stamped};
@@ -16,31 +16,11 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// The extraction method on the command line.
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum MethodArg {
-    /// Split-and-merge (the course's method).
-    SplitMerge,
-    /// Incremental line tracking.
-    Incremental,
-    /// Sliding-window line regression.
-    Regression,
-    /// Sequential RANSAC.
-    Ransac,
-    /// Hough transform.
-    Hough,
-}
-
-impl MethodArg {
-    fn method(self) -> LineMethod {
-        match self {
-            MethodArg::SplitMerge => LineMethod::SplitAndMerge,
-            MethodArg::Incremental => LineMethod::Incremental,
-            MethodArg::Regression => LineMethod::Regression,
-            MethodArg::Ransac => LineMethod::Ransac,
-            MethodArg::Hough => LineMethod::Hough,
-        }
-    }
+/// `--method`: a [`LineMethod`] by name, with the method's default parameters.
+fn method_parser() -> impl clap::builder::TypedValueParser<Value = LineMethod> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(LineMethod::NAMES)
+        .try_map(|name: String| LineMethod::from_name(&name).ok_or_else(|| format!("unknown method {name}")))
 }
 
 /// Arguments of `sensorkit lines`.
@@ -65,8 +45,8 @@ pub struct LinesArgs {
     /// The log.
     log: PathBuf,
     /// Extraction method (all five with --evaluate when omitted).
-    #[arg(long, value_enum)]
-    method: Option<MethodArg>,
+    #[arg(long, value_parser = method_parser())]
+    method: Option<LineMethod>,
     /// Score against ground truth (needs --scenario and `truth` records).
     #[arg(long)]
     evaluate: bool,
@@ -99,7 +79,7 @@ fn load(path: &Path) -> Result<Vec<Stamped>, CliError> {
 /// The walls of a named world.
 fn scenario_walls(name: &str) -> Result<Vec<Segment2>, CliError> {
     if name == "office-room" {
-        return Ok(office_room());
+        return Ok(sensorkit::sim::office_room().segments());
     }
     match sensorkit::sim::scenario(name) {
         Some(sc) => Ok(sc.world.segments()),
@@ -221,8 +201,8 @@ pub fn run(args: LinesArgs) -> CliResult {
         std::fs::create_dir_all(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
     }
     let methods: Vec<LineMethod> = match args.method {
-        Some(m) => vec![m.method()],
-        None => LineMethod::ALL.to_vec(),
+        Some(m) => vec![m],
+        None => LineMethod::all().to_vec(),
     };
     if let Some(walls) = walls {
         return evaluate(&args, &methods, &walls, &scans, &truth_at, &selected);

@@ -83,6 +83,7 @@ pub fn run(args: PlanesArgs) -> CliResult {
         max_planes: args.max_planes.unwrap_or(defaults.max_planes),
         min_fraction: args.min_fraction.unwrap_or(defaults.min_fraction),
         connectivity: args.connectivity,
+        seed: args.seed,
         ..defaults
     };
     if !(params.threshold > 0.0 && params.threshold.is_finite()) {
@@ -92,8 +93,7 @@ pub fn run(args: PlanesArgs) -> CliResult {
         return Err(CliError::Usage(format!("--min-fraction {} must be in [0, 1]", params.min_fraction)));
     }
     let (cloud, frame) = load(&args)?;
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(args.seed);
-    let found = extract_planes(&cloud, &params, &mut rng)?;
+    let found = extract_planes(&cloud, &params)?;
     let planes: Vec<_> = found
         .planes
         .iter()

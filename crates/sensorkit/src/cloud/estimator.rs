@@ -95,9 +95,9 @@ impl Estimator for CloudPlaneEstimator {
         3
     }
 
-    fn fit_minimal(&self, points: &[[f32; 3]], sample: &[usize]) -> Option<Plane3> {
+    fn fit_minimal(&self, points: &[[f32; 3]], sample: &[usize], models: &mut Vec<Plane3>) {
         let p = |i: usize| Point3::new(f64::from(points[i][0]), f64::from(points[i][1]), f64::from(points[i][2]));
-        Plane3::from_points(&p(sample[0]), &p(sample[1]), &p(sample[2]))
+        models.extend(Plane3::from_points(&p(sample[0]), &p(sample[1]), &p(sample[2])));
     }
 
     fn residual(&self, model: &Plane3, point: &[f32; 3]) -> f64 {

@@ -6,8 +6,7 @@ use super::plane_cov::{plane_covariance, PlaneCovariance};
 use super::PointCloud;
 use crate::error::{ensure_positive, Error, Result};
 use crate::geometry::{Plane3, Point3};
-use crate::robust::{ransac, RansacParams, Scoring};
-use rand::Rng;
+use crate::robust::{sequential_ransac, RansacParams, Scoring, SequentialParams, SequentialStep};
 
 /// Parameters of [`extract_planes`].
 #[derive(Debug, Clone, PartialEq)]
@@ -33,6 +32,8 @@ pub struct PlaneExtractionParams {
     /// Point noise σ (m) for the plane covariance; `None` estimates it from the residuals.
     /// Default `None`.
     pub sigma: Option<f64>,
+    /// Seed of the sampler: the same seed gives the same planes. Default 0.
+    pub seed: u64,
 }
 
 impl Default for PlaneExtractionParams {
@@ -46,6 +47,7 @@ impl Default for PlaneExtractionParams {
             scoring: Scoring::Ransac,
             connectivity: None,
             sigma: None,
+            seed: 0,
         }
     }
 }
@@ -83,7 +85,7 @@ pub struct PlaneExtraction {
 /// Planes in a point cloud, largest first, by sequential RANSAC on 3-point samples with a PCA
 /// refit ([`CloudPlaneEstimator`], the generic engine of [`crate::robust`]).
 ///
-/// Each round runs [`ransac`] on the points not yet assigned, keeps the plane when it holds
+/// Each round of [`sequential_ransac`] fits the points not yet assigned, keeps the plane when it holds
 /// at least `min_fraction` of the valid points (after the optional connectivity filter),
 /// refits it by PCA with its covariance ([`plane_covariance`]) and removes its inliers. It
 /// stops after `max_planes` planes or when no plane is large enough. Non-finite points are
@@ -91,19 +93,14 @@ pub struct PlaneExtraction {
 ///
 /// ```
 /// use sensorkit::cloud::{extract_planes, synthetic_room_cloud, PlaneExtractionParams};
-/// use rand::SeedableRng;
 /// let room = synthetic_room_cloud(0);
-/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-/// let found = extract_planes(&room.cloud, &PlaneExtractionParams::default(), &mut rng)?;
+/// let params = PlaneExtractionParams { seed: 1, ..Default::default() };
+/// let found = extract_planes(&room.cloud, &params)?;
 /// assert!(found.planes.len() >= 4);
 /// assert!(found.planes[0].plane.d > 0.0);
 /// # Ok::<(), sensorkit::Error>(())
 /// ```
-pub fn extract_planes<R: Rng + ?Sized>(
-    cloud: &PointCloud,
-    params: &PlaneExtractionParams,
-    rng: &mut R,
-) -> Result<PlaneExtraction> {
+pub fn extract_planes(cloud: &PointCloud, params: &PlaneExtractionParams) -> Result<PlaneExtraction> {
     ensure_positive(params.threshold, "plane threshold")?;
     if !(0.0..=1.0).contains(&params.min_fraction) {
         return Err(Error::invalid(format!("min_fraction {} is outside [0, 1]", params.min_fraction)));
@@ -113,8 +110,7 @@ pub fn extract_planes<R: Rng + ?Sized>(
     }
     let valid = cloud.valid_indices();
     let invalid_points = cloud.len() - valid.len();
-    let mut remaining = valid.clone();
-    let mut subset: Vec<[f32; 3]> = valid.iter().map(|&i| cloud.points[i]).collect();
+    let subset: Vec<[f32; 3]> = valid.iter().map(|&i| cloud.points[i]).collect();
     let min_count = ((params.min_fraction * valid.len() as f64).ceil() as usize).max(3);
     let ransac_params = RansacParams {
         threshold: params.threshold,
@@ -122,45 +118,35 @@ pub fn extract_planes<R: Rng + ?Sized>(
         max_trials: params.max_trials,
         confidence: params.confidence,
         min_inliers: min_count,
+        seed: params.seed,
         ..RansacParams::default()
     };
-    let mut planes = Vec::new();
-    while planes.len() < params.max_planes && subset.len() >= min_count {
-        let Some(found) = ransac(&subset, &CloudPlaneEstimator, &ransac_params, rng) else { break };
-        let inliers = match params.connectivity {
-            Some(r) => largest_connected_subset(&subset, &found.inliers, r),
-            None => found.inliers,
-        };
-        if inliers.len() < min_count {
-            break;
-        }
-        let Some(fit) = pca_plane(&subset, &inliers) else { break };
-        let covariance = plane_covariance(&fit, params.sigma);
-        let rms = (fit.eigenvalues[0].max(0.0) / fit.count as f64).sqrt();
-        let original: Vec<usize> = inliers.iter().map(|&i| remaining[i]).collect();
-        planes.push(DetectedPlane {
-            plane: fit.plane,
-            inliers: original,
-            centroid: fit.centroid,
-            rms,
-            covariance,
-            trials: found.trials,
-        });
-        let mut taken = vec![false; subset.len()];
-        for &i in &inliers {
-            taken[i] = true;
-        }
-        let mut keep = 0;
-        for i in 0..subset.len() {
-            if !taken[i] {
-                remaining[keep] = remaining[i];
-                subset[keep] = subset[i];
-                keep += 1;
+    let sequential = SequentialParams { max_models: params.max_planes, min_fraction: 0.0 };
+    let mut planes = sequential_ransac(
+        subset,
+        |_| CloudPlaneEstimator,
+        &ransac_params,
+        &sequential,
+        |round| {
+            let inliers = match params.connectivity {
+                Some(r) => largest_connected_subset(round.points, &round.fit.inliers, r),
+                None => round.fit.inliers.clone(),
+            };
+            if inliers.len() < min_count {
+                return SequentialStep::Stop;
             }
-        }
-        remaining.truncate(keep);
-        subset.truncate(keep);
-    }
+            let Some(fit) = pca_plane(round.points, &inliers) else { return SequentialStep::Stop };
+            let plane = DetectedPlane {
+                plane: fit.plane,
+                inliers: round.original_indices(&inliers).into_iter().map(|k| valid[k]).collect(),
+                centroid: fit.centroid,
+                rms: (fit.eigenvalues[0].max(0.0) / fit.count as f64).sqrt(),
+                covariance: plane_covariance(&fit, params.sigma),
+                trials: round.fit.trials,
+            };
+            SequentialStep::Keep { output: plane, taken: inliers }
+        },
+    );
     planes.sort_by_key(|p| std::cmp::Reverse(p.inliers.len()));
     let mut labels = vec![-1i32; cloud.len()];
     for (k, p) in planes.iter().enumerate() {

@@ -9,8 +9,7 @@ fn room_planes_are_found_with_their_true_parameters() {
     let seed = 3;
     println!("seed {seed}");
     let room = synthetic_room_cloud(0);
-    let found =
-        extract_planes(&room.cloud, &PlaneExtractionParams::default(), &mut ChaCha8Rng::seed_from_u64(seed)).unwrap();
+    let found = extract_planes(&room.cloud, &PlaneExtractionParams { seed, ..Default::default() }).unwrap();
     assert!(found.planes.len() >= 4, "{}", found.planes.len());
     // Floor: n·p = 1 with n = R (0, 1, 0) pointing away from the camera, so the plane toward
     // the sensor is −n, d = 1.
@@ -37,8 +36,8 @@ fn room_planes_are_found_with_their_true_parameters() {
 fn same_seed_gives_the_same_planes_with_or_without_parallel() {
     let room = synthetic_room_cloud(1);
     let params = PlaneExtractionParams { threshold: 0.01, ..Default::default() };
-    let a = extract_planes(&room.cloud, &params, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
-    let b = extract_planes(&room.cloud, &params, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
+    let a = extract_planes(&room.cloud, &PlaneExtractionParams { seed: 9, ..params.clone() }).unwrap();
+    let b = extract_planes(&room.cloud, &PlaneExtractionParams { seed: 9, ..params.clone() }).unwrap();
     assert_eq!(a, b);
     let summary: Vec<(usize, usize)> = a.planes.iter().map(|p| (p.inliers.len(), p.trials)).collect();
     println!("{summary:?} {:.17}", a.planes[0].plane.d);
@@ -52,21 +51,20 @@ const GOLDEN: [(usize, usize); 6] =
 #[test]
 fn degenerate_clouds_give_no_plane_and_no_panic() {
     let params = PlaneExtractionParams::default();
-    let mut rng = ChaCha8Rng::seed_from_u64(0);
     let empty = PointCloud::default();
-    let r = extract_planes(&empty, &params, &mut rng).unwrap();
+    let r = extract_planes(&empty, &params).unwrap();
     assert!(r.planes.is_empty() && r.labels.is_empty());
     let two = PointCloud::from_points(vec![[0.0, 0.0, 1.0], [1.0, 0.0, 1.0]]);
-    assert!(extract_planes(&two, &params, &mut rng).unwrap().planes.is_empty());
+    assert!(extract_planes(&two, &params).unwrap().planes.is_empty());
     let same = PointCloud::from_points(vec![[0.5, 0.5, 1.0]; 100]);
-    assert!(extract_planes(&same, &params, &mut rng).unwrap().planes.is_empty());
+    assert!(extract_planes(&same, &params).unwrap().planes.is_empty());
     let line = PointCloud::from_points((0..100).map(|i| [i as f32 * 0.01, 0.0, 1.0]).collect());
-    assert!(extract_planes(&line, &params, &mut rng).unwrap().planes.is_empty());
+    assert!(extract_planes(&line, &params).unwrap().planes.is_empty());
     let nan = PointCloud::from_points(vec![[f32::NAN, 0.0, 1.0]; 50]);
-    let r = extract_planes(&nan, &params, &mut rng).unwrap();
+    let r = extract_planes(&nan, &params).unwrap();
     assert!(r.planes.is_empty() && r.invalid_points == 50 && r.labels == vec![-1; 50]);
     let bad = PlaneExtractionParams { threshold: -1.0, ..Default::default() };
-    assert!(extract_planes(&line, &bad, &mut rng).is_err());
+    assert!(extract_planes(&line, &bad).is_err());
 }
 
 #[test]
@@ -75,7 +73,7 @@ fn nan_points_are_skipped_and_counted() {
     pts.extend(vec![[f32::NAN, f32::NAN, f32::NAN]; 30]);
     pts.push([0.1, f32::INFINITY, 2.0]);
     let cloud = PointCloud::from_points(pts);
-    let r = extract_planes(&cloud, &PlaneExtractionParams::default(), &mut ChaCha8Rng::seed_from_u64(2)).unwrap();
+    let r = extract_planes(&cloud, &PlaneExtractionParams { seed: 2, ..Default::default() }).unwrap();
     assert_eq!((r.invalid_points, r.valid_points, r.planes.len()), (31, 400, 1));
     assert_eq!(r.planes[0].inliers.len(), 400);
     assert!((r.planes[0].plane.d - 2.0).abs() < 1e-6 && (r.planes[0].plane.normal.z + 1.0).abs() < 1e-6);
@@ -103,7 +101,7 @@ fn connectivity_keeps_the_largest_cluster_of_a_plane() {
     pts.extend((0..100).map(|i| [1.5 + (i % 10) as f32 * 0.02, (i / 10) as f32 * 0.02, 2.0]));
     let cloud = PointCloud::from_points(pts);
     let params = PlaneExtractionParams { connectivity: Some(0.05), min_fraction: 0.2, ..Default::default() };
-    let r = extract_planes(&cloud, &params, &mut ChaCha8Rng::seed_from_u64(4)).unwrap();
+    let r = extract_planes(&cloud, &PlaneExtractionParams { seed: 4, ..params.clone() }).unwrap();
     assert_eq!(r.planes.len(), 2);
     assert_eq!((r.planes[0].inliers.len(), r.planes[1].inliers.len()), (300, 100));
     let all: Vec<usize> = (0..400).collect();
@@ -172,8 +170,10 @@ fn extrinsics_move_the_cloud_and_its_planes_consistently() {
     assert!((p[1] + 0.1).abs() < 1e-6, "{p:?}");
     // The plane of the moved cloud is the moved plane of the cloud (normal toward the new origin).
     let params = PlaneExtractionParams::default();
-    let in_camera = extract_planes(&cloud, &params, &mut ChaCha8Rng::seed_from_u64(1)).unwrap().planes[0].plane;
-    let in_world = extract_planes(&moved, &params, &mut ChaCha8Rng::seed_from_u64(1)).unwrap().planes[0].plane;
+    let in_camera =
+        extract_planes(&cloud, &PlaneExtractionParams { seed: 1, ..params.clone() }).unwrap().planes[0].plane;
+    let in_world =
+        extract_planes(&moved, &PlaneExtractionParams { seed: 1, ..params.clone() }).unwrap().planes[0].plane;
     let expected = in_camera.transform(&world_from_camera);
     // f32 storage of the moved points: 1e-6 m.
     assert!((in_world.normal.into_inner() - expected.normal.into_inner()).norm() < 1e-5, "{in_world:?} {expected:?}");

@@ -7,12 +7,14 @@
 mod line2;
 mod plane3;
 mod pose2;
+mod ray;
 mod segment2;
 mod transform3;
 
 pub use line2::{Line2, LineTransformJacobians};
 pub use plane3::Plane3;
 pub use pose2::{ComposeJacobians, PointTransformJacobians, Pose2};
+pub use ray::{ray_cast_segments, ray_circle_intersection, NearestHit};
 pub use segment2::Segment2;
 pub use transform3::{pose2_to_transform3, transform3_from_xyz_quat, transform3_to_xyz_quat, Transform3};
 

@@ -4,6 +4,9 @@
 //! half of the segment's length projects onto that wall; otherwise it is a false positive. A
 //! wall is *eligible* when its visible part is longer than 0.5 m and holds at least 10 beams
 //! (from a noise-free ray cast); an eligible wall with no true positive is missed.
+//!
+//! The ground truth is a list of walls: a simulated world's (`sim::World::segments`, e.g. the
+//! peer benchmark's room `sim::office_room`), or any map of wall segments.
 
 use super::lines::LineSegment;
 use super::presets::LaserPreset;
@@ -216,44 +219,6 @@ impl EvaluationSummary {
             f64::INFINITY
         }
     }
-}
-
-/// The office room of the peer benchmark (`bench-peers/_common.py`): an 8 m × 5 m room with a
-/// niche, and a free-standing 1 m × 0.8 m box. Walls in the world frame.
-pub fn office_room() -> Vec<Segment2> {
-    let s = |a: (f64, f64), b: (f64, f64)| Segment2::new(Point2::new(a.0, a.1), Point2::new(b.0, b.1));
-    vec![
-        s((-3.0, -1.0), (5.0, -1.0)),
-        s((5.0, -1.0), (5.0, 2.0)),
-        s((5.0, 2.0), (4.0, 2.0)),
-        s((4.0, 2.0), (4.0, 3.0)),
-        s((4.0, 3.0), (5.0, 3.0)),
-        s((5.0, 3.0), (5.0, 4.0)),
-        s((5.0, 4.0), (-3.0, 4.0)),
-        s((-3.0, 4.0), (-3.0, -1.0)),
-        s((1.0, 1.5), (2.0, 1.5)),
-        s((2.0, 1.5), (2.0, 2.3)),
-        s((2.0, 2.3), (1.0, 2.3)),
-        s((1.0, 2.3), (1.0, 1.5)),
-    ]
-}
-
-/// `count` seeded sensor poses in the office room, at least 0.3 m from every wall and outside
-/// the box, with uniform heading.
-pub fn office_room_poses(count: usize, seed: u64) -> Vec<Pose2> {
-    use rand::{Rng, SeedableRng};
-    let walls = office_room();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let mut out = Vec::with_capacity(count);
-    while out.len() < count {
-        let p = Point2::new(rng.random_range(-2.7..4.7), rng.random_range(-0.7..3.7));
-        let inside_box = (1.0..=2.0).contains(&p.x) && (1.5..=2.3).contains(&p.y);
-        if inside_box || walls.iter().any(|w| w.distance_to_point(&p) < 0.3) {
-            continue;
-        }
-        out.push(Pose2::new(p.x, p.y, rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)));
-    }
-    out
 }
 
 /// Simulates one scan per pose (seeded), extracts lines with `params` and scores them; the time

@@ -1,40 +1,28 @@
 //! Ray-cast simulation of a 2D laser scanner in a world of wall segments.
 //!
-//! The simulator of the `sim` module owns the world and the robot; this module casts the beams:
-//! the exact range to the nearest wall, then range noise, quantization, missed returns and
+//! The simulator of the `sim` module owns the world and the robot; this module turns the beams
+//! into readings: the exact range to the nearest wall (cast by [`crate::geometry`]'s one ray
+//! caster), then range noise, quantization, missed returns and
 //! spurious short returns, all drawn from a seeded generator.
 
 use super::presets::LaserPreset;
 use super::scan::LaserScan;
-use crate::geometry::{Point2, Pose2, Segment2};
+use crate::geometry::{ray_cast_segments, Point2, Pose2, Segment2};
 use nalgebra::Vector2;
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
 
-/// The nearest hit of a ray among the walls: (range, wall index), or `None` when it hits nothing
-/// within `max_range`.
-pub fn ray_cast(walls: &[Segment2], origin: &Point2, direction: &Vector2<f64>, max_range: f64) -> Option<(f64, usize)> {
-    let mut best: Option<(f64, usize)> = None;
-    for (k, w) in walls.iter().enumerate() {
-        if let Some(r) = w.ray_intersection(origin, direction) {
-            if r > 1e-9 && r <= max_range && best.map_or(true, |(b, _)| r < b) {
-                best = Some((r, k));
-            }
-        }
-    }
-    best
-}
-
 /// The exact ranges of every beam of `preset` from `world_from_laser`, with the wall each beam
-/// hits (`None` for no return, range +∞).
+/// hits (`None` for no return, range +∞), by [`ray_cast_segments`] (the ray-casting rule of
+/// [`crate::geometry::NearestHit`], which `sim::World::raycast` follows too).
 pub fn ideal_ranges(walls: &[Segment2], preset: &LaserPreset, world_from_laser: &Pose2) -> Vec<(f64, Option<usize>)> {
     ideal_ranges_with(preset, world_from_laser, |origin, direction, max_range| {
-        ray_cast(walls, origin, direction, max_range)
+        ray_cast_segments(walls.iter().copied(), origin, direction, max_range)
     })
 }
 
 /// The exact ranges of every beam, with any ray caster `cast(origin, unit direction, max_range)
-/// -> Option<(range, target index)>` (e.g. [`crate::sim::World::raycast`]).
+/// -> Option<(range, target index)>` (e.g. `sim::World::raycast`).
 pub fn ideal_ranges_with(
     preset: &LaserPreset,
     world_from_laser: &Pose2,
@@ -157,14 +145,6 @@ mod tests {
         (0..4)
             .map(|i| Segment2::new(Point2::new(c[i].0, c[i].1), Point2::new(c[(i + 1) % 4].0, c[(i + 1) % 4].1)))
             .collect()
-    }
-
-    #[test]
-    fn ray_cast_returns_the_nearest_wall() {
-        let walls = square_room();
-        let (r, k) = ray_cast(&walls, &Point2::origin(), &Vector2::new(1.0, 0.0), 10.0).unwrap();
-        assert!((r - 3.0).abs() < 1e-12 && k == 1);
-        assert!(ray_cast(&walls, &Point2::origin(), &Vector2::new(1.0, 0.0), 2.0).is_none());
     }
 
     #[test]

@@ -103,8 +103,8 @@ impl Estimator for CircleEstimator {
         3
     }
 
-    fn fit_minimal(&self, points: &[Point2], sample: &[usize]) -> Option<Circle2> {
-        Circle2::from_points(&points[sample[0]], &points[sample[1]], &points[sample[2]])
+    fn fit_minimal(&self, points: &[Point2], sample: &[usize], models: &mut Vec<Circle2>) {
+        models.extend(Circle2::from_points(&points[sample[0]], &points[sample[1]], &points[sample[2]]));
     }
 
     fn residual(&self, model: &Circle2, point: &Point2) -> f64 {

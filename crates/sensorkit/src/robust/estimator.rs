@@ -14,10 +14,13 @@ pub struct Score {
 
 /// A model family that RANSAC can hypothesise from minimal samples and refine from inliers.
 ///
-/// The engine only draws sample indices, asks for a model, scores it with
+/// The engine only draws sample indices, asks for the models through them, scores each with
 /// [`Estimator::residual`] and, at the end, asks for a least-squares refit from the inliers.
-/// `fit_minimal` returns `None` for a degenerate sample (two identical points for a line,
-/// three collinear points for a plane); the engine counts the trial and moves on.
+/// `fit_minimal` pushes every model a minimal sample admits: one for a line, a plane or a
+/// circle, up to three for the 7-point fundamental matrix, up to four for P3P. It pushes none
+/// for a degenerate sample (two identical points for a line, three collinear points for a
+/// plane); the engine counts the trial as degenerate and moves on. Every model pushed is
+/// scored; a sample counts as one trial however many models it gave.
 ///
 /// [`Estimator::score`] and [`Estimator::score_batch`] have defaults built on `residual`;
 /// estimators over large clouds override `score_batch` with a kernel that scores several
@@ -32,9 +35,10 @@ pub trait Estimator {
     /// Number of points in a minimal sample (2 for a line, 3 for a plane or a circle).
     fn sample_size(&self) -> usize;
 
-    /// The model through the points `points[sample[i]]`, or `None` when the sample is degenerate.
-    /// `sample.len() == self.sample_size()` and its indices are distinct.
-    fn fit_minimal(&self, points: &[Self::Point], sample: &[usize]) -> Option<Self::Model>;
+    /// Appends to `models` every model through the points `points[sample[i]]` (none when the
+    /// sample is degenerate). `sample.len() == self.sample_size()` and its indices are
+    /// distinct; `models` may hold models of earlier samples, which must be left as they are.
+    fn fit_minimal(&self, points: &[Self::Point], sample: &[usize], models: &mut Vec<Self::Model>);
 
     /// The residual of one point (a distance, in the data's units; its sign is ignored).
     fn residual(&self, model: &Self::Model, point: &Self::Point) -> f64;

@@ -7,8 +7,11 @@
 //! - [`Estimator`] is the RANSAC contract: the size of a minimal sample, a fit from it, the
 //!   residual of a point, and a least-squares refit. [`LineEstimator`], [`PlaneEstimator`] and
 //!   [`CircleEstimator`] implement it. [`ransac`] runs plain RANSAC or MSAC scoring, with
-//!   adaptive stopping ([`ransac_trials`]) or the course's consensus threshold, always from a
-//!   caller's random generator; [`ransac_sequential`] extracts several models.
+//!   adaptive stopping ([`ransac_trials`]) or the course's consensus threshold, from the seed
+//!   in [`RansacParams`]. A minimal sample may give several models (7-point fundamental
+//!   matrix, P3P). [`sequential_ransac`] is the one loop that extracts several models (laser
+//!   lines and cloud planes run on it, with hooks to accept, refit or reject each model);
+//!   [`ransac_sequential`] is its plain use.
 //! - [`HoughAccumulator`] is a dense vote grid over two [`HoughAxis`] (one may be a wrapping
 //!   angle); a [`VotingRule`] says where an item votes, and [`HoughAccumulator::peaks`] finds
 //!   the maxima by non-maximum suppression that wraps around in angle.
@@ -19,16 +22,17 @@ mod hough;
 mod line;
 mod plane;
 mod ransac;
+mod sequential;
 
 pub use circle::{fit_circle, Circle2, CircleEstimator};
 pub(crate) use estimator::threshold32;
 pub use estimator::{Estimator, Score};
 pub use hough::{HoughAccumulator, HoughAxis, HoughPeak, HoughPeakParams, PointLineVote, VotingRule};
-pub use line::{fit_line_tls, LineEstimator};
+pub use line::{fit_line_tls, LineEstimator, LineMoments};
+pub(crate) use line::{has_direction, TlsLine};
 pub use plane::{fit_plane_pca, plane_from_scatter, PlaneEstimator, PlaneFit};
-pub use ransac::{
-    ransac, ransac_sequential, ransac_trials, RansacParams, RansacResult, Scoring, SequentialParams, StopReason,
-};
+pub use ransac::{ransac, ransac_trials, RansacParams, RansacResult, Scoring, StopReason};
+pub use sequential::{ransac_sequential, sequential_ransac, SequentialParams, SequentialRound, SequentialStep};
 
 #[cfg(test)]
 mod tests;

@@ -71,8 +71,8 @@ impl Estimator for PlaneEstimator {
         3
     }
 
-    fn fit_minimal(&self, points: &[Point3], sample: &[usize]) -> Option<Plane3> {
-        Plane3::from_points(&points[sample[0]], &points[sample[1]], &points[sample[2]])
+    fn fit_minimal(&self, points: &[Point3], sample: &[usize], models: &mut Vec<Plane3>) {
+        models.extend(Plane3::from_points(&points[sample[0]], &points[sample[1]], &points[sample[2]]));
     }
 
     fn residual(&self, model: &Plane3, point: &Point3) -> f64 {

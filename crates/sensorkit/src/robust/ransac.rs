@@ -1,7 +1,8 @@
 //! The RANSAC engine: hypothesise from minimal samples, score, stop adaptively, refit.
 
 use super::estimator::{Estimator, Score};
-use rand::Rng;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 /// Number of hypotheses drawn and scored together. A constant, so that the random stream, and
 /// therefore the result, does not depend on the machine or on the `parallel` feature.
@@ -55,6 +56,9 @@ pub struct RansacParams {
     /// Least-squares refits of the best model from its inliers; each is kept only when it scores
     /// no worse than the model it replaces. Default 2.
     pub refit_iterations: usize,
+    /// Seed of the sampler (`ChaCha8Rng::seed_from_u64(seed)`): the same seed gives the same
+    /// result. Default 0.
+    pub seed: u64,
 }
 
 impl Default for RansacParams {
@@ -68,7 +72,15 @@ impl Default for RansacParams {
             consensus_threshold: None,
             min_inliers: 0,
             refit_iterations: 2,
+            seed: 0,
         }
+    }
+}
+
+impl RansacParams {
+    /// The sampler of `seed`.
+    pub(crate) fn rng(&self) -> ChaCha8Rng {
+        ChaCha8Rng::seed_from_u64(self.seed)
     }
 }
 
@@ -79,9 +91,10 @@ pub struct RansacResult<M> {
     pub model: M,
     /// Indices of the points within the threshold of `model`, increasing.
     pub inliers: Vec<usize>,
-    /// Number of hypotheses drawn (degenerate samples included).
+    /// Number of minimal samples drawn (degenerate ones included; a sample that gave several
+    /// models counts once).
     pub trials: usize,
-    /// Number of those hypotheses whose sample was degenerate.
+    /// Number of those samples that gave no model (degenerate).
     pub degenerate_trials: usize,
     /// `inliers.len() / points.len()`.
     pub inlier_ratio: f64,
@@ -173,30 +186,40 @@ pub(crate) fn inlier_indices<E: Estimator>(
 
 /// Robust model fitting by random sample consensus (Fischler and Bolles 1981).
 ///
-/// Each trial draws `n = estimator.sample_size()` distinct points, fits a model and scores it
-/// ([`Scoring`]). With `adaptive`, the inlier ratio `w` of the best model so far sets the
+/// Each trial draws `n = estimator.sample_size()` distinct points, fits the models through
+/// them ([`Estimator::fit_minimal`]: none, one, or several) and scores each ([`Scoring`]). With `adaptive`, the inlier ratio `w` of the best model so far sets the
 /// number of trials `k = ⌈log(1 − p) / log(1 − wⁿ)⌉` ([`ransac_trials`]); with
 /// `consensus_threshold = Some(th)` the loop accepts the first model with `th` inliers. The
 /// winner is refitted by least squares on its inliers ([`Estimator::refit`]).
 ///
 /// Returns `None` when there is no consensus: fewer points than `n`, only degenerate samples,
 /// no model with `max(n, min_inliers)` inliers, a consensus threshold never reached, or a
-/// threshold that is not a finite positive number. The same `rng` state gives the same result.
+/// threshold that is not a finite positive number. The same `params.seed` gives the same result.
 ///
 /// ```
 /// use sensorkit::geometry::Point2;
 /// use sensorkit::robust::{ransac, LineEstimator, RansacParams};
-/// use rand::SeedableRng;
 ///
 /// // Points on y = 1, and one outlier.
 /// let mut points: Vec<Point2> = (0..20).map(|i| Point2::new(i as f64 * 0.1, 1.0)).collect();
 /// points.push(Point2::new(0.5, 3.0));
-/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-/// let fit = ransac(&points, &LineEstimator, &RansacParams::default(), &mut rng).unwrap();
+/// let params = RansacParams { seed: 7, ..Default::default() };
+/// let fit = ransac(&points, &LineEstimator, &params).unwrap();
 /// assert_eq!(fit.inliers.len(), 20);
 /// assert!((fit.model.rho - 1.0).abs() < 1e-9);
 /// ```
-pub fn ransac<E, R>(
+pub fn ransac<E>(points: &[E::Point], estimator: &E, params: &RansacParams) -> Option<RansacResult<E::Model>>
+where
+    E: Estimator + Sync,
+    E::Model: Send + Sync,
+    E::Point: Sync,
+{
+    ransac_with_rng(points, estimator, params, &mut params.rng())
+}
+
+/// [`ransac`] drawing from a caller's generator (`params.seed` is not used), for loops that run
+/// one random stream through several searches.
+pub(crate) fn ransac_with_rng<E, R>(
     points: &[E::Point],
     estimator: &E,
     params: &RansacParams,
@@ -221,9 +244,9 @@ where
     let mut stop = StopReason::MaxTrials;
     let msac = params.scoring == Scoring::Msac;
     let mut samples = Vec::with_capacity(n * BATCH);
-    // Buffers reused by every batch: the non-degenerate hypotheses, and which trials had one.
+    // Buffers reused by every batch: the hypotheses, and how many each trial gave.
     let mut models: Vec<E::Model> = Vec::with_capacity(BATCH);
-    let mut fitted = [false; BATCH];
+    let mut fitted = [0usize; BATCH];
     'search: while trials < needed {
         let batch = BATCH.min(needed - trials);
         // All samples of the batch first, then the fits, which are independent of each other.
@@ -232,10 +255,10 @@ where
             draw_sample(rng, points.len(), n, &mut samples);
         }
         models.clear();
-        for (ok, sample) in fitted.iter_mut().zip(samples.chunks_exact(n)) {
-            let model = estimator.fit_minimal(points, sample);
-            *ok = model.is_some();
-            models.extend(model);
+        for (count, sample) in fitted.iter_mut().zip(samples.chunks_exact(n)) {
+            let before = models.len();
+            estimator.fit_minimal(points, sample, &mut models);
+            *count = models.len().saturating_sub(before);
         }
         // Under plain RANSAC a hypothesis only matters if it can beat the best so far.
         let beat = match (params.scoring, &best) {
@@ -244,19 +267,20 @@ where
         };
         let scores = estimator.score_batch(&models, points, params.threshold, msac, beat);
         let mut scored = models.drain(..).zip(scores);
-        for &ok in &fitted[..batch] {
+        for &count in &fitted[..batch] {
             trials += 1;
-            match ok.then(|| scored.next()).flatten() {
-                Some((model, score)) => {
-                    if best.as_ref().map_or(true, |(_, b)| better(&score, b, params.scoring)) {
-                        best = Some((model, score));
-                        if params.adaptive && params.consensus_threshold.is_none() {
-                            let w = score.inliers as f64 / points.len() as f64;
-                            needed = ransac_trials(w, n, z, max_trials);
-                        }
+            if count == 0 {
+                degenerate += 1;
+            }
+            // Every model of the sample competes, in the order the estimator gave them.
+            for (model, score) in scored.by_ref().take(count) {
+                if best.as_ref().map_or(true, |(_, b)| better(&score, b, params.scoring)) {
+                    best = Some((model, score));
+                    if params.adaptive && params.consensus_threshold.is_none() {
+                        let w = score.inliers as f64 / points.len() as f64;
+                        needed = ransac_trials(w, n, z, max_trials);
                     }
                 }
-                None => degenerate += 1,
             }
             let best_inliers = best.as_ref().map_or(0, |(_, s)| s.inliers);
             if params.consensus_threshold.is_some_and(|th| best_inliers >= th) {
@@ -299,67 +323,4 @@ where
         score,
         stop_reason: stop,
     })
-}
-
-/// Parameters of [`ransac_sequential`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct SequentialParams {
-    /// At most this many models. Default 10.
-    pub max_models: usize,
-    /// Each model must hold at least this fraction of the original points. Default 0.03.
-    pub min_fraction: f64,
-}
-
-impl Default for SequentialParams {
-    fn default() -> Self {
-        SequentialParams { max_models: 10, min_fraction: 0.03 }
-    }
-}
-
-/// Several models by sequential RANSAC: fit, remove the inliers, repeat.
-///
-/// Stops after `max_models`, when [`ransac`] finds no consensus on the remaining points, or when
-/// the next model holds fewer than `min_fraction` of the original points. Inlier indices refer
-/// to the original `points`; each point belongs to at most one model. Models come out in the
-/// order found, which under plain RANSAC scoring is usually, but not always, by size.
-pub fn ransac_sequential<E, R>(
-    points: &[E::Point],
-    estimator: &E,
-    params: &RansacParams,
-    sequential: &SequentialParams,
-    rng: &mut R,
-) -> Vec<RansacResult<E::Model>>
-where
-    E: Estimator + Sync,
-    E::Model: Send + Sync,
-    E::Point: Sync + Clone,
-    R: Rng + ?Sized,
-{
-    let min_count = (sequential.min_fraction.max(0.0) * points.len() as f64).ceil() as usize;
-    let mut params = params.clone();
-    params.min_inliers = params.min_inliers.max(min_count);
-    let mut remaining: Vec<usize> = (0..points.len()).collect();
-    let mut subset: Vec<E::Point> = points.to_vec();
-    let mut found = Vec::new();
-    while found.len() < sequential.max_models {
-        let Some(mut result) = ransac(&subset, estimator, &params, rng) else { break };
-        let mut taken = vec![false; subset.len()];
-        for &i in &result.inliers {
-            taken[i] = true;
-        }
-        result.inliers = result.inliers.iter().map(|&i| remaining[i]).collect();
-        result.inlier_ratio = result.inliers.len() as f64 / points.len() as f64;
-        let mut keep = 0;
-        for i in 0..subset.len() {
-            if !taken[i] {
-                remaining[keep] = remaining[i];
-                subset.swap(keep, i);
-                keep += 1;
-            }
-        }
-        remaining.truncate(keep);
-        subset.truncate(keep);
-        found.push(result);
-    }
-    found
 }

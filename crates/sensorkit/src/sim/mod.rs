@@ -14,7 +14,8 @@
 //!   the robot's own dead reckoning, so that the true path drifts as a real robot's does.
 //! - [`umbmark`] drives Borenstein's UMBmark square both ways on odometry
 //!   ([`umbmark_square`]) and gives the end errors for odometry calibration.
-//! - [`scenario`] gives the built-in scenarios by name ([`SCENARIO_NAMES`]).
+//! - [`scenario`] gives the built-in scenarios by name ([`SCENARIO_NAMES`]); [`office_room`]
+//!   is the peer line-extraction benchmark's room, with [`office_room_poses`] to scan it from.
 //! - [`SimSensor`] is the plug point for simulated sensors; each one lives in its own file here.
 //! - [`plot_world`] draws a world into an [`SvgPlot`](crate::plot::SvgPlot).
 //!
@@ -43,6 +44,7 @@ mod features;
 mod ground_truth_map;
 mod landmark_sensor;
 mod laser_sensor;
+mod office_room;
 mod robot;
 mod scenario;
 mod scenarios;
@@ -56,6 +58,7 @@ pub use features::{Corner, CornerKind, PlaneKind, Wall, WorldPlane};
 pub use ground_truth_map::{ground_truth_map, CORNER_ID0, LINE_ID0};
 pub use landmark_sensor::{BeaconRangeSensor, RangeBearingSensor};
 pub use laser_sensor::LaserSensor;
+pub use office_room::{office_room, office_room_poses};
 pub use robot::RobotSimParams;
 pub use scenario::Scenario;
 pub use scenarios::{corridor, default_sensors, office, park, scenario, scenario_with_sensors, SCENARIO_NAMES};

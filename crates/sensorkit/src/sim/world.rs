@@ -1,7 +1,7 @@
 //! The simulated world: polygons (walls, pillars, furniture) and point landmarks.
 
 use crate::error::{Error, Result};
-use crate::geometry::{Point2, Segment2};
+use crate::geometry::{ray_circle_intersection, NearestHit, Point2, Segment2};
 use nalgebra::Vector2;
 
 /// What a polygon is, for plots and for sensors that treat them differently.
@@ -220,42 +220,29 @@ impl World {
         self.landmarks.iter().copied().filter(|l| l.kind == kind).collect()
     }
 
-    /// The first wall or tree trunk met by the ray `origin + r·direction`, `0 ≤ r ≤ max_range`
-    /// (`direction` need not be unit). `None` when nothing is within range.
+    /// The first wall or tree trunk met by the ray `origin + r·direction`, `0 < r ≤ max_range`
+    /// (`direction` need not be unit): the one ray-casting rule, [`NearestHit`]. `None` when
+    /// nothing returns within range (a reading of +∞).
     pub fn raycast(&self, origin: &Point2, direction: &Vector2<f64>, max_range: f64) -> Option<RayHit> {
         let norm = direction.norm();
         if !(norm > 0.0 && norm.is_finite()) {
             return None;
         }
         let dir = direction / norm;
-        let mut best: Option<(f64, HitTarget)> = None;
-        let mut consider = |r: f64, target: HitTarget| {
-            if r <= max_range && best.map_or(true, |(b, _)| r < b) {
-                best = Some((r, target));
-            }
-        };
+        let mut hit = NearestHit::new(max_range);
         for (pi, p) in self.polygons.iter().enumerate() {
             for (ei, e) in p.edge_iter().enumerate() {
                 if let Some(r) = e.ray_intersection(origin, &dir) {
-                    consider(r, HitTarget::Wall { polygon: pi, edge: ei });
+                    hit.offer(r, HitTarget::Wall { polygon: pi, edge: ei });
                 }
             }
         }
-        for l in &self.landmarks {
-            if l.radius > 0.0 {
-                // |o + r d − c|² = ρ²  →  r² + 2 r (d·w) + |w|² − ρ² = 0 with w = o − c.
-                let w = origin - l.position;
-                let b = dir.dot(&w);
-                let disc = b * b - (w.norm_squared() - l.radius * l.radius);
-                if disc >= 0.0 {
-                    let r = -b - disc.sqrt();
-                    if r >= 0.0 {
-                        consider(r, HitTarget::Landmark(l.id));
-                    }
-                }
+        for l in self.landmarks.iter().filter(|l| l.radius > 0.0) {
+            if let Some(r) = ray_circle_intersection(origin, &dir, &l.position, l.radius) {
+                hit.offer(r, HitTarget::Landmark(l.id));
             }
         }
-        best.map(|(range, target)| RayHit { range, point: origin + dir * range, target })
+        hit.nearest().map(|(range, target)| RayHit { range, point: origin + dir * range, target })
     }
 
     /// Distance from `p` to the nearest wall or trunk (m); +∞ in an empty world.

@@ -11,11 +11,16 @@
 //! ```
 //! (then ρ < 0 is flipped to −ρ with α + π, which negates ∂ρ).
 //!
-//! The methods search with [`Moments`] (running sums, constant-time updates, no trigonometry)
-//! and call [`fit_line`], with its covariance, once per final segment.
+//! The methods search with [`Moments`] (running sums, constant-time updates, no trigonometry;
+//! the one closed-form TLS line, [`crate::robust::LineMoments`], which the RANSAC line
+//! estimator and the Hough local normals use too) and call [`fit_line`], with its covariance,
+//! once per final segment.
 
-use crate::geometry::{Line2, Point2};
+use crate::geometry::Line2;
 use crate::laser::scan::ScanPoint;
+use crate::robust::has_direction;
+pub use crate::robust::LineMoments as Moments;
+pub(crate) use crate::robust::TlsLine;
 use nalgebra::Matrix2;
 
 /// A fitted line with its covariance over (ρ, α).
@@ -29,189 +34,6 @@ pub struct LineFit {
     pub max_residual: f64,
     /// Root-mean-square residual (m).
     pub rms_residual: f64,
-}
-
-/// Running sums of points for constant-time line updates (incremental methods, merge tests).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Moments {
-    /// Number of points.
-    pub n: f64,
-    sx: f64,
-    sy: f64,
-    sxx: f64,
-    syy: f64,
-    sxy: f64,
-}
-
-/// The TLS line of some moments, from [`Moments::tls`].
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct TlsLine {
-    /// Unit normal `(c, s) = (cos α, sin α)`, α as in [`Moments::normal`].
-    pub c: f64,
-    /// See `c`.
-    pub s: f64,
-    /// Offset: `c·mx + s·my`.
-    pub d: f64,
-    /// Centroid.
-    pub mx: f64,
-    /// See `mx`.
-    pub my: f64,
-    /// Scatter along the line `Σ (t·(pᵢ − m))²` (the larger eigenvalue).
-    pub along: f64,
-    /// Scatter across the line `Σ dᵢ²` (the smaller eigenvalue).
-    pub across: f64,
-}
-
-/// True when the central moments define a direction: not isotropic, not empty, finite.
-#[inline]
-fn has_direction(cxx: f64, cyy: f64, gap: f64) -> bool {
-    gap > 1e-12 * (cxx + cyy).max(1e-300) && gap.is_finite()
-}
-
-impl Moments {
-    /// Adds a point.
-    #[inline]
-    pub fn add(&mut self, p: &Point2) {
-        self.n += 1.0;
-        self.sx += p.x;
-        self.sy += p.y;
-        self.sxx += p.x * p.x;
-        self.syy += p.y * p.y;
-        self.sxy += p.x * p.y;
-    }
-
-    /// The unit normal `n` and offset `c = n·centroid` of the TLS line, without trigonometry,
-    /// so that `|n·p − c|` is the distance of `p`; `None` as for [`Moments::line`]. The normal
-    /// is `(cos α, sin α)` with `α = ½ atan2(−2 S_xy, S_yy − S_xx)` (not flipped to make `c ≥ 0`).
-    #[inline]
-    pub fn normal(&self) -> Option<(f64, f64, f64)> {
-        self.tls().map(|l| (l.c, l.s, l.d))
-    }
-
-    /// [`Moments::normal`] and [`Moments::spread`] at once, with the scatter across the line,
-    /// from the moments scaled by N, with two square roots and one division:
-    ///
-    /// ```text
-    /// S_xx = N Σx² − (Σx)²  (and S_yy, S_xy, all N × the central moments),  num = −2 S_xy,  den = S_yy − S_xx
-    /// h = √(num² + den²),  v = (h + den, num) when den ≥ 0, else sign(num) (num, h − den)
-    /// ```
-    /// `v` is `2h cos α (cos α, sin α)` or `2h |sin α| (cos α, sin α)`, a positive multiple of the
-    /// normal that is never small; `n = v / |v|`, `c = v·Σp / (N |v|)`.
-    #[inline]
-    pub(crate) fn tls(&self) -> Option<TlsLine> {
-        let (cxx, cyy, num, den, h) = self.scaled_moments()?;
-        let n = self.n;
-        let (vx, vy) = if den >= 0.0 {
-            (h + den, num)
-        } else if num < 0.0 {
-            (-num, den - h)
-        } else {
-            (num, h - den)
-        };
-        let norm = (vx * vx + vy * vy).sqrt();
-        let k = 1.0 / (norm * n);
-        let inv_n = norm * k;
-        Some(TlsLine {
-            c: vx * n * k,
-            s: vy * n * k,
-            d: (vx * self.sx + vy * self.sy) * k,
-            mx: self.sx * inv_n,
-            my: self.sy * inv_n,
-            along: 0.5 * (cxx + cyy + h) * inv_n,
-            across: 0.5 * (cxx + cyy - h) * inv_n,
-        })
-    }
-
-    /// The moments scaled by N, `(S_xx, S_yy, num, den, h)` of [`Moments::tls`], or `None` with fewer
-    /// than 2 points or without a direction (all points the same).
-    #[inline]
-    fn scaled_moments(&self) -> Option<(f64, f64, f64, f64, f64)> {
-        if self.n < 2.0 {
-            return None;
-        }
-        let n = self.n;
-        let cxx = n * self.sxx - self.sx * self.sx;
-        let cyy = n * self.syy - self.sy * self.sy;
-        let cxy = n * self.sxy - self.sx * self.sy;
-        let (num, den) = (-2.0 * cxy, cyy - cxx);
-        let h = (num * num + den * den).sqrt();
-        has_direction(cxx, cyy, h).then_some((cxx, cyy, num, den, h))
-    }
-
-    /// The centroid and the central second moments `(mx, my, cxx, cyy, cxy)`; needs `n > 0`.
-    #[inline]
-    pub(crate) fn central(&self) -> (f64, f64, f64, f64, f64) {
-        let (mx, my) = (self.sx / self.n, self.sy / self.n);
-        (mx, my, self.sxx - self.n * mx * mx, self.syy - self.n * my * my, self.sxy - self.n * mx * my)
-    }
-
-    /// A division-free distance test against the TLS line of the points so far: `Some(t)`, where
-    /// `t(p, thr)` is true when `p` lies within `thr` of the line; `None` as for
-    /// [`Moments::normal`]. It is the test `|n·p − c| ≤ thr` of [`Moments::normal`], with the
-    /// moments scaled by N and the normal left unnormalised:
-    ///
-    /// ```text
-    /// S_xx = N Σx² − (Σx)²  (and S_yy, S_xy),  num = −2 S_xy,  den = S_yy − S_xx,  h = √(num² + den²)
-    /// v = (h + den, num) when den ≥ 0, else (num, h − den)      (both are multiples of n)
-    /// e = v·(N p − Σp),   |n·p − c| ≤ thr  ⇔  e² ≤ thr² N² |v|²
-    /// ```
-    #[inline]
-    pub(crate) fn distance_test(&self) -> Option<impl Fn(&Point2, f64) -> bool> {
-        let (_, _, num, den, h) = self.scaled_moments()?;
-        let n = self.n;
-        let (vx, vy) = if den >= 0.0 { (h + den, num) } else { (num, h - den) };
-        let scale = n * n * (vx * vx + vy * vy);
-        let (sx, sy) = (self.sx, self.sy);
-        Some(move |p: &Point2, thr: f64| {
-            let e = vx * (n * p.x - sx) + vy * (n * p.y - sy);
-            e * e <= thr * thr * scale
-        })
-    }
-
-    /// The moments of the points in `self` but not in `earlier` (prefix sums: `self` holds
-    /// the points `0..j` and `earlier` the points `0..i`, `i ≤ j`).
-    pub fn minus(&self, earlier: &Moments) -> Moments {
-        Moments {
-            n: self.n - earlier.n,
-            sx: self.sx - earlier.sx,
-            sy: self.sy - earlier.sy,
-            sxx: self.sxx - earlier.sxx,
-            syy: self.syy - earlier.syy,
-            sxy: self.sxy - earlier.sxy,
-        }
-    }
-
-    /// Removes a point added before.
-    #[inline]
-    pub fn remove(&mut self, p: &Point2) {
-        self.n -= 1.0;
-        self.sx -= p.x;
-        self.sy -= p.y;
-        self.sxx -= p.x * p.x;
-        self.syy -= p.y * p.y;
-        self.sxy -= p.x * p.y;
-    }
-
-    /// The centroid and the scatter `Σ (pᵢ − c)²` along the line (the larger eigenvalue).
-    pub fn spread(&self) -> (f64, f64, f64) {
-        let (mx, my, cxx, cyy, cxy) = self.central();
-        (mx, my, 0.5 * (cxx + cyy + (4.0 * cxy * cxy + (cyy - cxx) * (cyy - cxx)).sqrt()))
-    }
-
-    /// The TLS line of the points so far, or `None` for fewer than two distinct points.
-    pub fn line(&self) -> Option<Line2> {
-        if self.n < 2.0 {
-            return None;
-        }
-        let (mx, my, cxx, cyy, cxy) = self.central();
-        let (num, den) = (-2.0 * cxy, cyy - cxx);
-        if !has_direction(cxx, cyy, (num * num + den * den).sqrt()) {
-            return None;
-        }
-        let alpha = 0.5 * num.atan2(den);
-        let (s, c) = alpha.sin_cos();
-        Some(Line2::new(mx * c + my * s, alpha))
-    }
 }
 
 /// Fits a line to the points `pts[i]` for `i` in `indices`, with the covariance of (ρ, α).
@@ -235,19 +57,9 @@ pub(crate) fn fit_line_with_normal(pts: &[ScanPoint], indices: &[usize]) -> Opti
     if indices.len() < 2 {
         return None;
     }
-    let n = indices.len() as f64;
     let o = pts[indices[0]].point;
-    let (mut sx, mut sy, mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for &i in indices {
-        let (x, y) = (pts[i].point.x - o.x, pts[i].point.y - o.y);
-        sx += x;
-        sy += y;
-        sxx += x * x;
-        syy += y * y;
-        sxy += x * y;
-    }
-    let (ox, oy) = (sx / n, sy / n);
-    let (cxx, cyy, cxy) = (sxx - sx * ox, syy - sy * oy, sxy - sx * oy);
+    let m = Moments::about(o, indices.iter().map(|&i| &pts[i].point));
+    let (ox, oy, cxx, cyy, cxy) = m.central();
     fit_from_central(pts, indices, (o.x + ox, o.y + oy), (cxx, cyy, cxy))
 }
 
@@ -323,6 +135,7 @@ fn fit_from_central(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::Point2;
     use crate::laser::scan::polar_point_covariance;
     use crate::numdiff::{jacobians_agree, numerical_jacobian};
     use nalgebra::{SMatrix, SVector, Vector2};

@@ -35,6 +35,9 @@ pub struct HoughLineParams {
     pub suppression_radius: [usize; 2],
     /// At most this many peaks. Default 40.
     pub max_peaks: usize,
+    /// A peak's line takes the points within this fraction of the shared threshold. Default
+    /// 0.6 (3σ at the defaults, as for RANSAC).
+    pub threshold_fraction: f64,
 }
 
 impl Default for HoughLineParams {
@@ -47,47 +50,18 @@ impl Default for HoughLineParams {
             normal_span: 0.15,
             suppression_radius: [5, 3],
             max_peaks: 40,
+            threshold_fraction: 0.6,
         }
     }
 }
 
-/// Running sums of a point set, `[n, Σx, Σy, Σx², Σy², Σxy]`; differences of prefix sums give
-/// the sums of any window.
-#[derive(Debug, Clone, Copy, Default)]
-struct Sums([f64; 6]);
-
-impl Sums {
-    fn add(&mut self, x: f64, y: f64) {
-        let s = &mut self.0;
-        (s[0], s[1], s[2], s[3], s[4], s[5]) =
-            (s[0] + 1.0, s[1] + x, s[2] + y, s[3] + x * x, s[4] + y * y, s[5] + x * y);
-    }
-
-    fn minus(&self, earlier: &Sums) -> Sums {
-        Sums(std::array::from_fn(|k| self.0[k] - earlier.0[k]))
-    }
-
-    /// The direction α of the TLS normal, pointing away from the origin (ρ ≥ 0); `None` for
-    /// fewer than two points or an isotropic scatter. Half-angle formulas: one square root for
-    /// the eigenvalue gap, one `atan2`.
-    fn normal_direction(&self) -> Option<f64> {
-        let [n, sx, sy, sxx, syy, sxy] = self.0;
-        if n < 2.0 {
-            return None;
-        }
-        let (mx, my) = (sx / n, sy / n);
-        let (cxx, cyy, cxy) = (sxx - n * mx * mx, syy - n * my * my, sxy - n * mx * my);
-        let (num, den) = (-2.0 * cxy, cyy - cxx);
-        let gap = (num * num + den * den).sqrt();
-        if !(gap > 1e-12 * (cxx + cyy).max(1e-300)) || !gap.is_finite() {
-            return None;
-        }
-        let c2 = den / gap;
-        let c = (0.5 * (1.0 + c2)).max(0.0).sqrt();
-        let s = (0.5 * (1.0 - c2)).max(0.0).sqrt().copysign(if num == 0.0 { 1.0 } else { num });
-        let flip = if c * mx + s * my < 0.0 { -1.0 } else { 1.0 };
-        Some((flip * s).atan2(flip * c))
-    }
+/// The direction α of the TLS normal of `m`, pointing away from the origin (ρ ≥ 0); `None` for
+/// fewer than two points or an isotropic scatter. From the trigonometry-free normal of
+/// [`Moments`], flipped to the side of the centroid, then one `atan2`.
+fn normal_direction(m: &Moments) -> Option<f64> {
+    let l = m.tls()?;
+    let flip = if l.c * l.mx + l.s * l.my < 0.0 { -1.0 } else { 1.0 };
+    Some((flip * l.s).atan2(flip * l.c))
 }
 
 /// The local normal direction of each point: the TLS normal of its neighbours in the same
@@ -102,10 +76,10 @@ fn local_normals(prep: &Prepared, k: usize, span: f64) -> Vec<Option<f64>> {
             continue;
         }
         prefix.clear();
-        let mut m = Sums::default();
+        let mut m = Moments::default();
         prefix.push(m);
         for p in &pts[c.clone()] {
-            m.add(p.point.x, p.point.y);
+            m.add(&p.point);
             prefix.push(m);
         }
         for i in c.clone() {
@@ -115,15 +89,14 @@ fn local_normals(prep: &Prepared, k: usize, span: f64) -> Vec<Option<f64>> {
                 h *= 2;
                 (a, b) = (i.saturating_sub(h).max(c.start), (i + h + 1).min(c.end));
             }
-            out[i] = prefix[b - c.start].minus(&prefix[a - c.start]).normal_direction();
+            out[i] = normal_direction(&prefix[b - c.start].minus(&prefix[a - c.start]));
         }
     }
     out
 }
 
 /// The candidate point sets of the Hough transform.
-pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usize>> {
-    let h = &params.hough;
+pub fn candidates(prep: &Prepared, params: &LineExtractionParams, h: &HoughLineParams) -> Vec<Vec<usize>> {
     let min_points = params.min_points.max(2);
     let pts = &prep.points;
     if pts.len() < min_points || !(h.rho_resolution > 0.0 && h.alpha_resolution > 0.0) {
@@ -147,7 +120,7 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
             sin: Vec::new(),
         });
         ws.reset(rho_axis, alpha_axis);
-        vote_and_extract(prep, params, ws)
+        vote_and_extract(prep, params, h, ws)
     })
 }
 
@@ -181,8 +154,12 @@ thread_local! {
 
 /// Votes every point into the workspace's accumulator (already shaped and cleared), then turns
 /// the peaks into candidate point sets.
-fn vote_and_extract(prep: &Prepared, params: &LineExtractionParams, ws: &mut Workspace) -> Vec<Vec<usize>> {
-    let h = &params.hough;
+fn vote_and_extract(
+    prep: &Prepared,
+    params: &LineExtractionParams,
+    h: &HoughLineParams,
+    ws: &mut Workspace,
+) -> Vec<Vec<usize>> {
     let min_points = params.min_points.max(2);
     let pts = &prep.points;
     let Workspace { acc, cos, sin } = ws;
@@ -221,7 +198,7 @@ fn vote_and_extract(prep: &Prepared, params: &LineExtractionParams, ws: &mut Wor
         suppression_radius: h.suppression_radius,
         max_peaks: h.max_peaks,
     });
-    let thr = params.ransac.threshold_fraction * prep.threshold;
+    let thr = h.threshold_fraction * prep.threshold;
     let (xs, ys): (Vec<f64>, Vec<f64>) = pts.iter().map(|p| (p.point.x, p.point.y)).unzip();
     // The points not yet assigned, in order; compacted whenever a peak takes some.
     let mut free: Vec<usize> = (0..pts.len()).collect();

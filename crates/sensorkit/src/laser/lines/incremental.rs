@@ -5,7 +5,6 @@
 
 use super::fit::Moments;
 use super::prepare::Prepared;
-use super::LineExtractionParams;
 
 /// Incremental options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,10 +20,10 @@ impl Default for IncrementalParams {
 }
 
 /// The candidate point sets of the incremental method.
-pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usize>> {
+pub fn candidates(prep: &Prepared, method: &IncrementalParams) -> Vec<Vec<usize>> {
     let pts = &prep.points;
     let thr = prep.threshold;
-    let seed = params.incremental.seed_points.max(2);
+    let seed = method.seed_points.max(2);
     let mut out = Vec::new();
     for cluster in &prep.clusters {
         let mut a = cluster.start;

@@ -32,7 +32,7 @@
 //!     })
 //!     .collect();
 //! let scan = preset.scan(ranges, Pose2::identity());
-//! let params = LineExtractionParams { method: LineMethod::SplitAndMerge, ..Default::default() };
+//! let params = LineExtractionParams { method: LineMethod::SplitAndMerge(Default::default()), ..Default::default() };
 //! let result = extract_lines(&scan, &params);
 //! assert_eq!(result.segments.len(), 1);
 //! assert!((result.segments[0].line.rho - 2.0).abs() < 1e-9);
@@ -103,53 +103,72 @@ pub struct LineExtraction {
     pub dropped: DropDiagnostics,
 }
 
-/// The line extraction method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub use hough::HoughLineParams;
+pub use incremental::IncrementalParams;
+pub use ransac::RansacLineParams;
+pub use regression::RegressionParams;
+pub use split_merge::SplitMergeParams;
+
+/// The line extraction method, with its own parameters (the shared ones are in
+/// [`LineExtractionParams`]). Default: split-and-merge with [`SplitMergeParams::default`].
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum LineMethod {
     /// Recursive split at the farthest point, then merge (the course's method).
-    #[default]
-    SplitAndMerge,
+    SplitAndMerge(SplitMergeParams),
     /// Line tracking: grow a line point by point while the next point fits.
-    Incremental,
+    Incremental(IncrementalParams),
     /// Sliding-window line fits clustered in (ρ, α).
-    Regression,
+    Regression(RegressionParams),
     /// Sequential RANSAC with least-squares refit.
-    Ransac,
+    Ransac(RansacLineParams),
     /// Hough transform on the points with segment recovery.
-    Hough,
+    Hough(HoughLineParams),
+}
+
+impl Default for LineMethod {
+    fn default() -> Self {
+        LineMethod::SplitAndMerge(SplitMergeParams::default())
+    }
 }
 
 impl LineMethod {
-    /// All methods, in the order of the course.
-    pub const ALL: [LineMethod; 5] = [
-        LineMethod::SplitAndMerge,
-        LineMethod::Incremental,
-        LineMethod::Regression,
-        LineMethod::Ransac,
-        LineMethod::Hough,
-    ];
+    /// The command-line names of the methods, in the order of the course.
+    pub const NAMES: [&'static str; 5] = ["split-merge", "incremental", "regression", "ransac", "hough"];
+
+    /// All methods with their default parameters, in the order of the course.
+    pub fn all() -> [LineMethod; 5] {
+        [
+            LineMethod::SplitAndMerge(Default::default()),
+            LineMethod::Incremental(Default::default()),
+            LineMethod::Regression(Default::default()),
+            LineMethod::Ransac(Default::default()),
+            LineMethod::Hough(Default::default()),
+        ]
+    }
 
     /// The command-line name: `split-merge`, `incremental`, `regression`, `ransac`, `hough`.
     pub fn name(&self) -> &'static str {
-        match self {
-            LineMethod::SplitAndMerge => "split-merge",
-            LineMethod::Incremental => "incremental",
-            LineMethod::Regression => "regression",
-            LineMethod::Ransac => "ransac",
-            LineMethod::Hough => "hough",
-        }
+        let k = match self {
+            LineMethod::SplitAndMerge(_) => 0,
+            LineMethod::Incremental(_) => 1,
+            LineMethod::Regression(_) => 2,
+            LineMethod::Ransac(_) => 3,
+            LineMethod::Hough(_) => 4,
+        };
+        LineMethod::NAMES[k]
     }
 
-    /// The method of a command-line name.
+    /// The method of a command-line name, with its default parameters.
     pub fn from_name(name: &str) -> Option<Self> {
-        LineMethod::ALL.into_iter().find(|m| m.name() == name)
+        LineMethod::all().into_iter().find(|m| m.name() == name)
     }
 }
 
-/// Parameters of every method. The shared ones are here; each method has its own struct.
+/// Parameters of a line extraction: the method with its own parameters, and the ones all
+/// methods share (the preparation of the points and the pruning of the segments).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LineExtractionParams {
-    /// The method. Default split-and-merge.
+    /// The method and its parameters. Default split-and-merge with its defaults.
     pub method: LineMethod,
     /// Largest distance of a point from its line (m): the course's error_max. The threshold used is
     /// `max(error_max, error_sigmas · σ_range)`. Default 0.05 m.
@@ -184,22 +203,12 @@ pub struct LineExtractionParams {
     /// End points of a segment farther than `trim_fraction · threshold` from its fitted line are
     /// trimmed (counted as unsupported). Default 0.6 (3σ at the default 4σ threshold).
     pub trim_fraction: f64,
-    /// Split-and-merge parameters.
-    pub split_merge: split_merge::SplitMergeParams,
-    /// Incremental parameters.
-    pub incremental: incremental::IncrementalParams,
-    /// Line-regression parameters.
-    pub regression: regression::RegressionParams,
-    /// RANSAC parameters.
-    pub ransac: ransac::RansacLineParams,
-    /// Hough parameters.
-    pub hough: hough::HoughLineParams,
 }
 
 impl Default for LineExtractionParams {
     fn default() -> Self {
         LineExtractionParams {
-            method: LineMethod::SplitAndMerge,
+            method: LineMethod::default(),
             error_max: 0.05,
             error_sigmas: 4.0,
             breakpoint_lambda: 10f64.to_radians(),
@@ -212,11 +221,6 @@ impl Default for LineExtractionParams {
             max_alpha_sigma: 1.25f64.to_radians(),
             max_rho_sigma: 0.035,
             trim_fraction: 0.6,
-            split_merge: Default::default(),
-            incremental: Default::default(),
-            regression: Default::default(),
-            ransac: Default::default(),
-            hough: Default::default(),
         }
     }
 }
@@ -233,15 +237,16 @@ pub fn extract_lines(scan: &LaserScan, params: &LineExtractionParams) -> LineExt
     extract_lines_from_points(&scan.points_in_sensor(), params)
 }
 
-/// Extracts line segments from points already converted (in any frame; the lines are in it).
+/// Extracts line segments from points already converted (in any frame; the lines are in it),
+/// as [`extract_lines`] does after converting the scan's ranges in the sensor frame.
 pub fn extract_lines_from_points(points: &ScanPoints, params: &LineExtractionParams) -> LineExtraction {
     let prep = prepare::prepare(points, params);
-    let candidates = match params.method {
-        LineMethod::SplitAndMerge => split_merge::candidates(&prep, params),
-        LineMethod::Incremental => incremental::candidates(&prep, params),
-        LineMethod::Regression => regression::candidates(&prep, params),
-        LineMethod::Ransac => ransac::candidates(&prep, params),
-        LineMethod::Hough => hough::candidates(&prep, params),
+    let candidates = match &params.method {
+        LineMethod::SplitAndMerge(m) => split_merge::candidates(&prep, params, m),
+        LineMethod::Incremental(m) => incremental::candidates(&prep, m),
+        LineMethod::Regression(m) => regression::candidates(&prep, m),
+        LineMethod::Ransac(m) => ransac::candidates(&prep, params, m),
+        LineMethod::Hough(m) => hough::candidates(&prep, params, m),
     };
     build::build(points, &prep, candidates, params)
 }

@@ -10,8 +10,9 @@ use super::fit::Moments;
 use super::prepare::{runs, Prepared};
 use super::LineExtractionParams;
 use crate::geometry::Point2;
-use crate::robust::{ransac, ransac_trials, Estimator, RansacParams, Score};
-use rand::SeedableRng;
+use crate::robust::{
+    ransac_trials, sequential_ransac, Estimator, RansacParams, Score, SequentialParams, SequentialStep,
+};
 
 /// RANSAC line options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -83,18 +84,29 @@ fn count_within(xs: &[f32], ys: &[f32], c: &[f32; 3], t: f32) -> usize {
 
 /// The scan-line estimator of the engine: two-point hypotheses as normals (no trigonometry), a
 /// TLS refit from moments, and a counting kernel over the f32 coordinates `xs`, `ys`, which
-/// mirror the points handed to the engine (structure of arrays, built once per round).
+/// mirror the points handed to the engine (structure of arrays, built once per round by
+/// [`ScanLineEstimator::new`]).
 ///
 /// The residual is evaluated in f32, by the kernel and by [`Estimator::residual`] alike, so the
 /// kernel counts exactly the points with `|residual| ≤ threshold`, as the contract requires
 /// (f32 resolves 1 µm at 8 m, far below the centimetre threshold).
-#[derive(Debug, Clone, Copy)]
-struct ScanLineEstimator<'a> {
-    xs: &'a [f32],
-    ys: &'a [f32],
+#[derive(Debug, Clone)]
+struct ScanLineEstimator {
+    xs: Vec<f32>,
+    ys: Vec<f32>,
 }
 
-impl Estimator for ScanLineEstimator<'_> {
+impl ScanLineEstimator {
+    /// The estimator for a round's pool of points.
+    fn new(points: &[Point2]) -> Self {
+        ScanLineEstimator {
+            xs: points.iter().map(|q| q.x as f32).collect(),
+            ys: points.iter().map(|q| q.y as f32).collect(),
+        }
+    }
+}
+
+impl Estimator for ScanLineEstimator {
     type Point = Point2;
     type Model = NormalLine;
 
@@ -102,15 +114,14 @@ impl Estimator for ScanLineEstimator<'_> {
         2
     }
 
-    fn fit_minimal(&self, points: &[Point2], sample: &[usize]) -> Option<NormalLine> {
+    fn fit_minimal(&self, points: &[Point2], sample: &[usize], models: &mut Vec<NormalLine>) {
         let (a, b) = (points[sample[0]], points[sample[1]]);
         let (ex, ey) = (b.x - a.x, b.y - a.y);
         let len = (ex * ex + ey * ey).sqrt();
-        if !(len > 1e-12 && len.is_finite()) {
-            return None;
+        if len > 1e-12 && len.is_finite() {
+            let (nx, ny) = (-ey / len, ex / len);
+            models.push(NormalLine { nx, ny, d: nx * a.x + ny * a.y });
         }
-        let (nx, ny) = (-ey / len, ex / len);
-        Some(NormalLine { nx, ny, d: nx * a.x + ny * a.y })
     }
 
     fn residual(&self, model: &NormalLine, point: &Point2) -> f64 {
@@ -131,7 +142,7 @@ impl Estimator for ScanLineEstimator<'_> {
         msac: bool,
         beat: usize,
     ) -> Vec<Score> {
-        let (xs, ys) = (self.xs, self.ys);
+        let (xs, ys) = (&self.xs[..], &self.ys[..]);
         let n = points.len();
         if msac || xs.len() != n || ys.len() != n {
             return models.iter().map(|m| self.score(m, points, threshold, msac)).collect();
@@ -163,9 +174,11 @@ impl Estimator for ScanLineEstimator<'_> {
     }
 }
 
-/// The candidate point sets of sequential RANSAC.
-pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usize>> {
-    let p = &params.ransac;
+/// The candidate point sets of sequential RANSAC, on the engine's loop
+/// [`sequential_ransac`]: each line's inliers split into runs of neighbouring beams; the runs
+/// long enough are candidates and leave the pool. Without any run long enough the line is
+/// clutter: its inliers leave the pool so that the rounds progress.
+pub fn candidates(prep: &Prepared, params: &LineExtractionParams, p: &RansacLineParams) -> Vec<Vec<usize>> {
     let min_points = params.min_points.max(2);
     let threshold = p.threshold_fraction * prep.threshold;
     let engine = RansacParams {
@@ -174,42 +187,39 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
         adaptive: false,
         min_inliers: min_points,
         refit_iterations: 2,
+        seed: p.seed,
         ..Default::default()
     };
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(p.seed);
-    // The pool of points not yet taken, as positions in `prep.points`, their coordinates, and
-    // their f32 coordinates for the kernel; compacted in place after each round.
-    let mut pool: Vec<usize> = (0..prep.points.len()).collect();
-    let mut sub: Vec<Point2> = prep.points.iter().map(|q| q.point).collect();
-    let mut xs: Vec<f32> = sub.iter().map(|q| q.x as f32).collect();
-    let mut ys: Vec<f32> = sub.iter().map(|q| q.y as f32).collect();
-    let mut mark = vec![false; prep.points.len()];
-    let mut out = Vec::new();
-    while pool.len() >= min_points {
-        let estimator = ScanLineEstimator { xs: &xs, ys: &ys };
-        let Some(fit) = ransac(&sub, &estimator, &engine, &mut rng) else { break };
-        let inliers: Vec<usize> = fit.inliers.iter().map(|&k| pool[k]).collect();
-        let (long, _short): (Vec<Vec<usize>>, Vec<Vec<usize>>) =
-            runs(prep, &inliers, params.max_skipped).into_iter().partition(|r| r.len() >= min_points);
-        // Without any run long enough the line is clutter: its inliers leave the pool so that
-        // the rounds progress; otherwise only the accepted runs leave it.
+    let sequential = SequentialParams { max_models: usize::MAX, min_fraction: 0.0 };
+    let points: Vec<Point2> = prep.points.iter().map(|q| q.point).collect();
+    let rounds = sequential_ransac(points, ScanLineEstimator::new, &engine, &sequential, |round| {
+        // Pool positions are positions in `prep.points`, in beam order.
+        let inliers = round.original_indices(&round.fit.inliers);
+        let long: Vec<Vec<usize>> =
+            runs(prep, &inliers, params.max_skipped).into_iter().filter(|r| r.len() >= min_points).collect();
         if long.is_empty() {
-            inliers.iter().for_each(|&i| mark[i] = true);
-        } else {
-            long.iter().flatten().for_each(|&i| mark[i] = true);
+            return SequentialStep::Discard { taken: round.fit.inliers };
         }
-        let mut keep = 0;
-        for k in 0..pool.len() {
-            if !mark[pool[k]] {
-                (pool[keep], sub[keep], xs[keep], ys[keep]) = (pool[k], sub[k], xs[k], ys[k]);
-                keep += 1;
-            }
+        let mut taken: Vec<usize> = long.iter().flatten().copied().collect();
+        // Back from positions in `prep.points` to pool positions (both increase together).
+        taken.sort_unstable();
+        let taken = pool_positions(round.original, &taken);
+        SequentialStep::Keep { output: long, taken }
+    });
+    rounds.into_iter().flatten().collect()
+}
+
+/// The pool positions of the sorted original indices `wanted` (`original` increases).
+fn pool_positions(original: &[usize], wanted: &[usize]) -> Vec<usize> {
+    let mut out = Vec::with_capacity(wanted.len());
+    let mut k = 0;
+    for &w in wanted {
+        while k < original.len() && original[k] < w {
+            k += 1;
         }
-        pool.truncate(keep);
-        sub.truncate(keep);
-        xs.truncate(keep);
-        ys.truncate(keep);
-        out.extend(long);
+        if k < original.len() && original[k] == w {
+            out.push(k);
+        }
     }
     out
 }
@@ -217,7 +227,7 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::Rng;
+    use rand::{Rng, SeedableRng};
 
     #[test]
     fn kernel_counts_exactly_what_the_residual_says_and_abandons_only_losers() {
@@ -235,12 +245,11 @@ mod tests {
                 Point2::new(x, y)
             })
             .collect();
-        let xs: Vec<f32> = points.iter().map(|p| p.x as f32).collect();
-        let ys: Vec<f32> = points.iter().map(|p| p.y as f32).collect();
-        let est = ScanLineEstimator { xs: &xs, ys: &ys };
+        let est = ScanLineEstimator::new(&points);
         // Every fourth hypothesis through two points of the line, the others through two others.
         let pairs = (0..16).map(|k: usize| if k % 4 == 0 { [3 * k, 3 * k + 30] } else { [3 * k + 1, 5 * k + 50] });
-        let models: Vec<NormalLine> = pairs.filter_map(|pair| est.fit_minimal(&points, &pair)).collect();
+        let mut models: Vec<NormalLine> = Vec::new();
+        pairs.for_each(|pair| est.fit_minimal(&points, &pair, &mut models));
         assert_eq!(models.len(), 16);
         let t = 0.006;
         let exact: Vec<usize> =

@@ -5,7 +5,6 @@
 
 use super::fit::{Moments, TlsLine};
 use super::prepare::Prepared;
-use super::LineExtractionParams;
 
 /// Line-regression options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,12 +37,12 @@ struct Window {
 }
 
 /// The candidate point sets of line regression.
-pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usize>> {
+pub fn candidates(prep: &Prepared, method: &RegressionParams) -> Vec<Vec<usize>> {
     let pts = &prep.points;
     let thr = prep.threshold;
     // Perpendicular σ implied by the threshold (threshold ≈ 3σ⊥ at the defaults).
     let sigma = thr / 3.0;
-    let w = params.regression.window.max(3);
+    let w = method.window.max(3);
     let (sigma2, wf) = (sigma * sigma, w as f64);
     let inv_sigma2 = 1.0 / sigma2;
     let mut clusters: Vec<(usize, usize, (f64, f64, f64))> = Vec::new();
@@ -96,14 +95,14 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
                 let wj = &windows[j];
                 let (dr, da) = line_difference(&line, &wj.line);
                 // dr² / var_ρ + dα² / var_α > gate, multiplied by rho_den > 0.
-                if dr * dr * wj.rho_num + da * da * wj.w_alpha * wj.rho_den > params.regression.gate * wj.rho_den {
+                if dr * dr * wj.rho_num + da * da * wj.w_alpha * wj.rho_den > method.gate * wj.rho_den {
                     break;
                 }
                 cm.add(&pts[wj.start + w - 1].point);
                 line = cm.normal().unwrap_or(line);
                 j += 1;
             }
-            if j - i >= params.regression.min_windows {
+            if j - i >= method.min_windows {
                 clusters.push((windows[i].start, windows[j - 1].start + w, line));
             }
             i = j;

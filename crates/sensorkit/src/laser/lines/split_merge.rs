@@ -48,7 +48,7 @@ pub(crate) fn farthest_from_chord(pts: &[ScanPoint], a: usize, b: usize) -> (usi
 }
 
 /// The candidate point sets of split-and-merge.
-pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usize>> {
+pub fn candidates(prep: &Prepared, params: &LineExtractionParams, method: &SplitMergeParams) -> Vec<Vec<usize>> {
     let pts = &prep.points;
     let thr = prep.threshold;
     let mut leaves: Vec<(usize, usize)> = Vec::new();
@@ -76,7 +76,7 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams) -> Vec<Vec<usi
             }
         }
     }
-    if !params.split_merge.merge {
+    if !method.merge {
         return leaves.into_iter().map(|(a, b)| (a..b).collect()).collect();
     }
     let (flat, starts) = merge(pts, &leaves, thr, params.max_skipped);
