@@ -14,9 +14,12 @@ pub struct LineEstimator;
 /// `None` with fewer than two distinct points.
 pub fn fit_line_tls(points: &[Point2], indices: &[usize]) -> Option<Line2> {
     let o = points[*indices.first()?];
-    let local = LineMoments::about(o, indices.iter().map(|&i| &points[i])).line()?;
-    let (s, c) = local.alpha.sin_cos();
-    Some(Line2::new(local.rho + c * o.x + s * o.y, local.alpha))
+    let m = LineMoments::about(o, indices.iter().map(|&i| &points[i]));
+    if m.n < 2.0 {
+        return None;
+    }
+    let (ox, oy, cxx, cyy, cxy) = m.central();
+    tls_from_central((o.x + ox, o.y + oy), (cxx, cyy, cxy)).map(|t| t.line())
 }
 
 /// Running sums of points for constant-time line updates, and the closed-form
@@ -208,14 +211,43 @@ impl LineMoments {
             return None;
         }
         let (mx, my, cxx, cyy, cxy) = self.central();
-        let (num, den) = (-2.0 * cxy, cyy - cxx);
-        if !has_direction(cxx, cyy, (num * num + den * den).sqrt()) {
-            return None;
-        }
-        let alpha = 0.5 * num.atan2(den);
-        let (s, c) = alpha.sin_cos();
-        Some(Line2::new(mx * c + my * s, alpha))
+        tls_from_central((mx, my), (cxx, cyy, cxy)).map(|t| t.line())
     }
+}
+
+/// The TLS line of a centroid and central second moments, before ρ is made non-negative.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CentralTls {
+    /// `α0 = ½ atan2(−2 S_xy, S_yy − S_xx)`.
+    pub alpha0: f64,
+    /// `cos α0`.
+    pub c: f64,
+    /// `sin α0`.
+    pub s: f64,
+    /// `ρ0 = (cos α0, sin α0)·c` (may be negative).
+    pub rho0: f64,
+    /// The eigenvalue gap `√((2 S_xy)² + (S_yy − S_xx)²)`.
+    pub gap: f64,
+}
+
+impl CentralTls {
+    /// The line, with ρ ≥ 0.
+    pub fn line(&self) -> Line2 {
+        Line2::new(self.rho0, self.alpha0)
+    }
+}
+
+/// The closed-form TLS line through centroid `(mx, my)` with central moments
+/// `(S_xx, S_yy, S_xy)`, or `None` without a direction (isotropic, empty or not finite).
+pub(crate) fn tls_from_central((mx, my): (f64, f64), (cxx, cyy, cxy): (f64, f64, f64)) -> Option<CentralTls> {
+    let (num, den) = (-2.0 * cxy, cyy - cxx);
+    let gap = (num * num + den * den).sqrt();
+    if !has_direction(cxx, cyy, gap) {
+        return None;
+    }
+    let alpha0 = 0.5 * num.atan2(den);
+    let (s, c) = alpha0.sin_cos();
+    Some(CentralTls { alpha0, c, s, rho0: c * mx + s * my, gap })
 }
 
 impl Estimator for LineEstimator {

@@ -29,7 +29,7 @@ pub(crate) use estimator::threshold32;
 pub use estimator::{Estimator, Score};
 pub use hough::{HoughAccumulator, HoughAxis, HoughPeak, HoughPeakParams, PointLineVote, VotingRule};
 pub use line::{fit_line_tls, LineEstimator, LineMoments};
-pub(crate) use line::{has_direction, TlsLine};
+pub(crate) use line::{tls_from_central, CentralTls, TlsLine};
 pub use plane::{fit_plane_pca, plane_from_scatter, PlaneEstimator, PlaneFit};
 pub use ransac::{ransac, ransac_trials, RansacParams, RansacResult, Scoring, StopReason};
 pub use sequential::{ransac_sequential, sequential_ransac, SequentialParams, SequentialRound, SequentialStep};

@@ -213,8 +213,8 @@ fn result_is_the_same_with_and_without_the_parallel_feature() {
     println!("{} trials, {} inliers, rho {:.17}", fit.trials, fit.inliers.len(), fit.model.rho);
     assert_eq!((fit.trials, fit.inliers.len()), (19, 99));
     // Bit-identical model: the refit sums in the same order in both builds. (The closed-form
-    // TLS refit of `LineMoments` gives 1.2e-15 below the former eigen-decomposition refit.)
-    assert_eq!(fit.model.rho, 0.900_324_639_003_822_6);
+    // TLS refit of `LineMoments` gives 1e-15 below the former eigen-decomposition refit.)
+    assert_eq!(fit.model.rho, 0.900_324_639_003_822_8);
 }
 
 /// A minimal solver with two solutions per sample, only one of them right: the line through

@@ -18,9 +18,9 @@
 
 use crate::geometry::Line2;
 use crate::laser::scan::ScanPoint;
-use crate::robust::has_direction;
 pub use crate::robust::LineMoments as Moments;
 pub(crate) use crate::robust::TlsLine;
+use crate::robust::{tls_from_central, CentralTls};
 use nalgebra::Matrix2;
 
 /// A fitted line with its covariance over (ρ, α).
@@ -90,17 +90,11 @@ fn fit_from_central(
     (cxx, cyy, cxy): (f64, f64, f64),
 ) -> Option<(LineFit, (f64, f64))> {
     let n = indices.len() as f64;
-    let (num, den) = (-2.0 * cxy, cyy - cxx);
-    let gap = (num * num + den * den).sqrt();
-    if !has_direction(cxx, cyy, gap) {
-        return None;
-    }
     // Derivatives for the unflipped normal (cos α0, sin α0) with ρ0 = n·c; Line2::new may have
     // flipped it, which only negates ∂ρ.
-    let alpha0 = 0.5 * num.atan2(den);
-    let (s, c) = alpha0.sin_cos();
-    let rho0 = c * mx + s * my;
-    let line = Line2::new(rho0, alpha0);
+    let tls = tls_from_central((mx, my), (cxx, cyy, cxy))?;
+    let CentralTls { c, s, rho0, gap, .. } = tls;
+    let line = tls.line();
     let sign = if rho0 < 0.0 { -1.0 } else { 1.0 };
     let tc = c * my - s * mx;
     let (c2, s2) = (c * c - s * s, 2.0 * c * s);
@@ -368,5 +362,23 @@ mod tests {
         let mut dup = Moments::default();
         (0..3).for_each(|_| dup.add(&Point2::new(1.0, 1.0)));
         assert!(dup.distance_test().is_none() && dup.normal().is_none());
+    }
+
+    #[test]
+    fn the_robust_tls_fit_and_the_laser_fit_are_one_fit_to_the_bit() {
+        // One closed-form TLS line: `robust::fit_line_tls` (the RANSAC line refit) and the laser
+        // fit with covariance give the same (ρ, α), bit for bit, in every direction and far
+        // from the origin (before, the robust one was a separate eigen-decomposition).
+        for k in 0..36 {
+            let (pts, _) = tilted_wall(k as f64 * 10f64.to_radians());
+            let far: Vec<Point2> = pts.iter().map(|p| Point2::new(p.x + 250.0, p.y - 80.0)).collect();
+            for set in [pts, far] {
+                let idx: Vec<usize> = (0..set.len()).collect();
+                let scan: Vec<_> = set.iter().map(|p| pt(p.x, p.y, Matrix2::identity() * 1e-4)).collect();
+                let a = crate::robust::fit_line_tls(&set, &idx).unwrap();
+                let b = fit_line(&scan, &idx).unwrap().line;
+                assert_eq!((a.rho.to_bits(), a.alpha.to_bits()), (b.rho.to_bits(), b.alpha.to_bits()), "tilt {k}");
+            }
+        }
     }
 }

@@ -250,3 +250,33 @@ pub fn extract_lines_from_points(points: &ScanPoints, params: &LineExtractionPar
     };
     build::build(points, &prep, candidates, params)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Pose2;
+    use crate::laser::{LaserPreset, LmsStep};
+
+    #[test]
+    fn each_method_carries_its_own_parameters_and_round_trips_by_name() {
+        for m in LineMethod::all() {
+            assert_eq!(LineMethod::from_name(m.name()), Some(m));
+        }
+        assert_eq!(LineMethod::from_name("nope"), None);
+        assert_eq!(LineExtractionParams::default().method, LineMethod::SplitAndMerge(SplitMergeParams::default()));
+        // Three walls (x = 2 ahead, y = ±1.5 on the sides): the method's own parameters reach
+        // it; Hough allowed no peak finds no line.
+        let preset = LaserPreset::sick_lms200(LmsStep::HalfDegree);
+        let ranges = (0..preset.beams)
+            .map(|i| {
+                let phi = preset.angle_min + i as f64 * preset.angle_increment;
+                (2.0 / phi.cos().abs()).min(1.5 / phi.sin().abs())
+            })
+            .collect();
+        let scan = preset.scan(ranges, Pose2::identity());
+        let run = |method| extract_lines(&scan, &LineExtractionParams { method, ..Default::default() }).segments.len();
+        assert_eq!(run(LineMethod::Ransac(RansacLineParams { seed: 5, ..Default::default() })), 3);
+        assert_eq!(run(LineMethod::Hough(HoughLineParams { max_peaks: 0, ..Default::default() })), 0);
+        assert_eq!(run(LineMethod::Hough(HoughLineParams::default())), 3);
+    }
+}

@@ -1,5 +1,5 @@
 //! Sequential RANSAC line extraction with the course's trial count
-//! `t = ⌈log z / log(1 − wⁿ)⌉` (n = 2), on the generic engine [`crate::robust::ransac`].
+//! `t = ⌈log z / log(1 − wⁿ)⌉` (n = 2), on the engine's one sequential loop [`crate::robust::sequential_ransac`].
 //!
 //! Each round fits the line with the largest consensus among the remaining points, refits it by
 //! least squares, and splits its inliers into runs of neighbouring beams: each run long enough
