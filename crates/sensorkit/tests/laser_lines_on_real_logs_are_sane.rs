@@ -23,7 +23,7 @@ fn scans(records: &[Stamped], every: usize) -> Vec<&LaserScan> {
 /// Checks every method on the scans; returns the mean number of lines per scan per method.
 fn check(name: &str, scans: &[&LaserScan]) -> Vec<f64> {
     assert!(!scans.is_empty(), "{name}: no scans");
-    LineMethod::ALL
+    LineMethod::all()
         .iter()
         .map(|&method| {
             let params = LineExtractionParams { method, ..Default::default() };
