@@ -9,6 +9,7 @@ pub mod carmen;
 pub mod cloud_file;
 mod cloud_util;
 pub mod depth_png;
+pub mod image_file;
 pub mod jsonl;
 pub mod kitti;
 pub mod map;
