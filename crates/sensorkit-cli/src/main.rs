@@ -35,6 +35,8 @@ enum Command {
     Eval(commands::eval::EvalArgs),
     /// RANSAC planes from a PCD, PLY, KITTI .bin cloud or a 16-bit depth PNG.
     Planes(commands::planes::PlanesArgs),
+    /// Canny edges of an image, written as an 8-bit PNG.
+    Edges(commands::edges::EdgesArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Command::Localize(args) => commands::localize::run(args),
         Command::Eval(args) => commands::eval::run(args),
         Command::Planes(args) => commands::planes::run(args),
+        Command::Edges(args) => commands::edges::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -1,6 +1,7 @@
 //! Subcommands and the helpers they share: argument parsing, JSON output, exit codes.
 
 pub mod convert;
+pub mod edges;
 pub mod eval;
 pub mod lines;
 pub mod localize;

@@ -3,9 +3,13 @@
 //! Every detector is a free function over an [`ImageView`] plus a `…Params` struct with
 //! OpenCV's defaults, returning a named result; an empty image gives an empty result.
 
+pub mod canny;
+pub mod draw;
 pub mod filter;
 mod image;
 
+pub use canny::{canny, CannyParams, CannyResult};
+pub use draw::RgbCanvas;
 pub use filter::{
     gaussian_blur, gaussian_blur_f32, gaussian_kernel, gaussian_pyramid, pyr_down, reflect_101, sobel_3x3,
     sobel_3x3_f32, GaussianParams, Gradients,
