@@ -37,6 +37,8 @@ enum Command {
     Planes(commands::planes::PlanesArgs),
     /// Canny edges of an image, written as an 8-bit PNG.
     Edges(commands::edges::EdgesArgs),
+    /// Hough lines, segments and vertical-edge bearings of an image's Canny edges.
+    ImageLines(commands::image_lines::ImageLinesArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -53,6 +55,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => commands::eval::run(args),
         Command::Planes(args) => commands::planes::run(args),
         Command::Edges(args) => commands::edges::run(args),
+        Command::ImageLines(args) => commands::image_lines::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -3,6 +3,7 @@
 pub mod convert;
 pub mod edges;
 pub mod eval;
+pub mod image_lines;
 pub mod lines;
 pub mod localize;
 pub mod odometry;

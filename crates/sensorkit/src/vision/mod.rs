@@ -3,15 +3,23 @@
 //! Every detector is a free function over an [`ImageView`] plus a `…Params` struct with
 //! OpenCV's defaults, returning a named result; an empty image gives an empty result.
 
+pub mod camera;
 pub mod canny;
 pub mod draw;
 pub mod filter;
+pub mod hough_lines;
+pub mod hough_segments;
 mod image;
+pub mod vertical;
 
+pub use camera::{Distortion, PinholeCamera, Projection};
 pub use canny::{canny, CannyParams, CannyResult};
 pub use draw::RgbCanvas;
 pub use filter::{
     gaussian_blur, gaussian_blur_f32, gaussian_kernel, gaussian_pyramid, pyr_down, reflect_101, sobel_3x3,
     sobel_3x3_f32, GaussianParams, Gradients,
 };
+pub use hough_lines::{hough_lines, hough_lines_points, HoughLinesParams, HoughLinesResult, ImageLine};
+pub use hough_segments::{hough_segments, HoughSegmentsParams, HoughSegmentsResult, ImageSegment};
 pub use image::{rgb_to_gray, GrayImage, GrayImageF32, Image, ImageView};
+pub use vertical::{vertical_edges, VerticalEdge, VerticalEdgeParams, VerticalEdgesResult};

@@ -1,0 +1,273 @@
+//! Progressive probabilistic Hough transform (Matas, Galambos and Kittler 2000), OpenCV's
+//! `HoughLinesP`: line segments from a binary edge image.
+//!
+//! Edge pixels are drawn at random without replacement. Each drawn pixel votes in every angle
+//! row (the vote of [`super::hough_lines`]); when its best cell reaches `threshold`, the line
+//! through the pixel along that cell's direction is walked both ways in 16.16 fixed point, over
+//! gaps of at most `max_gap` pixels. If the walk spans at least `min_length` pixels in x or y,
+//! it is a segment, and its pixels withdraw their votes. Either way the walked pixels leave the
+//! pool, so each pixel belongs to at most one segment.
+//!
+//! The random order comes from OpenCV's multiply-with-carry generator
+//! (`x ← (x mod 2³²)·4164903690 + ⌊x / 2³²⌋`), seeded by [`HoughSegmentsParams::seed`]; the
+//! default seed is OpenCV's (`2⁶⁴ − 1`), which makes the segments those of `cv::HoughLinesP`.
+//! The same seed gives the same segments.
+
+use super::hough_lines::{check_resolution, num_rho, round_even};
+use super::image::ImageView;
+use crate::error::{Error, Result};
+
+/// Parameters of [`hough_segments`] (`HoughLinesP(edges, rho, theta, threshold, minLineLength,
+/// maxLineGap)`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoughSegmentsParams {
+    /// ρ resolution in pixels (> 0). Default 1.
+    pub rho: f64,
+    /// θ resolution in radians (> 0). Default π/180.
+    pub theta: f64,
+    /// Votes a line needs before it is walked (≥ 1). Default 50.
+    pub threshold: usize,
+    /// Shortest segment, in pixels along x or y (≥ 0). Default 30.
+    pub min_length: f64,
+    /// Longest gap between edge pixels of one segment, in pixels (≥ 0). Default 5.
+    pub max_gap: f64,
+    /// At most this many segments. Default `usize::MAX`.
+    pub max_segments: usize,
+    /// Seed of the pixel order; the default `u64::MAX` is OpenCV's.
+    pub seed: u64,
+}
+
+impl Default for HoughSegmentsParams {
+    fn default() -> Self {
+        HoughSegmentsParams {
+            rho: 1.0,
+            theta: std::f64::consts::PI / 180.0,
+            threshold: 50,
+            min_length: 30.0,
+            max_gap: 5.0,
+            max_segments: usize::MAX,
+            seed: u64::MAX,
+        }
+    }
+}
+
+/// A line segment between two edge pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ImageSegment {
+    /// One end (x, y).
+    pub start: [i32; 2],
+    /// The other end (x, y).
+    pub end: [i32; 2],
+}
+
+impl ImageSegment {
+    /// Euclidean length in pixels.
+    pub fn length(&self) -> f64 {
+        f64::from(self.end[0] - self.start[0]).hypot(f64::from(self.end[1] - self.start[1]))
+    }
+}
+
+/// The output of [`hough_segments`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct HoughSegmentsResult {
+    /// Segments in the order they were found.
+    pub segments: Vec<ImageSegment>,
+}
+
+/// OpenCV's `cv::RNG`: multiply-with-carry on 64 bits.
+struct MwcRng(u64);
+
+impl MwcRng {
+    fn new(seed: u64) -> Self {
+        MwcRng(if seed == 0 { 0xffff_ffff } else { seed })
+    }
+    fn next_u32(&mut self) -> u32 {
+        self.0 = (self.0 & 0xffff_ffff).wrapping_mul(4_164_903_690).wrapping_add(self.0 >> 32);
+        self.0 as u32
+    }
+    /// Uniform in `0..n` (n > 0), as `cv::RNG::uniform(0, n)`.
+    fn below(&mut self, n: usize) -> usize {
+        (self.next_u32() as usize) % n
+    }
+}
+
+/// Probabilistic Hough segments of a binary edge image (non-zero = edge).
+///
+/// An empty image or one without edges gives no segments; out-of-range parameters are
+/// [`Error::InvalidInput`].
+pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) -> Result<HoughSegmentsResult> {
+    let HoughSegmentsParams { rho, theta, threshold, min_length, max_gap, max_segments, seed } = *params;
+    let numangle = check_resolution(rho, theta, 0.0, std::f64::consts::PI)?;
+    if threshold == 0 {
+        return Err(Error::invalid("HoughLinesP threshold must be ≥ 1"));
+    }
+    if !(min_length.is_finite() && min_length >= 0.0 && max_gap.is_finite() && max_gap >= 0.0) {
+        return Err(Error::invalid(format!("HoughLinesP min length {min_length} and max gap {max_gap} must be ≥ 0")));
+    }
+    let (w, h) = (edges.width(), edges.height());
+    let mut segments = Vec::new();
+    if edges.is_empty() || max_segments == 0 {
+        return Ok(HoughSegmentsResult { segments });
+    }
+    // OpenCV's HoughLinesP uses numangle = round(π/Δθ) and no f32 angle accumulation.
+    let numangle = ((std::f64::consts::PI / theta).round() as usize).clamp(1, numangle.max(1));
+    let numrho = num_rho(w, h, rho)?;
+    let irho = 1.0 / rho;
+    let cos: Vec<f32> = (0..numangle).map(|n| ((n as f64 * theta).cos() * irho) as f32).collect();
+    let sin: Vec<f32> = (0..numangle).map(|n| ((n as f64 * theta).sin() * irho) as f32).collect();
+    let offset = ((numrho - 1) / 2) as i32;
+    let mut acc = vec![0i32; numangle * numrho];
+    let mut mask = vec![0u8; w * h];
+    let mut pool: Vec<(i32, i32)> = Vec::new();
+    for y in 0..h {
+        for (x, &v) in edges.row(y).iter().enumerate() {
+            if v != 0 {
+                mask[y * w + x] = 1;
+                pool.push((x as i32, y as i32));
+            }
+        }
+    }
+    let threshold = i32::try_from(threshold).unwrap_or(i32::MAX);
+    let line_gap = max_gap.round().min(1e9) as i32;
+    let line_length = min_length.round().min(1e9) as i32;
+    let (wi, hi) = (w as i32, h as i32);
+    let mut rng = MwcRng::new(seed);
+    const SHIFT: i32 = 16;
+    let mut count = pool.len();
+    while count > 0 {
+        let idx = rng.below(count);
+        let (j, i) = pool[idx];
+        pool[idx] = pool[count - 1];
+        count -= 1;
+        if mask[(i * wi + j) as usize] == 0 {
+            continue;
+        }
+        let (mut max_val, mut max_n) = (threshold - 1, 0usize);
+        let (xf, yf) = (j as f32, i as f32);
+        for n in 0..numangle {
+            let r = (round_even(xf * cos[n] + yf * sin[n]) + offset) as usize;
+            let cell = &mut acc[n * numrho + r];
+            *cell += 1;
+            if max_val < *cell {
+                max_val = *cell;
+                max_n = n;
+            }
+        }
+        if max_val < threshold {
+            continue;
+        }
+        // Direction of the line (along it), and the fixed-point walk set-up.
+        let a = -sin[max_n];
+        let b = cos[max_n];
+        let (mut x0, mut y0) = (j, i);
+        let (dx0, dy0, xflag) = if a.abs() > b.abs() {
+            let dy0 = round_even(b * (1 << SHIFT) as f32 / a.abs());
+            y0 = (y0 << SHIFT) + (1 << (SHIFT - 1));
+            (if a > 0.0 { 1 } else { -1 }, dy0, true)
+        } else {
+            let dx0 = round_even(a * (1 << SHIFT) as f32 / b.abs());
+            x0 = (x0 << SHIFT) + (1 << (SHIFT - 1));
+            (dx0, if b > 0.0 { 1 } else { -1 }, false)
+        };
+        let pixel = |x: i32, y: i32| if xflag { (x, y >> SHIFT) } else { (x >> SHIFT, y) };
+        let mut ends = [(j, i); 2];
+        for (k, end) in ends.iter_mut().enumerate() {
+            let (dx, dy) = if k == 0 { (dx0, dy0) } else { (-dx0, -dy0) };
+            let (mut x, mut y, mut gap) = (x0, y0, 0);
+            loop {
+                let (j1, i1) = pixel(x, y);
+                if j1 < 0 || j1 >= wi || i1 < 0 || i1 >= hi {
+                    break;
+                }
+                if mask[(i1 * wi + j1) as usize] != 0 {
+                    gap = 0;
+                    *end = (j1, i1);
+                } else {
+                    gap += 1;
+                    if gap > line_gap {
+                        break;
+                    }
+                }
+                x += dx;
+                y += dy;
+            }
+        }
+        let good = (ends[1].0 - ends[0].0).abs() >= line_length || (ends[1].1 - ends[0].1).abs() >= line_length;
+        for (k, end) in ends.iter().enumerate() {
+            let (dx, dy) = if k == 0 { (dx0, dy0) } else { (-dx0, -dy0) };
+            let (mut x, mut y) = (x0, y0);
+            loop {
+                let (j1, i1) = pixel(x, y);
+                // The walk stops at `end`, which the first walk reached inside the image.
+                if j1 < 0 || j1 >= wi || i1 < 0 || i1 >= hi {
+                    break;
+                }
+                let m = &mut mask[(i1 * wi + j1) as usize];
+                if *m != 0 {
+                    if good {
+                        let (xf, yf) = (j1 as f32, i1 as f32);
+                        for n in 0..numangle {
+                            let r = (round_even(xf * cos[n] + yf * sin[n]) + offset) as usize;
+                            acc[n * numrho + r] -= 1;
+                        }
+                    }
+                    *m = 0;
+                }
+                if (j1, i1) == *end {
+                    break;
+                }
+                x += dx;
+                y += dy;
+            }
+        }
+        if good {
+            segments.push(ImageSegment { start: [ends[0].0, ends[0].1], end: [ends[1].0, ends[1].1] });
+            if segments.len() >= max_segments {
+                break;
+            }
+        }
+    }
+    Ok(HoughSegmentsResult { segments })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vision::GrayImage;
+
+    #[test]
+    fn a_dashed_line_is_one_segment_when_the_gaps_are_short() {
+        let mut img = GrayImage::new(80, 40);
+        for x in 10..70 {
+            if x % 5 != 0 {
+                img.set(x, 20, 255);
+            }
+        }
+        let r = hough_segments(img.view(), &HoughSegmentsParams { threshold: 10, ..Default::default() }).unwrap();
+        assert_eq!(r.segments.len(), 1, "{:?}", r.segments);
+        let s = r.segments[0];
+        let (lo, hi) = (s.start[0].min(s.end[0]), s.start[0].max(s.end[0]));
+        assert_eq!((lo, hi, s.start[1], s.end[1]), (11, 69, 20, 20));
+        assert!((s.length() - 58.0).abs() < 1e-9);
+        // With no gap allowed the 4-pixel dashes are shorter than min_length: nothing.
+        let p = HoughSegmentsParams { threshold: 3, max_gap: 0.0, min_length: 10.0, ..Default::default() };
+        assert!(hough_segments(img.view(), &p).unwrap().segments.is_empty());
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_segments_and_bad_parameters_are_errors() {
+        let mut img = GrayImage::new(50, 50);
+        for t in 0..45 {
+            img.set(2 + t, 3 + t, 255);
+            img.set(40, t, 255);
+        }
+        let p = HoughSegmentsParams { threshold: 15, min_length: 20.0, ..Default::default() };
+        let a = hough_segments(img.view(), &p).unwrap();
+        assert_eq!(a, hough_segments(img.view(), &p).unwrap());
+        assert_eq!(a.segments.len(), 2, "{:?}", a.segments);
+        assert!(hough_segments(img.view(), &HoughSegmentsParams { threshold: 0, ..p }).is_err());
+        assert!(hough_segments(img.view(), &HoughSegmentsParams { min_length: -1.0, ..p }).is_err());
+        assert!(hough_segments(img.view(), &HoughSegmentsParams { theta: 0.0, ..p }).is_err());
+        assert!(hough_segments(GrayImage::new(0, 0).view(), &p).unwrap().segments.is_empty());
+    }
+}
