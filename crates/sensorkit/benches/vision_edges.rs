@@ -35,9 +35,47 @@ fn fallback() -> GrayImage {
     })
 }
 
+/// The peer's timing: the median (and minimum) of single calls after 3 warm-up calls. Under a
+/// shared, loaded machine a single short call usually runs within one time slice, so this is
+/// what `bench_image_features.py` reports; criterion's batch means include preemption.
+fn peer_style<T>(name: &str, repeats: usize, mut f: impl FnMut() -> T) {
+    for _ in 0..3 {
+        black_box(f());
+    }
+    let mut samples: Vec<f64> = (0..repeats)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            black_box(f());
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    samples.sort_by(f64::total_cmp);
+    println!("peer-style {name:<36} median {:>8.3} ms  (min {:.3} ms)", samples[repeats / 2], samples[0]);
+}
+
+fn peer_style_table(synthetic: &GrayImage, real: Option<&GrayImage>) {
+    let n = std::env::var("PEER_STYLE_REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(25);
+    let blur = GaussianParams { sigma: 1.0, ksize: 5 };
+    let lines = HoughLinesParams { threshold: 120, ..Default::default() };
+    let segs = HoughSegmentsParams { threshold: 60, min_length: 30.0, max_gap: 5.0, ..Default::default() };
+    for (label, img) in [("synthetic", Some(synthetic)), ("real", real)] {
+        let Some(img) = img else { continue };
+        let e = canny(img.view(), &CannyParams::default()).expect("canny");
+        let l2 = CannyParams { l2_gradient: true, ..CannyParams::default() };
+        println!("image: {label} ({} edge pixels)", e.n_edges);
+        peer_style("gaussian_blur 5x5 s=1", n, || gaussian_blur(img.view(), &blur));
+        peer_style("sobel dx+dy 3x3 i16", n, || sobel_3x3(img.view()));
+        peer_style("canny 50/150 L1", n, || canny(img.view(), &CannyParams::default()));
+        peer_style("canny 50/150 L2", n, || canny(img.view(), &l2));
+        peer_style("hough_lines thr=120", n, || hough_lines(e.edges.view(), &lines));
+        peer_style("hough_segments thr=60 len=30 gap=5", n, || hough_segments(e.edges.view(), &segs));
+    }
+}
+
 fn edges_and_lines(c: &mut Criterion) {
     let synthetic = load("synthetic_vga.pgm").unwrap_or_else(fallback);
     let real = load("camera_vga.pgm");
+    peer_style_table(&synthetic, real.as_ref());
     let blur = GaussianParams { sigma: 1.0, ksize: 5 };
     c.bench_function("gaussian_blur_5x5_s1", |b| {
         b.iter(|| black_box(gaussian_blur(black_box(synthetic.view()), &blur)))

@@ -112,15 +112,11 @@ pub fn canny(img: ImageView<'_, u8>, params: &CannyParams) -> Result<CannyResult
     let seeds = suppress(img, low, high, l2_gradient, &mut map);
     hysteresis(&mut map, w + 2, seeds);
     let mut edges = Vec::with_capacity(w * h);
-    let mut n_edges = 0usize;
     for y in 0..h {
         let row = &map[(y + 1) * (w + 2) + 1..(y + 1) * (w + 2) + 1 + w];
-        for &m in row {
-            let e = u8::from(m == EDGE);
-            n_edges += usize::from(e);
-            edges.push(e.wrapping_neg());
-        }
+        edges.extend(row.iter().map(|&m| u8::from(m == EDGE).wrapping_neg()));
     }
+    let n_edges = edges.iter().filter(|&&v| v != 0).count();
     Ok(CannyResult { edges: Image::from_vec(w, h, edges)?, n_edges })
 }
 
@@ -152,9 +148,11 @@ fn gradient_row(
     smooth[w + 1] = smooth[w];
     diff[0] = diff[1];
     diff[w + 1] = diff[w];
-    for x in 0..w {
-        dx[x] = smooth[x + 2] - smooth[x];
-        dy[x] = diff[x] + 2 * diff[x + 1] + diff[x + 2];
+    for ((o, &a), &b) in dx.iter_mut().zip(&smooth[2..]).zip(&smooth[..w]) {
+        *o = a - b;
+    }
+    for (((o, &a), &b), &c) in dy.iter_mut().zip(&diff[..w]).zip(&diff[1..=w]).zip(&diff[2..]) {
+        *o = a + 2 * b + c;
     }
     let mag = &mut mag[1..=w];
     if l2 {

@@ -145,26 +145,25 @@ pub fn gaussian_blur(img: ImageView<'_, u8>, params: &GaussianParams) -> Result<
     }
     let r = k.len() / 2;
     let cols = padded_indices(w, r);
-    // Row pass: every row of the source, in 1/256 units (≤ 255 · 256, fits u16).
+    // Row pass: every row of the source, in 1/256 units. The taps sum to 256, so every partial
+    // sum is at most 255 · 256 and u16 arithmetic cannot overflow (and vectorises 8 wide).
+    let k16: Vec<u16> = k.iter().map(|&v| v as u16).collect();
     let mut rows = vec![0u16; w * h];
     let mut padded = vec![0u8; w + 2 * r];
     for y in 0..h {
         let src = img.row(y);
-        for (p, &c) in padded.iter_mut().zip(&cols) {
-            *p = src[c];
+        padded[r..r + w].copy_from_slice(src);
+        for i in (0..r).chain(r + w..w + 2 * r) {
+            padded[i] = src[cols[i]];
         }
         let out = &mut rows[y * w..(y + 1) * w];
-        let mut acc = vec![0u32; w];
-        for (j, &kj) in k.iter().enumerate() {
+        for (j, &kj) in k16.iter().enumerate() {
             if kj == 0 {
                 continue;
             }
-            for (a, &p) in acc.iter_mut().zip(&padded[j..j + w]) {
-                *a += kj * u32::from(p);
+            for (o, &p) in out.iter_mut().zip(&padded[j..j + w]) {
+                *o = o.wrapping_add(kj * u16::from(p));
             }
-        }
-        for (o, a) in out.iter_mut().zip(&acc) {
-            *o = (*a).min(u32::from(u16::MAX)) as u16;
         }
     }
     // Column pass, in 1/65536 units, rounded.
@@ -242,28 +241,40 @@ pub fn sobel_3x3(img: ImageView<'_, u8>) -> Gradients<i16> {
     let mut dx = vec![0i16; w * h];
     let mut dy = vec![0i16; w * h];
     if !img.is_empty() {
+        let (left, right) = (reflect_101(-1, w), reflect_101(w as isize, w));
         let mut smooth = vec![0i16; w + 2];
         let mut diff = vec![0i16; w + 2];
         for y in 0..h {
             let up = img.row(reflect_101(y as isize - 1, h));
             let mid = img.row(y);
             let down = img.row(reflect_101(y as isize + 1, h));
-            // Vertical pass on the padded columns: smooth = u + 2m + d, diff = d − u.
-            for i in 0..w + 2 {
-                let c = reflect_101(i as isize - 1, w);
-                let (u, m, d) = (i16::from(up[c]), i16::from(mid[c]), i16::from(down[c]));
-                smooth[i] = u + 2 * m + d;
-                diff[i] = d - u;
+            // Vertical pass: smooth = u + 2m + d, diff = d − u, into columns 1..=w; the two
+            // border columns are the reflected ones.
+            for (((s, d), (&u, &m)), &dn) in
+                smooth[1..=w].iter_mut().zip(diff[1..=w].iter_mut()).zip(up.iter().zip(mid)).zip(down)
+            {
+                let (u, m, dn) = (i16::from(u), i16::from(m), i16::from(dn));
+                *s = u + 2 * m + dn;
+                *d = dn - u;
             }
+            smooth[0] = smooth[left + 1];
+            diff[0] = diff[left + 1];
+            smooth[w + 1] = smooth[right + 1];
+            diff[w + 1] = diff[right + 1];
             let ox = &mut dx[y * w..(y + 1) * w];
+            for ((o, &a), &b) in ox.iter_mut().zip(&smooth[2..]).zip(&smooth[..w]) {
+                *o = a - b;
+            }
             let oy = &mut dy[y * w..(y + 1) * w];
-            for x in 0..w {
-                ox[x] = smooth[x + 2] - smooth[x];
-                oy[x] = diff[x] + 2 * diff[x + 1] + diff[x + 2];
+            for (((o, &a), &b), &c) in oy.iter_mut().zip(&diff[..w]).zip(&diff[1..=w]).zip(&diff[2..]) {
+                *o = a + 2 * b + c;
             }
         }
     }
-    Gradients { dx: Image::from_fn(w, h, |x, y| dx[y * w + x]), dy: Image::from_fn(w, h, |x, y| dy[y * w + x]) }
+    // The buffers have exactly w · h elements, so `from_vec` cannot fail.
+    let dx = Image::from_vec(w, h, dx).unwrap_or_else(|_| Image::new(w, h));
+    let dy = Image::from_vec(w, h, dy).unwrap_or_else(|_| Image::new(w, h));
+    Gradients { dx, dy }
 }
 
 /// The 3×3 Sobel derivatives of a floating-point image (OpenCV's `Sobel(CV_32F, ksize = 3)`),

@@ -206,19 +206,42 @@ pub fn hough_lines_points(
     let stride = numrho + 2;
     let mut acc = vec![0u32; (numangle + 2) * stride];
     let offset = ((numrho - 1) / 2) as i32 + 1;
-    let mut rs = vec![0i32; xs.len()];
-    let max_r = numrho as i32; // framed index range is 1..=numrho
+    let mut rs = vec![0u32; xs.len()];
+    let max_r = (numrho + 1) as i32; // framed index range is 1..=numrho, frame cells 0 and numrho + 1
+                                     // Consecutive edge pixels often vote in the same cell; counting into four interleaved
+                                     // sub-rows breaks that store-to-load chain. u16 sub-rows are exact below 2¹⁶ points.
+    let small = xs.len() < usize::from(u16::MAX);
+    let mut sub = vec![0u16; if small { 4 * stride } else { 0 }];
     for n in 0..numangle {
         let (c, s) = (cos[n], sin[n]);
         for ((r, &x), &y) in rs.iter_mut().zip(&xs).zip(&ys) {
-            *r = round_even(x * c + y * s) + offset;
+            // Points far outside the image would fall off the grid: clamp into the frame cells,
+            // which are never reported.
+            *r = (round_even(x * c + y * s) + offset).clamp(0, max_r) as u32;
         }
         let row = &mut acc[(n + 1) * stride..(n + 2) * stride];
-        for &r in &rs {
-            // Points far outside the image could fall off the grid: clamp into the frame cells
-            // (which are never reported).
-            let r = r.clamp(0, max_r + 1) as usize;
-            row[r] += 1;
+        if small {
+            sub.iter_mut().for_each(|v| *v = 0);
+            let (s0, rest) = sub.split_at_mut(stride);
+            let (s1, rest) = rest.split_at_mut(stride);
+            let (s2, s3) = rest.split_at_mut(stride);
+            let chunks = rs.chunks_exact(4);
+            for &r in chunks.remainder() {
+                s0[r as usize] += 1;
+            }
+            for q in chunks {
+                s0[q[0] as usize] += 1;
+                s1[q[1] as usize] += 1;
+                s2[q[2] as usize] += 1;
+                s3[q[3] as usize] += 1;
+            }
+            for (i, o) in row.iter_mut().enumerate() {
+                *o = u32::from(s0[i]) + u32::from(s1[i]) + u32::from(s2[i]) + u32::from(s3[i]);
+            }
+        } else {
+            for &r in &rs {
+                row[r as usize] += 1;
+            }
         }
     }
     let mut found: Vec<(u32, usize)> = Vec::new();

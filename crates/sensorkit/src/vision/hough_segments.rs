@@ -115,8 +115,6 @@ pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) ->
     let irho = 1.0 / rho;
     let cos: Vec<f32> = (0..numangle).map(|n| ((n as f64 * theta).cos() * irho) as f32).collect();
     let sin: Vec<f32> = (0..numangle).map(|n| ((n as f64 * theta).sin() * irho) as f32).collect();
-    let offset = ((numrho - 1) / 2) as i32;
-    let mut acc = vec![0i32; numangle * numrho];
     let mut mask = vec![0u8; w * h];
     let mut pool: Vec<(i32, i32)> = Vec::new();
     for y in 0..h {
@@ -127,7 +125,95 @@ pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) ->
             }
         }
     }
+    let grid = Grid { cos: &cos, sin: &sin, numrho, w, h };
     let threshold = i32::try_from(threshold).unwrap_or(i32::MAX);
+    let walk = Walk { threshold, max_gap, min_length, max_segments, seed };
+    // A cell's count stays within ± the number of edge pixels: below 2¹⁵ pixels i16 counts are
+    // exact and halve the grid's footprint (each drawn pixel touches a cell in every angle row).
+    if pool.len() < i16::MAX as usize {
+        progressive(&grid, &walk, vec![0i16; numangle * numrho], &mut mask, pool, &mut segments);
+    } else {
+        progressive(&grid, &walk, vec![0i32; numangle * numrho], &mut mask, pool, &mut segments);
+    }
+    Ok(HoughSegmentsResult { segments })
+}
+
+/// A signed vote counter, i16 or i32: a segment's pixels withdraw votes they may never have
+/// cast (pixels not drawn yet), so counts go negative, by at most the number of edge pixels.
+trait Count: Copy {
+    fn inc(&mut self) -> i32;
+    fn dec(&mut self);
+}
+
+impl Count for i16 {
+    #[inline(always)]
+    fn inc(&mut self) -> i32 {
+        *self = self.wrapping_add(1);
+        i32::from(*self)
+    }
+    #[inline(always)]
+    fn dec(&mut self) {
+        *self = self.wrapping_sub(1);
+    }
+}
+
+impl Count for i32 {
+    #[inline(always)]
+    fn inc(&mut self) -> i32 {
+        *self = self.wrapping_add(1);
+        *self
+    }
+    #[inline(always)]
+    fn dec(&mut self) {
+        *self = self.wrapping_sub(1);
+    }
+}
+
+/// The vote grid's geometry.
+struct Grid<'a> {
+    cos: &'a [f32],
+    sin: &'a [f32],
+    numrho: usize,
+    w: usize,
+    h: usize,
+}
+
+impl Grid<'_> {
+    /// The ρ cell of pixel (x, y) in every angle row, into `rs` (a vectorised loop).
+    #[inline]
+    fn cells(&self, x: i32, y: i32, rs: &mut [u32]) {
+        let (xf, yf) = (x as f32, y as f32);
+        let offset = ((self.numrho - 1) / 2) as i32;
+        let last = self.numrho as i32 - 1;
+        for ((r, &c), &s) in rs.iter_mut().zip(self.cos).zip(self.sin) {
+            *r = (round_even(xf * c + yf * s) + offset).clamp(0, last) as u32;
+        }
+    }
+}
+
+/// The walk's parameters.
+struct Walk {
+    threshold: i32,
+    max_gap: f64,
+    min_length: f64,
+    max_segments: usize,
+    seed: u64,
+}
+
+/// The progressive probabilistic Hough loop (module docs), on a counter type `C`.
+fn progressive<C: Count>(
+    grid: &Grid<'_>,
+    walk: &Walk,
+    mut acc: Vec<C>,
+    mask: &mut [u8],
+    mut pool: Vec<(i32, i32)>,
+    segments: &mut Vec<ImageSegment>,
+) {
+    let Walk { threshold, max_gap, min_length, max_segments, seed } = *walk;
+    let (cos, sin, numrho) = (grid.cos, grid.sin, grid.numrho);
+    let (w, h) = (grid.w, grid.h);
+    let numangle = cos.len();
+    let mut rs = vec![0u32; numangle];
     let line_gap = max_gap.round().min(1e9) as i32;
     let line_length = min_length.round().min(1e9) as i32;
     let (wi, hi) = (w as i32, h as i32);
@@ -143,13 +229,11 @@ pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) ->
             continue;
         }
         let (mut max_val, mut max_n) = (threshold - 1, 0usize);
-        let (xf, yf) = (j as f32, i as f32);
-        for n in 0..numangle {
-            let r = (round_even(xf * cos[n] + yf * sin[n]) + offset) as usize;
-            let cell = &mut acc[n * numrho + r];
-            *cell += 1;
-            if max_val < *cell {
-                max_val = *cell;
+        grid.cells(j, i, &mut rs);
+        for (n, &r) in rs.iter().enumerate() {
+            let v = acc[n * numrho + r as usize].inc();
+            if max_val < v {
+                max_val = v;
                 max_n = n;
             }
         }
@@ -205,10 +289,9 @@ pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) ->
                 let m = &mut mask[(i1 * wi + j1) as usize];
                 if *m != 0 {
                     if good {
-                        let (xf, yf) = (j1 as f32, i1 as f32);
-                        for n in 0..numangle {
-                            let r = (round_even(xf * cos[n] + yf * sin[n]) + offset) as usize;
-                            acc[n * numrho + r] -= 1;
+                        grid.cells(j1, i1, &mut rs);
+                        for (n, &r) in rs.iter().enumerate() {
+                            acc[n * numrho + r as usize].dec();
                         }
                     }
                     *m = 0;
@@ -223,11 +306,10 @@ pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) ->
         if good {
             segments.push(ImageSegment { start: [ends[0].0, ends[0].1], end: [ends[1].0, ends[1].1] });
             if segments.len() >= max_segments {
-                break;
+                return;
             }
         }
     }
-    Ok(HoughSegmentsResult { segments })
 }
 
 #[cfg(test)]

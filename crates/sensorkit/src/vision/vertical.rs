@@ -33,6 +33,10 @@ pub struct VerticalEdgeParams {
     pub min_separation: f64,
     /// At most this many edges, strongest first. Default 40.
     pub max_edges: usize,
+    /// Shortest vertical extent of an edge's longest run of pixels (pixels, ≥ 0). Default 40.
+    pub min_length: f64,
+    /// Largest gap in rows inside a run (pixels, ≥ 0). Default 8.
+    pub max_gap: f64,
 }
 
 impl Default for VerticalEdgeParams {
@@ -45,6 +49,8 @@ impl Default for VerticalEdgeParams {
             pixel_sigma: 1.0,
             min_separation: 6.0,
             max_edges: 40,
+            min_length: 40.0,
+            max_gap: 8.0,
         }
     }
 }
@@ -62,7 +68,11 @@ impl VerticalEdgeParams {
             && self.pixel_sigma.is_finite()
             && self.pixel_sigma > 0.0
             && self.min_separation.is_finite()
-            && self.min_separation >= 0.0;
+            && self.min_separation >= 0.0
+            && self.min_length.is_finite()
+            && self.min_length >= 0.0
+            && self.max_gap.is_finite()
+            && self.max_gap >= 0.0;
         if ok {
             Ok(())
         } else {
@@ -80,7 +90,8 @@ pub struct VerticalEdge {
     pub bearing: f64,
     /// σ of the bearing (radians).
     pub sigma: f64,
-    /// Edge pixels on the line.
+    /// Edge pixels in the edge's run (its longest stretch of pixels on the line with gaps of at
+    /// most `max_gap` rows).
     pub votes: u32,
     /// The undistorted line `x cos θ + y sin θ = ρ`: θ (radians, near 0).
     pub theta: f64,
@@ -93,7 +104,7 @@ pub struct VerticalEdge {
 /// The output of [`vertical_edges`].
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct VerticalEdgesResult {
-    /// Edges, most votes first.
+    /// Edges, in the order of their Hough votes (most first).
     pub edges: Vec<VerticalEdge>,
 }
 
@@ -135,32 +146,46 @@ pub fn vertical_edges(
     let found = hough_lines_points(&xs, &ys, w, h, &hough)?;
     let k = camera.intrinsics;
     let mut out: Vec<VerticalEdge> = Vec::new();
+    // Strongest lines first; each candidate's run decides whether it is an edge.
     for line in found.lines {
         let (c, s) = (line.theta.cos(), line.theta.sin());
         let u = (line.rho - k.cy * s) / c;
         if out.iter().any(|e| (e.u - u).abs() < params.min_separation) {
             continue;
         }
+        // The supporting run: rows of the points within 1.5 px of the line, and the longest
+        // stretch of them without a gap of more than `max_gap` rows.
+        let mut rows: Vec<f64> = xs
+            .iter()
+            .zip(&ys)
+            .map(|(&x, &y)| (f64::from(x), f64::from(y)))
+            .filter(|(x, y)| (x * c + y * s - line.rho).abs() <= 1.5)
+            .map(|(_, y)| y)
+            .collect();
+        rows.sort_by(f64::total_cmp);
+        let (mut best, mut start) = ((0usize, 0usize), 0usize);
+        for i in 0..rows.len() {
+            if i > 0 && rows[i] - rows[i - 1] > params.max_gap {
+                start = i;
+            }
+            if i + 1 - start > best.1 + 1 - best.0 {
+                best = (start, i);
+            }
+        }
+        if rows.is_empty() || rows[best.1] - rows[best.0] < params.min_length {
+            continue;
+        }
+        let (y_min, y_max) = (rows[best.0], rows[best.1]);
+        let support = (best.1 + 1 - best.0) as u32;
         let (bearing, sigma) = camera.column_bearing(u, params.pixel_sigma);
-        // The supporting extent: the rows of the points within 1.5 px of the line.
-        let (mut y_min, mut y_max) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (&x, &y) in xs.iter().zip(&ys) {
-            let (x, y) = (f64::from(x), f64::from(y));
-            if (x * c + y * s - line.rho).abs() <= 1.5 {
-                y_min = y_min.min(y);
-                y_max = y_max.max(y);
-            }
-        }
         let mut polyline = Vec::new();
-        if y_min <= y_max {
-            let steps = 16;
-            for i in 0..=steps {
-                let y = y_min + (y_max - y_min) * i as f64 / steps as f64;
-                let x = (line.rho - y * s) / c;
-                polyline.push(camera.normalized_to_pixel((x - k.cx) / k.fx, (y - k.cy) / k.fy));
-            }
+        let steps = 16;
+        for i in 0..=steps {
+            let y = y_min + (y_max - y_min) * i as f64 / steps as f64;
+            let x = (line.rho - y * s) / c;
+            polyline.push(camera.normalized_to_pixel((x - k.cx) / k.fx, (y - k.cy) / k.fy));
         }
-        out.push(VerticalEdge { u, bearing, sigma, votes: line.votes, theta: line.theta, rho: line.rho, polyline });
+        out.push(VerticalEdge { u, bearing, sigma, votes: support, theta: line.theta, rho: line.rho, polyline });
         if out.len() >= params.max_edges {
             break;
         }
