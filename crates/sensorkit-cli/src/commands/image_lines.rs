@@ -169,7 +169,7 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
         output["bearings"] = json!(found
             .edges
             .iter()
-            .map(|e| json!({ "u": e.u, "bearing": e.bearing, "sigma": e.sigma, "votes": e.votes }))
+            .map(|e| json!({ "u": e.u, "bearing": e.bearing, "sigma": e.sigma, "votes": e.votes, "polyline": e.polyline }))
             .collect::<Vec<_>>());
     }
     if let (Some(path), Some(c)) = (&args.overlay, canvas) {
