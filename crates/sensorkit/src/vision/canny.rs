@@ -190,33 +190,45 @@ fn suppress(img: ImageView<'_, u8>, low: i32, high: i32, l2: bool, map: &mut [u8
         }
         let base = (y + 1) * stride + 1;
         let row_map = &mut map[base..base + w];
-        for x in 0..w {
-            let m = mag_cur[x + 1];
-            if m <= low {
-                continue; // already NONE
+        // Most pixels are below `low`: skip blocks of 16 whose largest magnitude is (a
+        // vectorised max), and test the pixels of the other blocks one by one.
+        let mut block = 0;
+        while block < w {
+            let end = (block + 16).min(w);
+            let peak = mag_cur[block + 1..end + 1].iter().fold(i32::MIN, |a, &b| a.max(b));
+            let start = block;
+            block = end;
+            if peak <= low {
+                continue;
             }
-            let (gx, gy) = (dx_cur[x], dy_cur[x]);
-            let ax = i64::from(gx).abs();
-            let ay = i64::from(gy).abs() << 15;
-            let tg22x = ax * TG22;
-            let is_max = if ay < tg22x {
-                m > mag_cur[x] && m >= mag_cur[x + 2]
-            } else {
-                let tg67x = tg22x + (ax << 16);
-                if ay > tg67x {
-                    m > mag_prev[x + 1] && m >= mag_next[x + 1]
-                } else if (gx ^ gy) < 0 {
-                    m > mag_prev[x + 2] && m > mag_next[x]
-                } else {
-                    m > mag_prev[x] && m > mag_next[x + 2]
+            for x in start..end {
+                let m = mag_cur[x + 1];
+                if m <= low {
+                    continue; // already NONE
                 }
-            };
-            if is_max {
-                if m > high {
-                    row_map[x] = EDGE;
-                    seeds.push((base + x) as u32);
+                let (gx, gy) = (dx_cur[x], dy_cur[x]);
+                let ax = i64::from(gx).abs();
+                let ay = i64::from(gy).abs() << 15;
+                let tg22x = ax * TG22;
+                let is_max = if ay < tg22x {
+                    m > mag_cur[x] && m >= mag_cur[x + 2]
                 } else {
-                    row_map[x] = CANDIDATE;
+                    let tg67x = tg22x + (ax << 16);
+                    if ay > tg67x {
+                        m > mag_prev[x + 1] && m >= mag_next[x + 1]
+                    } else if (gx ^ gy) < 0 {
+                        m > mag_prev[x + 2] && m > mag_next[x]
+                    } else {
+                        m > mag_prev[x] && m > mag_next[x + 2]
+                    }
+                };
+                if is_max {
+                    if m > high {
+                        row_map[x] = EDGE;
+                        seeds.push((base + x) as u32);
+                    } else {
+                        row_map[x] = CANDIDATE;
+                    }
                 }
             }
         }
