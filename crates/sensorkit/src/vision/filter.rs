@@ -333,10 +333,10 @@ pub fn pyr_down(img: ImageView<'_, u8>) -> GrayImage {
                     + u32::from(src[c[4]]);
             }
         }
-        for x in 0..ow {
-            let s: u32 = (0..5).map(|j| K[j] * rows[j][x]).sum();
-            out.push(((s + 128) >> 8) as u8);
-        }
+        out.extend((0..ow).map(|x| {
+            let s: u32 = K.iter().zip(&rows).map(|(k, row)| k * row[x]).sum();
+            ((s + 128) >> 8) as u8
+        }));
     }
     Image::from_fn(ow, oh, |x, y| out[y * ow + x])
 }
