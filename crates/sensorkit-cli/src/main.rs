@@ -35,6 +35,10 @@ enum Command {
     Eval(commands::eval::EvalArgs),
     /// RANSAC planes from a PCD, PLY, KITTI .bin cloud or a 16-bit depth PNG.
     Planes(commands::planes::PlanesArgs),
+    /// Canny edges of an image, written as an 8-bit PNG.
+    Edges(commands::edges::EdgesArgs),
+    /// Hough lines, segments and vertical-edge bearings of an image's Canny edges.
+    ImageLines(commands::image_lines::ImageLinesArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -50,6 +54,8 @@ fn main() -> ExitCode {
         Command::Localize(args) => commands::localize::run(args),
         Command::Eval(args) => commands::eval::run(args),
         Command::Planes(args) => commands::planes::run(args),
+        Command::Edges(args) => commands::edges::run(args),
+        Command::ImageLines(args) => commands::image_lines::run(args),
         // ---- dispatch ----
     };
     match result {

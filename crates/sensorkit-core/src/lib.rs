@@ -12,6 +12,7 @@
 #![warn(clippy::unwrap_used)]
 
 pub mod angle;
+pub mod camera;
 pub mod error;
 pub mod geometry;
 pub mod log;

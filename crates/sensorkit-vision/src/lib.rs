@@ -6,6 +6,23 @@
 // Library code never unwraps data-dependent values (tests, benches and examples may).
 #![warn(clippy::unwrap_used)]
 
+pub mod camera;
+pub mod canny;
+pub mod draw;
+pub mod filter;
+pub mod hough_lines;
+pub mod hough_segments;
 mod image;
+pub mod vertical;
 
+pub use camera::{Distortion, PinholeCamera, Projection};
+pub use canny::{canny, CannyParams, CannyResult};
+pub use draw::RgbCanvas;
+pub use filter::{
+    gaussian_blur, gaussian_blur_f32, gaussian_kernel, gaussian_pyramid, pyr_down, reflect_101, sobel_3x3,
+    sobel_3x3_f32, GaussianParams, Gradients,
+};
+pub use hough_lines::{hough_lines, hough_lines_points, HoughLinesParams, HoughLinesResult, ImageLine};
+pub use hough_segments::{hough_segments, HoughSegmentsParams, HoughSegmentsResult, ImageSegment};
 pub use image::{rgb_to_gray, GrayImage, GrayImageF32, Image, ImageView};
+pub use vertical::{vertical_edges, VerticalEdge, VerticalEdgeParams, VerticalEdgesResult};

@@ -3,8 +3,10 @@
 //! Velodyne and single RGB-D frames. Every run uses seed 0 and is deterministic.
 
 use sensorkit::cloud::{
-    depth_to_cloud, extract_planes, DepthParams, PinholeIntrinsics, PlaneExtraction, PlaneExtractionParams, PointCloud,
+    depth_to_cloud, extract_planes, DepthParams, PlaneExtraction, PlaneExtractionParams, PointCloud,
 };
+
+use sensorkit::camera::PinholeIntrinsics;
 use sensorkit::io::cloud_file::read_cloud;
 use sensorkit::io::depth_png::read_depth_png;
 use sensorkit::testdata::dataset;

@@ -1,7 +1,9 @@
 //! Subcommands and the helpers they share: argument parsing, JSON output, exit codes.
 
 pub mod convert;
+pub mod edges;
 pub mod eval;
+pub mod image_lines;
 pub mod lines;
 pub mod localize;
 pub mod odometry;

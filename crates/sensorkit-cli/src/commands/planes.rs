@@ -2,9 +2,8 @@
 
 use super::{emit_json, parse_numbers, CliError, CliResult};
 use clap::Args;
-use sensorkit::cloud::{
-    depth_to_cloud, extract_planes, DepthParams, PinholeIntrinsics, PlaneExtractionParams, PointCloud,
-};
+use sensorkit::camera::PinholeIntrinsics;
+use sensorkit::cloud::{depth_to_cloud, extract_planes, DepthParams, PlaneExtractionParams, PointCloud};
 use sensorkit::io::cloud_file::{read_cloud, CloudFormat};
 use sensorkit::io::jsonl::matrix_json;
 use serde_json::json;

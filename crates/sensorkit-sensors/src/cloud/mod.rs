@@ -1,7 +1,7 @@
 //! 3D point clouds from depth cameras and laser scanners, and the planes in them.
 //!
 //! A depth image becomes an organized [`PointCloud`] in the camera's optical frame (x right,
-//! y down, z forward) through [`PinholeIntrinsics`] and [`depth_to_cloud`]; each point can carry
+//! y down, z forward) through [`PinholeIntrinsics`](sensorkit_core::camera::PinholeIntrinsics) and [`depth_to_cloud`]; each point can carry
 //! the covariance of the Kinect depth-noise model ([`KinectNoise`]). Clouds read from files
 //! (see `io`) are in their own frame; [`PointCloud::transformed`] moves them with an extrinsic
 //! [`sensorkit_core::geometry::Transform3`].
@@ -23,7 +23,7 @@ mod synthetic;
 mod voxel;
 
 pub use connected::largest_connected_subset;
-pub use depth::{depth_to_cloud, DepthImage, DepthParams, PinholeIntrinsics};
+pub use depth::{depth_to_cloud, DepthImage, DepthParams};
 pub use estimator::CloudPlaneEstimator;
 pub use extract::{extract_planes, DetectedPlane, PlaneExtraction, PlaneExtractionParams};
 pub use noise::KinectNoise;

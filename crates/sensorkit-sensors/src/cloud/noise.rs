@@ -1,7 +1,7 @@
 //! The Kinect depth-noise model and its propagation to 3D points.
 
-use super::PinholeIntrinsics;
 use nalgebra::{Matrix3, Vector3};
+use sensorkit_core::camera::PinholeIntrinsics;
 
 /// The Kinect v1 noise model: depth noise that grows with the square of the depth, plus an
 /// optional pixel-position noise.

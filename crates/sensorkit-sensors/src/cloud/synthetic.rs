@@ -1,10 +1,11 @@
 //! A synthetic Kinect-size cloud of a room corner, for tests and benchmarks.
 
-use super::{PinholeIntrinsics, PointCloud};
+use super::PointCloud;
 use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
+use sensorkit_core::camera::PinholeIntrinsics;
 
 /// A synthetic cloud and the true surface of every point.
 #[derive(Debug, Clone, PartialEq)]
