@@ -1,0 +1,338 @@
+//! FAST corners (Rosten & Drummond) with OpenCV's `FastFeatureDetector` semantics.
+//!
+//! A pixel `p` with intensity `v` is a corner when, on the 16-pixel Bresenham circle of radius 3
+//! around it, `n` contiguous pixels are all brighter than `v + t` or all darker than `v − t`
+//! (strict). `n = 9` is OpenCV's `TYPE_9_16`; `n = 12` is the original FAST-12 on the same circle.
+//!
+//! The score is OpenCV's `cornerScore`: with `d_k = v − I_k`,
+//! ```text
+//! score = max(t, max_arcs min_{k∈arc} d_k, max_arcs min_{k∈arc} −d_k) − 1
+//! ```
+//! over the 16 arcs of `n` contiguous circle pixels, i.e. the largest threshold at which the
+//! pixel would still be a corner, minus one. Non-maximum suppression keeps a corner whose score
+//! is strictly greater than each of its 8 neighbours' (0 for non-corners). Corners are searched
+//! in rows and columns `3 … size − 4`, as OpenCV does; keypoints have `size` 7 and no angle.
+//!
+//! Speed: a row at a time, a branch-free pass over the four compass pixels (0, 4, 8, 12) marks
+//! candidates (an arc of 9 or more always holds two neighbouring compass pixels on the same
+//! side); the loop is written over plain slices so that it auto-vectorizes on 16 `u8` lanes.
+//! Only candidates get the full circle test.
+
+use super::keypoint::{sort_strongest_first, Keypoint};
+use super::ImageView;
+use crate::error::{Error, Result};
+
+/// Parameters of [`fast`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FastParams {
+    /// Intensity threshold `t`, 0…255 (default 20, OpenCV's).
+    pub threshold: i32,
+    /// Contiguous arc length `n` on the 16-pixel circle: 9 (default, FAST-9) … 12 (FAST-12).
+    pub arc_length: usize,
+    /// Non-maximum suppression over the 3×3 neighbourhood (default true).
+    pub nonmax_suppression: bool,
+}
+
+impl Default for FastParams {
+    fn default() -> Self {
+        Self { threshold: 20, arc_length: 9, nonmax_suppression: true }
+    }
+}
+
+/// Offsets `(dx, dy)` of the 16-pixel circle of radius 3, in cyclic order (OpenCV's order).
+pub(crate) const CIRCLE: [(isize, isize); 16] = [
+    (0, 3),
+    (1, 3),
+    (2, 2),
+    (3, 1),
+    (3, 0),
+    (3, -1),
+    (2, -2),
+    (1, -3),
+    (0, -3),
+    (-1, -3),
+    (-2, -2),
+    (-3, -1),
+    (-3, 0),
+    (-3, 1),
+    (-2, 2),
+    (-1, 3),
+];
+
+/// FAST corners of an 8-bit image, strongest first (ties in raster order).
+///
+/// # Errors
+/// `InvalidInput` when the threshold is outside 0…255 or the arc length outside 9…12.
+///
+/// # Example
+/// ```
+/// use sensorkit::vision::{fast, FastParams, GrayImage};
+/// // A bright square with brighter corner pixels on a dark background: four corners.
+/// let img = GrayImage::from_fn(40, 40, |x, y| match (x, y) {
+///     (10 | 29, 10 | 29) => 250,
+///     (10..=29, 10..=29) => 200,
+///     _ => 20,
+/// });
+/// let kps = fast(img.view(), &FastParams::default()).unwrap();
+/// assert_eq!(kps.len(), 4);
+/// ```
+pub fn fast(image: ImageView<'_, u8>, params: &FastParams) -> Result<Vec<Keypoint>> {
+    check_params(params)?;
+    let (w, h) = (image.width(), image.height());
+    if w < 7 || h < 7 {
+        return Ok(Vec::new());
+    }
+    let t = params.threshold as u8;
+    let n = params.arc_length;
+    let inner = w - 6;
+    let mut flags = vec![0u8; inner];
+    // Scores of corners; 0 elsewhere (a corner's score is ≥ t − 1 ≥ 0, stored +1 so it is > 0).
+    let mut scores = vec![0u16; w * h];
+    let mut corners: Vec<(usize, usize)> = Vec::new();
+    for y in 3..h - 3 {
+        let up = &image.row(y - 3)[3..w - 3];
+        let down = &image.row(y + 3)[3..w - 3];
+        let row = image.row(y);
+        candidates(&row[3..w - 3], up, down, &row[..inner], &row[6..], t, &mut flags);
+        let rows: [&[u8]; 7] = std::array::from_fn(|i| image.row(y + i - 3));
+        for (chunk_index, chunk) in flags.chunks(8).enumerate() {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            if u64::from_le_bytes(word) == 0 {
+                continue;
+            }
+            for (j, &f) in chunk.iter().enumerate() {
+                if f == 0 {
+                    continue;
+                }
+                let x = 3 + chunk_index * 8 + j;
+                if let Some(score) = corner_score(&rows, x, t, n) {
+                    scores[y * w + x] = u16::from(score) + 1;
+                    corners.push((x, y));
+                }
+            }
+        }
+    }
+    let mut keypoints = Vec::with_capacity(corners.len());
+    for &(x, y) in &corners {
+        let s = scores[y * w + x];
+        if params.nonmax_suppression {
+            let above = &scores[(y - 1) * w + x - 1..(y - 1) * w + x + 2];
+            let here = [scores[y * w + x - 1], scores[y * w + x + 1]];
+            let below = &scores[(y + 1) * w + x - 1..(y + 1) * w + x + 2];
+            if above.iter().chain(&here).chain(below).any(|&o| o >= s) {
+                continue;
+            }
+        }
+        keypoints.push(Keypoint::new(x as f32, y as f32, f32::from(s - 1), 7.0));
+    }
+    sort_strongest_first(&mut keypoints);
+    Ok(keypoints)
+}
+
+fn check_params(params: &FastParams) -> Result<()> {
+    if !(0..=255).contains(&params.threshold) {
+        return Err(Error::invalid(format!("FAST threshold {} must be in 0…255", params.threshold)));
+    }
+    if !(9..=12).contains(&params.arc_length) {
+        return Err(Error::invalid(format!("FAST arc length {} must be 9…12", params.arc_length)));
+    }
+    Ok(())
+}
+
+/// Marks pixels where two neighbouring compass pixels are both brighter than `v + t` or both
+/// darker than `v − t`. Branch-free so that it vectorizes.
+fn candidates(center: &[u8], up: &[u8], down: &[u8], left: &[u8], right: &[u8], t: u8, flags: &mut [u8]) {
+    let n = flags.len();
+    let (center, up, down, left, right) = (&center[..n], &up[..n], &down[..n], &left[..n], &right[..n]);
+    for i in 0..n {
+        let v = center[i];
+        let hi = v.saturating_add(t);
+        let lo = v.saturating_sub(t);
+        let (bu, bd, bl, br) = (up[i] > hi, down[i] > hi, left[i] > hi, right[i] > hi);
+        let (du, dd, dl, dr) = (up[i] < lo, down[i] < lo, left[i] < lo, right[i] < lo);
+        let bright = (bu & br) | (br & bd) | (bd & bl) | (bl & bu);
+        let dark = (du & dr) | (dr & dd) | (dd & dl) | (dl & du);
+        flags[i] = u8::from(bright | dark);
+    }
+}
+
+/// The full test at column `x` of the middle row of `rows`: `Some(score)` for a corner.
+fn corner_score(rows: &[&[u8]; 7], x: usize, t: u8, n: usize) -> Option<u8> {
+    let v = i16::from(rows[3][x]);
+    let mut d = [0i16; 16];
+    let (mut bright, mut dark) = (0u32, 0u32);
+    let ti = i16::from(t);
+    for (k, &(dx, dy)) in CIRCLE.iter().enumerate() {
+        let p = i16::from(rows[(3 + dy) as usize][(x as isize + dx) as usize]);
+        d[k] = v - p;
+        bright |= u32::from(p - v > ti) << k;
+        dark |= u32::from(p - v < -ti) << k;
+    }
+    if !has_arc(bright, n) && !has_arc(dark, n) {
+        return None;
+    }
+    let mut best = ti;
+    for s in 0..16 {
+        let (mut lo, mut hi) = (i16::MAX, i16::MIN);
+        for k in s..s + n {
+            let dk = d[k & 15];
+            lo = lo.min(dk);
+            hi = hi.max(dk);
+        }
+        best = best.max(lo).max(-hi);
+    }
+    // best ≤ 255, so best − 1 fits a u8.
+    Some((best - 1).clamp(0, 255) as u8)
+}
+
+/// True when the 16-bit cyclic mask has `n` contiguous set bits.
+fn has_arc(mask: u32, n: usize) -> bool {
+    if mask == 0 {
+        return false;
+    }
+    let mut m = mask | (mask << 16);
+    // After the loop, bit i is set when bits i … i+len−1 all were.
+    let mut len = 1;
+    while len < n {
+        let step = (n - len).min(len);
+        m &= m >> step;
+        len += step;
+    }
+    m & 0xffff != 0
+}
+
+/// The naive FAST: every pixel, every arc, straight from the definition. For tests.
+#[cfg(test)]
+pub(crate) fn fast_naive(image: ImageView<'_, u8>, params: &FastParams) -> Vec<Keypoint> {
+    let (w, h) = (image.width(), image.height());
+    if w < 7 || h < 7 {
+        return Vec::new();
+    }
+    let t = params.threshold;
+    let n = params.arc_length;
+    let mut score = vec![-1i32; w * h];
+    for y in 3..h - 3 {
+        for x in 3..w - 3 {
+            let v = i32::from(image.get(x, y).unwrap());
+            let d: Vec<i32> = CIRCLE
+                .iter()
+                .map(|&(dx, dy)| {
+                    v - i32::from(image.get((x as isize + dx) as usize, (y as isize + dy) as usize).unwrap())
+                })
+                .collect();
+            let mut corner = false;
+            let mut best = t;
+            for s in 0..16 {
+                let arc: Vec<i32> = (s..s + n).map(|k| d[k % 16]).collect();
+                let lo = *arc.iter().min().unwrap();
+                let hi = *arc.iter().max().unwrap();
+                corner |= lo > t || -hi > t;
+                best = best.max(lo).max(-hi);
+            }
+            if corner {
+                score[y * w + x] = best - 1;
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for y in 3..h - 3 {
+        for x in 3..w - 3 {
+            let s = score[y * w + x];
+            if s < 0 {
+                continue;
+            }
+            let mut keep = true;
+            if params.nonmax_suppression {
+                for (dx, dy) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
+                    let o = score[((y as isize + dy) as usize) * w + (x as isize + dx) as usize];
+                    keep &= s > o;
+                }
+            }
+            if keep {
+                out.push(Keypoint::new(x as f32, y as f32, s as f32, 7.0));
+            }
+        }
+    }
+    sort_strongest_first(&mut out);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vision::GrayImage;
+    use rand::{Rng, SeedableRng};
+
+    fn noise(w: usize, h: usize, seed: u64) -> GrayImage {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        // Blocky noise gives plenty of corners of every score.
+        let cells: Vec<u8> = (0..(w / 3 + 1) * (h / 3 + 1)).map(|_| rng.random()).collect();
+        GrayImage::from_fn(w, h, |x, y| cells[(y / 3) * (w / 3 + 1) + x / 3])
+    }
+
+    #[test]
+    fn has_arc_finds_wrapping_runs_of_exactly_n() {
+        let nine_wrapping = 0b1111_0000_0001_1111u32;
+        assert!(has_arc(nine_wrapping, 9));
+        assert!(!has_arc(nine_wrapping, 10));
+        assert!(has_arc(0xffff, 12));
+        assert!(!has_arc(0b0101_0101_0101_0101, 2));
+        assert!(has_arc(0b0000_0001_1111_1111, 9));
+        assert!(!has_arc(0b0000_0000_1111_1111, 9));
+    }
+
+    #[test]
+    fn fast_matches_the_naive_definition_on_noise() {
+        for seed in 0..3 {
+            let img = noise(61, 47, seed);
+            for &(n, nms, t) in &[(9, true, 20), (9, false, 20), (12, true, 10), (10, true, 0)] {
+                let p = FastParams { threshold: t, arc_length: n, nonmax_suppression: nms };
+                let got = fast(img.view(), &p).unwrap();
+                let want = fast_naive(img.view(), &p);
+                assert!(!want.is_empty(), "seed {seed}: the test image must have corners");
+                assert_eq!(got, want, "seed {seed} n {n} nms {nms} t {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_bright_square_has_four_corners_scored_by_their_contrast() {
+        // Plain square corners tie with their inner neighbours (and strict suppression drops
+        // ties, as OpenCV's does), so the corner pixels are brighter.
+        let img = GrayImage::from_fn(40, 40, |x, y| match (x, y) {
+            (10 | 29, 10 | 29) => 250,
+            (10..=29, 10..=29) => 200,
+            _ => 20,
+        });
+        let kps = fast(img.view(), &FastParams::default()).unwrap();
+        assert_eq!(kps.len(), 4, "{kps:?}");
+        // A corner pixel sees 11 contiguous circle pixels 230 darker: score 230 − 1.
+        assert!(kps.iter().all(|k| k.score == 229.0), "{kps:?}");
+        let mut xy: Vec<(f32, f32)> = kps.iter().map(|k| (k.x, k.y)).collect();
+        xy.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(xy, vec![(10.0, 10.0), (10.0, 29.0), (29.0, 10.0), (29.0, 29.0)]);
+    }
+
+    #[test]
+    fn fast12_is_stricter_than_fast9() {
+        let img = noise(80, 60, 7);
+        let p9 = FastParams { nonmax_suppression: false, ..FastParams::default() };
+        let n9 = fast(img.view(), &p9).unwrap().len();
+        let n12 = fast(img.view(), &FastParams { arc_length: 12, ..p9 }).unwrap().len();
+        assert!(n12 < n9, "{n12} ≥ {n9}");
+    }
+
+    #[test]
+    fn out_of_range_parameters_are_errors() {
+        let img = noise(20, 20, 1);
+        for p in [
+            FastParams { threshold: -1, ..FastParams::default() },
+            FastParams { threshold: 256, ..FastParams::default() },
+            FastParams { arc_length: 8, ..FastParams::default() },
+            FastParams { arc_length: 13, ..FastParams::default() },
+        ] {
+            assert!(fast(img.view(), &p).is_err(), "{p:?}");
+        }
+    }
+}
