@@ -14,7 +14,7 @@
 //! small ring buffer of `block` rows, so everything stays in cache; the inner loops run over
 //! plain `f32` slices and auto-vectorize.
 
-use super::keypoint::reflect101;
+use super::filter::reflect_101 as reflect101;
 use super::{Image, ImageView};
 use crate::error::{Error, Result};
 

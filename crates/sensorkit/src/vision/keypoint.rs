@@ -35,36 +35,9 @@ pub fn sort_strongest_first(keypoints: &mut [Keypoint]) {
     keypoints.sort_by(|a, b| b.score.total_cmp(&a.score));
 }
 
-/// OpenCV's `BORDER_REFLECT_101` index: `-1 → 1`, `len → len − 2`; `len == 1` maps to 0.
-///
-/// # Panics
-/// If `len == 0`.
-pub(crate) fn reflect101(mut p: isize, len: usize) -> usize {
-    assert!(len > 0, "reflect101 of an empty axis");
-    let n = len as isize;
-    if n == 1 {
-        return 0;
-    }
-    while p < 0 || p >= n {
-        p = if p < 0 { -p } else { 2 * n - 2 - p };
-    }
-    p as usize
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn reflect101_mirrors_without_repeating_the_edge() {
-        assert_eq!(reflect101(-1, 5), 1);
-        assert_eq!(reflect101(-2, 5), 2);
-        assert_eq!(reflect101(5, 5), 3);
-        assert_eq!(reflect101(6, 5), 2);
-        assert_eq!(reflect101(-3, 2), 1);
-        assert_eq!(reflect101(7, 1), 0);
-        assert_eq!(reflect101(3, 5), 3);
-    }
 
     #[test]
     fn sorting_puts_the_strongest_first_and_keeps_ties_in_order() {

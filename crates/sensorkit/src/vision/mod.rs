@@ -23,3 +23,11 @@ mod subpix;
 pub use corners::{corner_response, CornerMeasure, CornerResponseParams};
 pub use gftt::{good_features_to_track, GoodFeaturesParams};
 pub use subpix::{refine_corners, SubPixParams};
+mod matching;
+mod orb;
+mod sift;
+mod sift_descriptor;
+
+pub use matching::{hamming, match_binary_descriptors, match_float_descriptors, DescriptorMatch};
+pub use orb::{orb, OrbFeatures, OrbParams};
+pub use sift::{sift, SiftFeatures, SiftParams};

@@ -1,0 +1,469 @@
+//! SIFT (Lowe 2004) as OpenCV's `SIFT_create()` computes it: a DoG scale space, sub-pixel
+//! extremum localization, orientation histograms and 128-D descriptors.
+//!
+//! Scale space: the image is doubled (bilinear), blurred to σ₀ = 1.6 (assuming the input has
+//! σ = 0.5), and each octave holds `layers + 3` Gaussian images `σ₀ · 2^(i/layers)`, each blurred
+//! incrementally from the previous with `σ = σ₀ √(k^(2i) − k^(2i−2))`; the next octave starts from
+//! image `layers` subsampled by two. Differences of neighbouring Gaussians form the DoG stack.
+//!
+//! Keypoints: DoG samples above `⌊0.5 · contrast / layers · 255⌋` that are the maximum (or
+//! minimum) of their 26 neighbours are refined by up to five Newton steps on the quadratic
+//! `D(x) ≈ D + ∇Dᵀx + ½ xᵀ H x`, then kept when `|D(x̂)| · layers ≥ contrast` and the principal
+//! curvature ratio passes `tr² / det < (r + 1)² / r` with `r = edge_threshold`.
+//!
+//! Orientation: a 36-bin histogram of gradient directions in a Gaussian window of
+//! σ = 1.5 · scale (radius 3σ), smoothed by `[1 4 6 4 1]/16`; every peak ≥ 80 % of the maximum
+//! gives a keypoint, its angle interpolated by a parabola. Descriptors: see `sift_descriptor`.
+//!
+//! Positions, sizes, angles (degrees, OpenCV's `360 − θ` convention) and octaves follow OpenCV's
+//! `KeyPoint`, so that keypoints compare directly; `score` is `|D(x̂)|` (OpenCV's `response`).
+
+use super::filter::{gaussian_blur_f32, GaussianParams};
+use super::keypoint::Keypoint;
+use super::sift_descriptor::sift_descriptor;
+use super::{Image, ImageView};
+use crate::error::{Error, Result};
+
+/// Parameters of [`sift`], with OpenCV's defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SiftParams {
+    /// Keep the `n` strongest keypoints; 0 keeps all (default 0).
+    pub max_features: usize,
+    /// Layers per octave (default 3).
+    pub octave_layers: usize,
+    /// Contrast threshold on `|D|` for intensities in [0, 1] (default 0.04).
+    pub contrast_threshold: f64,
+    /// Principal curvature ratio bound `r` (default 10).
+    pub edge_threshold: f64,
+    /// Blur of the first octave's base image (default 1.6).
+    pub sigma: f64,
+}
+
+impl Default for SiftParams {
+    fn default() -> Self {
+        Self { max_features: 0, octave_layers: 3, contrast_threshold: 0.04, edge_threshold: 10.0, sigma: 1.6 }
+    }
+}
+
+/// SIFT keypoints with their descriptors, one 128-value descriptor (values 0…255) per keypoint.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SiftFeatures {
+    /// Keypoints, strongest first.
+    pub keypoints: Vec<Keypoint>,
+    /// `descriptors[i]` describes `keypoints[i]`.
+    pub descriptors: Vec<[f32; 128]>,
+}
+
+const IMG_BORDER: usize = 5;
+const MAX_INTERP_STEPS: usize = 5;
+const ORI_HIST_BINS: usize = 36;
+const ORI_SIG_FCTR: f32 = 1.5;
+const ORI_RADIUS: f32 = 3.0 * ORI_SIG_FCTR;
+const ORI_PEAK_RATIO: f32 = 0.8;
+const INIT_SIGMA: f64 = 0.5;
+/// The first octave is the doubled image.
+const FIRST_OCTAVE: i32 = -1;
+
+/// SIFT keypoints and descriptors of an 8-bit image.
+///
+/// # Errors
+/// `InvalidInput` for zero layers, a non-positive σ, or a negative / non-finite threshold.
+pub fn sift(image: ImageView<'_, u8>, params: &SiftParams) -> Result<SiftFeatures> {
+    check_params(params)?;
+    let (w, h) = (image.width(), image.height());
+    if w < 2 * IMG_BORDER || h < 2 * IMG_BORDER {
+        return Ok(SiftFeatures::default());
+    }
+    let layers = params.octave_layers;
+    let base = base_image(image, params.sigma)?;
+    // OpenCV: round(log2(min side of the doubled image) − 2) − first octave.
+    let min_side = (2 * w.min(h)) as f64;
+    let octaves = (((min_side.log2() - 2.0).round() as i32) - FIRST_OCTAVE).max(1) as usize;
+    let gauss = gaussian_pyramid(base, octaves, layers, params.sigma)?;
+    let dog = dog_pyramid(&gauss, octaves, layers);
+    let mut found = find_extrema(&gauss, &dog, octaves, params);
+    // Strongest first; OpenCV's retainBest keeps the n best.
+    found.sort_by(|a, b| b.0.score.total_cmp(&a.0.score));
+    if params.max_features > 0 && found.len() > params.max_features {
+        found.truncate(params.max_features);
+    }
+    let mut out = SiftFeatures::default();
+    for (kp, gauss_index, xy, scale) in found {
+        let g = &gauss[gauss_index];
+        let angle = {
+            let a = 360.0 - kp.angle;
+            if (a - 360.0).abs() < f32::EPSILON {
+                0.0
+            } else {
+                a
+            }
+        };
+        out.descriptors.push(sift_descriptor(g, xy, angle, scale * 0.5));
+        out.keypoints.push(kp);
+    }
+    Ok(out)
+}
+
+fn check_params(p: &SiftParams) -> Result<()> {
+    if p.octave_layers == 0 || p.octave_layers > 20 {
+        return Err(Error::invalid(format!("SIFT octave layers {} must be 1…20", p.octave_layers)));
+    }
+    if !(p.sigma > 0.0 && p.sigma.is_finite()) {
+        return Err(Error::invalid(format!("SIFT sigma {} must be > 0", p.sigma)));
+    }
+    if !(p.contrast_threshold >= 0.0 && p.contrast_threshold.is_finite()) {
+        return Err(Error::invalid(format!("SIFT contrast threshold {} must be ≥ 0", p.contrast_threshold)));
+    }
+    if !(p.edge_threshold > 0.0 && p.edge_threshold.is_finite()) {
+        return Err(Error::invalid(format!("SIFT edge threshold {} must be > 0", p.edge_threshold)));
+    }
+    Ok(())
+}
+
+/// The doubled image (bilinear, pixel centres aligned), blurred from σ = 2 · 0.5 to σ₀.
+fn base_image(image: ImageView<'_, u8>, sigma: f64) -> Result<Image<f32>> {
+    let (w, h) = (image.width(), image.height());
+    // Each output pixel 2i or 2i + 1 sits at i ∓ 0.25 in the source: weights 3/4 and 1/4.
+    let mut rows_up = vec![0f32; 2 * w * h];
+    for y in 0..h {
+        let src = image.row(y);
+        let dst = &mut rows_up[y * 2 * w..(y + 1) * 2 * w];
+        for x in 0..w {
+            let c = f32::from(src[x]);
+            let l = f32::from(src[x.saturating_sub(1)]);
+            let r = f32::from(src[(x + 1).min(w - 1)]);
+            dst[2 * x] = 0.75 * c + 0.25 * l;
+            dst[2 * x + 1] = 0.75 * c + 0.25 * r;
+        }
+    }
+    let w2 = 2 * w;
+    let mut up = vec![0f32; w2 * 2 * h];
+    for y in 0..h {
+        let c = &rows_up[y * w2..(y + 1) * w2];
+        let above = &rows_up[y.saturating_sub(1) * w2..(y.saturating_sub(1) + 1) * w2];
+        let below = &rows_up[(y + 1).min(h - 1) * w2..((y + 1).min(h - 1) + 1) * w2];
+        let (top, bottom) = up[2 * y * w2..(2 * y + 2) * w2].split_at_mut(w2);
+        for x in 0..w2 {
+            top[x] = 0.75 * c[x] + 0.25 * above[x];
+            bottom[x] = 0.75 * c[x] + 0.25 * below[x];
+        }
+    }
+    let up = Image::from_vec(w2, 2 * h, up)?;
+    let diff = (sigma * sigma - 4.0 * INIT_SIGMA * INIT_SIGMA).max(0.01).sqrt();
+    gaussian_blur_f32(up.view(), &GaussianParams { sigma: diff, ksize: 0 })
+}
+
+/// `octaves × (layers + 3)` Gaussian images, octave-major.
+fn gaussian_pyramid(base: Image<f32>, octaves: usize, layers: usize, sigma: f64) -> Result<Vec<Image<f32>>> {
+    let per = layers + 3;
+    let k = 2f64.powf(1.0 / layers as f64);
+    let mut sig = vec![sigma; per];
+    for (i, s) in sig.iter_mut().enumerate().skip(1) {
+        let prev = k.powi(i as i32 - 1) * sigma;
+        let total = prev * k;
+        *s = (total * total - prev * prev).sqrt();
+    }
+    let mut pyr: Vec<Image<f32>> = Vec::with_capacity(octaves * per);
+    for o in 0..octaves {
+        for (i, &s) in sig.iter().enumerate() {
+            let img = if o == 0 && i == 0 {
+                base.clone()
+            } else if i == 0 {
+                let src = &pyr[(o - 1) * per + layers];
+                let (w, h) = (src.width() / 2, src.height() / 2);
+                Image::from_fn(w, h, |x, y| src.as_slice()[2 * y * src.width() + 2 * x])
+            } else {
+                gaussian_blur_f32(pyr[o * per + i - 1].view(), &GaussianParams { sigma: s, ksize: 0 })?
+            };
+            pyr.push(img);
+        }
+    }
+    Ok(pyr)
+}
+
+fn dog_pyramid(gauss: &[Image<f32>], octaves: usize, layers: usize) -> Vec<Image<f32>> {
+    let per = layers + 3;
+    let mut dog = Vec::with_capacity(octaves * (layers + 2));
+    for o in 0..octaves {
+        for i in 0..layers + 2 {
+            let (a, b) = (&gauss[o * per + i], &gauss[o * per + i + 1]);
+            let data: Vec<f32> = b.as_slice().iter().zip(a.as_slice()).map(|(&q, &p)| q - p).collect();
+            dog.push(Image::from_fn(a.width(), a.height(), |x, y| data[y * a.width() + x]));
+        }
+    }
+    dog
+}
+
+/// A keypoint in original-image terms, the index of its Gaussian image, its position in that
+/// octave and its scale there.
+type Found = (Keypoint, usize, [f32; 2], f32);
+
+fn find_extrema(gauss: &[Image<f32>], dog: &[Image<f32>], octaves: usize, p: &SiftParams) -> Vec<Found> {
+    let layers = p.octave_layers;
+    let threshold = (0.5 * p.contrast_threshold / layers as f64 * 255.0).floor() as f32;
+    let mut out = Vec::new();
+    for o in 0..octaves {
+        for layer in 1..=layers {
+            let idx = o * (layers + 2) + layer;
+            let (prev, cur, next) = (&dog[idx - 1], &dog[idx], &dog[idx + 1]);
+            let (w, h) = (cur.width(), cur.height());
+            if w <= 2 * IMG_BORDER || h <= 2 * IMG_BORDER {
+                continue;
+            }
+            let (pd, cd, nd) = (prev.as_slice(), cur.as_slice(), next.as_slice());
+            for r in IMG_BORDER..h - IMG_BORDER {
+                for c in IMG_BORDER..w - IMG_BORDER {
+                    let i = r * w + c;
+                    let v = cd[i];
+                    if !(v.abs() > threshold) {
+                        continue;
+                    }
+                    if !is_extremum(pd, cd, nd, i, w, v) {
+                        continue;
+                    }
+                    let Some(loc) = localize(dog, o, layer, r, c, p) else { continue };
+                    orientations(gauss, o, loc, p, &mut out);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn is_extremum(pd: &[f32], cd: &[f32], nd: &[f32], i: usize, w: usize, v: f32) -> bool {
+    let offsets = [i - w - 1, i - w, i - w + 1, i - 1, i, i + 1, i + w - 1, i + w, i + w + 1];
+    if v > 0.0 {
+        offsets.iter().all(|&j| v >= pd[j] && v >= nd[j] && v >= cd[j])
+    } else {
+        offsets.iter().all(|&j| v <= pd[j] && v <= nd[j] && v <= cd[j])
+    }
+}
+
+/// A localized extremum: position in its octave, layer, layer offset and contrast.
+struct Located {
+    r: usize,
+    c: usize,
+    layer: usize,
+    xc: f32,
+    xr: f32,
+    xi: f32,
+    contrast: f32,
+}
+
+fn localize(
+    dog: &[Image<f32>],
+    o: usize,
+    mut layer: usize,
+    mut r: usize,
+    mut c: usize,
+    p: &SiftParams,
+) -> Option<Located> {
+    let layers = p.octave_layers;
+    let img_scale = 1.0 / 255.0f32;
+    let (ds, d2s, dxs) = (img_scale * 0.5, img_scale, img_scale * 0.25);
+    let at = |l: usize, r: usize, c: usize| {
+        let d = &dog[o * (layers + 2) + l];
+        d.as_slice()[r * d.width() + c]
+    };
+    let (w, h) = (dog[o * (layers + 2)].width(), dog[o * (layers + 2)].height());
+    let (mut xi, mut xr, mut xc) = (0.0f32, 0.0f32, 0.0f32);
+    let mut converged = false;
+    let mut grad = [0.0f32; 3];
+    for _ in 0..MAX_INTERP_STEPS {
+        let v2 = at(layer, r, c) * 2.0;
+        grad = [
+            (at(layer, r, c + 1) - at(layer, r, c - 1)) * ds,
+            (at(layer, r + 1, c) - at(layer, r - 1, c)) * ds,
+            (at(layer + 1, r, c) - at(layer - 1, r, c)) * ds,
+        ];
+        let dxx = (at(layer, r, c + 1) + at(layer, r, c - 1) - v2) * d2s;
+        let dyy = (at(layer, r + 1, c) + at(layer, r - 1, c) - v2) * d2s;
+        let dss = (at(layer + 1, r, c) + at(layer - 1, r, c) - v2) * d2s;
+        let dxy = (at(layer, r + 1, c + 1) - at(layer, r + 1, c - 1) - at(layer, r - 1, c + 1)
+            + at(layer, r - 1, c - 1))
+            * dxs;
+        let dxs_ = (at(layer + 1, r, c + 1) - at(layer + 1, r, c - 1) - at(layer - 1, r, c + 1)
+            + at(layer - 1, r, c - 1))
+            * dxs;
+        let dys = (at(layer + 1, r + 1, c) - at(layer + 1, r - 1, c) - at(layer - 1, r + 1, c)
+            + at(layer - 1, r - 1, c))
+            * dxs;
+        let hm = nalgebra::Matrix3::new(dxx, dxy, dxs_, dxy, dyy, dys, dxs_, dys, dss);
+        let x = hm.lu().solve(&nalgebra::Vector3::new(grad[0], grad[1], grad[2]))?;
+        (xc, xr, xi) = (-x[0], -x[1], -x[2]);
+        if xi.abs() < 0.5 && xr.abs() < 0.5 && xc.abs() < 0.5 {
+            converged = true;
+            break;
+        }
+        let big = (i32::MAX / 3) as f32;
+        if !(xi.abs() <= big && xr.abs() <= big && xc.abs() <= big) {
+            return None;
+        }
+        let nc = c as i64 + xc.round() as i64;
+        let nr = r as i64 + xr.round() as i64;
+        let nl = layer as i64 + xi.round() as i64;
+        let b = IMG_BORDER as i64;
+        if nl < 1 || nl > layers as i64 || nc < b || nc >= w as i64 - b || nr < b || nr >= h as i64 - b {
+            return None;
+        }
+        (c, r, layer) = (nc as usize, nr as usize, nl as usize);
+    }
+    if !converged {
+        return None;
+    }
+    let t = grad[0] * xc + grad[1] * xr + grad[2] * xi;
+    let contrast = at(layer, r, c) * img_scale + t * 0.5;
+    if f64::from(contrast.abs()) * (layers as f64) < p.contrast_threshold {
+        return None;
+    }
+    let v2 = at(layer, r, c) * 2.0;
+    let dxx = (at(layer, r, c + 1) + at(layer, r, c - 1) - v2) * d2s;
+    let dyy = (at(layer, r + 1, c) + at(layer, r - 1, c) - v2) * d2s;
+    let dxy =
+        (at(layer, r + 1, c + 1) - at(layer, r + 1, c - 1) - at(layer, r - 1, c + 1) + at(layer, r - 1, c - 1)) * dxs;
+    let (tr, det) = (f64::from(dxx + dyy), f64::from(dxx * dyy - dxy * dxy));
+    let e = p.edge_threshold;
+    if det <= 0.0 || tr * tr * e >= (e + 1.0) * (e + 1.0) * det {
+        return None;
+    }
+    Some(Located { r, c, layer, xc, xr, xi, contrast })
+}
+
+/// Pushes one keypoint per dominant orientation of a localized extremum.
+fn orientations(gauss: &[Image<f32>], o: usize, loc: Located, p: &SiftParams, out: &mut Vec<Found>) {
+    let layers = p.octave_layers;
+    let octave_scale = 2f32.powi(o as i32 + FIRST_OCTAVE);
+    // Size in octave-0 (doubled image) pixels, as OpenCV keeps it before halving.
+    let scale_in_octave = (p.sigma as f32) * 2f32.powf((loc.layer as f32 + loc.xi) / layers as f32);
+    let gauss_index = o * (layers + 3) + loc.layer;
+    let g = &gauss[gauss_index];
+    let hist = orientation_histogram(
+        g,
+        loc.r,
+        loc.c,
+        (ORI_RADIUS * scale_in_octave).round() as i64,
+        ORI_SIG_FCTR * scale_in_octave,
+    );
+    let max = hist.iter().copied().fold(0.0f32, f32::max);
+    let thr = max * ORI_PEAK_RATIO;
+    let n = ORI_HIST_BINS;
+    let x = (loc.c as f32 + loc.xc) * octave_scale;
+    let y = (loc.r as f32 + loc.xr) * octave_scale;
+    let size = scale_in_octave * octave_scale * 2.0;
+    for j in 0..n {
+        let l = if j > 0 { j - 1 } else { n - 1 };
+        let r2 = if j < n - 1 { j + 1 } else { 0 };
+        if hist[j] > hist[l] && hist[j] > hist[r2] && hist[j] >= thr {
+            let mut bin = j as f32 + 0.5 * (hist[l] - hist[r2]) / (hist[l] - 2.0 * hist[j] + hist[r2]);
+            if bin < 0.0 {
+                bin += n as f32;
+            } else if bin >= n as f32 {
+                bin -= n as f32;
+            }
+            let mut angle = 360.0 - (360.0 / n as f32) * bin;
+            if (angle - 360.0).abs() < f32::EPSILON {
+                angle = 0.0;
+            }
+            let kp = Keypoint { x, y, score: loc.contrast.abs(), size, angle, octave: o as i32 + FIRST_OCTAVE };
+            let xy = [loc.c as f32 + loc.xc, loc.r as f32 + loc.xr];
+            out.push((kp, gauss_index, xy, scale_in_octave * 2.0));
+        }
+    }
+}
+
+/// The smoothed 36-bin histogram of gradient orientations around (r, c).
+fn orientation_histogram(g: &Image<f32>, r: usize, c: usize, radius: i64, sigma: f32) -> [f32; ORI_HIST_BINS] {
+    let (w, h) = (g.width() as i64, g.height() as i64);
+    let d = g.as_slice();
+    let n = ORI_HIST_BINS;
+    let expf = -1.0 / (2.0 * sigma * sigma);
+    let mut raw = [0.0f32; ORI_HIST_BINS];
+    for i in -radius..=radius {
+        let y = r as i64 + i;
+        if y <= 0 || y >= h - 1 {
+            continue;
+        }
+        for j in -radius..=radius {
+            let x = c as i64 + j;
+            if x <= 0 || x >= w - 1 {
+                continue;
+            }
+            let k = (y * w + x) as usize;
+            let dx = d[k + 1] - d[k - 1];
+            let dy = d[k - w as usize] - d[k + w as usize];
+            let wt = (((i * i + j * j) as f32) * expf).exp();
+            let mut ori = dy.atan2(dx).to_degrees();
+            if ori < 0.0 {
+                ori += 360.0;
+            }
+            let mag = (dx * dx + dy * dy).sqrt();
+            let mut bin = ((n as f32 / 360.0) * ori).round() as i64;
+            if bin >= n as i64 {
+                bin -= n as i64;
+            }
+            if bin < 0 {
+                bin += n as i64;
+            }
+            raw[bin as usize] += wt * mag;
+        }
+    }
+    let mut hist = [0.0f32; ORI_HIST_BINS];
+    for i in 0..n {
+        let t = |k: isize| raw[((i as isize + k).rem_euclid(n as isize)) as usize];
+        hist[i] = (t(-2) + t(2)) * (1.0 / 16.0) + (t(-1) + t(1)) * (4.0 / 16.0) + t(0) * (6.0 / 16.0);
+    }
+    hist
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vision::GrayImage;
+
+    fn blob_image(cx: f64, cy: f64, sigma: f64) -> GrayImage {
+        GrayImage::from_fn(96, 96, |x, y| {
+            let d2 = (x as f64 - cx).powi(2) + (y as f64 - cy).powi(2);
+            (40.0 + 180.0 * (-d2 / (2.0 * sigma * sigma)).exp()).round() as u8
+        })
+    }
+
+    #[test]
+    fn a_gaussian_blob_is_found_at_its_centre_with_a_size_that_follows_its_sigma() {
+        for &(cx, cy, s) in &[(47.3, 50.6, 4.0), (40.0, 44.0, 6.0)] {
+            let f = sift(blob_image(cx, cy, s).view(), &SiftParams::default()).unwrap();
+            let best =
+                f.keypoints.iter().find(|k| ((k.x as f64 - cx).powi(2) + (k.y as f64 - cy).powi(2)).sqrt() < 1.0);
+            let best = best.unwrap_or_else(|| panic!("no keypoint at ({cx}, {cy}): {:?}", f.keypoints));
+            // The scale-normalized Laplacian of a Gaussian blob of σ peaks at scale σ (the DoG
+            // approximates it), and a keypoint's size is twice its scale. The discrete scale
+            // samples and the sub-layer fit leave some 10 %; 30 % catches a wrong octave.
+            let expected = 2.0 * s;
+            assert!((f64::from(best.size) / expected - 1.0).abs() < 0.3, "size {} vs {expected}", best.size);
+            assert_eq!(f.descriptors.len(), f.keypoints.len());
+        }
+    }
+
+    #[test]
+    fn descriptors_are_normalized_to_opencvs_scale() {
+        let img = blob_image(47.3, 50.6, 4.0);
+        let f = sift(img.view(), &SiftParams::default()).unwrap();
+        for d in &f.descriptors {
+            let n: f32 = d.iter().map(|v| v * v).sum::<f32>().sqrt();
+            // 512 × unit length, each value clamped at 0.2 then rounded to an integer.
+            assert!((n - 512.0).abs() < 20.0, "{n}");
+            assert!(d.iter().all(|&v| (0.0..=255.0).contains(&v) && v.fract() == 0.0));
+        }
+    }
+
+    #[test]
+    fn bad_sift_parameters_are_errors() {
+        let img = GrayImage::filled(30, 30, 1);
+        for p in [
+            SiftParams { octave_layers: 0, ..Default::default() },
+            SiftParams { sigma: 0.0, ..Default::default() },
+            SiftParams { contrast_threshold: -0.1, ..Default::default() },
+        ] {
+            assert!(sift(img.view(), &p).is_err(), "{p:?}");
+        }
+    }
+}

@@ -1,0 +1,109 @@
+//! The SIFT descriptor: a 4×4 grid of 8-bin orientation histograms, OpenCV's `calcSIFTDescriptor`.
+//!
+//! Around the keypoint, in a window rotated to its orientation, each gradient votes with
+//! magnitude × Gaussian weight (σ = half the grid width) into the 2 × 2 × 2 nearest (row,
+//! column, orientation) bins, trilinearly. A grid cell is `3 σ_kp` pixels wide. The 128 values
+//! are normalized, clamped at 0.2 of the norm (to damp large gradients from lighting), and
+//! scaled to 512 / ‖v‖ and rounded to 0…255, as OpenCV stores them.
+
+use super::Image;
+
+const D: usize = 4;
+const N: usize = 8;
+const SCL_FCTR: f32 = 3.0;
+const MAG_THR: f32 = 0.2;
+const INT_FCTR: f32 = 512.0;
+
+/// The descriptor of a keypoint at `xy` (pixels of `g`) with orientation `angle_deg` and scale `scale`.
+pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scale: f32) -> [f32; 128] {
+    let (w, h) = (g.width() as i64, g.height() as i64);
+    let data = g.as_slice();
+    let (px, py) = (xy[0].round() as i64, xy[1].round() as i64);
+    let (sin_t, cos_t) = angle_deg.to_radians().sin_cos();
+    let bins_per_rad = N as f32 / 360.0;
+    let exp_scale = -1.0 / (D as f32 * D as f32 * 0.5);
+    let hist_width = SCL_FCTR * scale;
+    let radius = ((hist_width * std::f32::consts::SQRT_2 * (D as f32 + 1.0) * 0.5).round() as i64)
+        .min(((w * w + h * h) as f64).sqrt() as i64);
+    let (cos_t, sin_t) = (cos_t / hist_width, sin_t / hist_width);
+    let mut hist = [0.0f32; (D + 2) * (D + 2) * (N + 2)];
+    for i in -radius..=radius {
+        for j in -radius..=radius {
+            let (jf, if_) = (j as f32, i as f32);
+            let c_rot = jf * cos_t - if_ * sin_t;
+            let r_rot = jf * sin_t + if_ * cos_t;
+            let rbin = r_rot + D as f32 / 2.0 - 0.5;
+            let cbin = c_rot + D as f32 / 2.0 - 0.5;
+            let (r, c) = (py + i, px + j);
+            if !(rbin > -1.0
+                && rbin < D as f32
+                && cbin > -1.0
+                && cbin < D as f32
+                && r > 0
+                && r < h - 1
+                && c > 0
+                && c < w - 1)
+            {
+                continue;
+            }
+            let k = (r * w + c) as usize;
+            let dx = data[k + 1] - data[k - 1];
+            let dy = data[k - w as usize] - data[k + w as usize];
+            let mut ori = dy.atan2(dx).to_degrees();
+            if ori < 0.0 {
+                ori += 360.0;
+            }
+            let mag = (dx * dx + dy * dy).sqrt() * ((c_rot * c_rot + r_rot * r_rot) * exp_scale).exp();
+            let obin = (ori - angle_deg) * bins_per_rad;
+            let (r0, c0, o0) = (rbin.floor(), cbin.floor(), obin.floor());
+            let (fr, fc, fo) = (rbin - r0, cbin - c0, obin - o0);
+            let mut o0 = o0 as i64;
+            if o0 < 0 {
+                o0 += N as i64;
+            }
+            if o0 >= N as i64 {
+                o0 -= N as i64;
+            }
+            let (r0, c0, o0) = ((r0 as i64 + 1) as usize, (c0 as i64 + 1) as usize, o0 as usize);
+            let v_r1 = mag * fr;
+            let v_r0 = mag - v_r1;
+            let v_rc11 = v_r1 * fc;
+            let v_rc10 = v_r1 - v_rc11;
+            let v_rc01 = v_r0 * fc;
+            let v_rc00 = v_r0 - v_rc01;
+            let idx = (r0 * (D + 2) + c0) * (N + 2) + o0;
+            for (base, v) in [
+                (idx, v_rc00),
+                (idx + N + 2, v_rc01),
+                (idx + (D + 2) * (N + 2), v_rc10),
+                (idx + (D + 3) * (N + 2), v_rc11),
+            ] {
+                let v1 = v * fo;
+                hist[base] += v - v1;
+                hist[base + 1] += v1;
+            }
+        }
+    }
+    let mut out = [0.0f32; 128];
+    for i in 0..D {
+        for j in 0..D {
+            let idx = ((i + 1) * (D + 2) + j + 1) * (N + 2);
+            hist[idx] += hist[idx + N];
+            hist[idx + 1] += hist[idx + N + 1];
+            for k in 0..N {
+                out[(i * D + j) * N + k] = hist[idx + k];
+            }
+        }
+    }
+    let norm = out.iter().map(|v| v * v).sum::<f32>().sqrt();
+    let thr = norm * MAG_THR;
+    for v in out.iter_mut() {
+        *v = v.min(thr);
+    }
+    let norm = out.iter().map(|v| v * v).sum::<f32>().sqrt();
+    let f = INT_FCTR / norm.max(f32::EPSILON);
+    for v in out.iter_mut() {
+        *v = (*v * f).round().clamp(0.0, 255.0);
+    }
+    out
+}
