@@ -35,6 +35,10 @@ enum Command {
     Eval(commands::eval::EvalArgs),
     /// RANSAC planes from a PCD, PLY, KITTI .bin cloud or a 16-bit depth PNG.
     Planes(commands::planes::PlanesArgs),
+    /// Corners and keypoints of an image: Harris, Shi-Tomasi, FAST, ORB, SIFT.
+    Features(commands::features::FeaturesArgs),
+    /// Descriptor matches between two images (SIFT or ORB) with the ratio test.
+    Match(commands::matching::MatchArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -50,6 +54,8 @@ fn main() -> ExitCode {
         Command::Localize(args) => commands::localize::run(args),
         Command::Eval(args) => commands::eval::run(args),
         Command::Planes(args) => commands::planes::run(args),
+        Command::Features(args) => commands::features::run(args),
+        Command::Match(args) => commands::matching::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -3,8 +3,8 @@
 
 use proptest::prelude::*;
 use sensorkit::vision::{
-    corner_response, fast, good_features_to_track, refine_corners, CornerMeasure, CornerResponseParams, FastParams,
-    GoodFeaturesParams, GrayImage, Keypoint, SubPixParams,
+    corner_response, fast, good_features_to_track, orb, refine_corners, sift, CornerMeasure, CornerResponseParams,
+    FastParams, GoodFeaturesParams, GrayImage, Keypoint, OrbParams, SiftParams, SubPixParams,
 };
 
 /// Every detector on one image; each must succeed with default parameters.
@@ -29,8 +29,12 @@ fn all_detectors(img: &GrayImage) -> Vec<(&'static str, Vec<Keypoint>)> {
     out
 }
 
-fn extra_detectors(_img: &GrayImage) -> Vec<(&'static str, Vec<Keypoint>)> {
-    Vec::new()
+fn extra_detectors(img: &GrayImage) -> Vec<(&'static str, Vec<Keypoint>)> {
+    let o = orb(img.view(), &OrbParams::default()).unwrap();
+    assert_eq!(o.descriptors.len(), o.keypoints.len());
+    let s = sift(img.view(), &SiftParams::default()).unwrap();
+    assert_eq!(s.descriptors.len(), s.keypoints.len());
+    vec![("orb", o.keypoints), ("sift", s.keypoints)]
 }
 
 proptest! {
@@ -91,5 +95,7 @@ fn out_of_range_parameters_are_errors_even_on_empty_images() {
         );
         let negative = GoodFeaturesParams { min_distance: -3.0, ..GoodFeaturesParams::default() };
         assert!(good_features_to_track(v, &negative).is_err());
+        assert!(orb(v, &OrbParams { fast_threshold: -1, ..OrbParams::default() }).is_err());
+        assert!(sift(v, &SiftParams { contrast_threshold: -0.5, ..SiftParams::default() }).is_err());
     }
 }

@@ -2,8 +2,10 @@
 
 pub mod convert;
 pub mod eval;
+pub mod features;
 pub mod lines;
 pub mod localize;
+pub mod matching;
 pub mod odometry;
 pub mod planes;
 pub mod pose;

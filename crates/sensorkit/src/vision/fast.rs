@@ -86,45 +86,59 @@ pub fn fast(image: ImageView<'_, u8>, params: &FastParams) -> Result<Vec<Keypoin
     let n = params.arc_length;
     let inner = w - 6;
     let mut flags = vec![0u8; inner];
-    // Scores of corners; 0 elsewhere (a corner's score is ≥ t − 1 ≥ 0, stored +1 so it is > 0).
-    let mut scores = vec![0u16; w * h];
-    let mut corners: Vec<(usize, usize)> = Vec::new();
-    for y in 3..h - 3 {
-        let up = &image.row(y - 3)[3..w - 3];
-        let down = &image.row(y + 3)[3..w - 3];
-        let row = image.row(y);
-        candidates(&row[3..w - 3], up, down, &row[..inner], &row[6..], t, &mut flags);
-        let rows: [&[u8]; 7] = std::array::from_fn(|i| image.row(y + i - 3));
-        for (chunk_index, chunk) in flags.chunks(8).enumerate() {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            if u64::from_le_bytes(word) == 0 {
-                continue;
-            }
-            for (j, &f) in chunk.iter().enumerate() {
-                if f == 0 {
+    // Three rows of scores (score + 1 at corners, 0 elsewhere) and each row's corner columns:
+    // row y is suppressed once row y + 1 is known, so nothing image-sized is allocated.
+    let mut ring = [vec![0u16; w], vec![0u16; w], vec![0u16; w]];
+    let mut ring_xs: [Vec<usize>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    let mut keypoints = Vec::new();
+    for y in 3..=h - 3 {
+        let slot = y % 3;
+        ring[slot].fill(0);
+        ring_xs[slot].clear();
+        if y < h - 3 {
+            let up = &image.row(y - 3)[3..w - 3];
+            let down = &image.row(y + 3)[3..w - 3];
+            let row = image.row(y);
+            candidates(&row[3..w - 3], up, down, &row[..inner], &row[6..], t, &mut flags);
+            let rows: [&[u8]; 7] = std::array::from_fn(|i| image.row(y + i - 3));
+            for (chunk_index, chunk) in flags.chunks(8).enumerate() {
+                let mut word = [0u8; 8];
+                word[..chunk.len()].copy_from_slice(chunk);
+                if u64::from_le_bytes(word) == 0 {
                     continue;
                 }
-                let x = 3 + chunk_index * 8 + j;
-                if let Some(score) = corner_score(&rows, x, t, n) {
-                    scores[y * w + x] = u16::from(score) + 1;
-                    corners.push((x, y));
+                for (j, &f) in chunk.iter().enumerate() {
+                    if f == 0 {
+                        continue;
+                    }
+                    let x = 3 + chunk_index * 8 + j;
+                    if let Some(score) = corner_score(&rows, x, t, n) {
+                        ring[slot][x] = u16::from(score) + 1;
+                        ring_xs[slot].push(x);
+                    }
                 }
             }
         }
-    }
-    let mut keypoints = Vec::with_capacity(corners.len());
-    for &(x, y) in &corners {
-        let s = scores[y * w + x];
-        if params.nonmax_suppression {
-            let above = &scores[(y - 1) * w + x - 1..(y - 1) * w + x + 2];
-            let here = [scores[y * w + x - 1], scores[y * w + x + 1]];
-            let below = &scores[(y + 1) * w + x - 1..(y + 1) * w + x + 2];
-            if above.iter().chain(&here).chain(below).any(|&o| o >= s) {
-                continue;
+        // Emit row y − 1 (rows before 3 have no corners).
+        if y > 3 {
+            let prev = (y - 1) % 3;
+            let (above, here, below) = (&ring[(y - 2) % 3], &ring[prev], &ring[slot]);
+            let top_valid = y - 2 >= 3;
+            for &x in &ring_xs[prev] {
+                let s = here[x];
+                if params.nonmax_suppression {
+                    let mut beaten = here[x - 1] >= s || here[x + 1] >= s;
+                    beaten |= below[x - 1] >= s || below[x] >= s || below[x + 1] >= s;
+                    if top_valid {
+                        beaten |= above[x - 1] >= s || above[x] >= s || above[x + 1] >= s;
+                    }
+                    if beaten {
+                        continue;
+                    }
+                }
+                keypoints.push(Keypoint::new(x as f32, (y - 1) as f32, f32::from(s - 1), 7.0));
             }
         }
-        keypoints.push(Keypoint::new(x as f32, y as f32, f32::from(s - 1), 7.0));
     }
     sort_strongest_first(&mut keypoints);
     Ok(keypoints)
@@ -160,27 +174,63 @@ fn candidates(center: &[u8], up: &[u8], down: &[u8], left: &[u8], right: &[u8], 
 /// The full test at column `x` of the middle row of `rows`: `Some(score)` for a corner.
 fn corner_score(rows: &[&[u8]; 7], x: usize, t: u8, n: usize) -> Option<u8> {
     let v = i16::from(rows[3][x]);
-    let mut d = [0i16; 16];
-    let (mut bright, mut dark) = (0u32, 0u32);
     let ti = i16::from(t);
+    let mut d = [0i16; 32];
     for (k, &(dx, dy)) in CIRCLE.iter().enumerate() {
-        let p = i16::from(rows[(3 + dy) as usize][(x as isize + dx) as usize]);
-        d[k] = v - p;
-        bright |= u32::from(p - v > ti) << k;
-        dark |= u32::from(p - v < -ti) << k;
+        d[k] = v - i16::from(rows[(3 + dy) as usize][x - 3 + (3 + dx) as usize]);
+    }
+    // Opposite pixels k and k + 8: an arc of 9 or more holds one of each pair, so every pair
+    // needs a bright (or every pair a dark) member. Cheap rejection before the arc masks.
+    let (mut any_bright, mut any_dark) = (true, true);
+    for k in 0..8 {
+        any_bright &= d[k] < -ti || d[k + 8] < -ti;
+        any_dark &= d[k] > ti || d[k + 8] > ti;
+    }
+    if !(any_bright || any_dark) {
+        return None;
+    }
+    let (mut bright, mut dark) = (0u32, 0u32);
+    for k in 0..16 {
+        bright |= u32::from(d[k] < -ti) << k;
+        dark |= u32::from(d[k] > ti) << k;
     }
     if !has_arc(bright, n) && !has_arc(dark, n) {
         return None;
     }
-    let mut best = ti;
-    for s in 0..16 {
-        let (mut lo, mut hi) = (i16::MAX, i16::MIN);
-        for k in s..s + n {
-            let dk = d[k & 15];
-            lo = lo.min(dk);
-            hi = hi.max(dk);
+    let (lo, hi) = d.split_at_mut(16);
+    hi.copy_from_slice(lo);
+    // Sliding minima and maxima over windows of 2, 4, 8 and then n, on the doubled circle.
+    let window = |d: &[i16; 32], f: fn(i16, i16) -> i16| {
+        let mut w2 = [0i16; 31];
+        for k in 0..31 {
+            w2[k] = f(d[k], d[k + 1]);
         }
-        best = best.max(lo).max(-hi);
+        let mut w4 = [0i16; 29];
+        for k in 0..29 {
+            w4[k] = f(w2[k], w2[k + 2]);
+        }
+        let mut w8 = [0i16; 25];
+        for k in 0..25 {
+            w8[k] = f(w4[k], w4[k + 4]);
+        }
+        // The last n − 8 ∈ 1…4 pixels of each arc: d, w2, w2 ∪ d, or w4 at offset 8.
+        let mut out = [0i16; 16];
+        for k in 0..16 {
+            let tail = match n - 8 {
+                1 => d[k + 8],
+                2 => w2[k + 8],
+                3 => f(w2[k + 8], d[k + 10]),
+                _ => w4[k + 8],
+            };
+            out[k] = f(w8[k], tail);
+        }
+        out
+    };
+    let mins = window(&d, i16::min);
+    let maxs = window(&d, i16::max);
+    let mut best = ti;
+    for k in 0..16 {
+        best = best.max(mins[k]).max(-maxs[k]);
     }
     // best ≤ 255, so best − 1 fits a u8.
     Some((best - 1).clamp(0, 255) as u8)
