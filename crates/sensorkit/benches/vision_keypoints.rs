@@ -8,11 +8,13 @@
 //!
 //! Run: `cargo bench -p sensorkit --bench vision_keypoints -- --warm-up-time 1 --measurement-time 3`
 
+#![allow(missing_docs)] // criterion_group! generates undocumented functions.
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use sensorkit::io::image_file::read_gray_image;
 use sensorkit::vision::{
-    corner_response, fast, good_features_to_track, CornerMeasure, CornerResponseParams, FastParams, GoodFeaturesParams,
-    GrayImage,
+    corner_response, fast, good_features_to_track, orb, sift, CornerMeasure, CornerResponseParams, FastParams,
+    GoodFeaturesParams, GrayImage, OrbParams, SiftParams,
 };
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -69,6 +71,17 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("{name}/FAST-9 t 20 no-nonmax -> {n}"), |b| {
             b.iter(|| fast(black_box(v), &fnn).unwrap())
         });
+        let n = orb(v, &OrbParams::default()).map(|f| f.keypoints.len()).unwrap_or(0);
+        c.bench_function(&format!("{name}/ORB 500 detect+describe -> {n}"), |b| {
+            b.iter(|| orb(black_box(v), &OrbParams::default()).unwrap())
+        });
+        let n = sift(v, &SiftParams::default()).map(|f| f.keypoints.len()).unwrap_or(0);
+        let mut slow = c.benchmark_group(format!("{name}/SIFT"));
+        slow.sample_size(10);
+        slow.bench_function(format!("detect+describe -> {n}"), |b| {
+            b.iter(|| sift(black_box(v), &SiftParams::default()).unwrap())
+        });
+        slow.finish();
     }
 }
 

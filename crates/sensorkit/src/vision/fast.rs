@@ -190,9 +190,9 @@ fn corner_score(rows: &[&[u8]; 7], x: usize, t: u8, n: usize) -> Option<u8> {
         return None;
     }
     let (mut bright, mut dark) = (0u32, 0u32);
-    for k in 0..16 {
-        bright |= u32::from(d[k] < -ti) << k;
-        dark |= u32::from(d[k] > ti) << k;
+    for (k, &dk) in d[..16].iter().enumerate() {
+        bright |= u32::from(dk < -ti) << k;
+        dark |= u32::from(dk > ti) << k;
     }
     if !has_arc(bright, n) && !has_arc(dark, n) {
         return None;

@@ -55,7 +55,7 @@ pub struct OrbFeatures {
 
 const HARRIS_BLOCK: i64 = 7;
 const HARRIS_K: f32 = 0.04;
-const PATTERN_SEED: u64 = 0x0_4b_5244;
+const PATTERN_SEED: u64 = 0x004b_5244;
 
 fn check_params(p: &OrbParams) -> Result<()> {
     if !(p.scale_factor > 1.0 && p.scale_factor.is_finite()) {
