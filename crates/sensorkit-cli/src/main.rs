@@ -39,6 +39,10 @@ enum Command {
     Edges(commands::edges::EdgesArgs),
     /// Hough lines, segments and vertical-edge bearings of an image's Canny edges.
     ImageLines(commands::image_lines::ImageLinesArgs),
+    /// Corners and keypoints of an image: Harris, Shi-Tomasi, FAST, ORB, SIFT.
+    Features(commands::features::FeaturesArgs),
+    /// Descriptor matches between two images (SIFT or ORB) with the ratio test.
+    Match(commands::matching::MatchArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -56,6 +60,8 @@ fn main() -> ExitCode {
         Command::Planes(args) => commands::planes::run(args),
         Command::Edges(args) => commands::edges::run(args),
         Command::ImageLines(args) => commands::image_lines::run(args),
+        Command::Features(args) => commands::features::run(args),
+        Command::Match(args) => commands::matching::run(args),
         // ---- dispatch ----
     };
     match result {

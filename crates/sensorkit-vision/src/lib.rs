@@ -8,21 +8,38 @@
 
 pub mod camera;
 pub mod canny;
+mod corners;
 pub mod draw;
+mod fast;
 pub mod filter;
+mod gftt;
 pub mod hough_lines;
 pub mod hough_segments;
 mod image;
+mod keypoint;
+mod matching;
+mod orb;
+mod sift;
+mod sift_descriptor;
+mod subpix;
 pub mod vertical;
 
 pub use camera::{Distortion, PinholeCamera, Projection};
 pub use canny::{canny, CannyParams, CannyResult};
+pub use corners::{corner_response, CornerMeasure, CornerResponseParams};
 pub use draw::RgbCanvas;
+pub use fast::{fast, FastParams};
 pub use filter::{
     gaussian_blur, gaussian_blur_f32, gaussian_kernel, gaussian_pyramid, pyr_down, reflect_101, sobel_3x3,
     sobel_3x3_f32, GaussianParams, Gradients,
 };
+pub use gftt::{good_features_to_track, GoodFeaturesParams};
 pub use hough_lines::{hough_lines, hough_lines_points, HoughLinesParams, HoughLinesResult, ImageLine};
 pub use hough_segments::{hough_segments, HoughSegmentsParams, HoughSegmentsResult, ImageSegment};
 pub use image::{rgb_to_gray, GrayImage, GrayImageF32, Image, ImageView};
+pub use keypoint::{sort_strongest_first, Keypoint};
+pub use matching::{hamming, match_binary_descriptors, match_float_descriptors, DescriptorMatch};
+pub use orb::{orb, OrbFeatures, OrbParams};
+pub use sift::{sift, SiftFeatures, SiftParams};
+pub use subpix::{refine_corners, SubPixParams};
 pub use vertical::{vertical_edges, VerticalEdge, VerticalEdgeParams, VerticalEdgesResult};

@@ -3,9 +3,11 @@
 pub mod convert;
 pub mod edges;
 pub mod eval;
+pub mod features;
 pub mod image_lines;
 pub mod lines;
 pub mod localize;
+pub mod matching;
 pub mod odometry;
 pub mod planes;
 pub mod pose;
