@@ -35,6 +35,10 @@ enum Command {
     Eval(commands::eval::EvalArgs),
     /// RANSAC planes from a PCD, PLY, KITTI .bin cloud or a 16-bit depth PNG.
     Planes(commands::planes::PlanesArgs),
+    /// Dense disparity of a rectified stereo pair (block matching or SGM), with depth and sigma.
+    Stereo(commands::stereo::StereoArgs),
+    /// One stereo match triangulated to a 3D point with its covariance.
+    Triangulate(commands::triangulate::TriangulateArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -50,6 +54,8 @@ fn main() -> ExitCode {
         Command::Localize(args) => commands::localize::run(args),
         Command::Eval(args) => commands::eval::run(args),
         Command::Planes(args) => commands::planes::run(args),
+        Command::Stereo(args) => commands::stereo::run(args),
+        Command::Triangulate(args) => commands::triangulate::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -9,6 +9,8 @@ pub mod planes;
 pub mod pose;
 pub mod run;
 pub mod simulate;
+pub mod stereo;
+pub mod triangulate;
 
 use serde_json::Value;
 use std::fmt;

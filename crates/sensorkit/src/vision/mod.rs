@@ -4,5 +4,6 @@
 //! OpenCV's defaults, returning a named result; an empty image gives an empty result.
 
 mod image;
+pub mod stereo;
 
 pub use image::{rgb_to_gray, GrayImage, GrayImageF32, Image, ImageView};

@@ -1,0 +1,158 @@
+//! `sensorkit stereo LEFT RIGHT --max-disparity D [--method bm|sgm] [--block B] --out DISP.pfm
+//! [--focal F --baseline B --depth-out Z.pfm --sigma-out S.pfm] [--plot FILE.png]`.
+
+use super::{emit_json, CliError, CliResult};
+use clap::{Args, ValueEnum};
+use sensorkit::io::pfm::write_pfm;
+use sensorkit::io::stereo_files::{read_gray, write_disparity_plot};
+use sensorkit::vision::stereo::{
+    block_matching, depth_from_disparity, semi_global_matching, BlockMatchingParams, MatchingCost, SgmParams, SgmPaths,
+    StereoRig,
+};
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// The dense matcher.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum Method {
+    /// Block matching (window sums, like OpenCV StereoBM).
+    Bm,
+    /// Semi-global matching on census costs.
+    Sgm,
+}
+
+/// The block-matching cost.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum Cost {
+    /// Sum of absolute differences of the x-Sobel pre-filter.
+    Sad,
+    /// Hamming distance of 5x5 census codes.
+    Census,
+}
+
+/// Arguments of `sensorkit stereo`.
+#[derive(Args, Debug)]
+#[command(
+    after_help = "Examples:\n  sensorkit stereo ../shared/data/middlebury-stereo/tsukuba/im3.png ../shared/data/middlebury-stereo/tsukuba/im4.png --max-disparity 16 --out tsukuba.pfm --plot tsukuba.png\n  sensorkit stereo ../shared/data/middlebury-stereo/motorcycle-2014/motorcycle_left.png ../shared/data/middlebury-stereo/motorcycle-2014/motorcycle_right.png --max-disparity 64 --out moto.pfm --focal 994.978 --baseline 0.193001 --doffs 31.086 --depth-out moto_z.pfm --sigma-out moto_sigma.pfm\n\nThe pair must be rectified (rows aligned, the right camera to the right). Disparities\n0 <= d < D are searched. Disparity, depth (z = f b / (d + doffs), metres) and sigma\n(sigma_z = z^2 sigma_d / (f b)) are PFM files of the left image with +inf where invalid.\nPrints {\"width\", \"height\", \"valid_pixels\", \"density\", ..., \"time_ms\"}."
+)]
+pub struct StereoArgs {
+    /// The left image (PNG, JPEG or PGM; colour is converted to gray).
+    left: PathBuf,
+    /// The right image, the same size.
+    right: PathBuf,
+    /// Number of disparities searched, 0 <= d < D (OpenCV's numDisparities).
+    #[arg(long)]
+    max_disparity: usize,
+    /// The matcher (default sgm).
+    #[arg(long, value_enum, default_value_t = Method::Sgm)]
+    method: Method,
+    /// Block side for bm, odd 3..21 (default 15).
+    #[arg(long)]
+    block: Option<usize>,
+    /// Block-matching cost (default sad).
+    #[arg(long, value_enum)]
+    cost: Option<Cost>,
+    /// SGM paths: 5 (one sweep, default) or 8.
+    #[arg(long, default_value_t = 5)]
+    paths: usize,
+    /// The disparity PFM to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// Focal length in pixels (with --baseline: depth and sigma).
+    #[arg(long)]
+    focal: Option<f64>,
+    /// Baseline in metres.
+    #[arg(long)]
+    baseline: Option<f64>,
+    /// cx_right − cx_left in pixels (Middlebury's doffs; default 0).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    doffs: f64,
+    /// Disparity standard deviation for sigma_z, pixels (default 0.5).
+    #[arg(long, default_value_t = 0.5)]
+    disparity_sigma: f64,
+    /// Write the depth PFM (metres) here; needs --focal and --baseline.
+    #[arg(long)]
+    depth_out: Option<PathBuf>,
+    /// Write the depth sigma PFM (metres) here; needs --focal and --baseline.
+    #[arg(long)]
+    sigma_out: Option<PathBuf>,
+    /// Write a colour-mapped disparity PNG here.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+/// Runs dense stereo.
+pub fn run(args: StereoArgs) -> CliResult {
+    let rig = match (args.focal, args.baseline) {
+        (Some(f), Some(b)) => Some(
+            StereoRig::new(f, 0.0, 0.0, b)
+                .and_then(|r| r.with_doffs(args.doffs))
+                .map_err(|e| CliError::Input(e.to_string()))?,
+        ),
+        (None, None) => None,
+        _ => return Err(CliError::Usage("--focal and --baseline go together".into())),
+    };
+    if rig.is_none() && (args.depth_out.is_some() || args.sigma_out.is_some()) {
+        return Err(CliError::Usage("--depth-out and --sigma-out need --focal and --baseline".into()));
+    }
+    if args.method == Method::Sgm && (args.block.is_some() || args.cost.is_some()) {
+        return Err(CliError::Usage("--block and --cost apply to --method bm (SGM uses 5x5 census)".into()));
+    }
+    let paths = match args.paths {
+        5 => SgmPaths::Five,
+        8 => SgmPaths::Eight,
+        n => return Err(CliError::Usage(format!("--paths {n} must be 5 or 8"))),
+    };
+    let left = read_gray(&args.left)?;
+    let right = read_gray(&args.right)?;
+    let start = Instant::now();
+    let map = match args.method {
+        Method::Bm => {
+            let params = BlockMatchingParams {
+                max_disparity: args.max_disparity,
+                block_size: args.block.unwrap_or(15),
+                cost: match args.cost.unwrap_or(Cost::Sad) {
+                    Cost::Sad => MatchingCost::Sad,
+                    Cost::Census => MatchingCost::Census,
+                },
+                ..BlockMatchingParams::default()
+            };
+            block_matching(left.view(), right.view(), &params)
+        }
+        Method::Sgm => {
+            let params = SgmParams { max_disparity: args.max_disparity, paths, ..SgmParams::default() };
+            semi_global_matching(left.view(), right.view(), &params)
+        }
+    }
+    .map_err(|e| CliError::Input(format!("{} / {}: {e}", args.left.display(), args.right.display())))?;
+    let time_ms = start.elapsed().as_secs_f64() * 1e3;
+    write_pfm(&args.out, &map.disparity)?;
+    if let Some(path) = &args.plot {
+        write_disparity_plot(path, &map.disparity, args.max_disparity as f32)?;
+    }
+    if let Some(rig) = rig {
+        let depth = depth_from_disparity(&map.disparity, &rig, args.disparity_sigma)?;
+        if let Some(path) = &args.depth_out {
+            write_pfm(path, &depth.depth)?;
+        }
+        if let Some(path) = &args.sigma_out {
+            write_pfm(path, &depth.sigma)?;
+        }
+    }
+    let output = json!({
+        "width": left.width(),
+        "height": left.height(),
+        "method": if args.method == Method::Bm { "bm" } else { "sgm" },
+        "max_disparity": args.max_disparity,
+        "valid_pixels": map.valid_pixels,
+        "density": map.density(),
+        "border_pixels": map.border_pixels,
+        "ambiguous_pixels": map.ambiguous_pixels,
+        "inconsistent_pixels": map.inconsistent_pixels,
+        "speckle_pixels": map.speckle_pixels,
+        "time_ms": time_ms,
+        "out": args.out.display().to_string(),
+    });
+    emit_json(&output, None)
+}

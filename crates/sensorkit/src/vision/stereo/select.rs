@@ -1,0 +1,194 @@
+//! Winner-takes-all disparity selection on one row of aggregated costs, shared by block matching
+//! and SGM: arg-min, uniqueness ratio, parabola sub-pixel refinement and the left-right check.
+//!
+//! ```text
+//! d* = argmin_d C(d)                         (the first minimum)
+//! unique ⇔ 100·min_{|d−d*|>1} C(d) > (100 + u)·C(d*)
+//! d̂ = d* + (C(d*−1) − C(d*+1)) / (2·(C(d*−1) + C(d*+1) − 2·C(d*)))
+//! ```
+//!
+//! Left-right check (OpenCV's `disp12MaxDiff`): each right column x_r takes the disparity of the
+//! lowest-cost left pixel that lands on it; a left pixel whose right column (either neighbour
+//! of x − d̂) disagrees by more than `max_diff` is an occlusion or a mismatch.
+
+/// Lanes of the vectorized arg-min: 16 i16 fill one AVX2 register or two SSE2 ones.
+const LANES: usize = 16;
+
+/// The first index of the minimum of `costs` (non-empty), and the minimum.
+#[inline]
+pub(super) fn argmin(costs: &[i16]) -> (usize, i16) {
+    let mut best_v = [i16::MAX; LANES];
+    let mut best_i = [0u16; LANES];
+    let chunks = costs.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for (k, chunk) in chunks.enumerate() {
+        let base = (k * LANES) as u16;
+        for l in 0..LANES {
+            let better = chunk[l] < best_v[l];
+            best_v[l] = if better { chunk[l] } else { best_v[l] };
+            best_i[l] = if better { base + l as u16 } else { best_i[l] };
+        }
+    }
+    let mut bi = usize::MAX;
+    let mut bv = i16::MAX;
+    for l in 0..LANES {
+        let i = usize::from(best_i[l]);
+        if best_v[l] < bv || (best_v[l] == bv && i < bi) {
+            bv = best_v[l];
+            bi = i;
+        }
+    }
+    let base = costs.len() - rest.len();
+    for (k, &v) in rest.iter().enumerate() {
+        if v < bv {
+            bv = v;
+            bi = base + k;
+        }
+    }
+    (bi.min(costs.len().saturating_sub(1)), bv)
+}
+
+/// The minimum of `costs` outside `d* − 1 ..= d* + 1` (i16::MAX when there is none).
+#[inline]
+pub(super) fn second_minimum(costs: &[i16], best: usize) -> i16 {
+    let lo = costs[..best.saturating_sub(1)].iter().copied().min().unwrap_or(i16::MAX);
+    let hi = costs.get(best + 2..).and_then(|s| s.iter().copied().min()).unwrap_or(i16::MAX);
+    lo.min(hi)
+}
+
+/// How a row of costs becomes disparities.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Selection {
+    /// Uniqueness margin in percent (0 still rejects exact ties); `None` keeps every winner.
+    pub uniqueness_ratio: Option<u32>,
+    /// Parabola refinement.
+    pub subpixel: bool,
+}
+
+/// Why a pixel has no disparity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Reject {
+    Ambiguous,
+}
+
+/// Picks the disparity of one pixel from its costs `c[0..n]` (n ≥ 1 valid disparities).
+/// Returns (disparity, cost of the winner).
+#[inline]
+pub(super) fn pick(c: &[i16], sel: &Selection) -> Result<(f32, i16), Reject> {
+    let (best, bv) = argmin(c);
+    if let Some(u) = sel.uniqueness_ratio {
+        let second = second_minimum(c, best);
+        if second != i16::MAX && 100 * i64::from(second) <= (100 + i64::from(u)) * i64::from(bv) {
+            return Err(Reject::Ambiguous);
+        }
+    }
+    let mut d = best as f32;
+    if sel.subpixel && best > 0 && best + 1 < c.len() {
+        let (c0, c1, c2) = (i32::from(c[best - 1]), i32::from(bv), i32::from(c[best + 1]));
+        let denom = c0 + c2 - 2 * c1;
+        if denom > 0 {
+            d += (c0 - c2) as f32 / (2 * denom) as f32;
+        }
+    }
+    Ok((d, bv))
+}
+
+/// The left-right check of one row, in place: `disp[x]` (+inf = invalid) with winner costs
+/// `cost[x]`; returns how many pixels it invalidated.
+pub(super) fn left_right_check(disp: &mut [f32], cost: &[i16], max_diff: f32, right: &mut Vec<(i16, f32)>) -> usize {
+    let w = disp.len();
+    right.clear();
+    right.resize(w, (i16::MAX, f32::INFINITY));
+    for x in 0..w {
+        let d = disp[x];
+        if d.is_finite() {
+            let xr = (x as f32 - d).round();
+            if xr >= 0.0 {
+                let xr = xr as usize;
+                if cost[x] < right[xr].0 {
+                    right[xr] = (cost[x], d);
+                }
+            }
+        }
+    }
+    let mut removed = 0;
+    for x in 0..w {
+        let d = disp[x];
+        if !d.is_finite() {
+            continue;
+        }
+        let pos = x as f32 - d;
+        let (a, b) = (pos.floor(), pos.ceil());
+        let agrees = |p: f32| {
+            if p < 0.0 || p as usize >= w {
+                return None;
+            }
+            let (_, dr) = right[p as usize];
+            dr.is_finite().then_some((dr - d).abs() <= max_diff)
+        };
+        match (agrees(a), agrees(b)) {
+            (Some(false), Some(false)) | (Some(false), None) | (None, Some(false)) => {
+                disp[x] = f32::INFINITY;
+                removed += 1;
+            }
+            _ => {}
+        }
+    }
+    removed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn argmin_finds_the_first_minimum_in_every_lane_position() {
+        for n in [1usize, 5, 16, 17, 40, 64, 100] {
+            for target in 0..n {
+                let mut c: Vec<i16> = (0..n).map(|i| 100 + (i % 7) as i16).collect();
+                c[target] = 3;
+                if target + 3 < n {
+                    c[target + 3] = 3; // a later tie must not win
+                }
+                assert_eq!(argmin(&c), (target, 3), "n = {n}");
+            }
+        }
+    }
+
+    #[test]
+    fn parabola_recovers_a_quadratic_minimum() {
+        // C(d) = (d − 3.3)² · 10, sampled: the vertex is at 3.3.
+        let c: Vec<i16> = (0..8).map(|d| (10.0 * (d as f64 - 3.3).powi(2)).round() as i16 + 5).collect();
+        let (d, _) = pick(&c, &Selection { uniqueness_ratio: Some(10), subpixel: true }).unwrap();
+        assert!((d - 3.3).abs() < 0.05, "{d}");
+    }
+
+    #[test]
+    fn uniqueness_rejects_a_second_valley() {
+        let c = [50i16, 10, 50, 50, 11, 50];
+        assert_eq!(pick(&c, &Selection { uniqueness_ratio: Some(15), subpixel: false }), Err(Reject::Ambiguous));
+        let c = [50i16, 10, 50, 50, 40, 50];
+        assert_eq!(pick(&c, &Selection { uniqueness_ratio: Some(15), subpixel: false }), Ok((1.0, 10)));
+        // A neighbour of the winner does not count as a second valley.
+        let c = [50i16, 10, 10, 50, 50, 50];
+        assert!(pick(&c, &Selection { uniqueness_ratio: Some(15), subpixel: false }).is_ok());
+    }
+
+    #[test]
+    fn left_right_check_removes_the_costlier_of_two_claims() {
+        // x = 4 (d = 2) and x = 6 (d = 4) both land on x_r = 2; x = 6 is cheaper.
+        let mut disp = vec![f32::INFINITY; 8];
+        let mut cost = vec![0i16; 8];
+        disp[4] = 2.0;
+        cost[4] = 9;
+        disp[6] = 4.0;
+        cost[6] = 3;
+        disp[7] = 4.0;
+        cost[7] = 3;
+        let removed = left_right_check(&mut disp, &cost, 1.0, &mut Vec::new());
+        assert_eq!(removed, 1);
+        assert!(disp[4].is_infinite());
+        assert_eq!(disp[6], 4.0);
+        assert_eq!(disp[7], 4.0);
+    }
+}
