@@ -197,10 +197,10 @@ fn band(t: &Transformed, params: &BlockMatchingParams, w: usize, dp: usize, ya: 
             let yy = y + r;
             t.cost_row(yy, dp, &mut scratch, &mut fresh);
             let slot = &mut ring[(yy % b) * cells..(yy % b + 1) * cells];
-            for ((s, old), &new) in colsum.iter_mut().zip(slot.iter_mut()).zip(fresh.iter()) {
-                *s = s.wrapping_add(new).wrapping_sub(*old);
-                *old = new;
+            for ((s, old), new) in colsum.iter_mut().zip(slot.iter_mut()).zip(fresh.iter()) {
+                *s = s.wrapping_add(*new).wrapping_sub(*old);
             }
+            slot.copy_from_slice(&fresh);
         }
         acc.fill(0);
         for col in colsum.chunks_exact(dp).take(b) {

@@ -60,17 +60,20 @@ pub(super) fn sobel_prefilter(img: ImageView<'_, u8>, cap: u8) -> Image<u8> {
     if w == 0 || h == 0 {
         return out;
     }
-    let cap = i32::from(cap);
+    let cap = i16::from(cap);
+    // Column sums up + 2·mid + down, with one replicated column on each side.
+    let mut col = vec![0i16; w + 2];
     for y in 0..h {
         let up = img.row(y.saturating_sub(1));
         let mid = img.row(y);
         let down = img.row((y + 1).min(h - 1));
-        let dst = out.row_mut(y);
-        for (x, o) in dst.iter_mut().enumerate() {
-            let (xl, xr) = (x.saturating_sub(1), (x + 1).min(w - 1));
-            let col = |x: usize| i32::from(up[x]) + 2 * i32::from(mid[x]) + i32::from(down[x]);
-            let g = col(xr) - col(xl);
-            *o = (g.clamp(-cap, cap) + cap) as u8;
+        for (((c, &u), &m), &d) in col[1..w + 1].iter_mut().zip(up).zip(mid).zip(down) {
+            *c = i16::from(u) + 2 * i16::from(m) + i16::from(d);
+        }
+        col[0] = col[1];
+        col[w + 1] = col[w];
+        for ((o, &l), &r) in out.row_mut(y).iter_mut().zip(&col[..w]).zip(&col[2..]) {
+            *o = ((r - l).clamp(-cap, cap) + cap) as u8;
         }
     }
     out

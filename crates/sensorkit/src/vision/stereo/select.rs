@@ -15,37 +15,33 @@
 const LANES: usize = 16;
 
 /// The first index of the minimum of `costs` (non-empty), and the minimum.
+///
+/// Each of 16 lanes keeps its own best value and index (compare and blend, no branches); the
+/// lanes are then reduced to the smallest index among those holding the minimum.
 #[inline]
 pub(super) fn argmin(costs: &[i16]) -> (usize, i16) {
     let mut best_v = [i16::MAX; LANES];
-    let mut best_i = [0u16; LANES];
+    let mut best_i = [0i16; LANES];
     let chunks = costs.chunks_exact(LANES);
     let rest = chunks.remainder();
     for (k, chunk) in chunks.enumerate() {
-        let base = (k * LANES) as u16;
+        let base = (k * LANES) as i16;
         for l in 0..LANES {
             let better = chunk[l] < best_v[l];
             best_v[l] = if better { chunk[l] } else { best_v[l] };
-            best_i[l] = if better { base + l as u16 } else { best_i[l] };
+            best_i[l] = if better { base + l as i16 } else { best_i[l] };
         }
     }
-    let mut bi = usize::MAX;
-    let mut bv = i16::MAX;
-    for l in 0..LANES {
-        let i = usize::from(best_i[l]);
-        if best_v[l] < bv || (best_v[l] == bv && i < bi) {
-            bv = best_v[l];
-            bi = i;
-        }
-    }
+    let mut bv = best_v.iter().copied().fold(i16::MAX, i16::min);
+    let mut bi = (0..LANES).map(|l| if best_v[l] == bv { best_i[l] } else { i16::MAX }).fold(i16::MAX, i16::min);
     let base = costs.len() - rest.len();
     for (k, &v) in rest.iter().enumerate() {
         if v < bv {
             bv = v;
-            bi = base + k;
+            bi = (base + k) as i16;
         }
     }
-    (bi.min(costs.len().saturating_sub(1)), bv)
+    ((bi.max(0) as usize).min(costs.len().saturating_sub(1)), bv)
 }
 
 /// The minimum of `costs` outside `d* − 1 ..= d* + 1` (i16::MAX when there is none).
@@ -93,6 +89,17 @@ pub(super) fn pick(c: &[i16], sel: &Selection) -> Result<(f32, i16), Reject> {
     Ok((d, bv))
 }
 
+/// Floor of a finite `v ≥ −1` without a libm call (the baseline target has no `roundss`).
+#[inline]
+fn floor_small(v: f32) -> i64 {
+    let t = v as i64; // truncation toward zero
+    if (t as f32) > v {
+        t - 1
+    } else {
+        t
+    }
+}
+
 /// The left-right check of one row, in place: `disp[x]` (+inf = invalid) with winner costs
 /// `cost[x]`; returns how many pixels it invalidated.
 pub(super) fn left_right_check(disp: &mut [f32], cost: &[i16], max_diff: f32, right: &mut Vec<(i16, f32)>) -> usize {
@@ -102,8 +109,8 @@ pub(super) fn left_right_check(disp: &mut [f32], cost: &[i16], max_diff: f32, ri
     for x in 0..w {
         let d = disp[x];
         if d.is_finite() {
-            let xr = (x as f32 - d).round();
-            if xr >= 0.0 {
+            let xr = floor_small(x as f32 - d + 0.5);
+            if xr >= 0 && (xr as usize) < w {
                 let xr = xr as usize;
                 if cost[x] < right[xr].0 {
                     right[xr] = (cost[x], d);
@@ -118,9 +125,10 @@ pub(super) fn left_right_check(disp: &mut [f32], cost: &[i16], max_diff: f32, ri
             continue;
         }
         let pos = x as f32 - d;
-        let (a, b) = (pos.floor(), pos.ceil());
-        let agrees = |p: f32| {
-            if p < 0.0 || p as usize >= w {
+        let a = floor_small(pos);
+        let b = if (a as f32) < pos { a + 1 } else { a };
+        let agrees = |p: i64| {
+            if p < 0 || p as usize >= w {
                 return None;
             }
             let (_, dr) = right[p as usize];
