@@ -42,9 +42,13 @@ fn stereo(c: &mut Criterion) {
     let bm = BlockMatchingParams { max_disparity: 64, block_size: 15, ..Default::default() };
     group.bench_function("bm_sad_15", |b| b.iter(|| block_matching(black_box(l.view()), r.view(), &bm).unwrap()));
     let sgm5 = SgmParams { max_disparity: 64, paths: SgmPaths::Five, ..Default::default() };
-    group.bench_function("sgm_5_paths", |b| b.iter(|| semi_global_matching(black_box(l.view()), r.view(), &sgm5).unwrap()));
+    group.bench_function("sgm_5_paths", |b| {
+        b.iter(|| semi_global_matching(black_box(l.view()), r.view(), &sgm5).unwrap())
+    });
     let sgm8 = SgmParams { paths: SgmPaths::Eight, ..sgm5 };
-    group.bench_function("sgm_8_paths", |b| b.iter(|| semi_global_matching(black_box(l.view()), r.view(), &sgm8).unwrap()));
+    group.bench_function("sgm_8_paths", |b| {
+        b.iter(|| semi_global_matching(black_box(l.view()), r.view(), &sgm8).unwrap())
+    });
     group.finish();
 }
 

@@ -42,11 +42,14 @@ proptest! {
 fn sizes_that_differ_and_bad_disparity_ranges_are_clear_errors() {
     let a = Image::<u8>::new(32, 16);
     let b = Image::<u8>::new(31, 16);
-    let e = semi_global_matching(a.view(), b.view(), &SgmParams { max_disparity: 8, ..Default::default() }).unwrap_err();
+    let e =
+        semi_global_matching(a.view(), b.view(), &SgmParams { max_disparity: 8, ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("sizes differ"), "{e}");
-    let e = block_matching(a.view(), a.view(), &BlockMatchingParams { max_disparity: 0, ..Default::default() }).unwrap_err();
+    let e = block_matching(a.view(), a.view(), &BlockMatchingParams { max_disparity: 0, ..Default::default() })
+        .unwrap_err();
     assert!(e.to_string().contains("max disparity is 0"), "{e}");
-    let e = semi_global_matching(a.view(), a.view(), &SgmParams { max_disparity: 33, ..Default::default() }).unwrap_err();
+    let e =
+        semi_global_matching(a.view(), a.view(), &SgmParams { max_disparity: 33, ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("width"), "{e}");
     let empty = Image::<u8>::new(0, 0);
     let m = semi_global_matching(empty.view(), empty.view(), &SgmParams::default()).unwrap();

@@ -33,13 +33,18 @@ fn sgm_and_block_matching_stay_below_bad_pixel_thresholds_on_tsukuba_and_venus()
         let dir = mb.join(scene);
         let (left, right) = pair(&dir, l, r);
         let gt = truth(&dir.join(gt), div);
-        let sgm = semi_global_matching(left.view(), right.view(), &SgmParams { max_disparity: ndisp, ..Default::default() })
-            .unwrap();
+        let sgm =
+            semi_global_matching(left.view(), right.view(), &SgmParams { max_disparity: ndisp, ..Default::default() })
+                .unwrap();
         let s = evaluate_disparity(&sgm.disparity, &gt, None).unwrap();
         println!("{scene} SGM: bad-1 {:.3} bad-2 {:.3} density {:.3}", s.bad1, s.bad2, s.density);
         assert!(s.bad2 < max_sgm, "{scene} SGM bad-2 {} ≥ {max_sgm}", s.bad2);
-        let bm = block_matching(left.view(), right.view(), &BlockMatchingParams { max_disparity: ndisp, ..Default::default() })
-            .unwrap();
+        let bm = block_matching(
+            left.view(),
+            right.view(),
+            &BlockMatchingParams { max_disparity: ndisp, ..Default::default() },
+        )
+        .unwrap();
         let b = evaluate_disparity(&bm.disparity, &gt, None).unwrap();
         println!("{scene} BM: bad-1 {:.3} bad-2 {:.3} density {:.3}", b.bad1, b.bad2, b.density);
         assert!(b.bad2 < max_bm, "{scene} BM bad-2 {} ≥ {max_bm}", b.bad2);

@@ -30,11 +30,10 @@ pub fn read_kitti_calib(path: &Path, left: usize, right: usize) -> Result<Stereo
 /// Reads an 8-bit gray image (PNG, JPEG, PGM); colour is converted with OpenCV's weights.
 pub fn read_gray(path: &Path) -> Result<Image<u8>> {
     let reader = image::ImageReader::open(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
-    let img = reader
-        .with_guessed_format()
-        .map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?
-        .decode()
-        .map_err(|e| Error::Parse { path: path.to_path_buf(), line: 0, message: format!("cannot decode image: {e}") })?;
+    let img =
+        reader.with_guessed_format().map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?.decode().map_err(
+            |e| Error::Parse { path: path.to_path_buf(), line: 0, message: format!("cannot decode image: {e}") },
+        )?;
     let (w, h) = (img.width() as usize, img.height() as usize);
     match img {
         image::DynamicImage::ImageLuma8(buf) => Image::from_vec(w, h, buf.into_raw()),
@@ -49,14 +48,15 @@ pub fn read_gray(path: &Path) -> Result<Image<u8>> {
 /// disparity PNG whose values are `scale · d`).
 pub fn read_gray_values(path: &Path) -> Result<Image<f32>> {
     let reader = image::ImageReader::open(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
-    let img = reader
-        .with_guessed_format()
-        .map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?
-        .decode()
-        .map_err(|e| Error::Parse { path: path.to_path_buf(), line: 0, message: format!("cannot decode image: {e}") })?;
+    let img =
+        reader.with_guessed_format().map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?.decode().map_err(
+            |e| Error::Parse { path: path.to_path_buf(), line: 0, message: format!("cannot decode image: {e}") },
+        )?;
     let (w, h) = (img.width() as usize, img.height() as usize);
     match img {
-        image::DynamicImage::ImageLuma16(buf) => Image::from_vec(w, h, buf.into_raw().into_iter().map(f32::from).collect()),
+        image::DynamicImage::ImageLuma16(buf) => {
+            Image::from_vec(w, h, buf.into_raw().into_iter().map(f32::from).collect())
+        }
         other => Image::from_vec(w, h, other.to_luma8().into_raw().into_iter().map(f32::from).collect()),
     }
 }

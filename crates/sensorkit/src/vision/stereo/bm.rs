@@ -279,6 +279,18 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "parallel")]
+    #[test]
+    fn parallel_block_matching_gives_the_same_map() {
+        let (l, r) = shifted_pair(70, 90, 6, 8);
+        for cost in [MatchingCost::Sad, MatchingCost::Census] {
+            let p = BlockMatchingParams { max_disparity: 20, block_size: 9, cost, ..Default::default() };
+            let serial = block_matching(l.view(), r.view(), &p).unwrap();
+            let parallel = block_matching(l.view(), r.view(), &BlockMatchingParams { parallel: true, ..p }).unwrap();
+            assert_eq!(serial, parallel, "{cost:?}");
+        }
+    }
+
     #[test]
     fn bad_block_sizes_are_refused() {
         let img = Image::<u8>::new(30, 30);

@@ -28,7 +28,11 @@ pub struct DisparityScore {
 
 /// Scores `estimate` against `truth` (both in pixels; non-finite or ≤ 0 truth means unknown),
 /// counting only pixels where `mask` is true when a mask is given.
-pub fn evaluate_disparity(estimate: &Image<f32>, truth: &Image<f32>, mask: Option<&Image<bool>>) -> Result<DisparityScore> {
+pub fn evaluate_disparity(
+    estimate: &Image<f32>,
+    truth: &Image<f32>,
+    mask: Option<&Image<bool>>,
+) -> Result<DisparityScore> {
     let size = (estimate.width(), estimate.height());
     if size != (truth.width(), truth.height()) || mask.is_some_and(|m| (m.width(), m.height()) != size) {
         return Err(Error::invalid(format!(

@@ -102,6 +102,7 @@ fn floor_small(v: f32) -> i64 {
 
 /// The left-right check of one row, in place: `disp[x]` (+inf = invalid) with winner costs
 /// `cost[x]`; returns how many pixels it invalidated.
+#[allow(clippy::needless_range_loop)] // x indexes the disparity, the cost and the right row
 pub(super) fn left_right_check(disp: &mut [f32], cost: &[i16], max_diff: f32, right: &mut Vec<(i16, f32)>) -> usize {
     let w = disp.len();
     right.clear();

@@ -88,7 +88,11 @@ const MAX_P2: i16 = 3000;
 /// assert!((d.disparity.get(40, 16).unwrap() - 5.0).abs() < 0.5);
 /// # Ok::<(), sensorkit::Error>(())
 /// ```
-pub fn semi_global_matching(left: ImageView<'_, u8>, right: ImageView<'_, u8>, params: &SgmParams) -> Result<DisparityMap> {
+pub fn semi_global_matching(
+    left: ImageView<'_, u8>,
+    right: ImageView<'_, u8>,
+    params: &SgmParams,
+) -> Result<DisparityMap> {
     if !(params.p1 >= 0 && params.p2 >= params.p1 && params.p2 <= MAX_P2) {
         return Err(Error::invalid(format!(
             "SGM penalties P1 = {}, P2 = {} must satisfy 0 ≤ P1 ≤ P2 ≤ {MAX_P2}",
@@ -290,10 +294,16 @@ impl Sweep {
             let behind = if reverse { x + 1 } else { x.wrapping_sub(1) };
             let ahead = if reverse { x.wrapping_sub(1) } else { x + 1 };
             let pv = &self.prev[0][x * q..(x + 1) * q];
-            let (pa, ma) =
-                if behind < w { (&self.prev[1][behind * q..(behind + 1) * q], self.prev_min[1][behind]) } else { (&self.zero[..], 0) };
-            let (pb, mb) =
-                if ahead < w { (&self.prev[2][ahead * q..(ahead + 1) * q], self.prev_min[2][ahead]) } else { (&self.zero[..], 0) };
+            let (pa, ma) = if behind < w {
+                (&self.prev[1][behind * q..(behind + 1) * q], self.prev_min[1][behind])
+            } else {
+                (&self.zero[..], 0)
+            };
+            let (pb, mb) = if ahead < w {
+                (&self.prev[2][ahead * q..(ahead + 1) * q], self.prev_min[2][ahead])
+            } else {
+                (&self.zero[..], 0)
+            };
             let [h0, h1] = &mut self.horiz;
             let (ph, mh) = if k == 0 { (&self.zero[..], 0) } else { (&h0[..], self.cur_min_h) };
             let [c0, c1, c2] = &mut self.cur;
@@ -480,7 +490,8 @@ mod tests {
             SgmPaths::Five => &[(-1, 0), (1, 0), (-1, -1), (0, -1), (1, -1)],
             SgmPaths::Eight => &[(-1, 0), (1, 0), (-1, -1), (0, -1), (1, -1), (-1, 1), (0, 1), (1, 1)],
         };
-        let paths: Vec<_> = dirs.iter().map(|&(dx, dy)| naive_path(&costs, dx, dy, params.p1.into(), params.p2.into())).collect();
+        let paths: Vec<_> =
+            dirs.iter().map(|&(dx, dy)| naive_path(&costs, dx, dy, params.p1.into(), params.p2.into())).collect();
         Image::from_fn(l.width(), l.height(), |x, y| {
             let n = params.max_disparity.min(x + 1);
             let s: Vec<i32> = (0..n).map(|k| paths.iter().map(|p| p[y][x][k]).sum()).collect();
@@ -511,11 +522,27 @@ mod tests {
     fn constant_shift_is_recovered_by_both_path_sets() {
         let (l, r) = shifted_pair(90, 40, 9, 1);
         for paths in [SgmPaths::Five, SgmPaths::Eight] {
-            let d = semi_global_matching(l.view(), r.view(), &SgmParams { max_disparity: 24, paths, ..Default::default() })
-                .unwrap();
-            let inner: Vec<f32> = (2..38).flat_map(|y| (30..88).map(move |x| (x, y))).map(|(x, y)| d.disparity.get(x, y).unwrap()).collect();
+            let d =
+                semi_global_matching(l.view(), r.view(), &SgmParams { max_disparity: 24, paths, ..Default::default() })
+                    .unwrap();
+            let inner: Vec<f32> = (2..38)
+                .flat_map(|y| (30..88).map(move |x| (x, y)))
+                .map(|(x, y)| d.disparity.get(x, y).unwrap())
+                .collect();
             let good = inner.iter().filter(|v| (*v - 9.0).abs() < 0.5).count();
             assert!(good as f64 > 0.97 * inner.len() as f64, "{paths:?}: {good} of {}", inner.len());
+        }
+    }
+
+    #[cfg(feature = "parallel")]
+    #[test]
+    fn parallel_sgm_gives_the_same_map() {
+        let (l, r) = shifted_pair(70, 45, 6, 8);
+        for paths in [SgmPaths::Five, SgmPaths::Eight] {
+            let p = SgmParams { max_disparity: 20, paths, ..Default::default() };
+            let serial = semi_global_matching(l.view(), r.view(), &p).unwrap();
+            let parallel = semi_global_matching(l.view(), r.view(), &SgmParams { parallel: true, ..p }).unwrap();
+            assert_eq!(serial, parallel, "{paths:?}");
         }
     }
 

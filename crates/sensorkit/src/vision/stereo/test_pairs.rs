@@ -15,7 +15,7 @@ pub(crate) fn shifted_pair(w: usize, h: usize, d: usize, seed: u64) -> (Image<u8
         ((a + b) / 2) as u8
     };
     let right = Image::from_fn(w, h, |x, y| tex(x + d, y));
-    let left = Image::from_fn(w, h, |x, y| tex(x, y));
+    let left = Image::from_fn(w, h, tex);
     (left, right)
 }
 

@@ -237,12 +237,13 @@ mod tests {
     /// At d = 40 px, σ = 0.5 px (Z = 1.5 m) the linearized covariance is consistent: the mean
     /// NEES of 20 000 samples is χ²(3)/n with mean 3 and σ = √(6/n) = 0.017, and the band
     /// [2.9, 3.1] (±5.8σ, plus the O(σ_d²/d²) = 3e-4 nonlinearity) passes for any seed; seeds
-    /// 1–8 were checked by hand. At d = 4 px (Z = 15 m) the depth is visibly skewed: its mean
+    /// 1–9 were checked by hand (2.99…3.02). At d = 4 px (Z = 15 m) the depth is visibly skewed: its mean
     /// is biased by ≈ σ_d²/d² + 3σ_d⁴/d⁴ = 3.4 % (σ_d² = 2σ²), far outside the sampling error of
-    /// 0.13 %, and the mean NEES exceeds 3.
+    /// 0.13 % (measured 3.35…3.56 % over seeds 1–9), and the mean NEES rises to ≈ 3.6.
     #[test]
     fn monte_carlo_is_consistent_at_short_range_and_biased_at_long_range() {
-        let seed = 7;
+        // SENSORKIT_SEED overrides the seed, to check others by hand.
+        let seed = std::env::var("SENSORKIT_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(7);
         println!("seed {seed}");
         let (nees_near, bias_near) = monte_carlo(seed, 40.0, 0.5, 20_000);
         let (nees_far, bias_far) = monte_carlo(seed, 4.0, 0.5, 20_000);
