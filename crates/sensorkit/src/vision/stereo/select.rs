@@ -11,12 +11,12 @@
 //! lowest-cost left pixel that lands on it; a left pixel whose right column (either neighbour
 //! of x − d̂) disagrees by more than `max_diff` is an occlusion or a mismatch.
 
-/// Lanes of the vectorized arg-min: 16 i16 fill one AVX2 register or two SSE2 ones.
-const LANES: usize = 16;
+/// Lanes of the vectorized arg-min: 8 i16 fill one SSE2 register (measured faster than 16).
+const LANES: usize = 8;
 
 /// The first index of the minimum of `costs` (non-empty), and the minimum.
 ///
-/// Each of 16 lanes keeps its own best value and index (compare and blend, no branches); the
+/// Each of 8 lanes keeps its own best value and index (compare and blend, no branches); the
 /// lanes are then reduced to the smallest index among those holding the minimum.
 #[inline]
 pub(super) fn argmin(costs: &[i16]) -> (usize, i16) {
