@@ -43,6 +43,10 @@ enum Command {
     Features(commands::features::FeaturesArgs),
     /// Descriptor matches between two images (SIFT or ORB) with the ratio test.
     Match(commands::matching::MatchArgs),
+    /// Dense disparity of a rectified stereo pair (block matching or SGM), with depth and sigma.
+    Stereo(commands::stereo::StereoArgs),
+    /// One stereo match triangulated to a 3D point with its covariance.
+    Triangulate(commands::triangulate::TriangulateArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -62,6 +66,8 @@ fn main() -> ExitCode {
         Command::ImageLines(args) => commands::image_lines::run(args),
         Command::Features(args) => commands::features::run(args),
         Command::Match(args) => commands::matching::run(args),
+        Command::Stereo(args) => commands::stereo::run(args),
+        Command::Triangulate(args) => commands::triangulate::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -21,6 +21,7 @@ mod matching;
 mod orb;
 mod sift;
 mod sift_descriptor;
+pub mod stereo;
 mod subpix;
 pub mod vertical;
 
