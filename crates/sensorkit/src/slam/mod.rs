@@ -13,6 +13,7 @@
 //! - [`update`]: the batch update of many observations in one pass over P.
 //! - [`association`]: individual compatibility, ICNN and JCBB.
 //! - [`step`]: one SLAM step with association and map management.
+//! - [`run`]: a whole run over plain inputs (motion and observations per step).
 //!
 //! The complexity per step with n = 3 + 2N states and m observations: prediction O(n),
 //! association O(N m) (individual) plus the JCBB search, update O(n² m) arithmetic in one pass
@@ -20,12 +21,14 @@
 
 pub mod association;
 pub mod packed;
+pub mod run;
 pub mod state;
 pub mod step;
 pub mod update;
 
 pub use association::{individual_compatibility, jcbb, nearest_neighbour, Candidate, JcbbParams, JcbbResult};
 pub use packed::PackedSymmetric;
+pub use run::{slam_run, SlamInput, SlamRun};
 pub use state::{FeatureKind, MapLandmark, SlamObservation, SlamState};
 pub use step::{slam_step, Association, SensorFootprint, SlamParams, StepMotion, StepReport};
 pub use update::{linearize, update_batch, BatchUpdate, Linearization};

@@ -7,8 +7,10 @@
 //! - a landmark that is **predicted visible** (inside the sensor footprint) in a step that has
 //!   observations of its kind, and is not paired, collects a miss; `max_misses` consecutive
 //!   misses remove it (a wrong or transient landmark);
-//! - an unpaired observation adds a landmark only when no landmark of its kind is individually
-//!   compatible with it at the (wider) `new_landmark_probability` gate and no landmark is
+//! - an unpaired observation adds a landmark only when no landmark of its kind that is left
+//!   unpaired in this step is individually compatible with it at the (wider)
+//!   `new_landmark_probability` gate (a landmark paired with another observation is explained
+//!   already, so two close landmarks seen together both enter the map), and no landmark is
 //!   closer than `min_point_distance` (points) or `min_line_separation` (lines): an ambiguous
 //!   observation is dropped rather than duplicating a landmark.
 //!
@@ -94,7 +96,8 @@ impl Default for SlamParams {
 /// What one step did.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct StepReport {
-    /// For each observation, the map id it was paired with (including landmarks it created).
+    /// For each observation (in the caller's order), the map id it was paired with (including
+    /// landmarks it created).
     pub pairing: Vec<Option<u64>>,
     /// For each observation, `true` when it created a landmark.
     pub created: Vec<bool>,
@@ -106,6 +109,8 @@ pub struct StepReport {
     pub dof: usize,
     /// Observations dropped as ambiguous or too close to a landmark.
     pub dropped: usize,
+    /// Invalid observations left out (non-finite, range ≤ 0, R not positive definite).
+    pub invalid: usize,
     /// JCBB nodes visited (0 for the other methods).
     pub jcbb_nodes: usize,
 }
@@ -139,9 +144,19 @@ pub fn slam_step(
         StepMotion::Increment { delta, cov } => state.predict(delta, cov, params.fej)?,
         StepMotion::Known(pose) => state.set_known_pose(pose)?,
     }
-    let obs: Vec<SlamObservation> = observations.iter().map(|o| o.checked()).collect::<Result<_>>()?;
+    // An invalid observation (NaN, range ≤ 0, bad R) is left out and counted, so that one bad
+    // detection does not stop the run; its slot in the report stays unpaired.
+    let mut valid_index = Vec::with_capacity(observations.len());
+    let mut obs = Vec::with_capacity(observations.len());
+    for (i, o) in observations.iter().enumerate() {
+        if let Ok(c) = o.checked() {
+            valid_index.push(i);
+            obs.push(c);
+        }
+    }
     let m = obs.len();
     let mut report = StepReport { pairing: vec![None; m], created: vec![false; m], ..Default::default() };
+    report.invalid = observations.len() - m;
     // Association.
     let gate = chi2_quantile(params.gate_probability, 2.0)?;
     let new_gate = chi2_quantile(params.new_landmark_probability, 2.0)?;
@@ -162,8 +177,8 @@ pub fn slam_step(
         }
         Association::NearestNeighbour | Association::Jcbb => {
             let wide = individual_compatibility(state, &obs, new_gate, params.fej);
-            let ambiguous: Vec<bool> = wide.iter().map(|c| !c.is_empty()).collect();
-            let gated: Vec<Vec<_>> = wide.into_iter().map(|c| c.into_iter().filter(|c| c.nis <= gate).collect()).collect();
+            let gated: Vec<Vec<_>> =
+                wide.iter().map(|c| c.iter().filter(|c| c.nis <= gate).copied().collect()).collect();
             let p = if params.association == Association::Jcbb {
                 let r = jcbb(state, &gated, &params.jcbb)?;
                 report.jcbb_nodes = r.nodes;
@@ -171,6 +186,12 @@ pub fn slam_step(
             } else {
                 nearest_neighbour(&gated)
             };
+            // Ambiguous: compatible (wide gate) with a landmark that no other observation explains.
+            let mut taken = vec![false; state.landmarks.len()];
+            for k in p.iter().flatten() {
+                taken[*k] = true;
+            }
+            let ambiguous: Vec<bool> = wide.iter().map(|c| c.iter().any(|c| !taken[c.landmark])).collect();
             (p, ambiguous)
         }
     };
@@ -236,6 +257,16 @@ pub fn slam_step(
             .collect();
         report.removed = remove.iter().map(|&k| state.landmarks[k].id).collect();
         state.remove_landmarks(&remove);
+    }
+    // Back to the caller's observation indices.
+    if report.invalid > 0 {
+        let (mut pairing, mut created) = (vec![None; observations.len()], vec![false; observations.len()]);
+        for (k, &i) in valid_index.iter().enumerate() {
+            pairing[i] = report.pairing[k];
+            created[i] = report.created[k];
+        }
+        report.pairing = pairing;
+        report.created = created;
     }
     Ok(report)
 }

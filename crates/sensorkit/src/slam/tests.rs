@@ -285,7 +285,14 @@ fn bad_observations_are_errors_not_panics() {
         SlamObservation::point(1.0, 0.1, Matrix2::zeros(), None),
         SlamObservation::line(1.0, 0.1, Matrix2::new(1.0, 2.0, 2.0, 1.0), None),
     ] {
-        assert!(slam_step(&mut s, &StepMotion::None, &[bad], &params).is_err(), "{bad:?}");
+        assert!(bad.checked().is_err(), "{bad:?}");
+        assert!(s.add_landmark(&bad, false, true).is_err(), "{bad:?}");
+        // A step leaves it out, counts it, and goes on with the valid ones.
+        let good = SlamObservation::point(30.0, 0.1, r_point(), None);
+        let rep = slam_step(&mut s, &StepMotion::None, &[bad, good], &params).unwrap();
+        assert_eq!(rep.invalid, 1, "{bad:?}");
+        assert_eq!(rep.pairing.len(), 2);
+        assert!(rep.pairing[0].is_none());
     }
     let known = SlamParams { association: Association::Known, ..Default::default() };
     assert!(slam_step(&mut s, &StepMotion::None, &[SlamObservation::point(1.0, 0.1, r_point(), None)], &known).is_err());
