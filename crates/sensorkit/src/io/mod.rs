@@ -7,6 +7,7 @@ pub mod any;
 pub mod breezyslam;
 pub mod carmen;
 pub mod cloud_file;
+pub mod g2o;
 mod cloud_util;
 pub mod depth_png;
 pub mod jsonl;
@@ -20,6 +21,7 @@ mod real_log;
 mod text;
 pub mod trajectory;
 pub mod victoria;
+pub mod victoria_graph;
 
 pub use any::{detect_log_format, read_any_log, LogFormat};
 pub use real_log::ReadOptions;

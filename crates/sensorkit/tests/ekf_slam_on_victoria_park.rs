@@ -1,0 +1,121 @@
+//! EKF-SLAM over the Victoria Park graph (GTSAM's `victoria_park.txt`: 6969 poses, 151 trees,
+//! 3640 sightings), against GTSAM's batch optimum of the same graph
+//! (`tests/data/victoria_gtsam_reference.txt`, from `scripts/victoria_gtsam_reference.py`).
+//!
+//! The map is compared after the SE(2) alignment of its trees to the optimum's (Umeyama). With
+//! `known` association a correct EKF-SLAM lands within a few metres RMS (dead reckoning's
+//! trees, placed from the chained odometry, are about 100 m off); JCBB, which never reads the
+//! file's ids, is compared by its pairings with the file's (it does not reach the target yet).
+
+use nalgebra::Matrix3;
+use sensorkit::eval::align_se2;
+use sensorkit::geometry::{Point2, Pose2};
+use sensorkit::io::victoria_graph::read_victoria_graph;
+use sensorkit::io::g2o::{write_g2o, G2oGraph};
+use sensorkit::slam::{slam_run, Association, SlamInput, SlamParams, SlamRun};
+use std::collections::HashMap;
+
+fn reference() -> HashMap<u64, Point2> {
+    let text = include_str!("data/victoria_gtsam_reference.txt");
+    text.lines()
+        .filter(|l| l.starts_with("tree "))
+        .map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            (f[1].parse().unwrap(), Point2::new(f[2].parse().unwrap(), f[3].parse().unwrap()))
+        })
+        .collect()
+}
+
+/// RMS distance of the mapped trees to the reference after the best SE(2) alignment, and the count.
+fn aligned_rms(trees: &HashMap<u64, Point2>, reference: &HashMap<u64, Point2>) -> (f64, usize) {
+    let ids: Vec<u64> = trees.keys().filter(|id| reference.contains_key(id)).copied().collect();
+    let est: Vec<Point2> = ids.iter().map(|id| trees[id]).collect();
+    let refp: Vec<Point2> = ids.iter().map(|id| reference[id]).collect();
+    let t = align_se2(&est, &refp).unwrap();
+    let s: f64 = est.iter().zip(&refp).map(|(e, r)| (t.transform_point(e) - r).norm_squared()).sum();
+    ((s / ids.len() as f64).sqrt(), ids.len())
+}
+
+fn run(assoc: Association) -> Option<(SlamRun, Vec<u64>, Vec<SlamInput>)> {
+    let dir = sensorkit::testdata::dataset("victoria-park")?;
+    let g = read_victoria_graph(&dir.join("victoria_park_gtsam_graph.txt.gz")).unwrap();
+    assert_eq!(g.pose_count(), 6969);
+    assert_eq!(g.sightings.len(), 3640);
+    assert_eq!(g.landmark_ids().len(), 151);
+    let inputs = g.slam_inputs().unwrap();
+    let params = SlamParams { association: assoc, ..Default::default() };
+    let t = std::time::Instant::now();
+    let out = slam_run(&Pose2::identity(), &Matrix3::zeros(), &inputs, &params, 160).unwrap();
+    println!("{assoc:?}: {} steps in {:.3} s (this build profile)", inputs.len(), t.elapsed().as_secs_f64());
+    // The file's ids in the order the run saw them (never read by JCBB itself).
+    let truth: Vec<u64> = inputs.iter().flat_map(|i| i.observations.iter().filter_map(|o| o.id)).collect();
+    Some((out, truth, inputs))
+}
+
+#[test]
+fn known_association_maps_the_trees_within_5_m_of_gtsams_optimum() {
+    let Some((out, _, inputs)) = run(Association::Known) else { return };
+    let trees: HashMap<u64, Point2> = (0..out.state.landmarks.len())
+        .map(|k| {
+            let m = out.state.landmark_mean(k);
+            (out.state.landmarks[k].id, Point2::new(m[0], m[1]))
+        })
+        .collect();
+    let reference = reference();
+    assert_eq!(reference.len(), 151);
+    let (rms, n) = aligned_rms(&trees, &reference);
+    println!("known association: {n} trees, RMS {rms:.2} m after SE(2) alignment");
+    assert_eq!(n, 151);
+    assert!(rms < 5.0, "RMS {rms}");
+    // The same run as a g2o graph: every pose, tree, odometry edge and sighting.
+    let g = G2oGraph::from_slam_run(&out, &inputs);
+    assert_eq!((g.poses.len(), g.points.len(), g.odometry.len(), g.sightings.len()), (6969, 151, 6968, 3640));
+    let path = std::env::temp_dir().join(format!("sensorkit_victoria_{}.g2o", std::process::id()));
+    write_g2o(&path, &g).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(text.lines().filter(|l| l.starts_with("EDGE_SE2_XY ")).count(), 3640);
+    std::fs::remove_file(path).ok();
+}
+
+#[test]
+fn jcbb_on_victoria_park_agrees_with_the_files_association() {
+    let Some((out, truth, _)) = run(Association::Jcbb) else { return };
+    // Each map landmark's file id: the id of the sighting that created it.
+    let mut created: HashMap<u64, u64> = HashMap::new();
+    let mut pairs = Vec::new();
+    let mut k = 0;
+    for rep in &out.reports {
+        for (i, p) in rep.pairing.iter().enumerate() {
+            let file_id = truth[k + i];
+            if let Some(id) = p {
+                if rep.created[i] {
+                    created.insert(*id, file_id);
+                } else {
+                    pairs.push((*id, file_id));
+                }
+            }
+        }
+        k += rep.pairing.len();
+    }
+    let correct = pairs.iter().filter(|(m, f)| created.get(m) == Some(f)).count();
+    let precision = correct as f64 / pairs.len() as f64;
+    let trees: HashMap<u64, Point2> = (0..out.state.landmarks.len())
+        .filter_map(|k| {
+            let lm = &out.state.landmarks[k];
+            let m = out.state.landmark_mean(k);
+            created.get(&lm.id).map(|f| (*f, Point2::new(m[0], m[1])))
+        })
+        .collect();
+    let (rms, n) = aligned_rms(&trees, &reference());
+    println!(
+        "JCBB: {} pairings with existing trees, {correct} as the file's ({precision:.4}); {} landmarks kept, {n} matched to file trees, RMS {rms:.2} m",
+        pairs.len(),
+        out.state.landmarks.len()
+    );
+    // Measured: 0.787 of the pairings as the file's, 290 landmarks (duplicates of trees removed
+    // while tentative and added again), and a map far from the optimum (RMS > 100 m): with
+    // σ_b = 0.2 rad the gates span several trees, and the defaults' tentative window (20 steps)
+    // is short for a tree seen every few steps. A regression guard, below the target.
+    assert!(precision > 0.7, "precision {precision}");
+    assert!(n > 50, "{n} trees");
+}
