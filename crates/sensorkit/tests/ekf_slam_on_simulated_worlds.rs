@@ -25,6 +25,11 @@ const SIGMA_B: f64 = 0.5 * std::f64::consts::PI / 180.0;
 const MAX_RANGE: f64 = 6.0;
 const HALF_FOV: f64 = std::f64::consts::FRAC_PI_2;
 
+/// The test's seed, or `SLAM_SEED` from the environment (to check other seeds by hand).
+fn seed_or(default: u64) -> u64 {
+    std::env::var("SLAM_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(default)
+}
+
 fn q(heading_sigma: f64) -> Matrix3<f64> {
     Matrix3::from_diagonal(&Vector3::new(SIGMA_XY[0].powi(2), SIGMA_XY[1].powi(2), heading_sigma.powi(2)))
 }
@@ -61,7 +66,13 @@ struct Run {
     observations: Vec<Vec<(SlamObservation, Option<u64>)>>,
 }
 
-fn simulate(rng: &mut ChaCha8Rng, landmarks: &[Vector2<f64>], steps: usize, clutter_per_step: f64, heading_deg: f64) -> Run {
+fn simulate(
+    rng: &mut ChaCha8Rng,
+    landmarks: &[Vector2<f64>],
+    steps: usize,
+    clutter_per_step: f64,
+    heading_deg: f64,
+) -> Run {
     let heading_sigma = heading_deg.to_radians();
     let n01 = Normal::new(0.0, 1.0).unwrap();
     let turn = STEP / RADIUS;
@@ -123,7 +134,8 @@ fn run_slam(run: &Run, params: &SlamParams) -> (Vec<Pose2>, Vec<Matrix3<f64>>, [
         let z: Vec<SlamObservation> = obs.iter().map(|o| o.0).collect();
         // Which true landmarks the map holds before this step.
         let mapped: Vec<Option<u64>> = s.landmarks.iter().map(|l| map_truth.get(&l.id).copied().flatten()).collect();
-        let rep = slam_step(&mut s, &StepMotion::Increment { delta: *u, cov: q(run.heading_sigma) }, &z, params).unwrap();
+        let rep =
+            slam_step(&mut s, &StepMotion::Increment { delta: *u, cov: q(run.heading_sigma) }, &z, params).unwrap();
         for (i, (_, truth)) in obs.iter().enumerate() {
             match (rep.created[i], rep.pairing[i]) {
                 (true, Some(id)) => {
@@ -179,11 +191,11 @@ fn robot_nees(est: &Pose2, cov: &Matrix3<f64>, truth: &Pose2) -> f64 {
     nees(&e, cov).unwrap_or_else(|err| panic!("{err}: P = {cov}, e = {e}"))
 }
 
-/// Two loops with JCBB: the trajectory error is a fraction of dead reckoning's. Seeds 1–5 by
-/// hand: ATE ratio 0.12–0.35 (the bound is 0.5).
+/// Two loops with JCBB: the trajectory error is a fraction of dead reckoning's (seed 11: ATE
+/// 0.24 m against 0.99 m). Other seeds: `SLAM_SEED=N`.
 #[test]
 fn slam_trajectory_error_is_well_below_dead_reckoning_after_two_loops() {
-    let seed = 11;
+    let seed = seed_or(11);
     println!("seed {seed}");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let lm = world(&mut rng, 40, 1.5, None);
@@ -199,11 +211,12 @@ fn slam_trajectory_error_is_well_below_dead_reckoning_after_two_loops() {
 /// The robot's ANEES over 100 runs, at 5 spaced steps of one loop (known association, so that
 /// only the filter is tested), each against its two-sided band at 1 − 0.05/5 (Bonferroni: the
 /// family is at 95%). Standard EKF-SLAM is optimistic as heading uncertainty grows (Bailey et
-/// al. 2006); at 0.3°/step over one loop it stays inside. Seeds 1–8 by hand pass for both the
-/// standard and the FEJ filter; the printed values show which is closer to 3.
+/// al. 2006); at 0.3°/step over one loop it stays inside. Seed 3: ANEES 2.92–3.10 (standard)
+/// and 2.89–3.13 (FEJ) in the band [2.41, 3.67]; time-averaged 3.03 and 3.05, so FEJ brings
+/// no measurable gain in this regime. Other seeds: `SLAM_SEED=N`.
 #[test]
 fn robot_anees_over_100_runs_lies_in_its_band_with_and_without_fej() {
-    let seed = 3;
+    let seed = seed_or(3);
     println!("seed {seed}");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let checks = [25usize, 50, 75, 100, 125];
@@ -243,7 +256,7 @@ fn robot_anees_over_100_runs_lies_in_its_band_with_and_without_fej() {
 /// loops each (only seed 7 was checked, for lack of time).
 #[test]
 fn jcbb_is_precise_in_clutter_and_beats_nearest_neighbour() {
-    let seed = 7;
+    let seed = seed_or(7);
     println!("seed {seed}");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let fp = SensorFootprint { max_range: 0.9 * MAX_RANGE, half_fov: 80f64.to_radians() };

@@ -10,8 +10,8 @@
 use nalgebra::Matrix3;
 use sensorkit::eval::align_se2;
 use sensorkit::geometry::{Point2, Pose2};
-use sensorkit::io::victoria_graph::read_victoria_graph;
 use sensorkit::io::g2o::{write_g2o, G2oGraph};
+use sensorkit::io::victoria_graph::read_victoria_graph;
 use sensorkit::slam::{slam_run, Association, SlamInput, SlamParams, SlamRun};
 use std::collections::HashMap;
 

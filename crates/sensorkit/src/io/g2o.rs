@@ -48,7 +48,10 @@ impl G2oGraph {
     /// left out.
     pub fn from_slam_run(run: &SlamRun, inputs: &[SlamInput]) -> Self {
         let steps = run.poses.len() as u64;
-        let mut g = G2oGraph { poses: run.poses.iter().enumerate().map(|(k, p)| (k as u64, *p)).collect(), ..Default::default() };
+        let mut g = G2oGraph {
+            poses: run.poses.iter().enumerate().map(|(k, p)| (k as u64, *p)).collect(),
+            ..Default::default()
+        };
         for (k, lm) in run.state.landmarks.iter().enumerate() {
             if lm.kind == FeatureKind::Point {
                 let m = run.state.landmark_mean(k);
@@ -128,7 +131,12 @@ mod tests {
         let g = G2oGraph {
             poses: vec![(0, Pose2::identity()), (1, Pose2::new(1.0, 0.0, 0.5))],
             points: vec![(10, Point2::new(3.0, 4.0))],
-            odometry: vec![(0, 1, Pose2::new(1.0, 0.0, 0.5), Matrix3::from_diagonal(&nalgebra::Vector3::new(0.01, 0.04, 0.25)))],
+            odometry: vec![(
+                0,
+                1,
+                Pose2::new(1.0, 0.0, 0.5),
+                Matrix3::from_diagonal(&nalgebra::Vector3::new(0.01, 0.04, 0.25)),
+            )],
             sightings: vec![(1, 10, Point2::new(2.0, 4.0), Matrix2::new(0.5, 0.0, 0.0, 0.25))],
         };
         let p = std::env::temp_dir().join(format!("sensorkit_g2o_{}.g2o", std::process::id()));
@@ -144,6 +152,10 @@ mod tests {
         std::fs::remove_file(p).ok();
         // Range 2 straight ahead, σ_b = 0.1: lateral variance r² σ_b² = 0.04.
         let (pt, c) = point_from_range_bearing_in_robot(2.0, 0.0, &Matrix2::new(0.01, 0.0, 0.0, 0.01));
-        assert!((pt - Point2::new(2.0, 0.0)).norm() < 1e-15 && (c[(1, 1)] - 0.04).abs() < 1e-15 && (c[(0, 0)] - 0.01).abs() < 1e-15);
+        assert!(
+            (pt - Point2::new(2.0, 0.0)).norm() < 1e-15
+                && (c[(1, 1)] - 0.04).abs() < 1e-15
+                && (c[(0, 0)] - 0.01).abs() < 1e-15
+        );
     }
 }

@@ -69,7 +69,10 @@ fn predicted(state: &SlamState, j: usize, prr: &nalgebra::Matrix3<f64>, fej: boo
     let plr = robot_landmark_block(state, j);
     let pll = state.landmark_cov(j);
     let cross = lin.wrt_landmark * plr * lin.wrt_robot.transpose();
-    let hph = lin.wrt_robot * prr * lin.wrt_robot.transpose() + cross + cross.transpose() + lin.wrt_landmark * pll * lin.wrt_landmark.transpose();
+    let hph = lin.wrt_robot * prr * lin.wrt_robot.transpose()
+        + cross
+        + cross.transpose()
+        + lin.wrt_landmark * pll * lin.wrt_landmark.transpose();
     Some(Predicted { lin, hph })
 }
 
@@ -180,10 +183,18 @@ impl Search<'_> {
         let pa = robot_landmark_block(st, a.landmark); // P_{l_a, r}
         let pb = robot_landmark_block(st, b.landmark);
         let (ia, ib) = (st.landmarks[a.landmark].index, st.landmarks[b.landmark].index);
-        let pab = Matrix2::new(st.cov.get(ia, ib), st.cov.get(ia, ib + 1), st.cov.get(ia + 1, ib), st.cov.get(ia + 1, ib + 1));
+        let pab = Matrix2::new(
+            st.cov.get(ia, ib),
+            st.cov.get(ia, ib + 1),
+            st.cov.get(ia + 1, ib),
+            st.cov.get(ia + 1, ib + 1),
+        );
         let (ha, la) = (&a.linearization.wrt_robot, &a.linearization.wrt_landmark);
         let (hb, lb) = (&b.linearization.wrt_robot, &b.linearization.wrt_landmark);
-        ha * prr * hb.transpose() + ha * pb.transpose() * lb.transpose() + la * pa * hb.transpose() + la * pab * lb.transpose()
+        ha * prr * hb.transpose()
+            + ha * pb.transpose() * lb.transpose()
+            + la * pa * hb.transpose()
+            + la * pab * lb.transpose()
     }
 
     /// Tries to extend the factor with candidate `c` of observation `obs`; on success pushes
@@ -257,7 +268,8 @@ impl Search<'_> {
         self.nodes += 1;
         let m = self.candidates.len();
         if obs == m {
-            let better = self.chosen.len() > self.best.len() || (self.chosen.len() == self.best.len() && nis < self.best_nis);
+            let better =
+                self.chosen.len() > self.best.len() || (self.chosen.len() == self.best.len() && nis < self.best_nis);
             if better {
                 self.best = self.chosen.clone();
                 self.best_nis = nis;

@@ -157,8 +157,12 @@ impl PackedSymmetric {
             let row = &mut self.data[row_start(i)..row_start(i) + i + 1];
             let mut k = 0;
             while k + 4 <= count {
-                let (w0, w1, w2, w3) =
-                    (&w[k * n..k * n + i + 1], &w[(k + 1) * n..(k + 1) * n + i + 1], &w[(k + 2) * n..(k + 2) * n + i + 1], &w[(k + 3) * n..(k + 3) * n + i + 1]);
+                let (w0, w1, w2, w3) = (
+                    &w[k * n..k * n + i + 1],
+                    &w[(k + 1) * n..(k + 1) * n + i + 1],
+                    &w[(k + 2) * n..(k + 2) * n + i + 1],
+                    &w[(k + 3) * n..(k + 3) * n + i + 1],
+                );
                 let (a0, a1, a2, a3) = (w0[i], w1[i], w2[i], w3[i]);
                 for ((((p, &b0), &b1), &b2), &b3) in row.iter_mut().zip(w0).zip(w1).zip(w2).zip(w3) {
                     *p -= a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3;

@@ -295,11 +295,12 @@ impl SlamState {
         let gz = inv.wrt_measurement;
         // The two new rows: G_x P_r·j for j < n, then the 2×2 block.
         let mut rows = [vec![0.0; n + 2], vec![0.0; n + 2]];
-        for j in 0..n {
+        let [row0, row1] = &mut rows;
+        for (j, (a, b)) in row0.iter_mut().zip(row1.iter_mut()).enumerate().take(n) {
             let prj = Vector3::new(self.cov.get(0, j), self.cov.get(1, j), self.cov.get(2, j));
             let v = gx * prj;
-            rows[0][j] = v[0];
-            rows[1][j] = v[1];
+            *a = v[0];
+            *b = v[1];
         }
         let pll = gx * self.robot_cov() * gx.transpose() + gz * obs.cov * gz.transpose();
         rows[0][n] = pll[(0, 0)];

@@ -168,7 +168,11 @@ pub fn slam_step(
                 let k = state.landmark_by_id(id);
                 if let Some(k) = k {
                     if state.landmarks[k].kind != o.kind {
-                        return Err(Error::invalid(format!("id {id} is a {} and a {}", state.landmarks[k].kind.name(), o.kind.name())));
+                        return Err(Error::invalid(format!(
+                            "id {id} is a {} and a {}",
+                            state.landmarks[k].kind.name(),
+                            o.kind.name()
+                        )));
                     }
                 }
                 p.push(k);

@@ -15,7 +15,9 @@ fn r_line() -> Matrix2<f64> {
 
 /// A state with the robot at (1, 2, 0.3), two points and a line, correlated by a prediction.
 fn sample_state() -> SlamState {
-    let mut s = SlamState::new(&Pose2::new(1.0, 2.0, 0.3), &Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.004)), 2).unwrap();
+    let mut s =
+        SlamState::new(&Pose2::new(1.0, 2.0, 0.3), &Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, 0.004)), 2)
+            .unwrap();
     s.add_landmark(&SlamObservation::point(4.0, 0.5, r_point(), None), false, true).unwrap();
     s.add_landmark(&SlamObservation::point(6.0, -1.0, r_point(), None), false, true).unwrap();
     s.add_landmark(&SlamObservation::line(3.0, 2.0, r_line(), None), false, true).unwrap();
@@ -120,7 +122,11 @@ fn the_batch_update_equals_the_dense_stacked_ekf_update() {
     assert!((nu.dot(&(&sinv * &nu)) - out.nis).abs() < 1e-9 * out.nis.max(1.0));
     assert_eq!(out.dof, 6);
     for i in 0..n {
-        let e = if i == 2 || i == 8 { crate::angle::angle_diff(s.mean[i], x_expected[i]) } else { s.mean[i] - x_expected[i] };
+        let e = if i == 2 || i == 8 {
+            crate::angle::angle_diff(s.mean[i], x_expected[i])
+        } else {
+            s.mean[i] - x_expected[i]
+        };
         assert!(e.abs() < 1e-12, "state {i}: {e}");
     }
     assert!((s.cov.to_dense() - p_expected).abs().max() < 1e-12);
@@ -140,20 +146,33 @@ fn a_failed_update_leaves_the_state_unchanged() {
 
 #[test]
 fn slam_jacobians_match_central_differences_and_a_hand_value() {
-    for pose in [Vector3::new(1.0, 2.0, 0.3), Vector3::new(-3.0, 0.5, std::f64::consts::PI - 1e-9), Vector3::new(0.0, 0.0, -1e-9)] {
-        for (kind, l) in [(FeatureKind::Point, Vector2::new(4.0, -1.0)), (FeatureKind::Line, Vector2::new(5.0, 2.5)), (FeatureKind::Line, Vector2::new(1.0, -std::f64::consts::PI + 1e-9))] {
+    for pose in [
+        Vector3::new(1.0, 2.0, 0.3),
+        Vector3::new(-3.0, 0.5, std::f64::consts::PI - 1e-9),
+        Vector3::new(0.0, 0.0, -1e-9),
+    ] {
+        for (kind, l) in [
+            (FeatureKind::Point, Vector2::new(4.0, -1.0)),
+            (FeatureKind::Line, Vector2::new(5.0, 2.5)),
+            (FeatureKind::Line, Vector2::new(1.0, -std::f64::consts::PI + 1e-9)),
+        ] {
             let lin = linearize(kind, &pose, &l, &l).unwrap();
-            let nr = numerical_jacobian(|x: &Vector3<f64>| linearize(kind, x, &l, &l).unwrap().predicted, &pose, 1e-6, &[1]);
-            let nl = numerical_jacobian(|v: &Vector2<f64>| linearize(kind, &pose, v, v).unwrap().predicted, &l, 1e-6, &[1]);
+            let nr =
+                numerical_jacobian(|x: &Vector3<f64>| linearize(kind, x, &l, &l).unwrap().predicted, &pose, 1e-6, &[1]);
+            let nl =
+                numerical_jacobian(|v: &Vector2<f64>| linearize(kind, &pose, v, v).unwrap().predicted, &l, 1e-6, &[1]);
             assert!(jacobians_agree(&lin.wrt_robot, &nr, 1e-6, 1e-6), "{kind:?} {}\n{nr}", lin.wrt_robot);
             assert!(jacobians_agree(&lin.wrt_landmark, &nl, 1e-6, 1e-6), "{kind:?} {}\n{nl}", lin.wrt_landmark);
         }
     }
     // Hand value: robot at the origin, point (3, 4): ∂(r, b)/∂l = [[0.6, 0.8], [−0.16, 0.12]].
-    let lin = linearize(FeatureKind::Point, &Vector3::zeros(), &Vector2::new(3.0, 4.0), &Vector2::new(3.0, 4.0)).unwrap();
+    let lin =
+        linearize(FeatureKind::Point, &Vector3::zeros(), &Vector2::new(3.0, 4.0), &Vector2::new(3.0, 4.0)).unwrap();
     assert!((lin.wrt_landmark - Matrix2::new(0.6, 0.8, -0.16, 0.12)).norm() < 1e-15);
     // Line x = 4 seen from (1, 2, 0): ρ = 3, ∂ρ/∂ρ_w = 1, ρ = ρ_w − x cos α_w − y sin α_w, so ∂ρ/∂α_w = x sin α_w − y cos α_w = −2.
-    let lin = linearize(FeatureKind::Line, &Vector3::new(1.0, 2.0, 0.0), &Vector2::new(4.0, 0.0), &Vector2::new(4.0, 0.0)).unwrap();
+    let lin =
+        linearize(FeatureKind::Line, &Vector3::new(1.0, 2.0, 0.0), &Vector2::new(4.0, 0.0), &Vector2::new(4.0, 0.0))
+            .unwrap();
     assert!((lin.predicted - Vector2::new(3.0, 0.0)).norm() < 1e-15);
     assert!((lin.wrt_landmark - Matrix2::new(1.0, -2.0, 0.0, 1.0)).norm() < 1e-12, "{}", lin.wrt_landmark);
 }
@@ -197,7 +216,12 @@ fn mapping_with_known_poses_keeps_the_robot_certain_and_the_landmarks_independen
             .enumerate()
             .map(|(id, l)| {
                 let d = l - pose.translation();
-                SlamObservation::point(d.norm(), crate::angle::wrap_angle(d.y.atan2(d.x) - pose.theta), r_point(), Some(id as u64))
+                SlamObservation::point(
+                    d.norm(),
+                    crate::angle::wrap_angle(d.y.atan2(d.x) - pose.theta),
+                    r_point(),
+                    Some(id as u64),
+                )
             })
             .collect();
         slam_step(&mut s, &StepMotion::Known(pose), &obs, &params).unwrap();
@@ -216,7 +240,8 @@ fn mapping_with_known_poses_keeps_the_robot_certain_and_the_landmarks_independen
 #[test]
 fn jcbb_returns_the_empty_hypothesis_when_nothing_is_compatible() {
     let s = sample_state();
-    let far = vec![SlamObservation::point(40.0, 3.0, r_point(), None), SlamObservation::point(0.5, -2.0, r_point(), None)];
+    let far =
+        vec![SlamObservation::point(40.0, 3.0, r_point(), None), SlamObservation::point(0.5, -2.0, r_point(), None)];
     let c = individual_compatibility(&s, &far, 9.21, false);
     let r = jcbb(&s, &c, &JcbbParams::default()).unwrap();
     assert_eq!(r.pairing, vec![None, None]);

@@ -116,7 +116,11 @@ pub fn update_batch(
             return Err(Error::invalid(format!("pair ({i}, {k}) is out of range")));
         };
         if obs.kind != lm.kind {
-            return Err(Error::invalid(format!("a {} observation paired with a {} landmark", obs.kind.name(), lm.kind.name())));
+            return Err(Error::invalid(format!(
+                "a {} observation paired with a {} landmark",
+                obs.kind.name(),
+                lm.kind.name()
+            )));
         }
         if let Some(l) = linearize_landmark(state, k, fej) {
             lin.push((i, k, l));
@@ -184,7 +188,8 @@ pub fn update_batch(
     if !nu.iter().all(|v| v.is_finite()) {
         return Err(Error::invalid("innovation has a non-finite entry"));
     }
-    let chol = nalgebra::Cholesky::new(s).ok_or_else(|| Error::not_pd("SLAM innovation covariance S (Cholesky failed)"))?;
+    let chol =
+        nalgebra::Cholesky::new(s).ok_or_else(|| Error::not_pd("SLAM innovation covariance S (Cholesky failed)"))?;
     let lmat = chol.l();
     // y = L⁻¹ ν and Wᵀ = L⁻¹ Bᵀ (rows of Wᵀ are contiguous vectors of length n).
     let mut y = nu.clone();

@@ -1,0 +1,111 @@
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+//! EKF-SLAM benchmarks: one step (1 predict + 10 observation updates of known landmarks) at
+//! N = 50, 200, 800 landmarks, and JCBB with 10 observations against 200 landmarks.
+//!
+//! The state is a mature map: N landmarks initialized from several poses, so that P is full
+//! (every landmark correlated with the robot and with every other landmark), as in the peers'
+//! benchmark (`bench_ekf_slam.py`, `run_mrpt_ekf_slam.sh`).
+
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use nalgebra::{Matrix2, Matrix3, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sensorkit::geometry::Pose2;
+use sensorkit::slam::{
+    individual_compatibility, jcbb, slam_step, update::linearize_landmark, Association, JcbbParams, SlamObservation,
+    SlamParams, SlamState, StepMotion,
+};
+
+fn r() -> Matrix2<f64> {
+    Matrix2::new(0.05f64.powi(2), 0.0, 0.0, 1f64.to_radians().powi(2))
+}
+
+fn q() -> Matrix3<f64> {
+    Matrix3::from_diagonal(&Vector3::new(0.02f64.powi(2), 0.01f64.powi(2), 1f64.to_radians().powi(2)))
+}
+
+/// A map of `n` landmarks within 20 m, added while the robot moves (so P is full).
+fn mature_map(n: usize, seed: u64) -> SlamState {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut s = SlamState::new(&Pose2::identity(), &(Matrix3::identity() * 1e-4), n).unwrap();
+    for k in 0..n {
+        if k % 10 == 0 {
+            s.predict(&Pose2::new(0.1, 0.0, 0.01), &q(), false).unwrap();
+        }
+        let z = SlamObservation::point(rng.random_range(1.0..20.0), rng.random_range(-3.1..3.1), r(), Some(k as u64));
+        s.add_landmark(&z, true, true).unwrap();
+    }
+    s
+}
+
+/// Observations of landmarks `ids` near their predictions (with known ids).
+fn observations(s: &SlamState, ids: &[usize], rng: &mut ChaCha8Rng) -> Vec<SlamObservation> {
+    ids.iter()
+        .map(|&k| {
+            let p = linearize_landmark(s, k, false).unwrap().predicted;
+            SlamObservation::point(
+                p[0] + rng.random_range(-0.03..0.03),
+                p[1] + rng.random_range(-0.01..0.01),
+                r(),
+                Some(s.landmarks[k].id),
+            )
+        })
+        .collect()
+}
+
+fn bench_step(c: &mut Criterion) {
+    let mut g = c.benchmark_group("slam_step_predict_plus_10_updates");
+    for n in [50usize, 200, 800] {
+        let mut s = mature_map(n, 1);
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let ids: Vec<usize> = (0..10).map(|k| k * n / 10).collect();
+        let obs = observations(&s, &ids, &mut rng);
+        let params = SlamParams { association: Association::Known, ..Default::default() };
+        let motion = StepMotion::Increment { delta: Pose2::new(0.0, 0.0, 0.0), cov: q() };
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| {
+                let rep = slam_step(&mut s, &motion, black_box(&obs), &params).unwrap();
+                black_box(rep.nis)
+            })
+        });
+    }
+    g.finish();
+}
+
+fn bench_jcbb(c: &mut Criterion) {
+    let s = mature_map(200, 3);
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let ids: Vec<usize> = (0..10).map(|k| 7 + 19 * k).collect();
+    let obs: Vec<SlamObservation> =
+        observations(&s, &ids, &mut rng).into_iter().map(|o| SlamObservation { id: None, ..o }).collect();
+    let params = JcbbParams::default();
+    c.bench_function("jcbb_10_observations_200_landmarks", |b| {
+        b.iter(|| {
+            let cand = individual_compatibility(&s, black_box(&obs), 9.21, false);
+            jcbb(&s, &cand, &params).unwrap().nodes
+        })
+    });
+}
+
+/// The whole Victoria Park graph (6969 poses, 151 trees, 3640 sightings) with known
+/// association, when the data set is present.
+fn bench_victoria(c: &mut Criterion) {
+    let Some(dir) = sensorkit::testdata::dataset("victoria-park") else { return };
+    let g = sensorkit::io::victoria_graph::read_victoria_graph(&dir.join("victoria_park_gtsam_graph.txt.gz")).unwrap();
+    let inputs = g.slam_inputs().unwrap();
+    let params = SlamParams { association: Association::Known, ..Default::default() };
+    c.bench_function("victoria_park_whole_graph_known", |b| {
+        b.iter(|| {
+            sensorkit::slam::slam_run(&Pose2::identity(), &Matrix3::zeros(), &inputs, &params, 160).unwrap().poses.len()
+        })
+    });
+    let jc = SlamParams { association: Association::Jcbb, ..Default::default() };
+    c.bench_function("victoria_park_whole_graph_jcbb", |b| {
+        b.iter(|| {
+            sensorkit::slam::slam_run(&Pose2::identity(), &Matrix3::zeros(), &inputs, &jc, 160).unwrap().poses.len()
+        })
+    });
+}
+
+criterion_group!(benches, bench_step, bench_jcbb, bench_victoria);
+criterion_main!(benches);
