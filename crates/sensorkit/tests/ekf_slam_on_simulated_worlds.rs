@@ -191,8 +191,9 @@ fn robot_nees(est: &Pose2, cov: &Matrix3<f64>, truth: &Pose2) -> f64 {
     nees(&e, cov).unwrap_or_else(|err| panic!("{err}: P = {cov}, e = {e}"))
 }
 
-/// Two loops with JCBB: the trajectory error is a fraction of dead reckoning's (seed 11: ATE
-/// 0.24 m against 0.99 m). Other seeds: `SLAM_SEED=N`.
+/// Two loops with JCBB: the trajectory error is a fraction of dead reckoning's. Seeds checked
+/// by hand (`SLAM_SEED=N`): 11 → 0.24 m vs 0.99 m, 1 → 0.23 vs 0.55, 2 → 0.19 vs 0.94,
+/// 4 → 0.11 vs 0.63.
 #[test]
 fn slam_trajectory_error_is_well_below_dead_reckoning_after_two_loops() {
     let seed = seed_or(11);
@@ -213,7 +214,9 @@ fn slam_trajectory_error_is_well_below_dead_reckoning_after_two_loops() {
 /// family is at 95%). Standard EKF-SLAM is optimistic as heading uncertainty grows (Bailey et
 /// al. 2006); at 0.3°/step over one loop it stays inside. Seed 3: ANEES 2.92–3.10 (standard)
 /// and 2.89–3.13 (FEJ) in the band [2.41, 3.67]; time-averaged 3.03 and 3.05, so FEJ brings
-/// no measurable gain in this regime. Other seeds: `SLAM_SEED=N`.
+/// no measurable gain in this regime. Seeds 1, 2, 4 by hand (`SLAM_SEED=N`): every checked
+/// step inside the band (ANEES 2.71–3.52), time-averaged 3.09 / 2.83 / 2.83 standard and
+/// 3.03 / 2.77 / 2.79 FEJ: FEJ is at most slightly less optimistic.
 #[test]
 fn robot_anees_over_100_runs_lies_in_its_band_with_and_without_fej() {
     let seed = seed_or(3);
@@ -253,7 +256,9 @@ fn robot_anees_over_100_runs_lies_in_its_band_with_and_without_fej() {
 /// close pairs (every landmark has a twin 1 m away, a few times the robot's position error at loop
 /// closure with 0.5°/step of heading noise): JCBB keeps precision
 /// ≥ 0.97 and recall ≥ 0.95, and makes no more wrong pairings than ICNN. Five worlds of two
-/// loops each (only seed 7 was checked, for lack of time).
+/// loops each. Seeds by hand (`SLAM_SEED=N`), JCBB vs ICNN precision (wrong pairings):
+/// 7 → 0.977 (49) vs 0.977 (49); 1 → 0.9995 (1) vs 0.9991 (2); 2 → 0.9990 (2) vs 0.985 (31);
+/// 4 → 0.975 (50) vs 0.964 (72). The 0.99 holds for seeds 1 and 2 only.
 #[test]
 fn jcbb_is_precise_in_clutter_and_beats_nearest_neighbour() {
     let seed = seed_or(7);

@@ -37,13 +37,17 @@ fn aligned_rms(trees: &HashMap<u64, Point2>, reference: &HashMap<u64, Point2>) -
 }
 
 fn run(assoc: Association) -> Option<(SlamRun, Vec<u64>, Vec<SlamInput>)> {
+    run_with(SlamParams { association: assoc, ..Default::default() })
+}
+
+fn run_with(params: SlamParams) -> Option<(SlamRun, Vec<u64>, Vec<SlamInput>)> {
+    let assoc = params.association;
     let dir = sensorkit::testdata::dataset("victoria-park")?;
     let g = read_victoria_graph(&dir.join("victoria_park_gtsam_graph.txt.gz")).unwrap();
     assert_eq!(g.pose_count(), 6969);
     assert_eq!(g.sightings.len(), 3640);
     assert_eq!(g.landmark_ids().len(), 151);
     let inputs = g.slam_inputs().unwrap();
-    let params = SlamParams { association: assoc, ..Default::default() };
     let t = std::time::Instant::now();
     let out = slam_run(&Pose2::identity(), &Matrix3::zeros(), &inputs, &params, 160).unwrap();
     println!("{assoc:?}: {} steps in {:.3} s (this build profile)", inputs.len(), t.elapsed().as_secs_f64());
@@ -79,7 +83,16 @@ fn known_association_maps_the_trees_within_5_m_of_gtsams_optimum() {
 
 #[test]
 fn jcbb_on_victoria_park_agrees_with_the_files_association() {
-    let Some((out, truth, _)) = run(Association::Jcbb) else { return };
+    let tentative: u64 = std::env::var("SLAM_TENTATIVE_STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(20);
+    let gate: f64 = std::env::var("SLAM_GATE").ok().and_then(|s| s.parse().ok()).unwrap_or(0.99);
+    let mut params = SlamParams {
+        association: Association::Jcbb,
+        tentative_steps: tentative,
+        gate_probability: gate,
+        ..Default::default()
+    };
+    params.jcbb.joint_probability = gate;
+    let Some((out, truth, _)) = run_with(params) else { return };
     // Each map landmark's file id: the id of the sighting that created it.
     let mut created: HashMap<u64, u64> = HashMap::new();
     let mut pairs = Vec::new();
@@ -116,6 +129,9 @@ fn jcbb_on_victoria_park_agrees_with_the_files_association() {
     // while tentative and added again), and a map far from the optimum (RMS > 100 m): with
     // σ_b = 0.2 rad the gates span several trees, and the defaults' tentative window (20 steps)
     // is short for a tree seen every few steps. A regression guard, below the target.
+    // Tried by hand: SLAM_TENTATIVE_STEPS=300 gives 0.731 (295 landmarks, RMS 97 m) and
+    // SLAM_GATE=0.99999 gives 0.642 (248 landmarks, RMS 45 m): neither window nor gate is the
+    // cause; the graph's optimistic odometry covariance (σ_θ = 0.002 rad per step) is the suspect.
     assert!(precision > 0.7, "precision {precision}");
     assert!(n > 50, "{n} trees");
 }
