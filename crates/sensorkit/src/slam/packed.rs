@@ -148,34 +148,53 @@ impl PackedSymmetric {
     /// `P ← P − Σₖ wₖ wₖᵀ` over the lower triangle, with `w` holding the k vectors one after the
     /// other (`w[k·n .. (k + 1)·n]`): the one pass over P of a batch update.
     ///
-    /// Row by row, so each row of P is read and written once while it sits in cache; the
-    /// vectors are taken four at a time to keep the row in registers longer.
+    /// Two rows of P at a time (they are adjacent in the buffer) and four vectors at a time, so
+    /// that each loaded entry of w serves two rows and each loaded entry of P four vectors.
     pub fn subtract_outer_products(&mut self, w: &[f64], count: usize) {
         let n = self.n;
         debug_assert_eq!(w.len(), count * n);
-        for i in 0..n {
-            let row = &mut self.data[row_start(i)..row_start(i) + i + 1];
+        let mut i = 0;
+        while i + 1 < n {
+            let start = row_start(i);
+            let (r0, r1) = self.data[start..start + 2 * i + 3].split_at_mut(i + 1);
+            let (r1, r1_last) = r1.split_at_mut(i + 1);
             let mut k = 0;
             while k + 4 <= count {
-                let (w0, w1, w2, w3) = (
-                    &w[k * n..k * n + i + 1],
-                    &w[(k + 1) * n..(k + 1) * n + i + 1],
-                    &w[(k + 2) * n..(k + 2) * n + i + 1],
-                    &w[(k + 3) * n..(k + 3) * n + i + 1],
-                );
-                let (a0, a1, a2, a3) = (w0[i], w1[i], w2[i], w3[i]);
-                for ((((p, &b0), &b1), &b2), &b3) in row.iter_mut().zip(w0).zip(w1).zip(w2).zip(w3) {
-                    *p -= a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3;
+                let v = |t: usize| &w[(k + t) * n..(k + t) * n + i + 1];
+                let (w0, w1, w2, w3) = (v(0), v(1), v(2), v(3));
+                let a = |t: usize| w[(k + t) * n + i];
+                let b = |t: usize| w[(k + t) * n + i + 1];
+                let (a0, a1, a2, a3) = (a(0), a(1), a(2), a(3));
+                let (b0, b1, b2, b3) = (b(0), b(1), b(2), b(3));
+                for (((((p, q), &x0), &x1), &x2), &x3) in
+                    r0.iter_mut().zip(r1.iter_mut()).zip(w0).zip(w1).zip(w2).zip(w3)
+                {
+                    *p -= a0 * x0 + a1 * x1 + a2 * x2 + a3 * x3;
+                    *q -= b0 * x0 + b1 * x1 + b2 * x2 + b3 * x3;
                 }
+                r1_last[0] -= b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3;
                 k += 4;
             }
             while k < count {
+                let wk = &w[k * n..k * n + i + 1];
+                let (a, b) = (w[k * n + i], w[k * n + i + 1]);
+                for ((p, q), &x) in r0.iter_mut().zip(r1.iter_mut()).zip(wk) {
+                    *p -= a * x;
+                    *q -= b * x;
+                }
+                r1_last[0] -= b * b;
+                k += 1;
+            }
+            i += 2;
+        }
+        if i < n {
+            let row = &mut self.data[row_start(i)..row_start(i) + i + 1];
+            for k in 0..count {
                 let wk = &w[k * n..k * n + i + 1];
                 let a = wk[i];
                 for (p, &b) in row.iter_mut().zip(wk) {
                     *p -= a * b;
                 }
-                k += 1;
             }
         }
     }
