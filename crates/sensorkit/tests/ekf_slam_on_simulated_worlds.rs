@@ -288,3 +288,64 @@ fn jcbb_is_precise_in_clutter_and_beats_nearest_neighbour() {
     assert!(jr >= 0.95, "JCBB recall {jr}");
     assert!(jc[1] <= nn[1], "JCBB wrong pairings {} vs ICNN {}", jc[1], nn[1]);
 }
+
+/// Wall lines: a square room (walls x = ±8, y = ±8, one of them at α = π, on the seam), seen
+/// as (ρ, α) from the robot (σ_ρ = 2 cm, σ_α = 0.5°) while it drives one loop; known
+/// association. The walls end within 3σ of their truth (their final σ from P) and the path is
+/// better than dead reckoning. Seed 5 (and 1, 2 by hand with `SLAM_SEED`).
+#[test]
+fn wall_lines_are_mapped_on_the_seam_and_correct_the_path() {
+    use sensorkit::geometry::Line2;
+    let seed = seed_or(5);
+    println!("seed {seed}");
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n01 = Normal::new(0.0, 1.0).unwrap();
+    let walls = [
+        Line2::new(8.0, 0.0),
+        Line2::new(8.0, std::f64::consts::FRAC_PI_2),
+        Line2::new(8.0, std::f64::consts::PI),
+        Line2::new(8.0, -std::f64::consts::FRAC_PI_2),
+    ];
+    let (sr, sa) = (0.02, 0.5f64.to_radians());
+    let rl = Matrix2::new(sr * sr, 0.0, 0.0, sa * sa);
+    let run = simulate(&mut rng, &[], 126, 0.0, 0.5);
+    let mut s = SlamState::new(&run.truth[0], &Matrix3::zeros(), 8).unwrap();
+    let params = SlamParams { association: Association::Known, ..Default::default() };
+    let mut poses = vec![s.robot()];
+    for (k, u) in run.increments.iter().enumerate() {
+        let pose = run.truth[k + 1];
+        let obs: Vec<SlamObservation> = walls
+            .iter()
+            .enumerate()
+            .map(|(id, w)| {
+                let l = w.transform(&pose.inverse());
+                SlamObservation::line(
+                    l.rho + sr * n01.sample(&mut rng),
+                    wrap_angle(l.alpha + sa * n01.sample(&mut rng)),
+                    rl,
+                    Some(id as u64),
+                )
+            })
+            .collect();
+        slam_step(&mut s, &StepMotion::Increment { delta: *u, cov: q(run.heading_sigma) }, &obs, &params).unwrap();
+        poses.push(s.robot());
+    }
+    assert_eq!(s.landmarks.len(), 4);
+    for k in 0..4 {
+        let truth = walls[s.landmarks[k].id as usize];
+        let (m, c) = (s.landmark_mean(k), s.landmark_cov(k));
+        let (e_rho, e_alpha) = (m[0] - truth.rho, angle_diff(m[1], truth.alpha));
+        println!(
+            "wall {}: ρ error {e_rho:.4} m (σ {:.4}), α error {e_alpha:.5} rad (σ {:.5})",
+            s.landmarks[k].id,
+            c[(0, 0)].sqrt(),
+            c[(1, 1)].sqrt()
+        );
+        assert!(m[0] >= 0.0 && m[1] > -std::f64::consts::PI && m[1] <= std::f64::consts::PI);
+        assert!(e_rho.abs() < 3.0 * c[(0, 0)].sqrt() + 1e-3, "wall {k}: ρ error {e_rho}");
+        assert!(e_alpha.abs() < 3.0 * c[(1, 1)].sqrt() + 1e-4, "wall {k}: α error {e_alpha}");
+    }
+    let (a_slam, a_dr) = (ate(&poses, &run.truth), ate(&dead_reckoning(&run), &run.truth));
+    println!("ATE with walls {a_slam:.3} m, dead reckoning {a_dr:.3} m");
+    assert!(a_slam < a_dr, "ATE {a_slam} vs dead reckoning {a_dr}");
+}
