@@ -5,6 +5,8 @@
 //!   and NEES/NIS tooling.
 //! - [`localization`]: the robot pose against a known map, from the motion front-end and
 //!   observations of any sensor (`sensorkit_core::observation::Observation`).
+//! - [`slam`]: EKF-SLAM with point and line landmarks, ICNN and JCBB association, map
+//!   management, mapping with known poses.
 //! - [`eval`]: ATE and RPE as `evo` computes them.
 //!
 //! Sensors reach the estimators only through observations, never through a feature extractor
@@ -16,3 +18,4 @@
 pub mod eval;
 pub mod filters;
 pub mod localization;
+pub mod slam;

@@ -12,6 +12,7 @@ pub mod carmen;
 pub mod cloud_file;
 mod cloud_util;
 pub mod depth_png;
+pub mod g2o;
 pub mod image_file;
 pub mod jsonl;
 pub mod kitti;
@@ -26,6 +27,7 @@ pub mod stereo_files;
 mod text;
 pub mod trajectory;
 pub mod victoria;
+pub mod victoria_graph;
 
 pub use any::{detect_log_format, read_any_log, LogFormat};
 pub use real_log::ReadOptions;

@@ -37,7 +37,7 @@ pub use sensorkit_core::{
     angle, camera, error, geometry, log, map, numdiff, observation, testdata, trajectory, uncertainty,
 };
 pub use sensorkit_core::{Error, Result};
-pub use sensorkit_estimation::{eval, filters, localization};
+pub use sensorkit_estimation::{eval, filters, localization, slam};
 pub use sensorkit_report::{plot, report};
 /// Robust estimation: the generic RANSAC engine and Hough accumulator (`sensorkit-robust`).
 pub use sensorkit_robust as robust;
