@@ -45,6 +45,7 @@ pub mod plot;
 pub mod report;
 pub mod robust;
 pub mod sim;
+pub mod sonar;
 pub mod testdata;
 pub mod trajectory;
 pub mod uncertainty;

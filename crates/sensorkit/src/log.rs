@@ -68,7 +68,7 @@ pub struct ScanData {
 pub struct SonarReading {
     /// Mounting pose `robot_from_sonar`.
     pub sensor_pose: Pose2,
-    /// Range (m).
+    /// Range (m); NaN (`null` in JSON) when there was no echo.
     pub range: f64,
 }
 
@@ -135,8 +135,12 @@ pub enum Record {
         beam_width: f64,
         /// Maximum range (m).
         range_max: f64,
-        /// The readings.
+        /// The readings; a range that is NaN (`null`), ≤ 0 or ≥ `range_max` is no echo.
         readings: Vec<SonarReading>,
+        /// Minimum range (m), if given.
+        range_min: Option<f64>,
+        /// Range noise σ (m), if given.
+        range_sigma: Option<f64>,
     },
     /// Range-bearing observations of point landmarks.
     Landmarks {

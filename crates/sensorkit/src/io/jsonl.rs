@@ -128,9 +128,16 @@ pub fn parse_record(obj: &Map<String, Value>) -> std::result::Result<Option<Reco
                 .iter()
                 .map(|r| {
                     let r = r.as_object().ok_or("a sonar reading must be an object")?;
-                    Ok(SonarReading { sensor_pose: field_pose(r, "sensor_pose")?, range: field_f64(r, "range")? })
+                    // `null` is no echo, kept as NaN (so are ≤ 0 and ≥ range_max, by value).
+                    let range = match r.get("range") {
+                        Some(Value::Null) => f64::NAN,
+                        _ => field_f64(r, "range")?,
+                    };
+                    Ok(SonarReading { sensor_pose: field_pose(r, "sensor_pose")?, range })
                 })
                 .collect::<std::result::Result<_, String>>()?,
+            range_min: opt_f64(obj, "range_min")?,
+            range_sigma: opt_f64(obj, "range_sigma")?,
         },
         "landmarks" => Record::Landmarks {
             observations: field_array(obj, "observations")?
@@ -299,10 +306,21 @@ pub fn record_json(s: &Stamped) -> Value {
             }
             v
         }
-        Record::Sonar { beam_width, range_max, readings } => json!({
-            "beam_width": beam_width, "range_max": range_max,
-            "readings": readings.iter().map(|r| json!({"sensor_pose": pose_json(&r.sensor_pose), "range": r.range})).collect::<Vec<_>>(),
-        }),
+        Record::Sonar { beam_width, range_max, readings, range_min, range_sigma } => {
+            // A non-finite range (no echo) is written as null.
+            let range = |r: f64| if r.is_finite() { json!(r) } else { Value::Null };
+            let mut v = json!({
+                "beam_width": beam_width, "range_max": range_max,
+                "readings": readings.iter().map(|r| json!({"sensor_pose": pose_json(&r.sensor_pose), "range": range(r.range)})).collect::<Vec<_>>(),
+            });
+            if let Some(m) = range_min {
+                v["range_min"] = json!(m);
+            }
+            if let Some(s) = range_sigma {
+                v["range_sigma"] = json!(s);
+            }
+            v
+        }
         Record::Landmarks { observations, range_sigma, bearing_sigma } => {
             let obs: Vec<Value> = observations
                 .iter()

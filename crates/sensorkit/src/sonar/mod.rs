@@ -1,0 +1,33 @@
+//! Sonar: the Polaroid cone model, sonar rings, and Hough voting for corners and walls.
+//!
+//! A single ultrasonic return says only that something lies somewhere on an arc as wide as the
+//! beam (about 25°). The answer of the course is redundancy: move, and let every return vote
+//! for every corner (a point on its arc) or wall (a line tangent to its arc) that could have
+//! caused it, over many robot positions and sensors; the maxima of the votes are the features,
+//! and the returns that voted for a maximum are its local data association.
+//!
+//! - [`SonarParams`] and [`SonarModel`]: beam width, range limits, noise, and the specular
+//!   reflection rule that decides which reflector answers (used by
+//!   [`crate::sim::SonarSensor`] to simulate rings).
+//! - [`SonarRing`]: mounting poses, with the Pioneer 16-sonar and a 24-sonar preset.
+//! - [`PointArcVote`] and [`LineArcVote`]: the voting rules of one return on the generic
+//!   [`HoughAccumulator`](crate::robust::HoughAccumulator).
+//! - [`vote_window`]: a local map from a window of robot positions (features strongest first,
+//!   with their votes, distinct positions, covariance and supporting returns);
+//!   [`sonar_log`] and [`vote_windows`] do it for the `sonar` records of a log.
+
+mod arc_vote;
+mod from_log;
+mod model;
+mod params;
+mod ring;
+mod window;
+
+pub use arc_vote::{arc_sampling, ArcReturn, ArcSampling, LineArcVote, PointArcVote, MAX_ARC_SAMPLES};
+pub use model::{Echo, Reflector, SonarModel};
+pub use params::{is_echo, validate_beam, SonarParams};
+pub use ring::{validate_mounts, SonarRing};
+pub use from_log::{sonar_log, vote_windows, SonarLog};
+pub use window::{
+    vote_window, ReturnId, SonarFeatureKind, SonarLine, SonarPoint, SonarPosition, SonarVotingParams, SonarWindow,
+};

@@ -1,0 +1,499 @@
+//! A local map from a window of robot positions: the course's Hough voting loop, the peaks,
+//! and for each peak its support, estimate and covariance.
+//!
+//! ```text
+//! for each position i, for each sensor j with an echo:
+//!     x_Sj^W = x_Bi^W ⊕ x_Sj^B                   (dead-reckoned robot pose ⊕ mounting pose)
+//!     for θ in −β/2 .. β/2 step δ:  vote for the point on the arc / the line tangent to it
+//! peaks = local maxima with ≥ min_votes
+//! support(peak) = the returns with an arc sample within support_radius cells of the peak
+//! ```
+//!
+//! The grids are laid in the frame of the window's first robot pose (so that ρ stays below the
+//! window's travel plus the maximum range); features are published in the world frame.
+//!
+//! Each supporting return gives one estimate, its arc sample nearest the peak. The feature is
+//! their mean, and its covariance is the scatter of the estimates over their number, plus the
+//! mean of their propagated covariances (robot pose P_i through the Jacobian of the point or
+//! line, and the range noise along the beam; the poses of a window are strongly correlated,
+//! so the propagated part is not divided by n), plus a resolution floor w²/12 / n for the arc
+//! sampling.
+
+use super::arc_vote::{arc_sampling, ArcReturn, LineArcVote, PointArcVote};
+use super::params::{is_echo, validate_beam};
+use super::ring::validate_mounts;
+use crate::angle::{angle_diff, wrap_angle};
+use crate::error::{Error, Result};
+use crate::geometry::{Line2, Point2, Pose2};
+use crate::log::SonarReading;
+use crate::robust::{HoughAccumulator, HoughAxis, HoughPeakParams};
+use nalgebra::{Matrix2, Matrix3, Vector2};
+
+/// One firing of a ring from a robot position (dead-reckoned pose with its covariance).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SonarPosition {
+    /// Time of the firing (s).
+    pub t: f64,
+    /// `world_from_robot`, from dead reckoning.
+    pub world_from_robot: Pose2,
+    /// Its covariance over (x, y, θ).
+    pub cov: Matrix3<f64>,
+    /// Beam width β (rad).
+    pub beam_width: f64,
+    /// Minimum range (m).
+    pub range_min: f64,
+    /// Maximum range (m); readings at or beyond are no echo.
+    pub range_max: f64,
+    /// Range noise σ (m).
+    pub range_sigma: f64,
+    /// The readings, with their mounting poses.
+    pub readings: Vec<SonarReading>,
+}
+
+/// Which features to vote for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SonarFeatureKind {
+    /// Corners and edges (the point model).
+    Points,
+    /// Walls (the line model).
+    Lines,
+    /// Both.
+    Both,
+}
+
+/// Parameters of [`vote_window`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SonarVotingParams {
+    /// Which features. Default both.
+    pub kind: SonarFeatureKind,
+    /// Step δ between arc samples (rad). Default 1°.
+    pub arc_step: f64,
+    /// Cell size of the point grid (m). Default 0.1 (the 10 cm of the corner tolerance).
+    pub point_cell: f64,
+    /// ρ cell of the line grid (m). Default 0.05.
+    pub rho_cell: f64,
+    /// α cells over a full turn. Default 180 (2°).
+    pub alpha_bins: usize,
+    /// A peak needs at least this many returns through its cell. Default 3.
+    pub min_votes: f64,
+    /// And returns from at least this many distinct robot positions. Default 2.
+    pub min_positions: usize,
+    /// Non-maximum suppression half-window (cells). Default 2.
+    pub suppression_radius: usize,
+    /// A return supports a peak when one of its arc samples is within this many cells. Default 1.
+    pub support_radius: usize,
+    /// At most this many points and this many lines per window. Default 50.
+    pub max_features: usize,
+    /// A grid may have at most this many cells. Default 16 million (128 MB of votes).
+    pub max_cells: usize,
+}
+
+impl Default for SonarVotingParams {
+    fn default() -> Self {
+        SonarVotingParams {
+            kind: SonarFeatureKind::Both,
+            arc_step: 1f64.to_radians(),
+            point_cell: 0.1,
+            rho_cell: 0.05,
+            alpha_bins: 180,
+            min_votes: 3.0,
+            min_positions: 2,
+            suppression_radius: 2,
+            support_radius: 1,
+            max_features: 50,
+            max_cells: 16_000_000,
+        }
+    }
+}
+
+impl SonarVotingParams {
+    /// Checks that steps and cells are finite and > 0 and counts are > 0.
+    pub fn validate(&self) -> Result<()> {
+        for (v, name) in [(self.arc_step, "arc_step"), (self.point_cell, "point_cell"), (self.rho_cell, "rho_cell")] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(Error::invalid(format!("sonar voting {name} is {v}, expected a finite value > 0")));
+            }
+        }
+        if self.alpha_bins == 0 || self.max_features == 0 || !(self.min_votes.is_finite()) {
+            return Err(Error::invalid("sonar voting needs alpha_bins > 0, max_features > 0, finite min_votes"));
+        }
+        Ok(())
+    }
+}
+
+/// Which return: the index of its position in the window's input and of its reading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct ReturnId {
+    /// Index of the position (the sonar record) in the slice given to [`vote_window`].
+    pub position: usize,
+    /// Index of the reading in that record.
+    pub sensor: usize,
+}
+
+/// A corner or edge found by the point model, world frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SonarPoint {
+    /// Position (m).
+    pub position: Point2,
+    /// Returns through the peak cell.
+    pub votes: f64,
+    /// Distinct robot positions among the supporting returns.
+    pub positions: usize,
+    /// Covariance of `position`.
+    pub cov: Matrix2<f64>,
+    /// The supporting returns (the local data association), in input order.
+    pub returns: Vec<ReturnId>,
+}
+
+/// A wall found by the line model, world frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SonarLine {
+    /// The line, Hessian normal form.
+    pub line: Line2,
+    /// Returns through the peak cell.
+    pub votes: f64,
+    /// Distinct robot positions among the supporting returns.
+    pub positions: usize,
+    /// Covariance over (ρ, α).
+    pub cov: Matrix2<f64>,
+    /// The supporting returns, in input order.
+    pub returns: Vec<ReturnId>,
+}
+
+/// The result of [`vote_window`].
+#[derive(Debug, Clone)]
+pub struct SonarWindow {
+    /// Time of the first and last positions (s); 0 for an empty window.
+    pub t_start: f64,
+    /// See `t_start`.
+    pub t_end: f64,
+    /// Corners, strongest first.
+    pub points: Vec<SonarPoint>,
+    /// Walls, strongest first.
+    pub lines: Vec<SonarLine>,
+    /// Number of valid echoes that voted.
+    pub returns: usize,
+    /// The frame of the grids: the window's first robot pose.
+    pub world_from_window: Pose2,
+    /// The point votes (x, y in the window frame), when points were asked for and echoes exist.
+    pub point_votes: Option<HoughAccumulator>,
+    /// The line votes (ρ, α in the window frame).
+    pub line_votes: Option<HoughAccumulator>,
+}
+
+/// A valid echo of the window.
+#[derive(Debug, Clone, Copy)]
+struct Echo {
+    id: ReturnId,
+    arc: ArcReturn,
+    /// `world_from_robot` and its covariance, the mounting pose, the range σ.
+    world_from_robot: Pose2,
+    cov: Matrix3<f64>,
+    mount: Pose2,
+    sigma: f64,
+}
+
+/// Checks the positions and gathers their valid echoes in the window frame.
+fn echoes(positions: &[SonarPosition], window_from_world: &Pose2) -> Result<Vec<Echo>> {
+    let mut out = Vec::new();
+    for (i, p) in positions.iter().enumerate() {
+        let at = |what: String| Error::invalid(format!("sonar position {i} (t = {}): {what}", p.t));
+        validate_beam(p.beam_width, p.range_min, p.range_max).map_err(|e| at(e.to_string()))?;
+        if !p.world_from_robot.is_finite() || p.cov.iter().any(|v| !v.is_finite()) || !p.t.is_finite() {
+            return Err(at("non-finite time, pose or covariance".into()));
+        }
+        if !(p.range_sigma >= 0.0 && p.range_sigma.is_finite()) {
+            return Err(at(format!("range_sigma {}", p.range_sigma)));
+        }
+        let mounts: Vec<Pose2> = p.readings.iter().map(|r| r.sensor_pose).collect();
+        validate_mounts(&mounts).map_err(|e| at(e.to_string()))?;
+        let window_from_robot = window_from_world.compose(&p.world_from_robot);
+        for (j, r) in p.readings.iter().enumerate() {
+            if is_echo(r.range, p.range_min, p.range_max) {
+                out.push(Echo {
+                    id: ReturnId { position: i, sensor: j },
+                    arc: ArcReturn {
+                        frame_from_sonar: window_from_robot.compose(&r.sensor_pose),
+                        range: r.range,
+                        beam_width: p.beam_width,
+                    },
+                    world_from_robot: p.world_from_robot,
+                    cov: p.cov,
+                    mount: r.sensor_pose,
+                    sigma: p.range_sigma,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Votes a window of positions for corners and walls and returns its features.
+///
+/// An empty window, or one without a valid echo, gives no features. Readings that are NaN,
+/// ≤ 0, below `range_min` or at/above `range_max` are no echo and do not vote.
+///
+/// ```
+/// use nalgebra::Matrix3;
+/// use sensorkit::geometry::Pose2;
+/// use sensorkit::log::SonarReading;
+/// use sensorkit::sonar::{vote_window, SonarPosition, SonarVotingParams};
+///
+/// // Five positions along x, a 3-sonar fan at each, all seeing a corner at (3, 2).
+/// let positions: Vec<SonarPosition> = (0..5)
+///     .map(|i| {
+///         let robot = Pose2::new(0.3 * i as f64, 0.0, 0.0);
+///         let readings = [0.2, 0.6, 1.0]
+///             .iter()
+///             .map(|&a| {
+///                 let mount = Pose2::new(0.0, 0.0, a);
+///                 let to = nalgebra::Vector2::new(3.0 - robot.x, 2.0);
+///                 SonarReading { sensor_pose: mount, range: if (to.y.atan2(to.x) - a).abs() < 0.2 { to.norm() } else { f64::NAN } }
+///             })
+///             .collect();
+///         SonarPosition { t: i as f64, world_from_robot: robot, cov: Matrix3::zeros(), beam_width: 0.44,
+///             range_min: 0.1, range_max: 8.0, range_sigma: 0.01, readings }
+///     })
+///     .collect();
+/// let window = vote_window(&positions, &SonarVotingParams::default())?;
+/// let best = &window.points[0];
+/// assert!((best.position - sensorkit::geometry::Point2::new(3.0, 2.0)).norm() < 0.1);
+/// assert_eq!(best.positions, 5);
+/// # Ok::<(), sensorkit::Error>(())
+/// ```
+///
+/// # Errors
+/// `InvalidInput` for invalid parameters, a position with a beam width outside (0, π], bad
+/// range limits, a non-finite pose or covariance, no readings (an empty ring) or two readings
+/// with the same mounting pose, or a grid of more than `max_cells` cells.
+pub fn vote_window(positions: &[SonarPosition], params: &SonarVotingParams) -> Result<SonarWindow> {
+    params.validate()?;
+    let world_from_window = positions.first().map_or(Pose2::identity(), |p| p.world_from_robot);
+    let window_from_world = world_from_window.inverse();
+    let echoes = echoes(positions, &window_from_world)?;
+    let mut out = SonarWindow {
+        t_start: positions.first().map_or(0.0, |p| p.t),
+        t_end: positions.last().map_or(0.0, |p| p.t),
+        points: Vec::new(),
+        lines: Vec::new(),
+        returns: echoes.len(),
+        world_from_window,
+        point_votes: None,
+        line_votes: None,
+    };
+    if echoes.is_empty() {
+        return Ok(out);
+    }
+    let arcs: Vec<ArcReturn> = echoes.iter().map(|e| e.arc).collect();
+    let peak_params = HoughPeakParams {
+        min_votes: params.min_votes,
+        suppression_radius: [params.suppression_radius; 2],
+        max_peaks: params.max_features.saturating_mul(4),
+    };
+    if params.kind != SonarFeatureKind::Lines {
+        let acc = point_grid(&arcs, params)?;
+        let mut acc = acc;
+        acc.vote_all(&arcs, &PointArcVote { arc_step: params.arc_step });
+        for peak in acc.peaks(&peak_params) {
+            if let Some(p) = point_feature(&echoes, &acc, peak.index, peak.votes, params) {
+                out.points.push(p);
+                if out.points.len() == params.max_features {
+                    break;
+                }
+            }
+        }
+        out.point_votes = Some(acc);
+    }
+    if params.kind != SonarFeatureKind::Points {
+        let mut acc = line_grid(&arcs, params)?;
+        acc.vote_all(&arcs, &LineArcVote { arc_step: params.arc_step });
+        for peak in acc.peaks(&peak_params) {
+            if let Some(l) = line_feature(&echoes, &acc, peak.index, peak.votes, params) {
+                out.lines.push(l);
+                if out.lines.len() == params.max_features {
+                    break;
+                }
+            }
+        }
+        out.line_votes = Some(acc);
+    }
+    Ok(out)
+}
+
+fn check_cells(b0: usize, b1: usize, params: &SonarVotingParams, what: &str) -> Result<()> {
+    if b0.saturating_mul(b1) > params.max_cells {
+        return Err(Error::invalid(format!(
+            "the sonar {what} grid would have {b0} × {b1} cells, more than max_cells = {}; use larger cells or a shorter window",
+            params.max_cells
+        )));
+    }
+    Ok(())
+}
+
+/// An (x, y) grid over every arc, one cell of margin.
+fn point_grid(arcs: &[ArcReturn], params: &SonarVotingParams) -> Result<HoughAccumulator> {
+    let (mut lo, mut hi) = (Vector2::repeat(f64::INFINITY), Vector2::repeat(f64::NEG_INFINITY));
+    for a in arcs {
+        let s = a.frame_from_sonar.translation();
+        lo = lo.inf(&(s - Vector2::repeat(a.range)));
+        hi = hi.sup(&(s + Vector2::repeat(a.range)));
+    }
+    let w = params.point_cell;
+    let bins = |l: f64, h: f64| ((h - l) / w).ceil() as usize + 2;
+    let (bx, by) = (bins(lo.x, hi.x), bins(lo.y, hi.y));
+    check_cells(bx, by, params, "point")?;
+    let ax = HoughAxis::linear(lo.x - w, lo.x - w + bx as f64 * w, bx)?;
+    let ay = HoughAxis::linear(lo.y - w, lo.y - w + by as f64 * w, by)?;
+    Ok(HoughAccumulator::new(ax, ay))
+}
+
+/// A (ρ, α) grid with ρ up to the farthest arc.
+fn line_grid(arcs: &[ArcReturn], params: &SonarVotingParams) -> Result<HoughAccumulator> {
+    let rho_max = arcs.iter().map(|a| a.frame_from_sonar.translation().norm() + a.range).fold(0.0, f64::max);
+    let w = params.rho_cell;
+    let bins = (rho_max / w).ceil() as usize + 1;
+    check_cells(bins, params.alpha_bins, params, "line")?;
+    Ok(HoughAccumulator::new(HoughAxis::linear(0.0, bins as f64 * w, bins)?, HoughAxis::angle(params.alpha_bins)?))
+}
+
+/// Cell distance on an axis (wrapped on an angle axis).
+fn cell_dist(axis: &HoughAxis, a: usize, b: usize) -> usize {
+    let d = a.abs_diff(b);
+    if axis.wraps {
+        d.min(axis.bins - d)
+    } else {
+        d
+    }
+}
+
+/// For each echo, the arc angle θ (sensor frame) of its sample nearest the peak cell, when
+/// one is within the support radius; `cell_of(ret, g)` gives the cell and the normalized
+/// distance to the peak centre of the sample with world-of-grid direction g.
+fn support<F>(echoes: &[Echo], params: &SonarVotingParams, cell_of: F) -> Vec<(usize, f64)>
+where
+    F: Fn(&ArcReturn, f64) -> Option<f64>,
+{
+    let mut out = Vec::new();
+    for (k, e) in echoes.iter().enumerate() {
+        let s = arc_sampling(e.arc.beam_width, params.arc_step);
+        let mut best: Option<(f64, f64)> = None;
+        for i in 0..s.count {
+            let theta = s.first + i as f64 * s.step;
+            if let Some(d) = cell_of(&e.arc, e.arc.frame_from_sonar.theta + theta) {
+                if best.map_or(true, |(bd, _)| d < bd) {
+                    best = Some((d, theta));
+                }
+            }
+        }
+        if let Some((_, theta)) = best {
+            out.push((k, theta));
+        }
+    }
+    out
+}
+
+fn distinct_positions(ids: &[ReturnId]) -> usize {
+    let mut p: Vec<usize> = ids.iter().map(|i| i.position).collect();
+    p.dedup();
+    p.len()
+}
+
+/// The covariance of a mean of estimates `x_i` with propagated covariances `c_i` (see the module doc).
+fn mean_and_cov(estimates: &[(Vector2<f64>, Matrix2<f64>)], floor: Matrix2<f64>) -> (Vector2<f64>, Matrix2<f64>) {
+    let n = estimates.len() as f64;
+    let mean = estimates.iter().map(|e| e.0).sum::<Vector2<f64>>() / n;
+    let scatter = estimates.iter().map(|e| (e.0 - mean) * (e.0 - mean).transpose()).sum::<Matrix2<f64>>();
+    let propagated = estimates.iter().map(|e| e.1).sum::<Matrix2<f64>>() / n;
+    let dof = (n - 1.0).max(1.0);
+    let cov = scatter / (dof * n) + propagated + floor / n;
+    (mean, 0.5 * (cov + cov.transpose()))
+}
+
+fn point_feature(
+    echoes: &[Echo],
+    acc: &HoughAccumulator,
+    index: [usize; 2],
+    votes: f64,
+    params: &SonarVotingParams,
+) -> Option<SonarPoint> {
+    let [ax, ay] = acc.axes;
+    let r = params.support_radius;
+    let centre = (ax.center(index[0]), ay.center(index[1]));
+    let sup = support(echoes, params, |arc, g| {
+        let p = (arc.frame_from_sonar.x + arc.range * g.cos(), arc.frame_from_sonar.y + arc.range * g.sin());
+        let (i, j) = (ax.bin(p.0)?, ay.bin(p.1)?);
+        (cell_dist(&ax, i, index[0]) <= r && cell_dist(&ay, j, index[1]) <= r)
+            .then(|| ((p.0 - centre.0) / ax.width()).hypot((p.1 - centre.1) / ay.width()))
+    });
+    let ids: Vec<ReturnId> = sup.iter().map(|&(k, _)| echoes[k].id).collect();
+    let positions = distinct_positions(&ids);
+    if positions < params.min_positions || sup.is_empty() {
+        return None;
+    }
+    let estimates: Vec<(Vector2<f64>, Matrix2<f64>)> = sup
+        .iter()
+        .map(|&(k, theta)| {
+            let e = &echoes[k];
+            let (st, ct) = theta.sin_cos();
+            let in_robot = e.mount.transform_point(&Point2::new(e.range_of() * ct, e.range_of() * st));
+            let p = e.world_from_robot.transform_point(&in_robot);
+            let j = e.world_from_robot.transform_point_jacobians(&in_robot).wrt_pose;
+            let g = e.world_from_robot.theta + e.mount.theta + theta;
+            let u = Vector2::new(g.cos(), g.sin());
+            (p.coords, j * e.cov * j.transpose() + u * u.transpose() * (e.sigma * e.sigma))
+        })
+        .collect();
+    let w2 = ax.width() * ax.width() / 12.0;
+    let (mean, cov) = mean_and_cov(&estimates, Matrix2::identity() * w2);
+    Some(SonarPoint { position: Point2::from(mean), votes, positions, cov, returns: ids })
+}
+
+fn line_feature(
+    echoes: &[Echo],
+    acc: &HoughAccumulator,
+    index: [usize; 2],
+    votes: f64,
+    params: &SonarVotingParams,
+) -> Option<SonarLine> {
+    let [arho, aalpha] = acc.axes;
+    let r = params.support_radius;
+    let centre = (arho.center(index[0]), aalpha.center(index[1]));
+    let sup = support(echoes, params, |arc, g| {
+        let l = Line2::new(arc.frame_from_sonar.x * g.cos() + arc.frame_from_sonar.y * g.sin() + arc.range, g);
+        let (i, j) = (arho.bin(l.rho)?, aalpha.bin(l.alpha)?);
+        (cell_dist(&arho, i, index[0]) <= r && cell_dist(&aalpha, j, index[1]) <= r).then(|| {
+            ((l.rho - centre.0) / arho.width()).hypot(angle_diff(l.alpha, centre.1) / aalpha.width())
+        })
+    });
+    let ids: Vec<ReturnId> = sup.iter().map(|&(k, _)| echoes[k].id).collect();
+    let positions = distinct_positions(&ids);
+    if positions < params.min_positions || sup.is_empty() {
+        return None;
+    }
+    let lines: Vec<(Line2, Matrix2<f64>)> = sup
+        .iter()
+        .map(|&(k, theta)| {
+            let e = &echoes[k];
+            let gamma = e.mount.theta + theta;
+            let in_robot = Line2::new(e.mount.x * gamma.cos() + e.mount.y * gamma.sin() + e.range_of(), gamma);
+            let j = in_robot.transform_jacobians(&e.world_from_robot);
+            let noise = Matrix2::new(e.sigma * e.sigma, 0.0, 0.0, 0.0);
+            let cov = j.wrt_pose * e.cov * j.wrt_pose.transpose() + j.wrt_line * noise * j.wrt_line.transpose();
+            (in_robot.transform(&e.world_from_robot), cov)
+        })
+        .collect();
+    // Angles averaged as offsets from the first estimate.
+    let reference = lines[0].0.alpha;
+    let estimates: Vec<(Vector2<f64>, Matrix2<f64>)> =
+        lines.iter().map(|(l, c)| (Vector2::new(l.rho, angle_diff(l.alpha, reference)), *c)).collect();
+    let floor = Matrix2::new(arho.width().powi(2) / 12.0, 0.0, 0.0, aalpha.width().powi(2) / 12.0);
+    let (mean, cov) = mean_and_cov(&estimates, floor);
+    let line = Line2::new(mean.x, wrap_angle(reference + mean.y));
+    Some(SonarLine { line, votes, positions, cov, returns: ids })
+}
+
+impl Echo {
+    fn range_of(&self) -> f64 {
+        self.arc.range
+    }
+}
