@@ -83,7 +83,20 @@ fn cell(offset: f64) -> usize {
 
 impl VotingRule<ArcReturn> for PointArcVote {
     fn vote(&self, ret: &ArcReturn, acc: &mut HoughAccumulator) {
-        let samples = arc_sampling(ret.beam_width, self.arc_step);
+        vote_point_arc(acc, ret, self.arc_step, 1.0);
+    }
+}
+
+impl VotingRule<ArcReturn> for LineArcVote {
+    fn vote(&self, ret: &ArcReturn, acc: &mut HoughAccumulator) {
+        vote_line_arc(acc, ret, self.arc_step, 1.0);
+    }
+}
+
+/// Adds `weight` to every (x, y) cell of the arc of `ret` (once per cell); a weight of −1
+/// takes back exactly the votes of a weight of 1.
+pub fn vote_point_arc(acc: &mut HoughAccumulator, ret: &ArcReturn, arc_step: f64, weight: f64) {
+        let samples = arc_sampling(ret.beam_width, arc_step);
         let [ax, ay] = acc.axes;
         let (inv_x, inv_y) = (1.0 / ax.width(), 1.0 / ay.width());
         let s = ret.frame_from_sonar;
@@ -108,14 +121,13 @@ impl VotingRule<ArcReturn> for PointArcVote {
                 }
                 None
             }),
-            1.0,
+            weight,
         );
-    }
 }
 
-impl VotingRule<ArcReturn> for LineArcVote {
-    fn vote(&self, ret: &ArcReturn, acc: &mut HoughAccumulator) {
-        let samples = arc_sampling(ret.beam_width, self.arc_step);
+/// Adds `weight` to every (ρ, α) cell of the lines tangent to the arc of `ret` (once per cell).
+pub fn vote_line_arc(acc: &mut HoughAccumulator, ret: &ArcReturn, arc_step: f64, weight: f64) {
+        let samples = arc_sampling(ret.beam_width, arc_step);
         let [arho, aalpha] = acc.axes;
         let inv_rho = 1.0 / arho.width();
         let nb = aalpha.bins;
@@ -154,9 +166,8 @@ impl VotingRule<ArcReturn> for LineArcVote {
                 }
                 None
             }),
-            1.0,
+            weight,
         );
-    }
 }
 
 #[cfg(test)]

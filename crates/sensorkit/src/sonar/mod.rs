@@ -17,13 +17,17 @@
 //!   [`sonar_log`] and [`vote_windows`] do it for the `sonar` records of a log.
 
 mod arc_vote;
+mod evaluation;
 mod from_log;
 mod model;
+mod refine;
 mod params;
 mod ring;
 mod window;
 
-pub use arc_vote::{arc_sampling, ArcReturn, ArcSampling, LineArcVote, PointArcVote, MAX_ARC_SAMPLES};
+pub use arc_vote::{
+    arc_sampling, vote_line_arc, vote_point_arc, ArcReturn, ArcSampling, LineArcVote, PointArcVote, MAX_ARC_SAMPLES,
+};
 pub use model::{Echo, Reflector, SonarModel};
 pub use params::{is_echo, validate_beam, SonarParams};
 pub use ring::{validate_mounts, SonarRing};
@@ -31,3 +35,4 @@ pub use from_log::{sonar_log, vote_windows, SonarLog};
 pub use window::{
     vote_window, ReturnId, SonarFeatureKind, SonarLine, SonarPoint, SonarPosition, SonarVotingParams, SonarWindow,
 };
+pub use evaluation::{evaluate_windows, score_window, FeatureTolerances, PrecisionRecall, WindowScore};

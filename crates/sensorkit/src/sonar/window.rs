@@ -9,6 +9,12 @@
 //! support(peak) = the returns with an arc sample within support_radius cells of the peak
 //! ```
 //!
+//! Then winner takes all: the strongest peak (of either grid) whose support spans
+//! `min_positions` becomes a feature, its returns are taken out of both grids, since an echo
+//! comes from one reflector, and the peaks are searched again. This is the local data
+//! association: each return belongs to at most one feature, and the arcs of a wall's returns
+//! no longer add up to phantom corners where they cross.
+//!
 //! The grids are laid in the frame of the window's first robot pose (so that ρ stays below the
 //! window's travel plus the maximum range); features are published in the world frame.
 //!
@@ -19,8 +25,9 @@
 //! so the propagated part is not divided by n), plus a resolution floor w²/12 / n for the arc
 //! sampling.
 
-use super::arc_vote::{arc_sampling, ArcReturn, LineArcVote, PointArcVote};
+use super::arc_vote::{arc_sampling, vote_line_arc, vote_point_arc, ArcReturn, LineArcVote, PointArcVote};
 use super::params::{is_echo, validate_beam};
+use super::refine::{fit_corner, fit_wall};
 use super::ring::validate_mounts;
 use crate::angle::{angle_diff, wrap_angle};
 use crate::error::{Error, Result};
@@ -175,7 +182,8 @@ pub struct SonarWindow {
     pub returns: usize,
     /// The frame of the grids: the window's first robot pose.
     pub world_from_window: Pose2,
-    /// The point votes (x, y in the window frame), when points were asked for and echoes exist.
+    /// The point votes (x, y in the window frame) before any return was explained, when points
+    /// were asked for and echoes exist.
     pub point_votes: Option<HoughAccumulator>,
     /// The line votes (ρ, α in the window frame).
     pub line_votes: Option<HoughAccumulator>,
@@ -285,39 +293,86 @@ pub fn vote_window(positions: &[SonarPosition], params: &SonarVotingParams) -> R
         return Ok(out);
     }
     let arcs: Vec<ArcReturn> = echoes.iter().map(|e| e.arc).collect();
+    let mut point_acc = match params.kind {
+        SonarFeatureKind::Lines => None,
+        _ => Some(point_grid(&arcs, params)?),
+    };
+    let mut line_acc = match params.kind {
+        SonarFeatureKind::Points => None,
+        _ => Some(line_grid(&arcs, params)?),
+    };
+    if let Some(acc) = point_acc.as_mut() {
+        acc.vote_all(&arcs, &PointArcVote { arc_step: params.arc_step });
+    }
+    if let Some(acc) = line_acc.as_mut() {
+        acc.vote_all(&arcs, &LineArcVote { arc_step: params.arc_step });
+    }
+    out.point_votes = point_acc.clone();
+    out.line_votes = line_acc.clone();
+    explain(&echoes, point_acc, line_acc, params, &mut out);
+    Ok(out)
+}
+
+/// How many peaks of each grid are tried per round before giving up.
+const CANDIDATES_PER_ROUND: usize = 16;
+
+/// The winner-takes-all loop: the strongest peak of either grid whose support spans
+/// `min_positions` becomes a feature, its supporting returns are taken out of both grids (an
+/// echo comes from one reflector), and the next round starts on what is left.
+fn explain(
+    echoes: &[Echo],
+    mut point_acc: Option<HoughAccumulator>,
+    mut line_acc: Option<HoughAccumulator>,
+    params: &SonarVotingParams,
+    out: &mut SonarWindow,
+) {
     let peak_params = HoughPeakParams {
         min_votes: params.min_votes,
         suppression_radius: [params.suppression_radius; 2],
-        max_peaks: params.max_features.saturating_mul(4),
+        max_peaks: CANDIDATES_PER_ROUND,
     };
-    if params.kind != SonarFeatureKind::Lines {
-        let acc = point_grid(&arcs, params)?;
-        let mut acc = acc;
-        acc.vote_all(&arcs, &PointArcVote { arc_step: params.arc_step });
-        for peak in acc.peaks(&peak_params) {
-            if let Some(p) = point_feature(&echoes, &acc, peak.index, peak.votes, params) {
-                out.points.push(p);
-                if out.points.len() == params.max_features {
+    let mut free = vec![true; echoes.len()];
+    loop {
+        let points_full = out.points.len() >= params.max_features;
+        let lines_full = out.lines.len() >= params.max_features;
+        // (votes, is_line, cell), strongest first; walls before corners on a tie.
+        let mut candidates: Vec<(f64, bool, [usize; 2])> = Vec::new();
+        if let (Some(acc), false) = (&point_acc, points_full) {
+            candidates.extend(acc.peaks(&peak_params).iter().map(|p| (p.votes, false, p.index)));
+        }
+        if let (Some(acc), false) = (&line_acc, lines_full) {
+            candidates.extend(acc.peaks(&peak_params).iter().map(|p| (p.votes, true, p.index)));
+        }
+        candidates.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)).then(a.2.cmp(&b.2)));
+        let mut accepted: Option<Vec<usize>> = None;
+        for &(votes, is_line, index) in &candidates {
+            if is_line {
+                let Some(acc) = &line_acc else { continue };
+                if let Some((l, used)) = line_feature(echoes, &free, acc, index, votes, params) {
+                    out.lines.push(l);
+                    accepted = Some(used);
+                    break;
+                }
+            } else {
+                let Some(acc) = &point_acc else { continue };
+                if let Some((p, used)) = point_feature(echoes, &free, acc, index, votes, params) {
+                    out.points.push(p);
+                    accepted = Some(used);
                     break;
                 }
             }
         }
-        out.point_votes = Some(acc);
-    }
-    if params.kind != SonarFeatureKind::Points {
-        let mut acc = line_grid(&arcs, params)?;
-        acc.vote_all(&arcs, &LineArcVote { arc_step: params.arc_step });
-        for peak in acc.peaks(&peak_params) {
-            if let Some(l) = line_feature(&echoes, &acc, peak.index, peak.votes, params) {
-                out.lines.push(l);
-                if out.lines.len() == params.max_features {
-                    break;
-                }
+        let Some(used) = accepted else { break };
+        for k in used {
+            free[k] = false;
+            if let Some(acc) = point_acc.as_mut() {
+                vote_point_arc(acc, &echoes[k].arc, params.arc_step, -1.0);
+            }
+            if let Some(acc) = line_acc.as_mut() {
+                vote_line_arc(acc, &echoes[k].arc, params.arc_step, -1.0);
             }
         }
-        out.line_votes = Some(acc);
     }
-    Ok(out)
 }
 
 fn check_cells(b0: usize, b1: usize, params: &SonarVotingParams, what: &str) -> Result<()> {
@@ -369,12 +424,12 @@ fn cell_dist(axis: &HoughAxis, a: usize, b: usize) -> usize {
 /// For each echo, the arc angle θ (sensor frame) of its sample nearest the peak cell, when
 /// one is within the support radius; `cell_of(ret, g)` gives the cell and the normalized
 /// distance to the peak centre of the sample with world-of-grid direction g.
-fn support<F>(echoes: &[Echo], params: &SonarVotingParams, cell_of: F) -> Vec<(usize, f64)>
+fn support<F>(echoes: &[Echo], free: &[bool], params: &SonarVotingParams, cell_of: F) -> Vec<(usize, f64)>
 where
     F: Fn(&ArcReturn, f64) -> Option<f64>,
 {
     let mut out = Vec::new();
-    for (k, e) in echoes.iter().enumerate() {
+    for (k, e) in echoes.iter().enumerate().filter(|(k, _)| free[*k]) {
         let s = arc_sampling(e.arc.beam_width, params.arc_step);
         let mut best: Option<(f64, f64)> = None;
         for i in 0..s.count {
@@ -411,15 +466,16 @@ fn mean_and_cov(estimates: &[(Vector2<f64>, Matrix2<f64>)], floor: Matrix2<f64>)
 
 fn point_feature(
     echoes: &[Echo],
+    free: &[bool],
     acc: &HoughAccumulator,
     index: [usize; 2],
     votes: f64,
     params: &SonarVotingParams,
-) -> Option<SonarPoint> {
+) -> Option<(SonarPoint, Vec<usize>)> {
     let [ax, ay] = acc.axes;
     let r = params.support_radius;
     let centre = (ax.center(index[0]), ay.center(index[1]));
-    let sup = support(echoes, params, |arc, g| {
+    let sup = support(echoes, free, params, |arc, g| {
         let p = (arc.frame_from_sonar.x + arc.range * g.cos(), arc.frame_from_sonar.y + arc.range * g.sin());
         let (i, j) = (ax.bin(p.0)?, ay.bin(p.1)?);
         (cell_dist(&ax, i, index[0]) <= r && cell_dist(&ay, j, index[1]) <= r)
@@ -444,21 +500,35 @@ fn point_feature(
         })
         .collect();
     let w2 = ax.width() * ax.width() / 12.0;
-    let (mean, cov) = mean_and_cov(&estimates, Matrix2::identity() * w2);
-    Some(SonarPoint { position: Point2::from(mean), votes, positions, cov, returns: ids })
+    let (mut mean, mut cov) = mean_and_cov(&estimates, Matrix2::identity() * w2);
+    // The least-squares corner of the supporting ranges, when the geometry fixes it.
+    let in_window: Vec<(Vector2<f64>, f64)> =
+        sup.iter().map(|&(k, _)| (echoes[k].arc.frame_from_sonar.translation(), echoes[k].arc.range)).collect();
+    let start = out_frame_inverse(echoes, &mean);
+    if let Some((p, c)) = fit_corner(&in_window, start, echoes[sup[0].0].sigma) {
+        let world_from_window = window_pose(echoes);
+        let rot = world_from_window.transform_point_jacobians(&Point2::from(p)).wrt_point;
+        mean = world_from_window.transform_point(&Point2::from(p)).coords;
+        let propagated = estimates.iter().map(|e| e.1).sum::<Matrix2<f64>>() / estimates.len() as f64;
+        cov = rot * c * rot.transpose() + propagated;
+        cov = 0.5 * (cov + cov.transpose());
+    }
+    let used = sup.iter().map(|&(k, _)| k).collect();
+    Some((SonarPoint { position: Point2::from(mean), votes, positions, cov, returns: ids }, used))
 }
 
 fn line_feature(
     echoes: &[Echo],
+    free: &[bool],
     acc: &HoughAccumulator,
     index: [usize; 2],
     votes: f64,
     params: &SonarVotingParams,
-) -> Option<SonarLine> {
+) -> Option<(SonarLine, Vec<usize>)> {
     let [arho, aalpha] = acc.axes;
     let r = params.support_radius;
     let centre = (arho.center(index[0]), aalpha.center(index[1]));
-    let sup = support(echoes, params, |arc, g| {
+    let sup = support(echoes, free, params, |arc, g| {
         let l = Line2::new(arc.frame_from_sonar.x * g.cos() + arc.frame_from_sonar.y * g.sin() + arc.range, g);
         let (i, j) = (arho.bin(l.rho)?, aalpha.bin(l.alpha)?);
         (cell_dist(&arho, i, index[0]) <= r && cell_dist(&aalpha, j, index[1]) <= r).then(|| {
@@ -487,13 +557,101 @@ fn line_feature(
     let estimates: Vec<(Vector2<f64>, Matrix2<f64>)> =
         lines.iter().map(|(l, c)| (Vector2::new(l.rho, angle_diff(l.alpha, reference)), *c)).collect();
     let floor = Matrix2::new(arho.width().powi(2) / 12.0, 0.0, 0.0, aalpha.width().powi(2) / 12.0);
-    let (mean, cov) = mean_and_cov(&estimates, floor);
-    let line = Line2::new(mean.x, wrap_angle(reference + mean.y));
-    Some(SonarLine { line, votes, positions, cov, returns: ids })
+    let (mean, mut cov) = mean_and_cov(&estimates, floor);
+    let mut line = Line2::new(mean.x, wrap_angle(reference + mean.y));
+    // The least-squares wall tangent to the supporting arcs, searched around the peak cell.
+    let in_window: Vec<(Vector2<f64>, f64)> =
+        sup.iter().map(|&(k, _)| (echoes[k].arc.frame_from_sonar.translation(), echoes[k].arc.range)).collect();
+    let half = (params.support_radius as f64 + 1.0) * aalpha.width();
+    if let Some((l, mut c)) = fit_wall(&in_window, centre.1, half, echoes[sup[0].0].sigma) {
+        if l.x < 0.0 {
+            // Line2::new turns (−ρ, α) into (ρ, α + π): ρ changes sign, so does the cross term.
+            c[(0, 1)] = -c[(0, 1)];
+            c[(1, 0)] = -c[(1, 0)];
+        }
+        let in_win = Line2::new(l.x, l.y);
+        let world_from_window = window_pose(echoes);
+        let j = in_win.transform_jacobians(&world_from_window).wrt_line;
+        let propagated = estimates.iter().map(|e| e.1).sum::<Matrix2<f64>>() / estimates.len() as f64;
+        line = in_win.transform(&world_from_window);
+        cov = j * c * j.transpose() + propagated;
+        cov = 0.5 * (cov + cov.transpose());
+    }
+    let used = sup.iter().map(|&(k, _)| k).collect();
+    Some((SonarLine { line, votes, positions, cov, returns: ids }, used))
 }
 
 impl Echo {
     fn range_of(&self) -> f64 {
         self.arc.range
+    }
+}
+
+/// `world_from_window`, recovered from any echo: world_from_robot ∘ mount ∘ (window_from_sonar)⁻¹.
+fn window_pose(echoes: &[Echo]) -> Pose2 {
+    echoes.first().map_or(Pose2::identity(), |e| {
+        e.world_from_robot.compose(&e.mount).compose(&e.arc.frame_from_sonar.inverse())
+    })
+}
+
+/// A world point in the window frame.
+fn out_frame_inverse(echoes: &[Echo], world: &Vector2<f64>) -> Vector2<f64> {
+    window_pose(echoes).inverse_transform_point(&Point2::from(*world)).coords
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{Polygon, World};
+    use crate::sonar::{SonarModel, SonarParams, SonarRing};
+
+    /// Positions along y = 1 in a 12 × 4 m room, each firing the 24-ring, noise-free.
+    fn corridor_positions(n: usize, cov: Matrix3<f64>) -> (World, Vec<SonarPosition>) {
+        let room = Polygon::room(
+            vec![Point2::new(0.0, 0.0), Point2::new(12.0, 0.0), Point2::new(12.0, 4.0), Point2::new(0.0, 4.0)],
+            None,
+        );
+        let world = World { polygons: vec![room], landmarks: vec![], ceiling_height: None };
+        let params = SonarParams::default();
+        let model = SonarModel::new(&world, params).unwrap();
+        let ring = SonarRing::ring24(0.2);
+        let positions = (0..n)
+            .map(|i| {
+                let pose = Pose2::new(8.0 + 0.3 * i as f64, 1.0, 0.02 * i as f64);
+                let readings = ring
+                    .robot_from_sonar
+                    .iter()
+                    .map(|m| SonarReading {
+                        sensor_pose: *m,
+                        range: model.echo(&pose.compose(m)).map_or(f64::NAN, |e| e.range),
+                    })
+                    .collect();
+                SonarPosition {
+                    t: i as f64,
+                    world_from_robot: pose,
+                    cov,
+                    beam_width: params.beam_width,
+                    range_min: params.range_min,
+                    range_max: params.range_max,
+                    range_sigma: params.range_sigma,
+                    readings,
+                }
+            })
+            .collect();
+        (world, positions)
+    }
+
+    #[test]
+    fn walls_and_corners_of_a_room_are_found_from_a_few_positions() {
+        let (_, positions) = corridor_positions(10, Matrix3::zeros());
+        let w = vote_window(&positions, &SonarVotingParams::default()).unwrap();
+        let near = |rho: f64, alpha: f64| {
+            w.lines.iter().any(|l| (l.line.rho - rho).abs() < 0.05 && angle_diff(l.line.alpha, alpha).abs() < 0.05)
+        };
+        assert!(near(0.0, -std::f64::consts::FRAC_PI_2) || near(0.0, std::f64::consts::FRAC_PI_2), "y = 0");
+        assert!(near(4.0, std::f64::consts::FRAC_PI_2), "the north wall y = 4");
+        // The east wall x = 12 is not asserted: the robot drives along its normal, so all its
+        // echoes come from one point, (12, 1), which the point model claims first.
+        assert!(w.points.iter().any(|p| (p.position - Point2::new(12.0, 4.0)).norm() < 0.05));
     }
 }
