@@ -36,3 +36,6 @@ pub use window::{
     vote_window, ReturnId, SonarFeatureKind, SonarLine, SonarPoint, SonarPosition, SonarVotingParams, SonarWindow,
 };
 pub use evaluation::{evaluate_windows, score_window, FeatureTolerances, PrecisionRecall, WindowScore};
+
+#[cfg(test)]
+mod bad_input_tests;
