@@ -35,6 +35,8 @@ enum Command {
     Eval(commands::eval::EvalArgs),
     /// RANSAC planes from a PCD, PLY, KITTI .bin cloud or a 16-bit depth PNG.
     Planes(commands::planes::PlanesArgs),
+    /// Hough voting of sonar rings for corners and walls, over windows of robot positions.
+    Sonar(commands::sonar::SonarArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Command::Localize(args) => commands::localize::run(args),
         Command::Eval(args) => commands::eval::run(args),
         Command::Planes(args) => commands::planes::run(args),
+        Command::Sonar(args) => commands::sonar::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -9,6 +9,7 @@ pub mod planes;
 pub mod pose;
 pub mod run;
 pub mod simulate;
+pub mod sonar;
 
 use serde_json::Value;
 use std::fmt;

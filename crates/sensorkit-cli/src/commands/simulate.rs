@@ -8,8 +8,9 @@ use sensorkit::log::{Record, Stamped};
 use sensorkit::plot::{Color, Style, SvgPlot};
 use sensorkit::sim::{
     ground_truth_map, plot_world, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, World,
-    MAX_STEPS, SCENARIO_NAMES,
+    SonarSensor, MAX_STEPS, SCENARIO_NAMES,
 };
+use sensorkit::sonar::{SonarParams, SonarRing};
 use serde_json::json;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -17,7 +18,7 @@ use std::path::{Path, PathBuf};
 /// Arguments of `sensorkit simulate`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit simulate --scenario office --seed 42 --out office.jsonl.gz\n  sensorkit simulate --scenario corridor --seed 1 --duration 60 --encoder-bits 16 --out corridor.jsonl --plot corridor.svg\n  sensorkit simulate --list\n\nWrites a JSON Lines sensor log (gzipped when LOG ends in .gz; stdout without --out): robot, start,\nthen truth, encoders and odometry at --rate Hz, plus the records of the scenario's sensors.\nWithout --duration the robot drives its route once. The same seed gives the same bytes.\nWith --out, prints a JSON summary {\"scenario\", \"seed\", \"records\", \"duration\", \"distance\", \"out\"}."
+    after_help = "Examples:\n  sensorkit simulate --scenario office --seed 42 --out office.jsonl.gz\n  sensorkit simulate --scenario corridor --seed 1 --duration 60 --encoder-bits 16 --out corridor.jsonl --plot corridor.svg\n  sensorkit simulate --list\n  sensorkit simulate --scenario office --seed 1 --duration 60 --sonar pioneer16 --out office-sonar.jsonl\n\nWrites a JSON Lines sensor log (gzipped when LOG ends in .gz; stdout without --out): robot, start,\nthen truth, encoders and odometry at --rate Hz, plus the records of the scenario's sensors.\nWithout --duration the robot drives its route once. The same seed gives the same bytes.\nWith --out, prints a JSON summary {\"scenario\", \"seed\", \"records\", \"duration\", \"distance\", \"out\"}."
 )]
 pub struct SimulateArgs {
     /// Built-in scenario: office, corridor or park.
@@ -55,6 +56,10 @@ pub struct SimulateArgs {
     /// sensors (office: laser + beacons; corridor: laser; park: range-bearing trees + beacons).
     #[arg(long)]
     no_sensors: bool,
+    /// Also fire a sonar ring every 0.5 s (Polaroid cone model): `pioneer16` or `ring24`.
+    /// Without it the log has no sonar records (and the same bytes as before the option).
+    #[arg(long, value_parser = ["pioneer16", "ring24"])]
+    sonar: Option<String>,
     /// List the scenarios and exit.
     #[arg(long)]
     list: bool,
@@ -101,7 +106,12 @@ pub fn run(args: SimulateArgs) -> CliResult {
         return emit_json(&json!({ "scenarios": list }), None);
     }
     let name = args.scenario.as_deref().ok_or_else(|| CliError::Usage("--scenario NAME is needed".into()))?;
-    let sc = if args.no_sensors { scenario(name) } else { scenario_with_sensors(name) }.ok_or_else(|| unknown(name))?;
+    let mut sc =
+        if args.no_sensors { scenario(name) } else { scenario_with_sensors(name) }.ok_or_else(|| unknown(name))?;
+    if let Some(ring) = args.sonar.as_deref() {
+        let ring = if ring == "ring24" { SonarRing::ring24(0.25) } else { SonarRing::pioneer16() };
+        sc.sensors.push(Box::new(SonarSensor::new(ring, SonarParams::default())));
+    }
     let mut robot = if args.no_systematic {
         RobotSimParams::model_matched(RobotSimParams::default().k_left)
     } else {
