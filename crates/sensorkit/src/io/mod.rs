@@ -19,6 +19,7 @@ pub mod ply;
 mod real_log;
 mod text;
 pub mod trajectory;
+pub mod uci_sonar;
 pub mod victoria;
 
 pub use any::{detect_log_format, read_any_log, LogFormat};

@@ -1,0 +1,82 @@
+#![allow(missing_docs)]
+//! Sonar Hough voting on the workload of `bench_sonar_hough.py`: a 24-sonar ring (β = 30°,
+//! δ = 1°: 31 arc samples), 20 robot positions along y = 0.5 in the peer's 8 × 5 m room
+//! (x from −2 to 3.5, heading 0 to 0.3 rad), 14 880 votes; point grid 5 cm over 12 × 12 m
+//! (240 × 240), line grid 2 cm × 1° (1200 × 360); peaks with a 5 × 5 window and ≥ 15 votes.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use sensorkit::geometry::{Point2, Pose2};
+use sensorkit::robust::{HoughAccumulator, HoughAxis, HoughPeakParams};
+use sensorkit::sim::{ObstacleKind, Polygon, World};
+use sensorkit::sonar::{ArcReturn, LineArcVote, PointArcVote, SonarModel, SonarParams, SonarRing};
+use std::hint::black_box;
+
+/// The peer's room: 8 × 5 m with a niche in the east wall, and a box.
+fn room() -> World {
+    let p = Point2::new;
+    let walls = Polygon::room(
+        vec![p(-3.0, -1.0), p(5.0, -1.0), p(5.0, 2.0), p(4.0, 2.0), p(4.0, 3.0), p(5.0, 3.0), p(5.0, 4.0), p(-3.0, 4.0)],
+        None,
+    );
+    let boxed = Polygon::rectangle(ObstacleKind::Furniture, p(1.0, 1.5), p(2.0, 2.3), None);
+    World { polygons: vec![walls, boxed], landmarks: vec![], ceiling_height: None }
+}
+
+/// 24 × 20 returns; the peer takes the nearest of 7 rays over the cone, here the cone model
+/// (the nearest reflector whose normal or corner is in the cone). No echo: the range at 10 m.
+fn workload() -> Vec<ArcReturn> {
+    let world = room();
+    let params = SonarParams { beam_width: 30f64.to_radians(), range_max: 10.0, ..SonarParams::default() };
+    let model = SonarModel::new(&world, params).expect("params");
+    let ring = SonarRing::uniform(24, 0.0);
+    let mut out = Vec::new();
+    for i in 0..20 {
+        let s = i as f64 / 19.0;
+        let robot = Pose2::new(-2.0 + 5.5 * s, 0.5, 0.3 * s);
+        for m in &ring.robot_from_sonar {
+            let pose = robot.compose(m);
+            let range = model.echo(&pose).map_or(9.99, |e| e.range);
+            out.push(ArcReturn { frame_from_sonar: pose, range, beam_width: params.beam_width });
+        }
+    }
+    out
+}
+
+fn sonar(c: &mut Criterion) {
+    let arcs = workload();
+    let step = 1f64.to_radians();
+    let point_axes = (HoughAxis::linear(-6.0, 6.0, 240).expect("axis"), HoughAxis::linear(-6.0, 6.0, 240).expect("axis"));
+    let line_axes = (HoughAxis::linear(0.0, 24.0, 1200).expect("axis"), HoughAxis::angle(360).expect("axis"));
+    let mut points = HoughAccumulator::new(point_axes.0, point_axes.1);
+    let mut lines = HoughAccumulator::new(line_axes.0, line_axes.1);
+    points.vote_all(&arcs, &PointArcVote { arc_step: step });
+    lines.vote_all(&arcs, &LineArcVote { arc_step: step });
+    let peak_params = HoughPeakParams { min_votes: 15.0, suppression_radius: [2, 2], max_peaks: usize::MAX };
+    println!(
+        "{} returns; point votes {} -> {} maxima; line votes {} -> {} maxima",
+        arcs.len(),
+        points.votes().iter().sum::<f64>(),
+        points.peaks(&peak_params).len(),
+        lines.votes().iter().sum::<f64>(),
+        lines.peaks(&peak_params).len()
+    );
+    c.bench_function("sonar_vote_points_14880", |b| {
+        b.iter(|| {
+            points.reset(point_axes.0, point_axes.1);
+            points.vote_all(black_box(&arcs), &PointArcVote { arc_step: step });
+            black_box(points.votes().len())
+        })
+    });
+    c.bench_function("sonar_vote_lines_14880", |b| {
+        b.iter(|| {
+            lines.reset(line_axes.0, line_axes.1);
+            lines.vote_all(black_box(&arcs), &LineArcVote { arc_step: step });
+            black_box(lines.votes().len())
+        })
+    });
+    c.bench_function("sonar_peaks_points_240x240", |b| b.iter(|| black_box(points.peaks(black_box(&peak_params)))));
+    c.bench_function("sonar_peaks_lines_1200x360", |b| b.iter(|| black_box(lines.peaks(black_box(&peak_params)))));
+}
+
+criterion_group!(benches, sonar);
+criterion_main!(benches);
