@@ -20,7 +20,16 @@ fn simulated_sonar_log_gives_windows_of_features_and_a_plot() {
     let log = d.join("office-sonar.jsonl");
     let (features, plot) = (d.join("features.jsonl"), d.join("features.svg"));
     let out = sensorkit(&[
-        "simulate", "--scenario", "office", "--seed", "1", "--duration", "30", "--sonar", "pioneer16", "--out",
+        "simulate",
+        "--scenario",
+        "office",
+        "--seed",
+        "1",
+        "--duration",
+        "30",
+        "--sonar",
+        "pioneer16",
+        "--out",
         log.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -28,8 +37,16 @@ fn simulated_sonar_log_gives_windows_of_features_and_a_plot() {
     let sonar = text.lines().filter(|l| l.contains("\"type\":\"sonar\"")).count();
     assert_eq!(sonar, 61, "a firing every 0.5 s over 30 s");
     let out = sensorkit(&[
-        "sonar", log.to_str().unwrap(), "--window", "20", "--out", features.to_str().unwrap(), "--plot",
-        plot.to_str().unwrap(), "--scenario", "office",
+        "sonar",
+        log.to_str().unwrap(),
+        "--window",
+        "20",
+        "--out",
+        features.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+        "--scenario",
+        "office",
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let windows: Vec<serde_json::Value> =
@@ -72,7 +89,11 @@ fn bad_sonar_input_exits_3_with_a_message_and_bad_options_exit_2() {
         ("beam0.jsonl", rec(0.0, r#"{"sensor_pose":[0,0,0],"range":1}"#), "beam width"),
         ("beam4.jsonl", rec(4.0, r#"{"sensor_pose":[0,0,0],"range":1}"#), "beam width"),
         ("empty.jsonl", rec(0.4, ""), "no sensors"),
-        ("dup.jsonl", rec(0.4, r#"{"sensor_pose":[0,0,0],"range":1},{"sensor_pose":[0,0,0],"range":2}"#), "same mounting"),
+        (
+            "dup.jsonl",
+            rec(0.4, r#"{"sensor_pose":[0,0,0],"range":1},{"sensor_pose":[0,0,0],"range":2}"#),
+            "same mounting",
+        ),
         ("none.jsonl", r#"{"t":0,"type":"truth","pose":[0,0,0]}"#.to_string(), "no sonar records"),
     ];
     for (name, text, msg) in cases {
@@ -83,11 +104,21 @@ fn bad_sonar_input_exits_3_with_a_message_and_bad_options_exit_2() {
         assert!(err.contains(msg), "{name}: {err}");
     }
     // Zero, max-range, null and NaN-free no-echo readings: an empty result, not an error.
-    let p = write("noecho.jsonl", &rec(0.4, r#"{"sensor_pose":[0,0,0],"range":0},{"sensor_pose":[0,0,1],"range":5},{"sensor_pose":[0,0,2],"range":null}"#));
+    let p = write(
+        "noecho.jsonl",
+        &rec(
+            0.4,
+            r#"{"sensor_pose":[0,0,0],"range":0},{"sensor_pose":[0,0,1],"range":5},{"sensor_pose":[0,0,2],"range":null}"#,
+        ),
+    );
     let out = sensorkit(&["sonar", p.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     // A window larger than the log, and two records without odometry voted together.
-    let two = format!("{}\n{}\n", rec(0.4, r#"{"sensor_pose":[0,0,0],"range":1}"#), rec(0.4, r#"{"sensor_pose":[0,0,0],"range":1}"#));
+    let two = format!(
+        "{}\n{}\n",
+        rec(0.4, r#"{"sensor_pose":[0,0,0],"range":1}"#),
+        rec(0.4, r#"{"sensor_pose":[0,0,0],"range":1}"#)
+    );
     let p = write("two.jsonl", &two);
     let out = sensorkit(&["sonar", p.to_str().unwrap(), "--window", "5"]);
     assert_eq!(out.status.code(), Some(3));

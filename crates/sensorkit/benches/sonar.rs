@@ -15,7 +15,16 @@ use std::hint::black_box;
 fn room() -> World {
     let p = Point2::new;
     let walls = Polygon::room(
-        vec![p(-3.0, -1.0), p(5.0, -1.0), p(5.0, 2.0), p(4.0, 2.0), p(4.0, 3.0), p(5.0, 3.0), p(5.0, 4.0), p(-3.0, 4.0)],
+        vec![
+            p(-3.0, -1.0),
+            p(5.0, -1.0),
+            p(5.0, 2.0),
+            p(4.0, 2.0),
+            p(4.0, 3.0),
+            p(5.0, 3.0),
+            p(5.0, 4.0),
+            p(-3.0, 4.0),
+        ],
         None,
     );
     let boxed = Polygon::rectangle(ObstacleKind::Furniture, p(1.0, 1.5), p(2.0, 2.3), None);
@@ -45,7 +54,8 @@ fn workload() -> Vec<ArcReturn> {
 fn sonar(c: &mut Criterion) {
     let arcs = workload();
     let step = 1f64.to_radians();
-    let point_axes = (HoughAxis::linear(-6.0, 6.0, 240).expect("axis"), HoughAxis::linear(-6.0, 6.0, 240).expect("axis"));
+    let point_axes =
+        (HoughAxis::linear(-6.0, 6.0, 240).expect("axis"), HoughAxis::linear(-6.0, 6.0, 240).expect("axis"));
     let line_axes = (HoughAxis::linear(0.0, 24.0, 1200).expect("axis"), HoughAxis::angle(360).expect("axis"));
     let mut points = HoughAccumulator::new(point_axes.0, point_axes.1);
     let mut lines = HoughAccumulator::new(line_axes.0, line_axes.1);

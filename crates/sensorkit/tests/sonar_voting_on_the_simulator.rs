@@ -3,8 +3,12 @@
 
 use sensorkit::geometry::{Point2, Pose2};
 use sensorkit::odometry::DeadReckoningParams;
-use sensorkit::sim::{scenario, simulate, truth_trajectory, ObstacleKind, Polygon, Scenario, SimParams, SonarSensor, World};
-use sensorkit::sonar::{evaluate_windows, sonar_log, FeatureTolerances, SonarParams, SonarRing, SonarVotingParams, WindowScore};
+use sensorkit::sim::{
+    scenario, simulate, truth_trajectory, ObstacleKind, Polygon, Scenario, SimParams, SonarSensor, World,
+};
+use sensorkit::sonar::{
+    evaluate_windows, sonar_log, FeatureTolerances, SonarParams, SonarRing, SonarVotingParams, WindowScore,
+};
 
 /// A 10 × 6 m room with a pillar and a cabinet, driven around twice.
 fn furnished_room() -> Scenario {
@@ -61,7 +65,9 @@ fn recall_grows_with_positions_and_one_position_finds_little() {
     let seed: u64 = std::env::var("SONAR_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(3);
     println!("seed {seed}");
     let sizes = [1, 2, 5, 10, 20];
-    for (sc, ring) in [(furnished_room(), SonarRing::ring24(0.25)), (scenario("office").unwrap(), SonarRing::pioneer16())] {
+    for (sc, ring) in
+        [(furnished_room(), SonarRing::ring24(0.25)), (scenario("office").unwrap(), SonarRing::pioneer16())]
+    {
         let name = sc.name.clone();
         let s = scores(sc, ring, seed, 60.0, &sizes);
         let (one, two, twenty) = (&s[0], &s[1], &s[4]);

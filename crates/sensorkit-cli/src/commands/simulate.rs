@@ -7,8 +7,8 @@ use sensorkit::io::jsonl::{record_json, write_log};
 use sensorkit::log::{Record, Stamped};
 use sensorkit::plot::{Color, Style, SvgPlot};
 use sensorkit::sim::{
-    ground_truth_map, plot_world, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, World,
-    SonarSensor, MAX_STEPS, SCENARIO_NAMES,
+    ground_truth_map, plot_world, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, SonarSensor,
+    World, MAX_STEPS, SCENARIO_NAMES,
 };
 use sensorkit::sonar::{SonarParams, SonarRing};
 use serde_json::json;

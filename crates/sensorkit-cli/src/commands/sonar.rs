@@ -107,7 +107,10 @@ pub fn run(args: SonarArgs) -> CliResult {
         Some(n) => Some(
             scenario(n)
                 .ok_or_else(|| {
-                    CliError::Usage(format!("unknown scenario \"{n}\"; the scenarios are: {}", SCENARIO_NAMES.join(", ")))
+                    CliError::Usage(format!(
+                        "unknown scenario \"{n}\"; the scenarios are: {}",
+                        SCENARIO_NAMES.join(", ")
+                    ))
                 })?
                 .world,
         ),

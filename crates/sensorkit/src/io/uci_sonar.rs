@@ -104,7 +104,8 @@ mod tests {
             let w = vote_window(std::slice::from_ref(p), &params).unwrap();
             if let Some(l) = w.lines.first() {
                 total += 1;
-                if angle_diff(l.line.alpha, std::f64::consts::FRAC_PI_2).abs() < 45f64.to_radians() && l.line.rho < 1.5 {
+                if angle_diff(l.line.alpha, std::f64::consts::FRAC_PI_2).abs() < 45f64.to_radians() && l.line.rho < 1.5
+                {
                     left += 1;
                 }
             }

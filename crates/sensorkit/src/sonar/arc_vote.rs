@@ -41,6 +41,9 @@ pub struct ArcSampling {
     pub step: f64,
 }
 
+/// Arc samples are voted in chunks of this many.
+const CHUNK: usize = 64;
+
 /// At most this many samples per arc, whatever the step (a 1e-9 step would hang the vote).
 pub const MAX_ARC_SAMPLES: usize = 10_000;
 
@@ -96,78 +99,78 @@ impl VotingRule<ArcReturn> for LineArcVote {
 /// Adds `weight` to every (x, y) cell of the arc of `ret` (once per cell); a weight of −1
 /// takes back exactly the votes of a weight of 1.
 pub fn vote_point_arc(acc: &mut HoughAccumulator, ret: &ArcReturn, arc_step: f64, weight: f64) {
-        let samples = arc_sampling(ret.beam_width, arc_step);
-        let [ax, ay] = acc.axes;
-        let (inv_x, inv_y) = (1.0 / ax.width(), 1.0 / ay.width());
-        let s = ret.frame_from_sonar;
-        let r = ret.range;
-        // Offsets in cells: (s + r u − min) / width = s' + r' u.
-        let (ox, oy) = ((s.x - ax.min) * inv_x, (s.y - ay.min) * inv_y);
-        let (rx, ry) = (r * inv_x, r * inv_y);
-        let (mut sn, mut cs) = (s.theta + samples.first).sin_cos();
-        let (sd, cd) = samples.step.sin_cos();
-        let mut k = 0;
-        let mut last = (usize::MAX, usize::MAX);
-        acc.add_cells(
-            std::iter::from_fn(|| {
-                while k < samples.count {
-                    let c = (cell(ox + rx * cs), cell(oy + ry * sn));
-                    (cs, sn) = (cs * cd - sn * sd, sn * cd + cs * sd);
-                    k += 1;
-                    if c != last {
-                        last = c;
-                        return Some(c);
-                    }
-                }
-                None
-            }),
-            weight,
-        );
+    let samples = arc_sampling(ret.beam_width, arc_step);
+    let [ax, ay] = acc.axes;
+    let (inv_x, inv_y) = (1.0 / ax.width(), 1.0 / ay.width());
+    let s = ret.frame_from_sonar;
+    let r = ret.range;
+    // Offsets in cells: (s + r u − min) / width = s' + r' u.
+    let (ox, oy) = ((s.x - ax.min) * inv_x, (s.y - ay.min) * inv_y);
+    let (rx, ry) = (r * inv_x, r * inv_y);
+    let (mut sn, mut cs) = (s.theta + samples.first).sin_cos();
+    let (sd, cd) = samples.step.sin_cos();
+    // The cells of the arc into a buffer, consecutive repeats dropped without a branch
+    // (the write always happens, the cursor moves only on a new cell).
+    let mut buf = [(usize::MAX, usize::MAX); CHUNK + 1];
+    let mut last = (usize::MAX, usize::MAX);
+    let mut k = 0;
+    while k < samples.count {
+        let end = (k + CHUNK).min(samples.count);
+        let mut n = 0;
+        for _ in k..end {
+            let c = (cell(ox + rx * cs), cell(oy + ry * sn));
+            (cs, sn) = (cs * cd - sn * sd, sn * cd + cs * sd);
+            buf[n] = c;
+            n += usize::from(c != last);
+            last = c;
+        }
+        acc.add_cells(buf[..n].iter().copied(), weight);
+        k = end;
+    }
 }
 
 /// Adds `weight` to every (ρ, α) cell of the lines tangent to the arc of `ret` (once per cell).
 pub fn vote_line_arc(acc: &mut HoughAccumulator, ret: &ArcReturn, arc_step: f64, weight: f64) {
-        let samples = arc_sampling(ret.beam_width, arc_step);
-        let [arho, aalpha] = acc.axes;
-        let inv_rho = 1.0 / arho.width();
-        let nb = aalpha.bins;
-        let nbf = nb as f64;
-        let inv_a = 1.0 / aalpha.width();
-        let s = ret.frame_from_sonar;
-        let g0 = s.theta + samples.first;
-        // α offset in cells from the axis start, in [0, nb); a flipped line (ρ < 0) is half a turn on.
-        let a0 = ((g0 - aalpha.min) * inv_a).rem_euclid(nbf);
-        let a_step = samples.step * inv_a;
-        let half_turn = 0.5 * nbf;
-        // ρ in cells: (s·u + r) / width, then offset by the axis start.
-        let (ox, oy, r_c, min_c) = (s.x * inv_rho, s.y * inv_rho, ret.range * inv_rho, arho.min * inv_rho);
-        let (mut sn, mut cs) = g0.sin_cos();
-        let (sd, cd) = samples.step.sin_cos();
-        let mut k = 0;
-        let mut last = (usize::MAX, usize::MAX);
-        acc.add_cells(
-            std::iter::from_fn(|| {
-                while k < samples.count {
-                    let rho = ox * cs + oy * sn + r_c;
-                    let a = a0 + k as f64 * a_step;
-                    // s·u + r < 0: the line is (−ρ, g + π).
-                    let (rho, a) = if rho >= 0.0 { (rho, a) } else { (-rho, a + half_turn) };
-                    let mut ia = a as usize;
-                    while ia >= nb {
-                        ia -= nb;
-                    }
-                    let c = (cell(rho - min_c), ia);
-                    (cs, sn) = (cs * cd - sn * sd, sn * cd + cs * sd);
-                    k += 1;
-                    if c != last {
-                        last = c;
-                        return Some(c);
-                    }
-                }
-                None
-            }),
-            weight,
-        );
+    let samples = arc_sampling(ret.beam_width, arc_step);
+    let [arho, aalpha] = acc.axes;
+    let inv_rho = 1.0 / arho.width();
+    let nb = aalpha.bins;
+    let nbf = nb as f64;
+    let inv_a = 1.0 / aalpha.width();
+    let s = ret.frame_from_sonar;
+    let g0 = s.theta + samples.first;
+    // α offset in cells from the axis start, in [0, nb); a flipped line (ρ < 0) is half a turn on.
+    let a0 = ((g0 - aalpha.min) * inv_a).rem_euclid(nbf);
+    let a_step = samples.step * inv_a;
+    let half_turn = 0.5 * nbf;
+    // ρ in cells: (s·u + r) / width, then offset by the axis start.
+    let (ox, oy, r_c, min_c) = (s.x * inv_rho, s.y * inv_rho, ret.range * inv_rho, arho.min * inv_rho);
+    let (mut sn, mut cs) = g0.sin_cos();
+    let (sd, cd) = samples.step.sin_cos();
+    let mut buf = [(usize::MAX, usize::MAX); CHUNK + 1];
+    let mut last = (usize::MAX, usize::MAX);
+    let mut k = 0;
+    while k < samples.count {
+        let end = (k + CHUNK).min(samples.count);
+        let mut n = 0;
+        for i in k..end {
+            let rho = ox * cs + oy * sn + r_c;
+            let a = a0 + i as f64 * a_step;
+            // s·u + r < 0: the line is (−ρ, g + π).
+            let (rho, a) = if rho >= 0.0 { (rho, a) } else { (-rho, a + half_turn) };
+            let mut ia = a as usize;
+            while ia >= nb {
+                ia -= nb;
+            }
+            let c = (cell(rho - min_c), ia);
+            (cs, sn) = (cs * cd - sn * sd, sn * cd + cs * sd);
+            buf[n] = c;
+            n += usize::from(c != last);
+            last = c;
+        }
+        acc.add_cells(buf[..n].iter().copied(), weight);
+        k = end;
+    }
 }
 
 #[cfg(test)]

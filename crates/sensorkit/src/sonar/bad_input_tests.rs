@@ -92,7 +92,13 @@ fn bad_voting_parameters_and_huge_grids_are_errors() {
 fn a_log_without_odometry_places_every_record_at_the_start_pose() {
     let rec = |t: f64| Stamped {
         t,
-        record: Record::Sonar { beam_width: 0.4, range_max: 5.0, readings: ring(&[1.0]), range_min: None, range_sigma: None },
+        record: Record::Sonar {
+            beam_width: 0.4,
+            range_max: 5.0,
+            readings: ring(&[1.0]),
+            range_min: None,
+            range_sigma: None,
+        },
     };
     let log = sonar_log(&[rec(0.0), rec(1.0)], &DeadReckoningParams::default()).unwrap();
     assert!(!log.has_odometry && log.positions.len() == 2 && !log.warnings.is_empty());
@@ -121,9 +127,11 @@ fn sonar_records_round_trip_through_json_with_null_for_no_echo() {
     assert_eq!((readings[0].range, range_min, range_sigma), (1.25, Some(0.15), Some(0.02)));
     assert!(readings[1].range.is_nan());
     // Without the optional fields.
-    let text = r#"{"t":0,"type":"sonar","beam_width":0.4,"range_max":5,"readings":[{"sensor_pose":[0,0,0],"range":null}]}"#;
+    let text =
+        r#"{"t":0,"type":"sonar","beam_width":0.4,"range_max":5,"readings":[{"sensor_pose":[0,0,0],"range":null}]}"#;
     let v: serde_json::Value = serde_json::from_str(text).unwrap();
-    let Some(Record::Sonar { range_min: None, range_sigma: None, readings, .. }) = parse_record(v.as_object().unwrap()).unwrap()
+    let Some(Record::Sonar { range_min: None, range_sigma: None, readings, .. }) =
+        parse_record(v.as_object().unwrap()).unwrap()
     else {
         panic!()
     };

@@ -189,7 +189,8 @@ pub fn evaluate_windows(
         }
         let count = positions.len() / n;
         let take = count.min(max_windows.max(1));
-        let mut score = WindowScore { positions: n, windows: take, corners: Default::default(), walls: Default::default() };
+        let mut score =
+            WindowScore { positions: n, windows: take, corners: Default::default(), walls: Default::default() };
         for k in 0..take {
             let start = (k * count / take) * n;
             let (pos, tru) = (&positions[start..start + n], &true_poses[start..start + n]);

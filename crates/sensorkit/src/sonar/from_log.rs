@@ -118,7 +118,12 @@ pub fn vote_windows(
         .map(|(k, chunk)| {
             let mut w = vote_window(chunk, params)?;
             // Return ids index the whole log, not the chunk.
-            for id in w.points.iter_mut().flat_map(|p| p.returns.iter_mut()).chain(w.lines.iter_mut().flat_map(|l| l.returns.iter_mut())) {
+            for id in w
+                .points
+                .iter_mut()
+                .flat_map(|p| p.returns.iter_mut())
+                .chain(w.lines.iter_mut().flat_map(|l| l.returns.iter_mut()))
+            {
                 id.position += k * n;
             }
             Ok(w)

@@ -15,27 +15,35 @@
 //! - [`vote_window`]: a local map from a window of robot positions (features strongest first,
 //!   with their votes, distinct positions, covariance and supporting returns);
 //!   [`sonar_log`] and [`vote_windows`] do it for the `sonar` records of a log.
+//! - [`simulate_scan`] and [`scan_walls`]: a mechanically scanned imaging sonar, its motion
+//!   correction from odometry and its walls (Ribas et al., IROS 2006).
+//! - [`evaluate_windows`]: precision and recall against a simulated world.
 
 mod arc_vote;
 mod evaluation;
 mod from_log;
+mod imaging;
 mod model;
-mod refine;
 mod params;
+mod refine;
 mod ring;
 mod window;
 
 pub use arc_vote::{
     arc_sampling, vote_line_arc, vote_point_arc, ArcReturn, ArcSampling, LineArcVote, PointArcVote, MAX_ARC_SAMPLES,
 };
+pub use evaluation::{evaluate_windows, score_window, FeatureTolerances, PrecisionRecall, WindowScore};
+pub use from_log::{sonar_log, vote_windows, SonarLog};
+pub use imaging::{
+    lines_agree, scan_walls, simulate_scan, ImagingSonarParams, ScanWall, ScanWallParams, ScanWalls, SonarImage,
+    SonarImageBeam,
+};
 pub use model::{Echo, Reflector, SonarModel};
 pub use params::{is_echo, validate_beam, SonarParams};
 pub use ring::{validate_mounts, SonarRing};
-pub use from_log::{sonar_log, vote_windows, SonarLog};
 pub use window::{
     vote_window, ReturnId, SonarFeatureKind, SonarLine, SonarPoint, SonarPosition, SonarVotingParams, SonarWindow,
 };
-pub use evaluation::{evaluate_windows, score_window, FeatureTolerances, PrecisionRecall, WindowScore};
 
 #[cfg(test)]
 mod bad_input_tests;

@@ -31,7 +31,10 @@ impl SonarParams {
     pub fn validate(&self) -> Result<()> {
         validate_beam(self.beam_width, self.range_min, self.range_max)?;
         if !(self.range_sigma >= 0.0 && self.range_sigma.is_finite()) {
-            return Err(Error::invalid(format!("sonar range_sigma is {}, expected a finite value ≥ 0", self.range_sigma)));
+            return Err(Error::invalid(format!(
+                "sonar range_sigma is {}, expected a finite value ≥ 0",
+                self.range_sigma
+            )));
         }
         Ok(())
     }

@@ -22,7 +22,11 @@ const ALPHA_STEPS: usize = 200;
 
 /// The corner closest (in range) to every `(s_i, r_i)`, from `start`, with its covariance;
 /// `None` when the geometry does not fix it (all sensors in one direction, fewer than 2).
-pub fn fit_corner(returns: &[(Vector2<f64>, f64)], start: Vector2<f64>, sigma: f64) -> Option<(Vector2<f64>, Matrix2<f64>)> {
+pub fn fit_corner(
+    returns: &[(Vector2<f64>, f64)],
+    start: Vector2<f64>,
+    sigma: f64,
+) -> Option<(Vector2<f64>, Matrix2<f64>)> {
     if returns.len() < 2 {
         return None;
     }
@@ -59,7 +63,12 @@ fn residual_variance(sse: f64, n: usize, sigma: f64) -> f64 {
 
 /// The wall tangent to every arc `(s_i, r_i)`, with α searched in `alpha0 ± half_width`;
 /// returns (ρ, α) (ρ may come out negative; the caller normalizes) and its covariance.
-pub fn fit_wall(returns: &[(Vector2<f64>, f64)], alpha0: f64, half_width: f64, sigma: f64) -> Option<(Vector2<f64>, Matrix2<f64>)> {
+pub fn fit_wall(
+    returns: &[(Vector2<f64>, f64)],
+    alpha0: f64,
+    half_width: f64,
+    sigma: f64,
+) -> Option<(Vector2<f64>, Matrix2<f64>)> {
     if returns.is_empty() {
         return None;
     }

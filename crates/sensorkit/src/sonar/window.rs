@@ -531,9 +531,8 @@ fn line_feature(
     let sup = support(echoes, free, params, |arc, g| {
         let l = Line2::new(arc.frame_from_sonar.x * g.cos() + arc.frame_from_sonar.y * g.sin() + arc.range, g);
         let (i, j) = (arho.bin(l.rho)?, aalpha.bin(l.alpha)?);
-        (cell_dist(&arho, i, index[0]) <= r && cell_dist(&aalpha, j, index[1]) <= r).then(|| {
-            ((l.rho - centre.0) / arho.width()).hypot(angle_diff(l.alpha, centre.1) / aalpha.width())
-        })
+        (cell_dist(&arho, i, index[0]) <= r && cell_dist(&aalpha, j, index[1]) <= r)
+            .then(|| ((l.rho - centre.0) / arho.width()).hypot(angle_diff(l.alpha, centre.1) / aalpha.width()))
     });
     let ids: Vec<ReturnId> = sup.iter().map(|&(k, _)| echoes[k].id).collect();
     let positions = distinct_positions(&ids);
@@ -589,9 +588,9 @@ impl Echo {
 
 /// `world_from_window`, recovered from any echo: world_from_robot ∘ mount ∘ (window_from_sonar)⁻¹.
 fn window_pose(echoes: &[Echo]) -> Pose2 {
-    echoes.first().map_or(Pose2::identity(), |e| {
-        e.world_from_robot.compose(&e.mount).compose(&e.arc.frame_from_sonar.inverse())
-    })
+    echoes
+        .first()
+        .map_or(Pose2::identity(), |e| e.world_from_robot.compose(&e.mount).compose(&e.arc.frame_from_sonar.inverse()))
 }
 
 /// A world point in the window frame.
