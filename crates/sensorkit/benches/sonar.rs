@@ -84,6 +84,17 @@ fn sonar(c: &mut Criterion) {
             black_box(lines.votes().len())
         })
     });
+    // Reference on the same machine and load: the engine's classic point-line vote, 41 points
+    // × 360 α cells = 14 760 votes on the same line grid.
+    let pts: Vec<Point2> = (0..41).map(|i| Point2::new(-2.0 + 0.1 * i as f64, 1.5)).collect();
+    let mut reference = HoughAccumulator::new(line_axes.0, line_axes.1);
+    c.bench_function("reference_point_line_vote_14760", |b| {
+        b.iter(|| {
+            reference.reset(line_axes.0, line_axes.1);
+            reference.vote_all(black_box(&pts), &sensorkit::robust::PointLineVote);
+            black_box(reference.votes().len())
+        })
+    });
     c.bench_function("sonar_peaks_points_240x240", |b| b.iter(|| black_box(points.peaks(black_box(&peak_params)))));
     c.bench_function("sonar_peaks_lines_1200x360", |b| b.iter(|| black_box(lines.peaks(black_box(&peak_params)))));
 }
