@@ -37,6 +37,8 @@ enum Command {
     Planes(commands::planes::PlanesArgs),
     /// Hough voting of sonar rings for corners and walls, over windows of robot positions.
     Sonar(commands::sonar::SonarArgs),
+    /// Walls from the 360° scans of a mechanically scanned imaging sonar.
+    SonarImage(commands::sonar_image::SonarImageArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -53,6 +55,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => commands::eval::run(args),
         Command::Planes(args) => commands::planes::run(args),
         Command::Sonar(args) => commands::sonar::run(args),
+        Command::SonarImage(args) => commands::sonar_image::run(args),
         // ---- dispatch ----
     };
     match result {

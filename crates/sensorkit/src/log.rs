@@ -72,6 +72,28 @@ pub struct SonarReading {
     pub range: f64,
 }
 
+/// One beam of a mechanically scanned imaging sonar.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SonarImageBeam {
+    /// Beam angle in the sensor frame (rad).
+    pub angle: f64,
+    /// Time of the beam (s).
+    pub t: f64,
+    /// Echo intensity of each range bin, from the head outwards.
+    pub bins: Vec<u8>,
+}
+
+/// One 360° scan of an imaging sonar (the `sonar_image` record).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SonarImage {
+    /// Range of one bin (m).
+    pub range_resolution: f64,
+    /// Beam width (rad).
+    pub beam_width: f64,
+    /// The beams, in time order.
+    pub beams: Vec<SonarImageBeam>,
+}
+
 /// A range-bearing observation of a point landmark.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LandmarkObservation {
@@ -142,6 +164,8 @@ pub enum Record {
         /// Range noise σ (m), if given.
         range_sigma: Option<f64>,
     },
+    /// One 360° scan of a mechanically scanned imaging sonar.
+    SonarImage(SonarImage),
     /// Range-bearing observations of point landmarks.
     Landmarks {
         /// The observations.
@@ -176,6 +200,7 @@ impl Record {
             Record::Control { .. } => "control",
             Record::Scan(_) => "scan",
             Record::Sonar { .. } => "sonar",
+            Record::SonarImage(_) => "sonar_image",
             Record::Landmarks { .. } => "landmarks",
             Record::Ranges { .. } => "ranges",
             Record::Truth { .. } => "truth",

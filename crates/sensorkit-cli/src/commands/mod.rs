@@ -10,6 +10,7 @@ pub mod pose;
 pub mod run;
 pub mod simulate;
 pub mod sonar;
+pub mod sonar_image;
 
 use serde_json::Value;
 use std::fmt;

@@ -9,7 +9,8 @@ use super::text::numbered_lines;
 use crate::error::{Error, Result};
 use crate::geometry::Pose2;
 use crate::log::{
-    LandmarkObservation, OdometryNoise, RangeObservation, Record, RobotParams, ScanData, SonarReading, Stamped,
+    LandmarkObservation, OdometryNoise, RangeObservation, Record, RobotParams, ScanData, SonarImage, SonarImageBeam,
+    SonarReading, Stamped,
 };
 use nalgebra::Matrix3;
 use serde_json::{json, Map, Value};
@@ -139,6 +140,23 @@ pub fn parse_record(obj: &Map<String, Value>) -> std::result::Result<Option<Reco
             range_min: opt_f64(obj, "range_min")?,
             range_sigma: opt_f64(obj, "range_sigma")?,
         },
+        "sonar_image" => Record::SonarImage(SonarImage {
+            range_resolution: field_f64(obj, "range_resolution")?,
+            beam_width: field_f64(obj, "beam_width")?,
+            beams: field_array(obj, "beams")?
+                .iter()
+                .map(|b| {
+                    let b = b.as_object().ok_or("a sonar_image beam must be an object")?;
+                    let bins = field_array(b, "bins")?
+                        .iter()
+                        .map(|v| {
+                            v.as_u64().filter(|&x| x <= 255).map(|x| x as u8).ok_or("a bin must be an integer 0..=255")
+                        })
+                        .collect::<std::result::Result<Vec<u8>, &str>>()?;
+                    Ok(SonarImageBeam { angle: field_f64(b, "angle")?, t: field_f64(b, "t")?, bins })
+                })
+                .collect::<std::result::Result<_, String>>()?,
+        }),
         "landmarks" => Record::Landmarks {
             observations: field_array(obj, "observations")?
                 .iter()
@@ -321,6 +339,10 @@ pub fn record_json(s: &Stamped) -> Value {
             }
             v
         }
+        Record::SonarImage(img) => json!({
+            "range_resolution": img.range_resolution, "beam_width": img.beam_width,
+            "beams": img.beams.iter().map(|b| json!({"angle": b.angle, "t": b.t, "bins": b.bins})).collect::<Vec<_>>(),
+        }),
         Record::Landmarks { observations, range_sigma, bearing_sigma } => {
             let obs: Vec<Value> = observations
                 .iter()

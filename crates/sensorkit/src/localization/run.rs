@@ -182,9 +182,11 @@ pub fn localize(records: &[Stamped], map: &LandmarkMap, params: &LocalizationPar
                     loc.observe_line_nearest(&line_in_robot, &(j * seg.cov * j.transpose()))?;
                 }
             }
-            Record::Encoders { .. } | Record::Odometry { .. } | Record::Scan(_) | Record::Sonar { .. } => {
-                out.skipped_records += 1
-            }
+            Record::Encoders { .. }
+            | Record::Odometry { .. }
+            | Record::Scan(_)
+            | Record::Sonar { .. }
+            | Record::SonarImage(_) => out.skipped_records += 1,
         }
     }
     if let Some(t0) = last_t {

@@ -22,27 +22,7 @@ use nalgebra::{Matrix2, Vector2};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-/// One beam of a scan: its angle in the sensor frame, its time and its intensities.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SonarImageBeam {
-    /// Beam angle in the sensor frame (rad).
-    pub angle: f64,
-    /// Time of the beam (s).
-    pub t: f64,
-    /// Echo intensity of each range bin, from the head outwards.
-    pub bins: Vec<u8>,
-}
-
-/// One 360° scan (the `sonar_image` record of INTERFACES.md).
-#[derive(Debug, Clone, PartialEq)]
-pub struct SonarImage {
-    /// Range of one bin (m).
-    pub range_resolution: f64,
-    /// Beam width (rad).
-    pub beam_width: f64,
-    /// The beams, in time order.
-    pub beams: Vec<SonarImageBeam>,
-}
+pub use crate::log::{SonarImage, SonarImageBeam};
 
 /// Parameters of [`simulate_scan`].
 #[derive(Debug, Clone, Copy, PartialEq)]
