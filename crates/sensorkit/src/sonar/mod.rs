@@ -25,6 +25,7 @@ mod from_log;
 mod imaging;
 mod model;
 mod params;
+mod peak_features;
 mod refine;
 mod ring;
 mod window;
