@@ -47,6 +47,10 @@ enum Command {
     Stereo(commands::stereo::StereoArgs),
     /// One stereo match triangulated to a 3D point with its covariance.
     Triangulate(commands::triangulate::TriangulateArgs),
+    /// Hough voting of sonar rings for corners and walls, over windows of robot positions.
+    Sonar(commands::sonar::SonarArgs),
+    /// Walls from the 360° scans of a mechanically scanned imaging sonar.
+    SonarImage(commands::sonar_image::SonarImageArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -68,6 +72,8 @@ fn main() -> ExitCode {
         Command::Match(args) => commands::matching::run(args),
         Command::Stereo(args) => commands::stereo::run(args),
         Command::Triangulate(args) => commands::triangulate::run(args),
+        Command::Sonar(args) => commands::sonar::run(args),
+        Command::SonarImage(args) => commands::sonar_image::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -48,8 +48,30 @@ pub struct RobotParams {
 pub struct SonarReading {
     /// Mounting pose `robot_from_sonar`.
     pub sensor_pose: Pose2,
-    /// Range (m).
+    /// Range (m); NaN (`null` in JSON) when there was no echo.
     pub range: f64,
+}
+
+/// One beam of a mechanically scanned imaging sonar.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SonarImageBeam {
+    /// Beam angle in the sensor frame (rad).
+    pub angle: f64,
+    /// Time of the beam (s).
+    pub t: f64,
+    /// Echo intensity of each range bin, from the head outwards.
+    pub bins: Vec<u8>,
+}
+
+/// One 360° scan of an imaging sonar (the `sonar_image` record).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SonarImage {
+    /// Range of one bin (m).
+    pub range_resolution: f64,
+    /// Beam width (rad).
+    pub beam_width: f64,
+    /// The beams, in time order.
+    pub beams: Vec<SonarImageBeam>,
 }
 
 /// A range-bearing observation of a point landmark.
@@ -115,9 +137,15 @@ pub enum Record {
         beam_width: f64,
         /// Maximum range (m).
         range_max: f64,
-        /// The readings.
+        /// The readings; a range that is NaN (`null`), ≤ 0 or ≥ `range_max` is no echo.
         readings: Vec<SonarReading>,
+        /// Minimum range (m), if given.
+        range_min: Option<f64>,
+        /// Range noise σ (m), if given.
+        range_sigma: Option<f64>,
     },
+    /// One 360° scan of a mechanically scanned imaging sonar.
+    SonarImage(SonarImage),
     /// Range-bearing observations of point landmarks.
     Landmarks {
         /// The observations.
@@ -152,6 +180,7 @@ impl Record {
             Record::Control { .. } => "control",
             Record::Scan(_) => "scan",
             Record::Sonar { .. } => "sonar",
+            Record::SonarImage(_) => "sonar_image",
             Record::Landmarks { .. } => "landmarks",
             Record::Ranges { .. } => "ranges",
             Record::Truth { .. } => "truth",

@@ -10,7 +10,8 @@ use nalgebra::Matrix3;
 use sensorkit_core::error::{Error, Result};
 use sensorkit_core::geometry::Pose2;
 use sensorkit_core::log::{
-    LandmarkObservation, OdometryNoise, RangeObservation, Record, RobotParams, SonarReading, Stamped,
+    LandmarkObservation, OdometryNoise, RangeObservation, Record, RobotParams, SonarImage, SonarImageBeam,
+    SonarReading, Stamped,
 };
 use sensorkit_core::scan::LaserScan;
 use serde_json::{json, Map, Value};
@@ -129,10 +130,34 @@ pub fn parse_record(obj: &Map<String, Value>) -> std::result::Result<Option<Reco
                 .iter()
                 .map(|r| {
                     let r = r.as_object().ok_or("a sonar reading must be an object")?;
-                    Ok(SonarReading { sensor_pose: field_pose(r, "sensor_pose")?, range: field_f64(r, "range")? })
+                    // `null` is no echo, kept as NaN (so are ≤ 0 and ≥ range_max, by value).
+                    let range = match r.get("range") {
+                        Some(Value::Null) => f64::NAN,
+                        _ => field_f64(r, "range")?,
+                    };
+                    Ok(SonarReading { sensor_pose: field_pose(r, "sensor_pose")?, range })
                 })
                 .collect::<std::result::Result<_, String>>()?,
+            range_min: opt_f64(obj, "range_min")?,
+            range_sigma: opt_f64(obj, "range_sigma")?,
         },
+        "sonar_image" => Record::SonarImage(SonarImage {
+            range_resolution: field_f64(obj, "range_resolution")?,
+            beam_width: field_f64(obj, "beam_width")?,
+            beams: field_array(obj, "beams")?
+                .iter()
+                .map(|b| {
+                    let b = b.as_object().ok_or("a sonar_image beam must be an object")?;
+                    let bins = field_array(b, "bins")?
+                        .iter()
+                        .map(|v| {
+                            v.as_u64().filter(|&x| x <= 255).map(|x| x as u8).ok_or("a bin must be an integer 0..=255")
+                        })
+                        .collect::<std::result::Result<Vec<u8>, &str>>()?;
+                    Ok(SonarImageBeam { angle: field_f64(b, "angle")?, t: field_f64(b, "t")?, bins })
+                })
+                .collect::<std::result::Result<_, String>>()?,
+        }),
         "landmarks" => Record::Landmarks {
             observations: field_array(obj, "observations")?
                 .iter()
@@ -300,9 +325,24 @@ pub fn record_json(s: &Stamped) -> Value {
             }
             v
         }
-        Record::Sonar { beam_width, range_max, readings } => json!({
-            "beam_width": beam_width, "range_max": range_max,
-            "readings": readings.iter().map(|r| json!({"sensor_pose": pose_json(&r.sensor_pose), "range": r.range})).collect::<Vec<_>>(),
+        Record::Sonar { beam_width, range_max, readings, range_min, range_sigma } => {
+            // A non-finite range (no echo) is written as null.
+            let range = |r: f64| if r.is_finite() { json!(r) } else { Value::Null };
+            let mut v = json!({
+                "beam_width": beam_width, "range_max": range_max,
+                "readings": readings.iter().map(|r| json!({"sensor_pose": pose_json(&r.sensor_pose), "range": range(r.range)})).collect::<Vec<_>>(),
+            });
+            if let Some(m) = range_min {
+                v["range_min"] = json!(m);
+            }
+            if let Some(s) = range_sigma {
+                v["range_sigma"] = json!(s);
+            }
+            v
+        }
+        Record::SonarImage(img) => json!({
+            "range_resolution": img.range_resolution, "beam_width": img.beam_width,
+            "beams": img.beams.iter().map(|b| json!({"angle": b.angle, "t": b.t, "bins": b.bins})).collect::<Vec<_>>(),
         }),
         Record::Landmarks { observations, range_sigma, bearing_sigma } => {
             let obs: Vec<Value> = observations

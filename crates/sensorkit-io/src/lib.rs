@@ -26,6 +26,7 @@ mod real_log;
 pub mod stereo_files;
 mod text;
 pub mod trajectory;
+pub mod uci_sonar;
 pub mod victoria;
 pub mod victoria_graph;
 

@@ -44,6 +44,8 @@ pub use sensorkit_robust as robust;
 pub use sensorkit_sensors::{cloud, laser, odometry};
 /// The seeded simulator (`sensorkit-sim`).
 pub use sensorkit_sim as sim;
+/// Sonar: the cone model, rings, Hough voting and imaging sonar (`sensorkit-sonar`).
+pub use sensorkit_sonar as sonar;
 /// Vision: images, cameras, edges, lines, keypoints and stereo (`sensorkit-vision`).
 pub use sensorkit_vision as vision;
 
