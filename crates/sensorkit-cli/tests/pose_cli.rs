@@ -50,3 +50,15 @@ fn bad_input_exits_3_and_usage_errors_exit_2() {
     let out = sensorkit(&["pose", "compose", "1,2", "3,4,0"]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("pose A"));
 }
+
+#[test]
+fn results_that_overflow_exit_3_instead_of_printing_null() {
+    let out = sensorkit(&["pose", "compose", "1e308,1e308,0", "1e308,0,0"]);
+    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not finite"), "{}", String::from_utf8_lossy(&out.stderr));
+    let cov = "1e308,0,0,0,1e308,0,0,0,1e308";
+    assert_eq!(
+        sensorkit(&["pose", "compose", "0,0,0", "1e10,0,0.5", "--cov-a", cov, "--cov-b", cov]).status.code(),
+        Some(3)
+    );
+}

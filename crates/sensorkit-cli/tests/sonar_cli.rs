@@ -9,7 +9,11 @@ fn sensorkit(args: &[&str]) -> Output {
 }
 
 fn dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sensorkit-sonar-cli-{}", std::process::id()));
+    let d = std::env::temp_dir().join(format!(
+        "sensorkit-sonar-cli-{}-{}",
+        std::process::id(),
+        std::thread::current().name().unwrap_or("main").replace("::", "-")
+    ));
     std::fs::create_dir_all(&d).unwrap();
     d
 }

@@ -27,7 +27,11 @@ fn a_scan_taken_while_moving_gives_the_four_tank_walls_in_the_world_frame() {
         log.push(Stamped { t: k as f64 * 0.1, record: Record::Odometry { delta: a.between(&b), cov: None } });
     }
     log.push(Stamped { t: 20.0, record: Record::SonarImage(scan) });
-    let dir = std::env::temp_dir().join(format!("sensorkit-sonar-image-cli-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!(
+        "sensorkit-sonar-image-cli-{}-{}",
+        std::process::id(),
+        std::thread::current().name().unwrap_or("main").replace("::", "-")
+    ));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("scan.jsonl");
     write_log(&p, &log).unwrap();

@@ -9,7 +9,11 @@ fn sensorkit(args: &[&str]) -> std::process::Output {
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sensorkit-stereo-cli-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!(
+        "sensorkit-stereo-cli-{}-{}",
+        std::process::id(),
+        std::thread::current().name().unwrap_or("main").replace("::", "-")
+    ));
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir.join(name)
 }

@@ -1,12 +1,10 @@
 //! Files around stereo: rig calibrations (Middlebury `calib.txt`, KITTI `calib_cam_to_cam.txt`),
-//! 8-bit gray images, and colour-mapped disparity plots.
-//!
-//! [`read_gray`] decodes with the `image` crate and converts colour with
-//! [`sensorkit_vision::rgb_to_gray`]; it stands in until the shared image reader lands.
+//! ground-truth disparity images as raw values, and colour-mapped disparity plots. Stereo pairs
+//! themselves are read with [`crate::image_file::read_gray_image`].
 
 use sensorkit_core::error::{Error, Result};
 use sensorkit_vision::stereo::StereoRig;
-use sensorkit_vision::{rgb_to_gray, Image};
+use sensorkit_vision::Image;
 use std::path::Path;
 
 fn read_string(path: &Path) -> Result<String> {
@@ -25,23 +23,6 @@ pub fn read_middlebury_calib(path: &Path) -> Result<StereoRig> {
 /// Reads KITTI's `calib_cam_to_cam.txt` for the rectified cameras `left` and `right`.
 pub fn read_kitti_calib(path: &Path, left: usize, right: usize) -> Result<StereoRig> {
     StereoRig::from_kitti_calib(&read_string(path)?, left, right).map_err(|e| in_file(path, e))
-}
-
-/// Reads an 8-bit gray image (PNG, JPEG, PGM); colour is converted with OpenCV's weights.
-pub fn read_gray(path: &Path) -> Result<Image<u8>> {
-    let reader = image::ImageReader::open(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
-    let img =
-        reader.with_guessed_format().map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?.decode().map_err(
-            |e| Error::Parse { path: path.to_path_buf(), line: 0, message: format!("cannot decode image: {e}") },
-        )?;
-    let (w, h) = (img.width() as usize, img.height() as usize);
-    match img {
-        image::DynamicImage::ImageLuma8(buf) => Image::from_vec(w, h, buf.into_raw()),
-        other => {
-            let rgb = other.to_rgb8();
-            Image::from_vec(w, h, rgb.pixels().map(|p| rgb_to_gray(p[0], p[1], p[2])).collect())
-        }
-    }
 }
 
 /// Reads a 16-bit or 8-bit single-channel image as raw values in f32 (e.g. a ground-truth
@@ -114,10 +95,13 @@ mod tests {
         let d = Image::from_vec(2, 1, vec![4.0, f32::INFINITY]).unwrap();
         let p = dir.join("plot.png");
         write_disparity_plot(&p, &d, 8.0).unwrap();
-        let g = read_gray(&p).unwrap();
+        let g = crate::image_file::read_gray_image(&p).unwrap();
         assert_eq!((g.width(), g.height()), (2, 1));
         assert_eq!(g.get(1, 0), Some(0));
         assert!(g.get(0, 0).unwrap() > 0);
-        assert!(read_gray(&dir.join("missing.png")).unwrap_err().to_string().contains("missing.png"));
+        assert!(crate::image_file::read_gray_image(&dir.join("missing.png"))
+            .unwrap_err()
+            .to_string()
+            .contains("missing.png"));
     }
 }

@@ -7,28 +7,13 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use sensorkit::geometry::{Point2, Pose2};
 use sensorkit::robust::{HoughAccumulator, HoughAxis, HoughPeakParams};
-use sensorkit::sim::{ObstacleKind, Polygon, World};
+use sensorkit::sim::World;
 use sensorkit::sonar::{ArcReturn, LineArcVote, PointArcVote, SonarModel, SonarParams, SonarRing};
 use std::hint::black_box;
 
-/// The peer's room: 8 × 5 m with a niche in the east wall, and a box.
+/// The peer's room: 8 × 5 m with a niche in the east wall, and a box (the simulator's office room).
 fn room() -> World {
-    let p = Point2::new;
-    let walls = Polygon::room(
-        vec![
-            p(-3.0, -1.0),
-            p(5.0, -1.0),
-            p(5.0, 2.0),
-            p(4.0, 2.0),
-            p(4.0, 3.0),
-            p(5.0, 3.0),
-            p(5.0, 4.0),
-            p(-3.0, 4.0),
-        ],
-        None,
-    );
-    let boxed = Polygon::rectangle(ObstacleKind::Furniture, p(1.0, 1.5), p(2.0, 2.3), None);
-    World { polygons: vec![walls, boxed], landmarks: vec![], ceiling_height: None }
+    sensorkit::sim::office_room()
 }
 
 /// 24 × 20 returns; the peer takes the nearest of 7 rays over the cone, here the cone model

@@ -5,8 +5,9 @@
 //! Thresholds sit a few points above the rates measured when they were set
 //! (docs/benchmarks/stereo.md), so a regression of the matchers fails the test.
 
+use sensorkit::io::image_file::read_gray_image;
 use sensorkit::io::pfm::read_pfm;
-use sensorkit::io::stereo_files::{read_gray, read_gray_values, read_middlebury_calib};
+use sensorkit::io::stereo_files::{read_gray_values, read_middlebury_calib};
 use sensorkit::vision::stereo::{
     block_matching, evaluate_disparity, semi_global_matching, BlockMatchingParams, SgmParams,
 };
@@ -14,7 +15,7 @@ use sensorkit::vision::Image;
 use std::path::Path;
 
 fn pair(dir: &Path, l: &str, r: &str) -> (Image<u8>, Image<u8>) {
-    (read_gray(&dir.join(l)).unwrap(), read_gray(&dir.join(r)).unwrap())
+    (read_gray_image(&dir.join(l)).unwrap(), read_gray_image(&dir.join(r)).unwrap())
 }
 
 fn truth(path: &Path, divisor: f32) -> Image<f32> {

@@ -3,8 +3,9 @@
 
 use super::{emit_json, CliError, CliResult};
 use clap::{Args, ValueEnum};
+use sensorkit::io::image_file::read_gray_image;
 use sensorkit::io::pfm::write_pfm;
-use sensorkit::io::stereo_files::{read_gray, write_disparity_plot};
+use sensorkit::io::stereo_files::write_disparity_plot;
 use sensorkit::vision::stereo::{
     block_matching, depth_from_disparity, semi_global_matching, BlockMatchingParams, MatchingCost, SgmParams, SgmPaths,
     StereoRig,
@@ -104,8 +105,8 @@ pub fn run(args: StereoArgs) -> CliResult {
         8 => SgmPaths::Eight,
         n => return Err(CliError::Usage(format!("--paths {n} must be 5 or 8"))),
     };
-    let left = read_gray(&args.left)?;
-    let right = read_gray(&args.right)?;
+    let left = read_gray_image(&args.left)?;
+    let right = read_gray_image(&args.right)?;
     let start = Instant::now();
     let map = match args.method {
         Method::Bm => {

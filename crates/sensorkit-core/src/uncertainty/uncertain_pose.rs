@@ -35,7 +35,18 @@ impl UncertainPose2 {
     pub fn compose(&self, b: &UncertainPose2) -> Result<UncertainPose2> {
         self.mean.checked("a")?;
         b.mean.checked("b")?;
-        Ok(self.compose_unchecked(b))
+        self.compose_unchecked(b).finite("a ⊕ b")
+    }
+
+    /// `Ok(self)` when the mean and the covariance are finite; an overflow (e.g. of poses near
+    /// 1e308) is an error, never a result with infinities in it.
+    fn finite(self, what: &str) -> Result<UncertainPose2> {
+        self.mean.checked(what)?;
+        if self.cov.iter().all(|v| v.is_finite()) {
+            Ok(self)
+        } else {
+            Err(crate::error::Error::invalid(format!("the covariance of {what} overflows")))
+        }
     }
 
     /// [`UncertainPose2::compose`] without the finiteness checks, for hot loops over data that
@@ -84,7 +95,7 @@ impl UncertainPose2 {
     pub fn inverse(&self) -> Result<UncertainPose2> {
         self.mean.checked("a")?;
         let j = self.mean.inverse_jacobian();
-        Ok(UncertainPose2 { mean: self.mean.inverse(), cov: symmetrize(&(j * self.cov * j.transpose())) })
+        UncertainPose2 { mean: self.mean.inverse(), cov: symmetrize(&(j * self.cov * j.transpose())) }.finite("⊖a")
     }
 
     /// `⊖a ⊕ b` for independent `a` (self) and `b`.
@@ -92,10 +103,11 @@ impl UncertainPose2 {
         self.mean.checked("a")?;
         b.mean.checked("b")?;
         let j = self.mean.between_jacobians(&b.mean);
-        Ok(UncertainPose2 {
+        UncertainPose2 {
             mean: self.mean.between(&b.mean),
             cov: symmetrize(&(j.wrt_a * self.cov * j.wrt_a.transpose() + j.wrt_b * b.cov * j.wrt_b.transpose())),
-        })
+        }
+        .finite("⊖a ⊕ b")
     }
 
     /// As a Gaussian over (x, y, θ).
@@ -191,5 +203,17 @@ mod tests {
         );
         assert!(UncertainPose2::new(Pose2::identity(), -Matrix3::identity()).is_err());
         assert!(UncertainPose2::certain(nan).compose(&UncertainPose2::certain(Pose2::identity())).is_err());
+    }
+
+    #[test]
+    fn results_that_overflow_are_errors_not_infinities() {
+        let huge = UncertainPose2::certain(Pose2::new(1e308, 1e308, 0.0));
+        let far = UncertainPose2::certain(Pose2::new(1e308, 0.0, 0.0));
+        assert!(huge.compose(&far).is_err());
+        assert!(huge.between(&UncertainPose2::certain(Pose2::new(-1e308, 0.0, 0.0))).is_err());
+        let wide = UncertainPose2::new(Pose2::identity(), Matrix3::identity() * 1e308).unwrap();
+        let turn = UncertainPose2::new(Pose2::new(1e10, 0.0, 0.5), Matrix3::identity() * 1e308).unwrap();
+        assert!(wide.compose(&turn).is_err());
+        assert!(UncertainPose2::certain(Pose2::new(1.0, 2.0, 0.3)).compose(&far).is_ok());
     }
 }
