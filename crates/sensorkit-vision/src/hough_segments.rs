@@ -2,7 +2,7 @@
 //! `HoughLinesP`: line segments from a binary edge image.
 //!
 //! Edge pixels are drawn at random without replacement. Each drawn pixel votes in every angle
-//! row (the vote of [`super::hough_lines`]); when its best cell reaches `threshold`, the line
+//! row (the vote of [`super::hough_lines()`]); when its best cell reaches `threshold`, the line
 //! through the pixel along that cell's direction is walked both ways in 16.16 fixed point, over
 //! gaps of at most `max_gap` pixels. If the walk spans at least `min_length` pixels in x or y,
 //! it is a segment, and its pixels withdraw their votes. Either way the walked pixels leave the

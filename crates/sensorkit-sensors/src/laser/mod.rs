@@ -1,7 +1,7 @@
 //! Laser range finders: the scan model, sensor presets, ray-cast simulation, and line
 //! extraction with covariances.
 //!
-//! - [`scan`]: [`LaserScan`] (the log's `LaserScan`) with REP 117 reading classes and points with
+//! - [`LaserScan`] (the scan the log carries, from `sensorkit_core::scan`) with REP 117 reading classes and points with
 //!   their 2×2 covariance in the sensor, robot and world frames.
 //! - [`presets`]: SICK LMS200/LMS291, Hokuyo URG-04LX/UTM-30LX and 360° scanners.
 //! - [`simulate`]: ray casting in a world of wall segments, with noise, quantization, missed
