@@ -103,12 +103,12 @@ pub fn localize_with(
     params: &LocalizationParams,
     front_ends: &mut [&mut dyn FeatureFrontEnd],
 ) -> Result<Localization> {
-    let mut motion = match MotionFrontEnd::new(records, &params.motion) {
-        Ok(front) => Some(front),
-        // A log without motion records can still be localized from its observations alone.
-        Err(_) if default_source(records).is_none() && params.motion.source.is_none() => None,
-        Err(e) => return Err(e),
-    };
+    // A log without motion records can still be localized from its observations alone.
+    let mut motion = params
+        .motion
+        .source
+        .or_else(|| default_source(records))
+        .map(|source| MotionFrontEnd::with_source(source, &params.motion));
     let source = motion.as_ref().map(|m| m.source()).unwrap_or(OdometrySource::Odometry);
     let (start, _) = initial_pose(records, source)?;
     let mut loc =
@@ -140,7 +140,7 @@ pub fn localize_with(
             Record::Truth { pose } => truth = Some(*pose),
             Record::Robot(_) | Record::Start { .. } => {}
             Record::Encoders { .. } | Record::Odometry { .. } | Record::Control { .. } => {
-                if !is_motion_of(&s.record, source) {
+                if !source.drives(&s.record) {
                     out.skipped_records += 1
                 }
             }
@@ -164,15 +164,6 @@ pub fn localize_with(
     out.trajectory = Trajectory::new(points)?;
     out.stats = loc.stats;
     Ok(out)
-}
-
-fn is_motion_of(record: &Record, source: OdometrySource) -> bool {
-    matches!(
-        (record, source),
-        (Record::Encoders { .. }, OdometrySource::Encoders)
-            | (Record::Odometry { .. }, OdometrySource::Odometry)
-            | (Record::Control { .. }, OdometrySource::Control)
-    )
 }
 
 fn finish_step(

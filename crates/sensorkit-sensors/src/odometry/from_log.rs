@@ -32,6 +32,16 @@ pub enum OdometrySource {
 }
 
 impl OdometrySource {
+    /// True when `record` is a motion record of this source.
+    pub fn drives(&self, record: &Record) -> bool {
+        matches!(
+            (record, self),
+            (Record::Encoders { .. }, OdometrySource::Encoders)
+                | (Record::Odometry { .. }, OdometrySource::Odometry)
+                | (Record::Control { .. }, OdometrySource::Control)
+        )
+    }
+
     /// The record type name.
     pub fn name(&self) -> &'static str {
         match self {
@@ -282,7 +292,7 @@ impl MotionFrontEnd {
 /// A `start` record after motion is ignored; its zero-based index is returned beside the pose
 /// so that the caller can warn.
 pub fn initial_pose(records: &[Stamped], source: OdometrySource) -> Result<(UncertainPose2, Option<usize>)> {
-    let first_motion = records.iter().position(|s| is_motion(&s.record, source)).unwrap_or(records.len());
+    let first_motion = records.iter().position(|s| source.drives(&s.record)).unwrap_or(records.len());
     let Some(i) = records.iter().position(|s| matches!(s.record, Record::Start { .. })) else {
         return Ok((UncertainPose2::certain(Pose2::identity()), None));
     };
@@ -321,15 +331,6 @@ pub fn dead_reckon_log(records: &[Stamped], params: &DeadReckoningParams) -> Res
     let steps = increments.len();
     let trajectory = dead_reckon(&start, t0, &increments)?;
     Ok(DeadReckoning { trajectory, source: front.source(), steps, warnings })
-}
-
-fn is_motion(record: &Record, source: OdometrySource) -> bool {
-    matches!(
-        (record, source),
-        (Record::Encoders { .. }, OdometrySource::Encoders)
-            | (Record::Odometry { .. }, OdometrySource::Odometry)
-            | (Record::Control { .. }, OdometrySource::Control)
-    )
 }
 
 fn control_increment(
