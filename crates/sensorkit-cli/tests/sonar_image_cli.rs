@@ -21,12 +21,12 @@ fn a_scan_taken_while_moving_gives_the_four_tank_walls_in_the_world_frame() {
     let path = |t: f64| Pose2::new(7.0 + 0.15 * t, 7.0, std::f64::consts::FRAC_PI_6 * t / 20.0);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
     let scan = simulate_scan(&world, &path, 0.0, &ImagingSonarParams::default(), &mut rng).unwrap();
-    let mut log = vec![Stamped { t: 0.0, record: Record::Start { pose: path(0.0), cov: None } }];
+    let mut log = vec![Stamped::new(0.0, Record::Start { pose: path(0.0), cov: None })];
     for k in 1..=200 {
         let (a, b) = (path((k - 1) as f64 * 0.1), path(k as f64 * 0.1));
-        log.push(Stamped { t: k as f64 * 0.1, record: Record::Odometry { delta: a.between(&b), cov: None } });
+        log.push(Stamped::new(k as f64 * 0.1, Record::Odometry { delta: a.between(&b), cov: None }));
     }
-    log.push(Stamped { t: 20.0, record: Record::SonarImage(scan) });
+    log.push(Stamped::new(20.0, Record::SonarImage(scan)));
     let dir = std::env::temp_dir().join(format!(
         "sensorkit-sonar-image-cli-{}-{}",
         std::process::id(),

@@ -8,13 +8,40 @@ use crate::geometry::Pose2;
 use crate::scan::LaserScan;
 use nalgebra::Matrix3;
 
-/// One record with its time stamp.
+/// One record with its time stamp and, when the log has several sensors of a kind, the sensor
+/// that produced it.
+///
+/// The struct is `#[non_exhaustive]` so that it can carry more per-record metadata later; build
+/// it with [`Stamped::new`] (and [`Stamped::with_sensor`]).
+///
+/// ```
+/// use sensorkit::geometry::Pose2;
+/// use sensorkit::log::{Record, Stamped};
+/// let s = Stamped::new(1.5, Record::Truth { pose: Pose2::identity() }).with_sensor("gps");
+/// assert_eq!(s.sensor.as_deref(), Some("gps"));
+/// ```
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct Stamped {
     /// Time (s).
     pub t: f64,
     /// The record.
     pub record: Record,
+    /// Which sensor produced the record (the optional `"sensor"` field of JSON Lines), e.g.
+    /// `"front_laser"`; `None` when the log has one sensor of each kind.
+    pub sensor: Option<String>,
+}
+
+impl Stamped {
+    /// A record at time `t` from the log's only sensor of its kind.
+    pub fn new(t: f64, record: Record) -> Self {
+        Stamped { t, record, sensor: None }
+    }
+
+    /// The same record, from the sensor named `sensor`.
+    pub fn with_sensor(self, sensor: impl Into<String>) -> Self {
+        Stamped { sensor: Some(sensor.into()), ..self }
+    }
 }
 
 /// Each wheel's distance variance per metre travelled (m²/m): `σ² = k |ΔU|`.
@@ -94,8 +121,25 @@ pub struct RangeObservation {
     pub id: u64,
 }
 
+/// A camera frame stored beside the log (the `image` record).
+///
+/// The log refers to the image file instead of carrying the pixels, as ROS bags of compressed
+/// images and the TUM and EuRoC data sets do: logs stay small and text, and the images stay
+/// readable by any viewer. `io::image_file` reads the file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ImageFrame {
+    /// Path of the image file, relative to the log's folder (or absolute).
+    pub path: String,
+    /// Name of the camera (its calibration), if the log has one.
+    pub camera: Option<String>,
+}
+
 /// A log record; see the table in `INTERFACES.md`.
+///
+/// The enum is `#[non_exhaustive]`: new sensors add variants, so a `match` outside this crate
+/// ends with a `_` arm (usually "not for me, skip").
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Record {
     /// Robot parameters, once, before any `encoders` record.
     Robot(RobotParams),
@@ -146,6 +190,8 @@ pub enum Record {
     },
     /// One 360° scan of a mechanically scanned imaging sonar.
     SonarImage(SonarImage),
+    /// A camera frame.
+    Image(ImageFrame),
     /// Range-bearing observations of point landmarks.
     Landmarks {
         /// The observations.
@@ -181,6 +227,7 @@ impl Record {
             Record::Scan(_) => "scan",
             Record::Sonar { .. } => "sonar",
             Record::SonarImage(_) => "sonar_image",
+            Record::Image(_) => "image",
             Record::Landmarks { .. } => "landmarks",
             Record::Ranges { .. } => "ranges",
             Record::Truth { .. } => "truth",

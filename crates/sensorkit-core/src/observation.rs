@@ -109,27 +109,27 @@ mod tests {
     fn landmark_records_become_observations_with_their_own_or_the_default_noise() {
         let mut front = LandmarkFrontEnd::default();
         let mut out = Vec::new();
-        let rb = Stamped {
-            t: 1.0,
-            record: Record::Landmarks {
+        let rb = Stamped::new(
+            1.0,
+            Record::Landmarks {
                 observations: vec![LandmarkObservation { range: 4.0, bearing: 0.5, id: Some(3) }],
                 range_sigma: Some(0.2),
                 bearing_sigma: None,
             },
-        };
+        );
         front.observe(&rb, &mut out).unwrap();
-        let ranges = Stamped {
-            t: 1.0,
-            record: Record::Ranges { observations: vec![RangeObservation { range: 2.0, id: 9 }], range_sigma: None },
-        };
+        let ranges = Stamped::new(
+            1.0,
+            Record::Ranges { observations: vec![RangeObservation { range: 2.0, id: 9 }], range_sigma: None },
+        );
         front.observe(&ranges, &mut out).unwrap();
-        front.observe(&Stamped { t: 2.0, record: Record::Encoders { left: 0, right: 0 } }, &mut out).unwrap();
+        front.observe(&Stamped::new(2.0, Record::Encoders { left: 0, right: 0 }), &mut out).unwrap();
         assert_eq!(out.len(), 2);
         let Observation::RangeBearing { cov, id, .. } = out[0] else { panic!("{:?}", out[0]) };
         assert_eq!(id, Some(3));
         assert!((cov[(0, 0)] - 0.04).abs() < 1e-15 && (cov[(1, 1)] - 1e-4).abs() < 1e-15);
         assert_eq!(out[1], Observation::Range { range: 2.0, variance: 0.1f64.powi(2), id: 9 });
-        let bad = Stamped { t: 3.0, record: Record::Ranges { observations: vec![], range_sigma: Some(f64::NAN) } };
+        let bad = Stamped::new(3.0, Record::Ranges { observations: vec![], range_sigma: Some(f64::NAN) });
         assert!(front.observe(&bad, &mut out).is_err());
     }
 }

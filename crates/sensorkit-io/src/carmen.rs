@@ -233,8 +233,8 @@ impl Reader<'_> {
     fn push_scan(&mut self, t: Option<f64>, scan: LaserScan, pose: Pose2) {
         let t = self.stamp(t);
         self.log.scans += 1;
-        self.log.records.push(Stamped { t, record: Record::Scan(scan) });
-        self.log.records.push(Stamped { t, record: Record::Truth { pose } });
+        self.log.records.push(Stamped::new(t, Record::Scan(scan)));
+        self.log.records.push(Stamped::new(t, Record::Truth { pose }));
     }
 
     fn odom(&mut self, lineno: usize, tokens: &[&str]) -> Result<()> {
@@ -253,7 +253,7 @@ impl Reader<'_> {
         };
         self.last_odom = Some(pose);
         self.log.odometry += 1;
-        self.log.records.push(Stamped { t, record });
+        self.log.records.push(Stamped::new(t, record));
         Ok(())
     }
 

@@ -14,6 +14,7 @@ mod cloud_util;
 pub mod depth_png;
 pub mod g2o;
 pub mod image_file;
+pub mod json;
 pub mod jsonl;
 pub mod kitti;
 pub mod map;

@@ -121,7 +121,7 @@ pub fn read_plaza(dir: &Path, name: &str, options: &PlazaOptions) -> Result<Plaz
     }
     timed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     Ok(PlazaLog {
-        records: timed.into_iter().map(|(t, _, record)| Stamped { t, record }).collect(),
+        records: timed.into_iter().map(|(t, _, record)| Stamped::new(t, record)).collect(),
         map: LandmarkMap::new(landmarks)?,
         truth_heading_flipped: flip,
     })

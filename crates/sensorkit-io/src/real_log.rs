@@ -78,7 +78,7 @@ impl<'a> LogBuilder<'a> {
         for i in self.unstamped.drain(..) {
             self.log.records[i].t = t;
         }
-        self.log.records.push(Stamped { t, record });
+        self.log.records.push(Stamped::new(t, record));
         Ok(())
     }
 
@@ -88,7 +88,7 @@ impl<'a> LogBuilder<'a> {
         self.missing_stamps += 1;
         self.unstamped.push(self.log.records.len());
         let t = if self.last_t.is_finite() { self.last_t } else { 0.0 };
-        self.log.records.push(Stamped { t, record });
+        self.log.records.push(Stamped::new(t, record));
     }
 
     /// The log, with a warning that counts the missing stamps.

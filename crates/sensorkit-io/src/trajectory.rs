@@ -1,13 +1,14 @@
 //! Trajectory files: JSON Lines `{"t", "pose": [x, y, θ], "cov": 3×3}` and TUM text
 //! (`t x y z qx qy qz qw`, readable by the `evo` tools).
 
-use super::jsonl::{matrix_json, parse_cov3, pose_json};
+use super::json::{opt_cov3, pose, to_sorted_string};
 use super::text::create_text;
 use super::text::numbered_lines;
+use nalgebra::Matrix3;
 use sensorkit_core::error::{Error, Result};
 use sensorkit_core::geometry::Pose2;
 use sensorkit_core::trajectory::{Trajectory, TrajectoryPoint};
-use serde_json::{json, Value};
+use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::Path;
 
@@ -50,11 +51,8 @@ pub fn write_trajectory_to(
     for p in &trajectory.points {
         match format {
             TrajectoryFormat::JsonLines => {
-                let mut v = json!({"t": p.t, "pose": pose_json(&p.pose)});
-                if let Some(c) = &p.cov {
-                    v["cov"] = matrix_json(c);
-                }
-                writeln!(w, "{v}")?;
+                let line = PointJson { t: p.t, pose: p.pose, cov: p.cov };
+                writeln!(w, "{}", to_sorted_string(&line))?;
             }
             TrajectoryFormat::Tum => {
                 let (s, c) = (0.5 * p.pose.theta).sin_cos();
@@ -93,18 +91,19 @@ pub fn read_trajectory(path: &Path, format: Option<TrajectoryFormat>) -> Result<
     Trajectory::new(points).map_err(|e| Error::Parse { path: path.into(), line: 0, message: e.to_string() })
 }
 
+/// One JSON Lines trajectory point.
+#[derive(Serialize, Deserialize)]
+struct PointJson {
+    t: f64,
+    #[serde(with = "pose")]
+    pose: Pose2,
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "opt_cov3")]
+    cov: Option<Matrix3<f64>>,
+}
+
 fn parse_json_point(text: &str) -> std::result::Result<TrajectoryPoint, String> {
-    let v: Value = serde_json::from_str(text).map_err(|e| format!("invalid JSON: {e}"))?;
-    let t = v.get("t").and_then(Value::as_f64).ok_or("missing number \"t\"")?;
-    let pose =
-        v.get("pose").and_then(Value::as_array).filter(|a| a.len() == 3).ok_or("\"pose\" must be [x, y, theta]")?;
-    let n: Vec<f64> =
-        pose.iter().map(|x| x.as_f64().ok_or("\"pose\" has a non-number")).collect::<std::result::Result<_, _>>()?;
-    let cov = match v.get("cov") {
-        None | Some(Value::Null) => None,
-        Some(c) => Some(parse_cov3(c)?),
-    };
-    Ok(TrajectoryPoint { t, pose: Pose2::new(n[0], n[1], n[2]), cov })
+    let p: PointJson = serde_json::from_str(text).map_err(|e| format!("invalid trajectory point: {e}"))?;
+    Ok(TrajectoryPoint { t: p.t, pose: p.pose, cov: p.cov })
 }
 
 fn parse_tum_point(text: &str) -> std::result::Result<TrajectoryPoint, String> {
@@ -128,7 +127,6 @@ fn parse_tum_point(text: &str) -> std::result::Result<TrajectoryPoint, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Matrix3;
 
     #[test]
     fn trajectories_round_trip_in_both_formats() {

@@ -57,16 +57,16 @@ pub fn read_uci_sonar(path: &Path) -> Result<UciSonarLog> {
                 Ok(SonarReading { sensor_pose: *m, range: r })
             })
             .collect::<Result<Vec<_>>>()?;
-        out.records.push(Stamped {
-            t: out.records.len() as f64 / UCI_SONAR_RATE_HZ,
-            record: Record::Sonar {
+        out.records.push(Stamped::new(
+            out.records.len() as f64 / UCI_SONAR_RATE_HZ,
+            Record::Sonar {
                 beam_width: params.beam_width,
                 range_max: UCI_SONAR_RANGE_MAX,
                 readings,
                 range_min: Some(params.range_min),
                 range_sigma: Some(params.range_sigma),
             },
-        });
+        ));
         out.labels.push(fields.get(24).map_or(String::new(), |s| s.trim().to_string()));
     }
     Ok(out)

@@ -124,10 +124,10 @@ pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Ve
     let mut believed = start;
     let mut encoders = Encoders::new();
     let [left, right] = encoders.reading(p.encoder_bits);
-    out.push(Stamped { t: 0.0, record: Record::Robot(p.robot_params()) });
-    out.push(Stamped { t: 0.0, record: Record::Start { pose: start, cov: None } });
-    out.push(Stamped { t: 0.0, record: Record::Truth { pose } });
-    out.push(Stamped { t: 0.0, record: Record::Encoders { left, right } });
+    out.push(Stamped::new(0.0, Record::Robot(p.robot_params())));
+    out.push(Stamped::new(0.0, Record::Start { pose: start, cov: None }));
+    out.push(Stamped::new(0.0, Record::Truth { pose }));
+    out.push(Stamped::new(0.0, Record::Encoders { left, right }));
     out.extend(sensors.observe(&Step { from: pose, t0: 0.0, t1: 0.0, ds: 0.0, dtheta: 0.0 }, true));
 
     let still = Command { v: 0.0, omega: 0.0 };
@@ -163,10 +163,13 @@ pub fn simulate(scenario: &Scenario, seed: u64, params: &SimParams) -> Result<Ve
             sensors.observe(&step, false).into_iter().partition(|s| s.t < t1);
         out.extend(before);
         let [left, right] = encoders.reading(p.encoder_bits);
-        out.push(Stamped { t: t1, record: Record::Truth { pose } });
-        out.push(Stamped { t: t1, record: Record::Encoders { left, right } });
-        out.push(Stamped { t: t1, record: Record::Odometry { delta, cov: Some(cov) } });
-        out.extend(at_end.into_iter().map(|s| Stamped { t: t1, ..s }));
+        out.push(Stamped::new(t1, Record::Truth { pose }));
+        out.push(Stamped::new(t1, Record::Encoders { left, right }));
+        out.push(Stamped::new(t1, Record::Odometry { delta, cov: Some(cov) }));
+        out.extend(at_end.into_iter().map(|mut s| {
+            s.t = t1;
+            s
+        }));
     }
     Ok(out)
 }
@@ -232,7 +235,7 @@ impl<'a> SensorClock<'a> {
         for (ts, i) in due {
             let at = step.pose_at(ts);
             if let Some(record) = self.scenario.sensors[i].observe(&self.scenario.world, &at, ts, &mut self.rngs[i]) {
-                out.push(Stamped { t: ts, record });
+                out.push(Stamped::new(ts, record));
             }
         }
         out

@@ -90,15 +90,17 @@ fn bad_voting_parameters_and_huge_grids_are_errors() {
 
 #[test]
 fn a_log_without_odometry_places_every_record_at_the_start_pose() {
-    let rec = |t: f64| Stamped {
-        t,
-        record: Record::Sonar {
-            beam_width: 0.4,
-            range_max: 5.0,
-            readings: ring(&[1.0]),
-            range_min: None,
-            range_sigma: None,
-        },
+    let rec = |t: f64| {
+        Stamped::new(
+            t,
+            Record::Sonar {
+                beam_width: 0.4,
+                range_max: 5.0,
+                readings: ring(&[1.0]),
+                range_min: None,
+                range_sigma: None,
+            },
+        )
     };
     let log = sonar_log(&[rec(0.0), rec(1.0)], &DeadReckoningParams::default()).unwrap();
     assert!(!log.has_odometry && log.positions.len() == 2 && !log.warnings.is_empty());
@@ -108,29 +110,30 @@ fn a_log_without_odometry_places_every_record_at_the_start_pose() {
 
 #[test]
 fn sonar_records_round_trip_through_json_with_null_for_no_echo() {
-    use sensorkit::io::jsonl::{parse_record, record_json};
-    let s = Stamped {
-        t: 1.5,
-        record: Record::Sonar {
+    use sensorkit::io::jsonl::{parse_line, record_to_json};
+    use std::path::Path;
+    let s = Stamped::new(
+        1.5,
+        Record::Sonar {
             beam_width: 0.44,
             range_max: 5.0,
             readings: ring(&[1.25, f64::NAN]),
             range_min: Some(0.15),
             range_sigma: Some(0.02),
         },
-    };
-    let v = record_json(&s);
+    );
+    let text = record_to_json(&s);
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert!(v["readings"][1]["range"].is_null() && v["range_sigma"] == 0.02);
-    let back = parse_record(v.as_object().unwrap()).unwrap().unwrap();
+    let back = parse_line(&text, Path::new("log.jsonl"), 1).unwrap().unwrap().record;
     let Record::Sonar { readings, range_min, range_sigma, .. } = back else { panic!("{back:?}") };
     assert_eq!((readings[0].range, range_min, range_sigma), (1.25, Some(0.15), Some(0.02)));
     assert!(readings[1].range.is_nan());
     // Without the optional fields.
     let text =
         r#"{"t":0,"type":"sonar","beam_width":0.4,"range_max":5,"readings":[{"sensor_pose":[0,0,0],"range":null}]}"#;
-    let v: serde_json::Value = serde_json::from_str(text).unwrap();
     let Some(Record::Sonar { range_min: None, range_sigma: None, readings, .. }) =
-        parse_record(v.as_object().unwrap()).unwrap()
+        parse_line(text, Path::new("log.jsonl"), 1).unwrap().map(|s| s.record)
     else {
         panic!()
     };

@@ -26,8 +26,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (k, pose) in office_room_poses(scans, seed).iter().enumerate() {
         let t = k as f64 * 0.1;
         let s = simulate_scan(&walls, &preset, pose, &Pose2::identity(), &sim, &mut rng);
-        records.push(Stamped { t, record: Record::Truth { pose: *pose } });
-        records.push(Stamped { t, record: Record::Scan(s.scan) });
+        records.push(Stamped::new(t, Record::Truth { pose: *pose }));
+        records.push(Stamped::new(t, Record::Scan(s.scan)));
     }
     sensorkit::io::jsonl::write_log(std::path::Path::new(out), &records)?;
     println!("wrote {} scans to {out}", scans);

@@ -31,21 +31,21 @@ fn golden_log() -> Vec<Stamped> {
         encoder_bits: Some(16),
     };
     let mut log = vec![
-        Stamped { t: 0.0, record: Record::Robot(robot) },
-        Stamped {
-            t: 0.0,
-            record: Record::Start {
+        Stamped::new(0.0, Record::Robot(robot)),
+        Stamped::new(
+            0.0,
+            Record::Start {
                 pose: Pose2::new(1.0, 2.0, 0.5),
                 cov: Some(Matrix3::from_diagonal(&Vector3::new(1e-4, 1e-4, 1e-5))),
             },
-        },
+        ),
     ];
     // Tick increments (500, 600), (500, 600) across the 16-bit wrap, (500, 400), (200, 400),
     // (200, 200) straight, and (0, −200) backward on one wheel.
     let left = [65000, 65500, 464, 964, 1164, 1364, 1364];
     let right = [65000, 65600, 664, 1064, 1464, 1664, 1464];
     for k in 0..7 {
-        log.push(Stamped { t: k as f64 * 0.1, record: Record::Encoders { left: left[k], right: right[k] } });
+        log.push(Stamped::new(k as f64 * 0.1, Record::Encoders { left: left[k], right: right[k] }));
     }
     log
 }

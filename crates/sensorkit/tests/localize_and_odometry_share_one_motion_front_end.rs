@@ -53,8 +53,8 @@ fn encoders_give_the_same_trajectory_and_covariance() {
     let without_noise: Vec<Stamped> = office_log()
         .into_iter()
         .map(|s| match s.record {
-            Record::Robot(r) => Stamped { t: s.t, record: Record::Robot(RobotParams { odometry_noise: None, ..r }) },
-            r => Stamped { t: s.t, record: r },
+            Record::Robot(r) => Stamped::new(s.t, Record::Robot(RobotParams { odometry_noise: None, ..r })),
+            r => Stamped::new(s.t, r),
         })
         .collect();
     assert_same_trajectory(&without_noise, None);
@@ -68,8 +68,8 @@ fn odometry_with_and_without_cov_gives_the_same_trajectory_and_covariance() {
     let without: Vec<Stamped> = log
         .into_iter()
         .map(|s| match s.record {
-            Record::Odometry { delta, .. } => Stamped { t: s.t, record: Record::Odometry { delta, cov: None } },
-            r => Stamped { t: s.t, record: r },
+            Record::Odometry { delta, .. } => Stamped::new(s.t, Record::Odometry { delta, cov: None }),
+            r => Stamped::new(s.t, r),
         })
         .collect();
     assert_same_trajectory(&without, Some(OdometrySource::Odometry));
@@ -86,19 +86,18 @@ fn ackermann_and_synchro_controls_give_the_same_trajectory_and_covariance() {
         encoder_bits: None,
     };
     let start = Record::Start { pose: Pose2::new(1.0, -2.0, 0.3), cov: Some(Matrix3::identity() * 1e-3) };
-    let mut ackermann =
-        vec![Stamped { t: 0.0, record: Record::Robot(robot) }, Stamped { t: 0.0, record: start.clone() }];
-    let mut synchro = vec![Stamped { t: 0.0, record: start }];
+    let mut ackermann = vec![Stamped::new(0.0, Record::Robot(robot)), Stamped::new(0.0, start.clone())];
+    let mut synchro = vec![Stamped::new(0.0, start)];
     for k in 0..40 {
         let t = 0.1 * k as f64;
         let steering = 0.2 * (0.3 * t).sin();
-        ackermann.push(Stamped { t, record: Record::Control { speed: 2.0, steering: Some(steering), omega: None } });
-        synchro.push(Stamped { t, record: Record::Control { speed: 1.0, steering: None, omega: Some(steering) } });
+        ackermann.push(Stamped::new(t, Record::Control { speed: 2.0, steering: Some(steering), omega: None }));
+        synchro.push(Stamped::new(t, Record::Control { speed: 1.0, steering: None, omega: Some(steering) }));
         if k % 3 == 0 {
             // Another record splits the control interval.
             let truth = Record::Truth { pose: Pose2::identity() };
-            ackermann.push(Stamped { t: t + 0.05, record: truth.clone() });
-            synchro.push(Stamped { t: t + 0.05, record: truth });
+            ackermann.push(Stamped::new(t + 0.05, truth.clone()));
+            synchro.push(Stamped::new(t + 0.05, truth));
         }
     }
     assert_same_trajectory(&ackermann, None);

@@ -107,7 +107,7 @@ pub fn run(args: PlanesArgs) -> CliResult {
                 "trials": p.trials,
             });
             if let Some(c) = &p.covariance {
-                v["cov"] = matrix_json(&c.cov);
+                v["cov"] = json!(matrix_json(&c.cov));
                 v["tangents"] = json!(c.tangents.iter().map(|t| [t.x, t.y, t.z]).collect::<Vec<_>>());
             }
             v

@@ -3,7 +3,7 @@
 use super::{emit_json, CliError, CliResult};
 use clap::Args;
 use sensorkit::geometry::Pose2;
-use sensorkit::io::jsonl::{record_json, write_log};
+use sensorkit::io::jsonl::{record_to_json, write_log};
 use sensorkit::log::Stamped;
 use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams};
 use sensorkit::plot::plot_world;
@@ -153,7 +153,7 @@ pub fn run(args: SimulateArgs) -> CliResult {
             let stdout = std::io::stdout();
             let mut w = std::io::BufWriter::new(stdout.lock());
             for s in &log {
-                writeln!(w, "{}", record_json(s)).map_err(|e| CliError::Input(format!("stdout: {e}")))?;
+                writeln!(w, "{}", record_to_json(s)).map_err(|e| CliError::Input(format!("stdout: {e}")))?;
             }
             w.flush().map_err(|e| CliError::Input(format!("stdout: {e}")))
         }

@@ -99,11 +99,11 @@ fn truncated_chi2_1_mean(gate: f64) -> Result<f64> {
 /// ])?;
 /// // A robot standing at the origin, whose ranges alternate ± 0.2 m about the truth; the
 /// // records claim σ = 1 m.
-/// let mut log = vec![Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 1e-4) } }];
+/// let mut log = vec![Stamped::new(0.0, Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 1e-4) })];
 /// for k in 1..200 {
 ///     let range = 10.0 + if k % 4 < 2 { 0.2 } else { -0.2 };
 ///     let observations = vec![RangeObservation { id: 1 + k % 2, range }];
-///     log.push(Stamped { t: k as f64, record: Record::Ranges { observations, range_sigma: Some(1.0) } });
+///     log.push(Stamped::new(k as f64, Record::Ranges { observations, range_sigma: Some(1.0) }));
 /// }
 /// let est = estimate_range_sigma(&log, &map, &RangeSigmaParams::default())?.unwrap();
 /// assert!(est.bracketed && (est.sigma - 0.2).abs() < 0.01, "{}", est.sigma);
@@ -247,7 +247,7 @@ mod tests {
     #[test]
     fn bad_searches_are_errors_and_logs_without_ranges_have_no_estimate() {
         let map = LandmarkMap::new(vec![]).unwrap();
-        let log = vec![Stamped { t: 0.0, record: Record::Ranges { observations: vec![], range_sigma: None } }];
+        let log = vec![Stamped::new(0.0, Record::Ranges { observations: vec![], range_sigma: None })];
         let p = RangeSigmaParams::default();
         for bad in [
             RangeSigmaParams { min_sigma: 0.0, ..p },
@@ -260,7 +260,7 @@ mod tests {
         assert_eq!(estimate_range_sigma(&log, &map, &p).unwrap(), None);
         assert_eq!(estimate_range_model(&log, &map, &RangeModelParams::default()).unwrap(), None);
         let obs = vec![RangeObservation { id: 1, range: 2.0 }];
-        let log = vec![Stamped { t: 1.0, record: Record::Ranges { observations: obs, range_sigma: None } }];
+        let log = vec![Stamped::new(1.0, Record::Ranges { observations: obs, range_sigma: None })];
         let set = set_range_sigma(&log, 0.3);
         assert!(
             matches!(&set[0].record, Record::Ranges { range_sigma: Some(s), observations } if *s == 0.3 && observations.len() == 1)

@@ -79,7 +79,7 @@ pub(crate) fn map_ranges(
         .map(|s| match &s.record {
             Record::Ranges { observations, range_sigma } => {
                 let (observations, range_sigma) = f(observations, *range_sigma);
-                Stamped { t: s.t, record: Record::Ranges { observations, range_sigma } }
+                Stamped::new(s.t, Record::Ranges { observations, range_sigma })
             }
             _ => s.clone(),
         })
@@ -115,10 +115,10 @@ pub fn has_only_range_observations(records: &[Stamped]) -> bool {
 ///     Landmark::from_mean(2, LandmarkKind::Beacon, Vector2::new(0.0, 10.0), Matrix2::zeros()),
 /// ])?;
 /// // A robot standing at the origin whose ranges are 5 % too long.
-/// let mut log = vec![Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 1e-4) } }];
+/// let mut log = vec![Stamped::new(0.0, Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 1e-4) })];
 /// for k in 1..20 {
 ///     let observations = vec![RangeObservation { id: 1 + k % 2, range: 10.0 * 1.05 }];
-///     log.push(Stamped { t: k as f64, record: Record::Ranges { observations, range_sigma: Some(0.05) } });
+///     log.push(Stamped::new(k as f64, Record::Ranges { observations, range_sigma: Some(0.05) }));
 /// }
 /// let est = estimate_range_scale(&log, &map, &RangeScaleParams::default())?.unwrap();
 /// assert!((est.scale - 1.05).abs() < 0.002);

@@ -74,10 +74,10 @@ impl Localization {
 ///
 /// let map = LandmarkMap::new(vec![Landmark::point(7, Point2::new(5.0, 0.0), Matrix2::zeros())])?;
 /// let log = vec![
-///     Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 0.01) } },
-///     Stamped { t: 1.0, record: Record::Odometry { delta: Pose2::new(1.0, 0.0, 0.0), cov: None } },
-///     Stamped { t: 1.0, record: Record::Landmarks { observations: vec![
-///         LandmarkObservation { range: 4.0, bearing: 0.0, id: Some(7) }], range_sigma: Some(0.05), bearing_sigma: None } },
+///     Stamped::new(0.0, Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 0.01) }),
+///     Stamped::new(1.0, Record::Odometry { delta: Pose2::new(1.0, 0.0, 0.0), cov: None }),
+///     Stamped::new(1.0, Record::Landmarks { observations: vec![
+///         LandmarkObservation { range: 4.0, bearing: 0.0, id: Some(7) }], range_sigma: Some(0.05), bearing_sigma: None }),
 /// ];
 /// let out = localize(&log, &map, &LocalizationParams::default())?;
 /// assert_eq!(out.stats.applied, 1);

@@ -17,18 +17,18 @@ fn map() -> LandmarkMap {
 }
 
 fn start() -> Stamped {
-    Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 0.01) } }
+    Stamped::new(0.0, Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 0.01) })
 }
 
 fn sighting(t: f64, range: f64, bearing: f64, id: Option<u64>) -> Stamped {
-    Stamped {
+    Stamped::new(
         t,
-        record: Record::Landmarks {
+        Record::Landmarks {
             observations: vec![LandmarkObservation { range, bearing, id }],
             range_sigma: Some(0.05),
             bearing_sigma: Some(0.01),
         },
-    }
+    )
 }
 
 #[test]
@@ -67,17 +67,14 @@ fn nearest_neighbour_association_picks_the_right_landmark_and_rejects_far_ones()
 fn unknown_landmarks_zero_time_steps_and_zero_noise_are_documented_no_ops() {
     let log = vec![
         start(),
-        Stamped { t: 0.0, record: Record::Control { speed: 1.0, steering: None, omega: Some(0.0) } },
+        Stamped::new(0.0, Record::Control { speed: 1.0, steering: None, omega: Some(0.0) }),
         // dt = 0 after the control: no motion yet.
         sighting(0.0, 5.0, 0.0, Some(77)),
-        Stamped { t: 1.0, record: Record::Odometry { delta: Pose2::new(0.0, 0.0, 0.0), cov: Some(Matrix3::zeros()) } },
-        Stamped {
-            t: 1.0,
-            record: Record::Ranges {
-                observations: vec![RangeObservation { range: 6.0, id: 3 }],
-                range_sigma: Some(0.1),
-            },
-        },
+        Stamped::new(1.0, Record::Odometry { delta: Pose2::new(0.0, 0.0, 0.0), cov: Some(Matrix3::zeros()) }),
+        Stamped::new(
+            1.0,
+            Record::Ranges { observations: vec![RangeObservation { range: 6.0, id: 3 }], range_sigma: Some(0.1) },
+        ),
     ];
     // Motion comes from one source, as in dead reckoning: the controls here, so the odometry
     // record is skipped and counted.
@@ -100,20 +97,19 @@ fn bad_inputs_are_typed_errors() {
     let m = map();
     let run = |extra: Stamped| localize(&[start(), extra], &m, &LocalizationParams::default());
     assert!(run(sighting(1.0, f64::NAN, 0.0, Some(1))).is_err());
-    let zero_sigma = Stamped {
-        t: 1.0,
-        record: Record::Ranges { observations: vec![RangeObservation { range: 5.0, id: 3 }], range_sigma: Some(0.0) },
-    };
+    let zero_sigma = Stamped::new(
+        1.0,
+        Record::Ranges { observations: vec![RangeObservation { range: 5.0, id: 3 }], range_sigma: Some(0.0) },
+    );
     assert!(run(zero_sigma).is_err());
-    let nan_cov = Stamped {
-        t: 1.0,
-        record: Record::Odometry { delta: Pose2::new(1.0, 0.0, 0.0), cov: Some(Matrix3::identity() * f64::NAN) },
-    };
+    let nan_cov = Stamped::new(
+        1.0,
+        Record::Odometry { delta: Pose2::new(1.0, 0.0, 0.0), cov: Some(Matrix3::identity() * f64::NAN) },
+    );
     assert!(run(nan_cov).is_err());
-    let inf_delta =
-        Stamped { t: 1.0, record: Record::Odometry { delta: Pose2::new(f64::INFINITY, 0.0, 0.0), cov: None } };
+    let inf_delta = Stamped::new(1.0, Record::Odometry { delta: Pose2::new(f64::INFINITY, 0.0, 0.0), cov: None });
     assert!(run(inf_delta).is_err());
-    let steer = Stamped { t: 1.0, record: Record::Control { speed: 1.0, steering: Some(0.1), omega: None } };
+    let steer = Stamped::new(1.0, Record::Control { speed: 1.0, steering: Some(0.1), omega: None });
     assert!(localize(&[start(), steer, sighting(2.0, 5.0, 0.0, Some(1))], &m, &LocalizationParams::default()).is_err());
     assert!(Localizer::new(
         m.clone(),
@@ -141,11 +137,11 @@ fn encoders_are_preferred_to_odometry_and_go_through_the_wheel_model() {
     let ticks = (1.0 / per_tick).round() as i64;
     let log = vec![
         start(),
-        Stamped { t: 0.0, record: Record::Robot(robot) },
-        Stamped { t: 0.0, record: Record::Encoders { left: 0, right: 0 } },
-        Stamped { t: 1.0, record: Record::Encoders { left: ticks, right: ticks } },
+        Stamped::new(0.0, Record::Robot(robot)),
+        Stamped::new(0.0, Record::Encoders { left: 0, right: 0 }),
+        Stamped::new(1.0, Record::Encoders { left: ticks, right: ticks }),
         // Disagrees with the encoders; ignored because encoders are present.
-        Stamped { t: 1.0, record: Record::Odometry { delta: Pose2::new(5.0, 0.0, 0.0), cov: None } },
+        Stamped::new(1.0, Record::Odometry { delta: Pose2::new(5.0, 0.0, 0.0), cov: None }),
     ];
     let out = localize(&log, &map(), &LocalizationParams::default()).unwrap();
     let last = out.trajectory.points.last().unwrap();
@@ -163,10 +159,10 @@ fn encoders_are_preferred_to_odometry_and_go_through_the_wheel_model() {
 #[test]
 fn a_control_step_is_recorded_after_the_pose_of_the_previous_step() {
     // Start at 0, drive at 1 m/s straight from t = 0; truth x = 0, 1, 2 at t = 0, 1, 2.
-    let truth = |t: f64| Stamped { t, record: Record::Truth { pose: Pose2::new(t, 0.0, 0.0) } };
+    let truth = |t: f64| Stamped::new(t, Record::Truth { pose: Pose2::new(t, 0.0, 0.0) });
     let log = vec![
         start(),
-        Stamped { t: 0.0, record: Record::Control { speed: 1.0, steering: None, omega: Some(0.0) } },
+        Stamped::new(0.0, Record::Control { speed: 1.0, steering: None, omega: Some(0.0) }),
         truth(0.0),
         truth(1.0),
         truth(2.0),

@@ -56,7 +56,7 @@ mod tests {
             .collect();
         let scan = preset.scan(ranges, Pose2::new(0.5, 0.0, 0.0));
         let mut out = Vec::new();
-        LineFrontEnd::default().observe(&Stamped { t: 0.0, record: Record::Scan(scan) }, &mut out).unwrap();
+        LineFrontEnd::default().observe(&Stamped::new(0.0, Record::Scan(scan)), &mut out).unwrap();
         assert_eq!(out.len(), 1, "{out:?}");
         let Observation::Line { line, cov } = out[0] else { panic!("{:?}", out[0]) };
         let expected = Line2::new(3.0, 0.0);

@@ -365,7 +365,7 @@ mod tests {
     use std::f64::consts::PI;
 
     fn stamped(t: f64, record: Record) -> Stamped {
-        Stamped { t, record }
+        Stamped::new(t, record)
     }
 
     #[test]
