@@ -110,6 +110,46 @@ pub fn truth_trajectory(log: &[Stamped]) -> Trajectory {
     Trajectory { points }
 }
 
+/// The true pose at each record of a log, for scoring a sensor's output against ground truth: the
+/// latest `truth` record at or before it in file order, or, when the next `truth` record after it
+/// has the same time stamp, that one (simulators write a step's truth right after its sensors).
+/// `None` before the first `truth` record.
+///
+/// ```
+/// use sensorkit::geometry::Pose2;
+/// use sensorkit::log::{Record, Stamped};
+/// use sensorkit::trajectory::truth_at_each_record;
+/// let truth = |x: f64| Record::Truth { pose: Pose2::new(x, 0.0, 0.0) };
+/// let log = vec![
+///     Stamped::new(0.0, Record::Encoders { left: 0, right: 0 }),
+///     Stamped::new(0.0, truth(1.0)),
+///     Stamped::new(0.5, Record::Encoders { left: 1, right: 1 }),
+///     Stamped::new(0.5, truth(2.0)),
+/// ];
+/// let at = truth_at_each_record(&log);
+/// assert_eq!(at[0].map(|p| p.x), Some(1.0)); // written right after, same time
+/// assert_eq!(at[2].map(|p| p.x), Some(2.0));
+/// ```
+pub fn truth_at_each_record(log: &[Stamped]) -> Vec<Option<Pose2>> {
+    let mut at: Vec<Option<Pose2>> = Vec::with_capacity(log.len());
+    let mut latest = None;
+    for s in log {
+        if let Record::Truth { pose } = s.record {
+            latest = Some(pose);
+        }
+        at.push(latest);
+    }
+    let mut next: Option<(f64, Pose2)> = None;
+    for (k, s) in log.iter().enumerate().rev() {
+        if let Record::Truth { pose } = s.record {
+            next = Some((s.t, pose));
+        } else if let Some((_, pose)) = next.filter(|(t, _)| *t == s.t) {
+            at[k] = Some(pose);
+        }
+    }
+    at
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

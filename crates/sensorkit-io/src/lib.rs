@@ -19,6 +19,7 @@ pub mod jsonl;
 pub mod kitti;
 pub mod map;
 pub mod mrpt;
+pub mod output;
 pub mod pcd;
 pub mod pfm;
 pub mod plaza;

@@ -2,6 +2,7 @@
 //! for `--overlay FILE.png` and figures.
 
 use super::image::ImageView;
+use super::keypoint::Keypoint;
 
 /// An 8-bit RGB image, row-major, three bytes per pixel.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,6 +55,27 @@ impl RgbCanvas {
                     self.put(x + dx, y + dy, rgb);
                 }
             }
+        }
+    }
+
+    /// Marks keypoints: a circle of radius max(3, size / 2) px traced with ⌈8r⌉ points, and the
+    /// centre pixel (the `--overlay` of `sensorkit features`).
+    pub fn mark_keypoints(&mut self, keypoints: &[Keypoint], rgb: [u8; 3]) {
+        for k in keypoints {
+            let r = f64::from((k.size / 2.0).max(3.0));
+            if !(r.is_finite() && k.x.is_finite() && k.y.is_finite()) {
+                continue;
+            }
+            let steps = ((8.0 * r).ceil() as usize).min(100_000);
+            for s in 0..steps {
+                let a = s as f64 / steps as f64 * std::f64::consts::TAU;
+                self.put(
+                    (f64::from(k.x) + r * a.cos()).round() as i64,
+                    (f64::from(k.y) + r * a.sin()).round() as i64,
+                    rgb,
+                );
+            }
+            self.put(k.x.round() as i64, k.y.round() as i64, rgb);
         }
     }
 

@@ -9,6 +9,7 @@
 pub mod camera;
 pub mod canny;
 mod corners;
+mod detect;
 pub mod draw;
 mod fast;
 pub mod filter;
@@ -28,6 +29,7 @@ pub mod vertical;
 pub use camera::{Distortion, PinholeCamera, Projection};
 pub use canny::{canny, CannyParams, CannyResult};
 pub use corners::{corner_response, CornerMeasure, CornerResponseParams};
+pub use detect::{detect_keypoints, match_descriptors, Descriptors, Detection, Detector, DetectorKind};
 pub use draw::RgbCanvas;
 pub use fast::{fast, FastParams};
 pub use filter::{

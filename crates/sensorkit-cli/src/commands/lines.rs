@@ -3,18 +3,16 @@
 use super::{CliError, CliResult};
 use clap::Args;
 use sensorkit::geometry::{Point2, Pose2, Segment2};
-use sensorkit::io::jsonl::matrix_json;
+use sensorkit::io::output::{scan_lines_json, EvaluationJson};
 use sensorkit::io::{read_any_log, ReadOptions};
 use sensorkit::laser::corners::{corners, Corner, CornerParams};
-use sensorkit::laser::evaluate::{score_scan, visible_walls, EvaluationSummary, ScanScore, ScoreParams};
+use sensorkit::laser::evaluate::{evaluate_logged, markdown_table, scans_with_truth, ScanWithTruth, ScoreParams};
 use sensorkit::laser::lines::{extract_lines, LineExtraction, LineExtractionParams, LineMethod};
-use sensorkit::laser::{LaserPreset, LaserScan};
-use sensorkit::log::{Record, Stamped};
+use sensorkit::laser::LaserScan;
 use sensorkit::plot::{Color, Style, SvgPlot};
-use serde_json::{json, Value};
+use serde_json::json;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// `--method`: a [`LineMethod`] by name, with the method's default parameters.
 fn method_parser() -> impl clap::builder::TypedValueParser<Value = LineMethod> {
@@ -67,15 +65,6 @@ pub struct LinesArgs {
     every: usize,
 }
 
-/// Reads a log of any format of [`sensorkit::io::read_any_log`] (CARMEN included).
-fn load(path: &Path) -> Result<Vec<Stamped>, CliError> {
-    let log = read_any_log(path, &ReadOptions::default())?;
-    for w in &log.warnings {
-        eprintln!("warning: {w}");
-    }
-    Ok(log.records)
-}
-
 /// The walls of a named world.
 fn scenario_walls(name: &str) -> Result<Vec<Segment2>, CliError> {
     if name == "office-room" {
@@ -90,54 +79,9 @@ fn scenario_walls(name: &str) -> Result<Vec<Segment2>, CliError> {
     }
 }
 
-fn point_json(p: &Point2) -> Value {
-    json!([p.x, p.y])
-}
-
-/// The corners of one scan's extraction: intersections of adjacent lines (across the seam of a
-/// 360° scan too), with their covariance, in the sensor frame.
+/// The corners of one scan's extraction (across the seam of a 360° scan too), in the sensor frame.
 fn scan_corners(scan: &LaserScan, r: &LineExtraction) -> Vec<Corner> {
     corners(&r.segments, scan.is_full_circle(), &CornerParams::default())
-}
-
-/// The JSON line of one scan's extraction: the INTERFACES line format plus `corners`,
-/// `[{"x", "y", "cov": 2×2, "lines": [i, k]}]` with `i`, `k` indices into `lines`.
-pub fn lines_json(t: f64, r: &LineExtraction, corners: &[Corner]) -> Value {
-    let lines: Vec<Value> = r
-        .segments
-        .iter()
-        .map(|s| {
-            json!({
-                "rho": s.line.rho, "alpha": s.line.alpha, "cov": matrix_json(&s.cov),
-                "start": point_json(&s.start), "end": point_json(&s.end), "points": s.indices.len(),
-            })
-        })
-        .collect();
-    let corners: Vec<Value> = corners
-        .iter()
-        .map(|c| {
-            json!({
-                "x": c.point.x, "y": c.point.y, "cov": matrix_json(&c.cov), "lines": [c.segments.0, c.segments.1],
-            })
-        })
-        .collect();
-    json!({ "t": t, "lines": lines, "corners": corners })
-}
-
-/// The preset that describes a scan's geometry, for the noise-free ray cast of the evaluation.
-fn geometry_of(scan: &LaserScan) -> LaserPreset {
-    LaserPreset {
-        name: "log",
-        beams: scan.ranges.len(),
-        angle_min: scan.angle_min,
-        angle_increment: scan.angle_increment,
-        range_min: scan.range_min,
-        range_max: scan.range_max,
-        range_sigma: 0.0,
-        bearing_sigma: 0.0,
-        range_resolution: 0.0,
-        scan_rate_hz: 0.0,
-    }
 }
 
 fn plot_scan(dir: &Path, k: usize, scan: &LaserScan, r: &LineExtraction, corners: &[Corner]) -> CliResult {
@@ -159,53 +103,26 @@ pub fn run(args: LinesArgs) -> CliResult {
     if args.every == 0 {
         return Err(CliError::Usage("--every must be at least 1".into()));
     }
-    if args.method.is_none() && !args.evaluate {
-        return Err(CliError::Usage(
-            "--method is required (split-merge, incremental, regression, ransac, hough)".into(),
-        ));
-    }
-    let walls = match (args.evaluate, &args.scenario) {
-        (true, Some(name)) => Some(scenario_walls(name)?),
-        (true, None) => return Err(CliError::Usage("--evaluate needs --scenario NAME (e.g. office-room)".into())),
-        (false, _) => None,
+    let walls = match (args.method, args.evaluate, &args.scenario) {
+        (None, false, _) => {
+            return Err(CliError::Usage(format!("--method is required ({})", LineMethod::NAMES.join(", "))))
+        }
+        (_, true, Some(name)) => Some(scenario_walls(name)?),
+        (_, true, None) => return Err(CliError::Usage("--evaluate needs --scenario NAME (e.g. office-room)".into())),
+        (_, false, _) => None,
     };
-    let records = load(&args.log)?;
-    // Scans with the latest truth pose at or before them.
-    let mut scans: Vec<(f64, &LaserScan, Option<Pose2>)> = Vec::new();
-    let mut truth: Option<Pose2> = None;
-    for s in &records {
-        match &s.record {
-            Record::Truth { pose } => truth = Some(*pose),
-            Record::Scan(scan) => scans.push((s.t, scan, truth)),
-            _ => {}
-        }
+    let log = read_any_log(&args.log, &ReadOptions::default())?;
+    for w in &log.warnings {
+        eprintln!("warning: {w}");
     }
-    // A truth record written right after its scan, at the same time, belongs to it.
-    let mut truth_at: Vec<Option<Pose2>> = scans.iter().map(|s| s.2).collect();
-    let mut next_truth: Option<(f64, Pose2)> = None;
-    let mut k = scans.len();
-    for s in records.iter().rev() {
-        match &s.record {
-            Record::Truth { pose } => next_truth = Some((s.t, *pose)),
-            Record::Scan(_) => {
-                k -= 1;
-                if let Some((_, p)) = next_truth.filter(|(t, _)| *t == s.t) {
-                    truth_at[k] = Some(p);
-                }
-            }
-            _ => {}
-        }
-    }
-    let selected: Vec<usize> = (0..scans.len()).step_by(args.every).collect();
+    let all = scans_with_truth(&log.records);
+    let scans: Vec<(usize, ScanWithTruth)> = all.into_iter().enumerate().step_by(args.every).collect();
     if let Some(dir) = &args.plot {
         std::fs::create_dir_all(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
     }
-    let methods: Vec<LineMethod> = match args.method {
-        Some(m) => vec![m],
-        None => LineMethod::all().to_vec(),
-    };
+    let methods = args.method.map_or_else(|| LineMethod::all().to_vec(), |m| vec![m]);
     if let Some(walls) = walls {
-        return evaluate(&args, &methods, &walls, &scans, &truth_at, &selected);
+        return evaluate(&args, &methods, &walls, &scans);
     }
     let params = LineExtractionParams { method: methods[0], ..Default::default() };
     let mut out: Box<dyn Write> = match &args.out {
@@ -214,82 +131,43 @@ pub fn run(args: LinesArgs) -> CliResult {
         )),
         None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
     };
-    for (n, &i) in selected.iter().enumerate() {
-        let (t, scan, _) = scans[i];
-        let r = extract_lines(scan, &params);
-        let found = scan_corners(scan, &r);
-        writeln!(out, "{}", lines_json(t, &r, &found)).map_err(|e| CliError::Input(format!("output: {e}")))?;
+    let io = |e: std::io::Error| CliError::Input(format!("output: {e}"));
+    for (n, (i, s)) in scans.iter().enumerate() {
+        let r = extract_lines(s.scan, &params);
+        let found = scan_corners(s.scan, &r);
+        writeln!(out, "{}", scan_lines_json(s.t, &r.segments, Some(&found))).map_err(io)?;
         if let (Some(dir), true) = (&args.plot, n < args.plot_scans) {
-            plot_scan(dir, i, scan, &r, &found)?;
+            plot_scan(dir, *i, s.scan, &r, &found)?;
         }
     }
-    out.flush().map_err(|e| CliError::Input(format!("output: {e}")))
+    out.flush().map_err(io)
 }
 
 fn evaluate(
     args: &LinesArgs,
     methods: &[LineMethod],
     walls: &[Segment2],
-    scans: &[(f64, &LaserScan, Option<Pose2>)],
-    truth_at: &[Option<Pose2>],
-    selected: &[usize],
+    scans: &[(usize, ScanWithTruth)],
 ) -> CliResult {
-    let usable: Vec<usize> = selected.iter().copied().filter(|&i| truth_at[i].is_some()).collect();
+    let usable: Vec<(usize, ScanWithTruth)> = scans.iter().copied().filter(|(_, s)| s.truth.is_some()).collect();
     if usable.is_empty() {
         return Err(CliError::Input(format!("{}: no scan has a truth pose to evaluate against", args.log.display())));
     }
-    let score_params = ScoreParams::default();
-    let visible: Vec<_> = usable
-        .iter()
-        .map(|&i| {
-            let (_, scan, _) = scans[i];
-            let pose = truth_at[i].unwrap_or_else(Pose2::identity).compose(&scan.sensor_pose);
-            visible_walls(walls, &geometry_of(scan), &pose)
-        })
-        .collect();
-    let mut table = String::from(
-        "| method | scans | scans/s | TP | FP | FP rate | σΔρ (mm) | σΔα (°) | missed walls |\n|---|---|---|---|---|---|---|---|---|\n",
-    );
+    let logged: Vec<ScanWithTruth> = usable.iter().map(|(_, s)| *s).collect();
     let mut rows = Vec::new();
     for &m in methods {
         let params = LineExtractionParams { method: m, ..Default::default() };
-        let mut scores: Vec<ScanScore> = Vec::with_capacity(usable.len());
-        let mut seconds = 0.0;
-        for (n, &i) in usable.iter().enumerate() {
-            let scan = scans[i].1;
-            let t0 = Instant::now();
-            let r = extract_lines(scan, &params);
-            seconds += t0.elapsed().as_secs_f64();
-            scores.push(score_scan(&r.segments, &visible[n], &score_params));
-            if let (Some(dir), true) = (&args.plot, n < args.plot_scans && methods.len() == 1) {
-                plot_scan(dir, i, scan, &r, &scan_corners(scan, &r))?;
+        rows.push((m.name(), evaluate_logged(walls, &logged, &params, &ScoreParams::default())));
+        if let (Some(dir), true) = (&args.plot, methods.len() == 1) {
+            for (i, s) in usable.iter().take(args.plot_scans) {
+                let r = extract_lines(s.scan, &params);
+                plot_scan(dir, *i, s.scan, &r, &scan_corners(s.scan, &r))?;
             }
         }
-        let s = EvaluationSummary::from_scores(&scores, seconds);
-        table += &format!(
-            "| {} | {} | {:.0} | {} | {} | {:.2}% | {:.1} | {:.3} | {:.2}% ({} of {}) |\n",
-            m.name(),
-            s.scans,
-            s.scans_per_second(),
-            s.true_positives,
-            s.false_positives,
-            100.0 * s.false_positive_rate(),
-            1000.0 * s.sigma_drho,
-            s.sigma_dalpha.to_degrees(),
-            100.0 * s.missed_rate(),
-            s.missed_walls,
-            s.eligible_walls
-        );
-        rows.push(json!({
-            "method": m.name(), "scans": s.scans, "scans_per_second": s.scans_per_second(),
-            "true_positives": s.true_positives, "false_positives": s.false_positives,
-            "false_positive_rate": s.false_positive_rate(), "sigma_drho": s.sigma_drho,
-            "sigma_dalpha": s.sigma_dalpha, "eligible_walls": s.eligible_walls,
-            "missed_walls": s.missed_walls, "missed_rate": s.missed_rate(),
-        }));
     }
-    print!("{table}");
+    print!("{}", markdown_table(&rows));
     if let Some(p) = &args.out {
+        let rows: Vec<EvaluationJson> = rows.iter().map(|(m, s)| EvaluationJson::new(m, s)).collect();
         super::emit_json(&json!({ "log": args.log.display().to_string(), "methods": rows }), Some(p))?;
     }
     Ok(())

@@ -1,19 +1,17 @@
 //! `sensorkit match IMAGE1 IMAGE2 --detector sift|orb [--ratio 0.75]`: descriptor matches as JSON.
 
-use super::features::{load_gray, run_descriptor_detector, DescriptorOptions, DetectorArg, WithDescriptors};
+use super::features::load_gray;
 use super::{emit_json, CliError, CliResult};
-use clap::{Args, ValueEnum};
-use sensorkit::vision::{match_binary_descriptors, match_float_descriptors, Keypoint};
+use clap::Args;
+use sensorkit::vision::{detect_keypoints, match_descriptors, Detector, DetectorKind, GrayImage, Keypoint};
 use serde_json::json;
 use std::path::PathBuf;
 
-/// The descriptor on the command line.
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum MatchDetectorArg {
-    /// SIFT, Euclidean distance.
-    Sift,
-    /// ORB, Hamming distance.
-    Orb,
+/// `--detector`: the detectors with descriptors, `sift` (Euclidean distance) or `orb` (Hamming).
+fn descriptor_parser() -> impl clap::builder::TypedValueParser<Value = DetectorKind> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(["sift", "orb"])
+        .try_map(|name: String| DetectorKind::from_name(&name).ok_or_else(|| format!("unknown detector {name}")))
 }
 
 /// Arguments of `sensorkit match`.
@@ -32,8 +30,8 @@ pub struct MatchArgs {
     /// The second image.
     image2: PathBuf,
     /// The detector and descriptor.
-    #[arg(long, value_enum)]
-    detector: MatchDetectorArg,
+    #[arg(long, value_parser = descriptor_parser())]
+    detector: DetectorKind,
     /// Lowe's ratio, in (0, 1] (default 0.75).
     #[arg(long, default_value_t = 0.75, allow_negative_numbers = true)]
     ratio: f64,
@@ -50,24 +48,19 @@ pub fn run(args: MatchArgs) -> CliResult {
     if !(args.ratio > 0.0 && args.ratio <= 1.0) {
         return Err(CliError::Usage(format!("--ratio {} must be in (0, 1]", args.ratio)));
     }
-    let detector = match args.detector {
-        MatchDetectorArg::Sift => DetectorArg::Sift,
-        MatchDetectorArg::Orb => DetectorArg::Orb,
+    let mut detector = Detector::with_defaults(args.detector);
+    match &mut detector {
+        Detector::Orb(p) => p.max_features = args.max.unwrap_or(p.max_features),
+        Detector::Sift(p) => p.max_features = args.max.unwrap_or(p.max_features),
+        _ => {}
+    }
+    let detect = |img: &GrayImage| -> Result<(Vec<Keypoint>, _), CliError> {
+        let found = detect_keypoints(img.view(), &detector)?;
+        let d = found.descriptors.ok_or_else(|| CliError::Usage("the detector has no descriptors".into()))?;
+        Ok((found.keypoints, d))
     };
-    let opts = DescriptorOptions { detector, max: args.max, threshold: None };
-    let (a, b) = (load_gray(&args.image1)?, load_gray(&args.image2)?);
-    let (fa, fb) = (run_descriptor_detector(&opts, &a)?, run_descriptor_detector(&opts, &b)?);
-    let (ka, kb, matches): (Vec<Keypoint>, Vec<Keypoint>, _) = match (fa, fb) {
-        (WithDescriptors::Sift(x), WithDescriptors::Sift(y)) => {
-            let m = match_float_descriptors(&x.descriptors, &y.descriptors, args.ratio)?;
-            (x.keypoints, y.keypoints, m)
-        }
-        (WithDescriptors::Orb(x), WithDescriptors::Orb(y)) => {
-            let m = match_binary_descriptors(&x.descriptors, &y.descriptors, args.ratio)?;
-            (x.keypoints, y.keypoints, m)
-        }
-        _ => return Err(CliError::Usage("both images must use the same detector".into())),
-    };
+    let ((ka, da), (kb, db)) = (detect(&load_gray(&args.image1)?)?, detect(&load_gray(&args.image2)?)?);
+    let matches = match_descriptors(&da, &db, args.ratio)?;
     let list: Vec<_> = matches
         .iter()
         .map(|m| {

@@ -18,7 +18,6 @@ pub mod sonar_image;
 pub mod stereo;
 pub mod triangulate;
 
-use serde_json::Value;
 use std::fmt;
 use std::path::Path;
 
@@ -76,9 +75,9 @@ pub fn parse_numbers(text: &str, n: usize, what: &str) -> Result<Vec<f64>, CliEr
 }
 
 /// Prints JSON to stdout, or writes it to `out` when given.
-pub fn emit_json(value: &Value, out: Option<&Path>) -> CliResult {
-    let text =
-        serde_json::to_string_pretty(value).map_err(|e| CliError::Input(format!("cannot serialize output: {e}")))?;
+/// Keys come out in alphabetical order ([`sensorkit::io::json::to_sorted_string_pretty`]).
+pub fn emit_json<T: serde::Serialize>(value: &T, out: Option<&Path>) -> CliResult {
+    let text = sensorkit::io::json::to_sorted_string_pretty(value);
     match out {
         Some(path) => {
             if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {

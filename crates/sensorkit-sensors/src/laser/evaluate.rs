@@ -13,6 +13,9 @@ use super::presets::LaserPreset;
 use super::simulate::ideal_ranges;
 use sensorkit_core::angle::angle_diff;
 use sensorkit_core::geometry::{Point2, Pose2, Segment2};
+use sensorkit_core::log::{Record, Stamped};
+use sensorkit_core::scan::LaserScan;
+use sensorkit_core::trajectory::truth_at_each_record;
 
 /// Scoring thresholds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -219,6 +222,77 @@ impl EvaluationSummary {
             f64::INFINITY
         }
     }
+}
+
+/// A logged scan with the true pose of the robot when it was taken.
+#[derive(Debug, Clone, Copy)]
+pub struct ScanWithTruth<'a> {
+    /// Time of the scan (s).
+    pub t: f64,
+    /// The scan.
+    pub scan: &'a LaserScan,
+    /// `world_from_robot` from the log's `truth` records
+    /// ([`sensorkit_core::trajectory::truth_at_each_record`]); `None` before the first.
+    pub truth: Option<Pose2>,
+}
+
+/// The scans of a log, in file order, with their true poses.
+pub fn scans_with_truth(log: &[Stamped]) -> Vec<ScanWithTruth<'_>> {
+    let truth = truth_at_each_record(log);
+    log.iter()
+        .zip(truth)
+        .filter_map(|(s, truth)| match &s.record {
+            Record::Scan(scan) => Some(ScanWithTruth { t: s.t, scan, truth }),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Extracts lines from every scan that has a true pose and scores them against `walls` (in the
+/// world frame), seen from the truth pose composed with the scan's `sensor_pose`; the time is
+/// that of the extraction alone. Scans without truth are left out.
+pub fn evaluate_logged(
+    walls: &[Segment2],
+    scans: &[ScanWithTruth<'_>],
+    params: &super::lines::LineExtractionParams,
+    score: &ScoreParams,
+) -> EvaluationSummary {
+    let mut scores = Vec::with_capacity(scans.len());
+    let mut seconds = 0.0;
+    for s in scans {
+        let Some(truth) = s.truth else { continue };
+        let visible = visible_walls(walls, &LaserPreset::from_scan(s.scan), &truth.compose(&s.scan.sensor_pose));
+        let t0 = std::time::Instant::now();
+        let lines = super::lines::extract_lines(s.scan, params);
+        seconds += t0.elapsed().as_secs_f64();
+        scores.push(score_scan(&lines.segments, &visible, score));
+    }
+    EvaluationSummary::from_scores(&scores, seconds)
+}
+
+/// The Markdown table of the line-extraction benchmark, one row per method: scans, scans/s,
+/// TP, FP, FP rate, σΔρ (mm), σΔα (°) and missed walls.
+pub fn markdown_table(rows: &[(&str, EvaluationSummary)]) -> String {
+    let mut table = String::from(
+        "| method | scans | scans/s | TP | FP | FP rate | σΔρ (mm) | σΔα (°) | missed walls |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (name, s) in rows {
+        table += &format!(
+            "| {} | {} | {:.0} | {} | {} | {:.2}% | {:.1} | {:.3} | {:.2}% ({} of {}) |\n",
+            name,
+            s.scans,
+            s.scans_per_second(),
+            s.true_positives,
+            s.false_positives,
+            100.0 * s.false_positive_rate(),
+            1000.0 * s.sigma_drho,
+            s.sigma_dalpha.to_degrees(),
+            100.0 * s.missed_rate(),
+            s.missed_walls,
+            s.eligible_walls
+        );
+    }
+    table
 }
 
 /// Simulates one scan per pose (seeded), extracts lines with `params` and scores them; the time

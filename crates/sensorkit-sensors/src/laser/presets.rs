@@ -57,6 +57,23 @@ fn centred(name: &'static str, beams: usize, step: f64) -> LaserPreset {
 }
 
 impl LaserPreset {
+    /// The noise-free geometry of a logged scan (beams, angles, limits), named `"log"`: what a
+    /// ray cast needs to see the walls as that scanner saw them.
+    pub fn from_scan(scan: &sensorkit_core::scan::LaserScan) -> Self {
+        LaserPreset {
+            name: "log",
+            beams: scan.ranges.len(),
+            angle_min: scan.angle_min,
+            angle_increment: scan.angle_increment,
+            range_min: scan.range_min,
+            range_max: scan.range_max,
+            range_sigma: 0.0,
+            bearing_sigma: 0.0,
+            range_resolution: 0.0,
+            scan_rate_hz: 0.0,
+        }
+    }
+
     /// SICK LMS200: 180°, 1° or 0.5°, 10 mm range resolution, up to 80 m, 75 Hz at 181 beams.
     pub fn sick_lms200(step: LmsStep) -> Self {
         let (beams, rate) = match step {

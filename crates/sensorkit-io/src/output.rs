@@ -1,0 +1,186 @@
+//! The JSON outputs of `INTERFACES.md` for library results: line extractions (with corners),
+//! line-evaluation summaries and keypoints, each a serde derive built from the library type.
+//!
+//! Commands and the report use these, so each result has one JSON form. Write them with
+//! [`crate::json::to_sorted_string`] (one line) or its pretty twin.
+
+use crate::json::{matrix_json, to_sorted_string};
+use sensorkit_core::geometry::Point2;
+use sensorkit_sensors::laser::corners::Corner;
+use sensorkit_sensors::laser::evaluate::EvaluationSummary;
+use sensorkit_sensors::laser::lines::LineSegment;
+use sensorkit_vision::{Descriptors, Keypoint};
+use serde::{Serialize, Serializer};
+
+fn xy(p: &Point2) -> [f64; 2] {
+    [p.x, p.y]
+}
+
+/// One segment: `{"rho", "alpha", "cov": 2×2, "start": [x, y], "end": [x, y], "points": n}`.
+#[derive(Serialize)]
+pub struct SegmentJson {
+    rho: f64,
+    alpha: f64,
+    cov: Vec<Vec<f64>>,
+    start: [f64; 2],
+    end: [f64; 2],
+    points: usize,
+}
+
+impl From<&LineSegment> for SegmentJson {
+    fn from(s: &LineSegment) -> Self {
+        SegmentJson {
+            rho: s.line.rho,
+            alpha: s.line.alpha,
+            cov: matrix_json(&s.cov),
+            start: xy(&s.start),
+            end: xy(&s.end),
+            points: s.indices.len(),
+        }
+    }
+}
+
+/// One corner: `{"x", "y", "cov": 2×2, "lines": [i, k]}`, `i`, `k` indices into the lines.
+#[derive(Serialize)]
+pub struct CornerJson {
+    x: f64,
+    y: f64,
+    cov: Vec<Vec<f64>>,
+    lines: [usize; 2],
+}
+
+impl From<&Corner> for CornerJson {
+    fn from(c: &Corner) -> Self {
+        CornerJson { x: c.point.x, y: c.point.y, cov: matrix_json(&c.cov), lines: [c.segments.0, c.segments.1] }
+    }
+}
+
+/// The line of one scan: `{"t", "lines": [...]}`, plus `"corners"` when given.
+pub fn scan_lines_json(t: f64, segments: &[LineSegment], corners: Option<&[Corner]>) -> String {
+    #[derive(Serialize)]
+    struct ScanLines {
+        t: f64,
+        lines: Vec<SegmentJson>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        corners: Option<Vec<CornerJson>>,
+    }
+    to_sorted_string(&ScanLines {
+        t,
+        lines: segments.iter().map(SegmentJson::from).collect(),
+        corners: corners.map(|c| c.iter().map(CornerJson::from).collect()),
+    })
+}
+
+/// One method's row of a line evaluation.
+#[derive(Serialize)]
+pub struct EvaluationJson {
+    method: String,
+    scans: usize,
+    scans_per_second: f64,
+    true_positives: usize,
+    false_positives: usize,
+    false_positive_rate: f64,
+    sigma_drho: f64,
+    sigma_dalpha: f64,
+    eligible_walls: usize,
+    missed_walls: usize,
+    missed_rate: f64,
+}
+
+impl EvaluationJson {
+    /// The row of `method`.
+    pub fn new(method: &str, s: &EvaluationSummary) -> Self {
+        EvaluationJson {
+            method: method.into(),
+            scans: s.scans,
+            scans_per_second: s.scans_per_second(),
+            true_positives: s.true_positives,
+            false_positives: s.false_positives,
+            false_positive_rate: s.false_positive_rate(),
+            sigma_drho: s.sigma_drho,
+            sigma_dalpha: s.sigma_dalpha,
+            eligible_walls: s.eligible_walls,
+            missed_walls: s.missed_walls,
+            missed_rate: s.missed_rate(),
+        }
+    }
+}
+
+/// A keypoint: `{"x", "y", "score", "size", "angle", "octave"}`.
+#[derive(Serialize)]
+pub struct KeypointJson {
+    x: f32,
+    y: f32,
+    score: f32,
+    size: f32,
+    angle: f32,
+    octave: i32,
+}
+
+impl From<&Keypoint> for KeypointJson {
+    fn from(k: &Keypoint) -> Self {
+        KeypointJson { x: k.x, y: k.y, score: k.score, size: k.size, angle: k.angle, octave: k.octave }
+    }
+}
+
+/// Descriptors as one JSON array per keypoint (u8 for ORB, f32 for SIFT).
+pub struct DescriptorsJson<'a>(pub &'a Descriptors);
+
+impl Serialize for DescriptorsJson<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self.0 {
+            Descriptors::Binary(d) => s.collect_seq(d.iter().map(|d| d.as_slice())),
+            Descriptors::Float(d) => s.collect_seq(d.iter().map(|d| d.as_slice())),
+        }
+    }
+}
+
+/// The Keypoints output: `{"width", "height", "detector", "keypoints": [...]}`, plus
+/// `"descriptors"` when given.
+#[derive(Serialize)]
+pub struct KeypointsJson<'a> {
+    width: usize,
+    height: usize,
+    detector: &'a str,
+    keypoints: Vec<KeypointJson>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    descriptors: Option<DescriptorsJson<'a>>,
+}
+
+impl<'a> KeypointsJson<'a> {
+    /// The output for an image of `width` × `height` pixels.
+    pub fn new(
+        width: usize,
+        height: usize,
+        detector: &'a str,
+        keypoints: &[Keypoint],
+        descriptors: Option<&'a Descriptors>,
+    ) -> Self {
+        KeypointsJson {
+            width,
+            height,
+            detector,
+            keypoints: keypoints.iter().map(KeypointJson::from).collect(),
+            descriptors: descriptors.map(DescriptorsJson),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keypoints_and_descriptors_have_the_interfaces_fields() {
+        let k = Keypoint::new(1.5, 2.0, 10.0, 7.0);
+        let d = Descriptors::Binary(vec![[3; 32]]);
+        let text = to_sorted_string(&KeypointsJson::new(4, 3, "orb", &[k], Some(&d)));
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(v["keypoints"][0]["x"], 1.5);
+        assert_eq!(v["keypoints"][0]["angle"], -1.0);
+        assert_eq!(v["descriptors"][0].as_array().unwrap().len(), 32);
+        assert_eq!((v["width"].as_u64(), v["detector"].as_str()), (Some(4), Some("orb")));
+        let none = to_sorted_string(&KeypointsJson::new(4, 3, "fast", &[k], None));
+        assert!(!none.contains("descriptors"), "{none}");
+    }
+}

@@ -1,0 +1,188 @@
+//! One entry point for the keypoint detectors: a [`Detector`] value carries the chosen detector
+//! with its parameters, and [`detect_keypoints`] runs it.
+//!
+//! Commands, examples and pipelines that let the user pick a detector by name go through here
+//! instead of each matching over the five detectors; descriptors come back tagged by kind, so
+//! that matching picks the right distance ([`match_descriptors`]).
+
+use crate::{
+    fast, good_features_to_track, match_binary_descriptors, match_float_descriptors, orb, refine_corners, sift,
+    DescriptorMatch, FastParams, GoodFeaturesParams, ImageView, Keypoint, OrbParams, SiftParams, SubPixParams,
+};
+use sensorkit_core::error::{Error, Result};
+
+/// The detectors by name, as OpenCV names them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DetectorKind {
+    /// `goodFeaturesToTrack` with the Harris measure.
+    Harris,
+    /// `goodFeaturesToTrack` with the minimum-eigenvalue measure.
+    ShiTomasi,
+    /// FAST with non-maximum suppression.
+    Fast,
+    /// Oriented FAST and rotated BRIEF.
+    Orb,
+    /// SIFT.
+    Sift,
+}
+
+impl DetectorKind {
+    /// The names [`DetectorKind::from_name`] accepts, in order.
+    pub const NAMES: [&'static str; 5] = ["harris", "shi-tomasi", "fast", "orb", "sift"];
+
+    /// The kind of a name of [`DetectorKind::NAMES`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        use DetectorKind::*;
+        [Harris, ShiTomasi, Fast, Orb, Sift].into_iter().find(|k| k.name() == name)
+    }
+
+    /// The name (`shi-tomasi`, …).
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// Whether the detector computes descriptors (ORB and SIFT).
+    pub fn has_descriptors(self) -> bool {
+        matches!(self, DetectorKind::Orb | DetectorKind::Sift)
+    }
+}
+
+/// A detector with its parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Detector {
+    /// `goodFeaturesToTrack` (the measure is in `params.response`), each corner refined to
+    /// sub-pixel when `subpix` is given.
+    GoodFeatures {
+        /// Detection parameters.
+        params: GoodFeaturesParams,
+        /// Sub-pixel refinement, if wanted.
+        subpix: Option<SubPixParams>,
+    },
+    /// FAST, keeping the `max` strongest keypoints (all when `None` or 0).
+    Fast {
+        /// Detection parameters.
+        params: FastParams,
+        /// At most this many keypoints.
+        max: Option<usize>,
+    },
+    /// ORB with descriptors.
+    Orb(OrbParams),
+    /// SIFT with descriptors.
+    Sift(SiftParams),
+}
+
+impl Detector {
+    /// The detector of `kind` with OpenCV's defaults (Harris k = 0.04).
+    pub fn with_defaults(kind: DetectorKind) -> Self {
+        let good = |params| Detector::GoodFeatures { params, subpix: None };
+        match kind {
+            DetectorKind::Harris => good(GoodFeaturesParams::harris()),
+            DetectorKind::ShiTomasi => good(GoodFeaturesParams::default()),
+            DetectorKind::Fast => Detector::Fast { params: FastParams::default(), max: None },
+            DetectorKind::Orb => Detector::Orb(OrbParams::default()),
+            DetectorKind::Sift => Detector::Sift(SiftParams::default()),
+        }
+    }
+}
+
+/// Descriptors of one image, one per keypoint.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Descriptors {
+    /// ORB's 256-bit strings, compared by Hamming distance.
+    Binary(Vec<[u8; 32]>),
+    /// SIFT's 128 floats, compared by Euclidean distance.
+    Float(Vec<[f32; 128]>),
+}
+
+/// What [`detect_keypoints`] found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Detection {
+    /// The keypoints, strongest first.
+    pub keypoints: Vec<Keypoint>,
+    /// `descriptors[i]` describes `keypoints[i]`, for detectors that have them.
+    pub descriptors: Option<Descriptors>,
+}
+
+/// Runs `detector` on `image`.
+///
+/// ```
+/// use sensorkit::vision::{detect_keypoints, Detector, DetectorKind, GrayImage};
+/// let mut img = GrayImage::filled(40, 40, 0);
+/// for y in 10..30 {
+///     for x in 10..30 {
+///         img.set(x, y, 255);
+///     }
+/// }
+/// let found = detect_keypoints(img.view(), &Detector::with_defaults(DetectorKind::ShiTomasi)).unwrap();
+/// assert!(found.keypoints.len() >= 4); // the square's corners
+/// assert!(found.descriptors.is_none());
+/// ```
+pub fn detect_keypoints(image: ImageView<'_, u8>, detector: &Detector) -> Result<Detection> {
+    let (keypoints, descriptors) = match detector {
+        Detector::GoodFeatures { params, subpix } => {
+            let mut kps = good_features_to_track(image, params)?;
+            if let Some(subpix) = subpix {
+                let xy: Vec<[f32; 2]> = kps.iter().map(|k| [k.x, k.y]).collect();
+                for (k, r) in kps.iter_mut().zip(refine_corners(image, &xy, subpix)?) {
+                    (k.x, k.y) = (r[0], r[1]);
+                }
+            }
+            (kps, None)
+        }
+        Detector::Fast { params, max } => {
+            let mut kps = fast(image, params)?;
+            if let Some(m) = max.filter(|&m| m > 0) {
+                kps.truncate(m);
+            }
+            (kps, None)
+        }
+        Detector::Orb(params) => {
+            let f = orb(image, params)?;
+            (f.keypoints, Some(Descriptors::Binary(f.descriptors)))
+        }
+        Detector::Sift(params) => {
+            let f = sift(image, params)?;
+            (f.keypoints, Some(Descriptors::Float(f.descriptors)))
+        }
+    };
+    Ok(Detection { keypoints, descriptors })
+}
+
+/// Ratio-test matches from `a` to `b` with the distance of their kind; descriptors of different
+/// kinds are [`Error::InvalidInput`].
+pub fn match_descriptors(a: &Descriptors, b: &Descriptors, ratio: f64) -> Result<Vec<DescriptorMatch>> {
+    match (a, b) {
+        (Descriptors::Binary(a), Descriptors::Binary(b)) => match_binary_descriptors(a, b, ratio),
+        (Descriptors::Float(a), Descriptors::Float(b)) => match_float_descriptors(a, b, ratio),
+        _ => Err(Error::invalid("descriptors of different kinds (binary and float) cannot be matched")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GrayImage;
+
+    #[test]
+    fn names_round_trip_and_only_orb_and_sift_have_descriptors() {
+        for name in DetectorKind::NAMES {
+            let kind = DetectorKind::from_name(name).unwrap();
+            assert_eq!(kind.name(), name);
+            let img = GrayImage::filled(64, 64, 7);
+            let found = detect_keypoints(img.view(), &Detector::with_defaults(kind)).unwrap();
+            assert_eq!(found.descriptors.is_some(), kind.has_descriptors(), "{name}");
+        }
+        assert_eq!(DetectorKind::from_name("surf"), None);
+    }
+
+    #[test]
+    fn descriptors_of_different_kinds_do_not_match() {
+        let a = Descriptors::Binary(vec![[0; 32]]);
+        let b = Descriptors::Float(vec![[0.0; 128]]);
+        assert!(match_descriptors(&a, &b, 0.8).is_err());
+        let two = Descriptors::Binary(vec![[0; 32], [255; 32]]);
+        let m = match_descriptors(&two, &two, 0.8).unwrap();
+        assert_eq!(m.len(), 2, "each descriptor matches itself at distance 0 against 256");
+        assert!(m.iter().all(|m| m.query == m.train && m.distance == 0.0));
+    }
+}
