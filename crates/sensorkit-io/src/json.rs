@@ -7,7 +7,9 @@
 //! outputs built ad hoc. JSON objects are written with their keys in alphabetical order
 //! ([`to_sorted_string`]), the order sensorkit has always written, so outputs stay byte-identical.
 
-use nalgebra::{Dim, Matrix, Matrix2, Matrix3, RawStorage};
+#[cfg(test)]
+use nalgebra::Matrix2;
+use nalgebra::{Dim, Matrix, RawStorage};
 use sensorkit_core::geometry::Pose2;
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -58,35 +60,22 @@ pub(crate) mod pose {
     }
 }
 
-/// `#[serde(with = "opt_cov3")]`: an optional 3×3 covariance as a nested array (absent or `null`
-/// is `None`); use with `#[serde(default, skip_serializing_if = "Option::is_none")]`.
-pub(crate) mod opt_cov3 {
+/// `#[serde(with = "opt_cov")]`: an optional N×N covariance as a row-major nested array (absent
+/// or `null` is `None`); use with `#[serde(default, skip_serializing_if = "Option::is_none")]`.
+pub(crate) mod opt_cov {
     use super::*;
+    use nalgebra::SMatrix;
 
-    pub fn serialize<S: Serializer>(m: &Option<Matrix3<f64>>, s: S) -> Result<S::Ok, S::Error> {
+    pub fn serialize<S: Serializer, const N: usize>(m: &Option<SMatrix<f64, N, N>>, s: S) -> Result<S::Ok, S::Error> {
         m.as_ref().map(matrix_json).serialize(s)
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Matrix3<f64>>, D::Error> {
+    pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(
+        d: D,
+    ) -> Result<Option<SMatrix<f64, N, N>>, D::Error> {
         match Option::<Vec<Vec<f64>>>::deserialize(d)? {
             None => Ok(None),
-            Some(rows) => square::<3>(&rows).map(|m| Some(Matrix3::from(m))).map_err(D::Error::custom),
-        }
-    }
-}
-
-/// `#[serde(with = "opt_cov2")]`: an optional 2×2 covariance as a nested array.
-pub(crate) mod opt_cov2 {
-    use super::*;
-
-    pub fn serialize<S: Serializer>(m: &Option<Matrix2<f64>>, s: S) -> Result<S::Ok, S::Error> {
-        m.as_ref().map(matrix_json).serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Matrix2<f64>>, D::Error> {
-        match Option::<Vec<Vec<f64>>>::deserialize(d)? {
-            None => Ok(None),
-            Some(rows) => square::<2>(&rows).map(|m| Some(Matrix2::from(m))).map_err(D::Error::custom),
+            Some(rows) => square::<N>(&rows).map(|m| Some(SMatrix::from(m))).map_err(D::Error::custom),
         }
     }
 }

@@ -3,7 +3,7 @@
 //! Points and beacons have `mean` `[x, y]`, lines `[rho, alpha]`; `cov` (2×2) may be omitted
 //! for a surveyed landmark (zero covariance). Unknown fields are ignored.
 
-use super::json::{opt_cov2, to_sorted_string_pretty};
+use super::json::{opt_cov, to_sorted_string_pretty};
 use super::text::{create_text, read_text_lines};
 use nalgebra::{Matrix2, Vector2};
 use sensorkit_core::error::{Error, Result};
@@ -25,7 +25,7 @@ struct LandmarkJson {
     /// `point`, `beacon` or `line` (checked with a message naming the landmark).
     kind: String,
     mean: [f64; 2],
-    #[serde(default, with = "opt_cov2")]
+    #[serde(default, with = "opt_cov")]
     cov: Option<Matrix2<f64>>,
 }
 

@@ -1,7 +1,7 @@
 //! Trajectory files: JSON Lines `{"t", "pose": [x, y, θ], "cov": 3×3}` and TUM text
 //! (`t x y z qx qy qz qw`, readable by the `evo` tools).
 
-use super::json::{opt_cov3, pose, to_sorted_string};
+use super::json::{opt_cov, pose, to_sorted_string};
 use super::text::create_text;
 use super::text::numbered_lines;
 use nalgebra::Matrix3;
@@ -97,7 +97,7 @@ struct PointJson {
     t: f64,
     #[serde(with = "pose")]
     pose: Pose2,
-    #[serde(default, skip_serializing_if = "Option::is_none", with = "opt_cov3")]
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "opt_cov")]
     cov: Option<Matrix3<f64>>,
 }
 

@@ -51,6 +51,52 @@ fn distinct_positions(ids: &[ReturnId]) -> usize {
     p.len()
 }
 
+/// The returns that support a peak: (echo index, arc angle) pairs, their ids and the number of
+/// distinct robot positions they come from.
+struct Support {
+    returns: Vec<(usize, f64)>,
+    ids: Vec<ReturnId>,
+    positions: usize,
+}
+
+/// The support of a peak ([`support`]), or `None` when it comes from fewer than
+/// `min_positions` positions.
+fn peak_support<F>(echoes: &[Echo], free: &[bool], params: &SonarVotingParams, cell_of: F) -> Option<Support>
+where
+    F: Fn(&ArcReturn, f64) -> Option<f64>,
+{
+    let returns = support(echoes, free, params, cell_of);
+    let ids: Vec<ReturnId> = returns.iter().map(|&(k, _)| echoes[k].id).collect();
+    let positions = distinct_positions(&ids);
+    (positions >= params.min_positions && !returns.is_empty()).then_some(Support { returns, ids, positions })
+}
+
+impl Support {
+    /// Sonar position and range of each supporting return in the window frame, for the
+    /// least-squares corner and wall fits.
+    fn in_window(&self, echoes: &[Echo]) -> Vec<(Vector2<f64>, f64)> {
+        self.returns.iter().map(|&(k, _)| (echoes[k].arc.frame_from_sonar.translation(), echoes[k].arc.range)).collect()
+    }
+
+    /// Range σ of the first supporting return (the window's returns share one).
+    fn sigma(&self, echoes: &[Echo]) -> f64 {
+        echoes[self.returns[0].0].sigma
+    }
+
+    /// Indices of the supporting echoes.
+    fn used(&self) -> Vec<usize> {
+        self.returns.iter().map(|&(k, _)| k).collect()
+    }
+}
+
+/// The covariance of a least-squares fit `c` carried into the world by `j`, plus the mean of the
+/// single-return covariances (the pose uncertainty the fit does not see), symmetrized.
+fn fit_cov_in_world(j: &Matrix2<f64>, c: &Matrix2<f64>, estimates: &[(Vector2<f64>, Matrix2<f64>)]) -> Matrix2<f64> {
+    let propagated = estimates.iter().map(|e| e.1).sum::<Matrix2<f64>>() / estimates.len() as f64;
+    let cov = j * c * j.transpose() + propagated;
+    0.5 * (cov + cov.transpose())
+}
+
 /// The covariance of a mean of estimates `x_i` with propagated covariances `c_i` (see the module doc).
 fn mean_and_cov(estimates: &[(Vector2<f64>, Matrix2<f64>)], floor: Matrix2<f64>) -> (Vector2<f64>, Matrix2<f64>) {
     let n = estimates.len() as f64;
@@ -73,18 +119,14 @@ pub(super) fn point_feature(
     let [ax, ay] = acc.axes;
     let r = params.support_radius;
     let centre = (ax.center(index[0]), ay.center(index[1]));
-    let sup = support(echoes, free, params, |arc, g| {
+    let sup = peak_support(echoes, free, params, |arc, g| {
         let p = (arc.frame_from_sonar.x + arc.range * g.cos(), arc.frame_from_sonar.y + arc.range * g.sin());
         let (i, j) = (ax.bin(p.0)?, ay.bin(p.1)?);
         (cell_dist(&ax, i, index[0]) <= r && cell_dist(&ay, j, index[1]) <= r)
             .then(|| ((p.0 - centre.0) / ax.width()).hypot((p.1 - centre.1) / ay.width()))
-    });
-    let ids: Vec<ReturnId> = sup.iter().map(|&(k, _)| echoes[k].id).collect();
-    let positions = distinct_positions(&ids);
-    if positions < params.min_positions || sup.is_empty() {
-        return None;
-    }
+    })?;
     let estimates: Vec<(Vector2<f64>, Matrix2<f64>)> = sup
+        .returns
         .iter()
         .map(|&(k, theta)| {
             let e = &echoes[k];
@@ -100,19 +142,15 @@ pub(super) fn point_feature(
     let w2 = ax.width() * ax.width() / 12.0;
     let (mut mean, mut cov) = mean_and_cov(&estimates, Matrix2::identity() * w2);
     // The least-squares corner of the supporting ranges, when the geometry fixes it.
-    let in_window: Vec<(Vector2<f64>, f64)> =
-        sup.iter().map(|&(k, _)| (echoes[k].arc.frame_from_sonar.translation(), echoes[k].arc.range)).collect();
     let start = out_frame_inverse(echoes, &mean);
-    if let Some((p, c)) = fit_corner(&in_window, start, echoes[sup[0].0].sigma) {
+    if let Some((p, c)) = fit_corner(&sup.in_window(echoes), start, sup.sigma(echoes)) {
         let world_from_window = window_pose(echoes);
         let rot = world_from_window.transform_point_jacobians(&Point2::from(p)).wrt_point;
         mean = world_from_window.transform_point(&Point2::from(p)).coords;
-        let propagated = estimates.iter().map(|e| e.1).sum::<Matrix2<f64>>() / estimates.len() as f64;
-        cov = rot * c * rot.transpose() + propagated;
-        cov = 0.5 * (cov + cov.transpose());
+        cov = fit_cov_in_world(&rot, &c, &estimates);
     }
-    let used = sup.iter().map(|&(k, _)| k).collect();
-    Some((SonarPoint { position: Point2::from(mean), votes, positions, cov, returns: ids }, used))
+    let used = sup.used();
+    Some((SonarPoint { position: Point2::from(mean), votes, positions: sup.positions, cov, returns: sup.ids }, used))
 }
 
 pub(super) fn line_feature(
@@ -126,18 +164,14 @@ pub(super) fn line_feature(
     let [arho, aalpha] = acc.axes;
     let r = params.support_radius;
     let centre = (arho.center(index[0]), aalpha.center(index[1]));
-    let sup = support(echoes, free, params, |arc, g| {
+    let sup = peak_support(echoes, free, params, |arc, g| {
         let l = Line2::new(arc.frame_from_sonar.x * g.cos() + arc.frame_from_sonar.y * g.sin() + arc.range, g);
         let (i, j) = (arho.bin(l.rho)?, aalpha.bin(l.alpha)?);
         (cell_dist(&arho, i, index[0]) <= r && cell_dist(&aalpha, j, index[1]) <= r)
             .then(|| ((l.rho - centre.0) / arho.width()).hypot(angle_diff(l.alpha, centre.1) / aalpha.width()))
-    });
-    let ids: Vec<ReturnId> = sup.iter().map(|&(k, _)| echoes[k].id).collect();
-    let positions = distinct_positions(&ids);
-    if positions < params.min_positions || sup.is_empty() {
-        return None;
-    }
+    })?;
     let lines: Vec<(Line2, Matrix2<f64>)> = sup
+        .returns
         .iter()
         .map(|&(k, theta)| {
             let e = &echoes[k];
@@ -157,10 +191,8 @@ pub(super) fn line_feature(
     let (mean, mut cov) = mean_and_cov(&estimates, floor);
     let mut line = Line2::new(mean.x, wrap_angle(reference + mean.y));
     // The least-squares wall tangent to the supporting arcs, searched around the peak cell.
-    let in_window: Vec<(Vector2<f64>, f64)> =
-        sup.iter().map(|&(k, _)| (echoes[k].arc.frame_from_sonar.translation(), echoes[k].arc.range)).collect();
     let half = (params.support_radius as f64 + 1.0) * aalpha.width();
-    if let Some((l, mut c)) = fit_wall(&in_window, centre.1, half, echoes[sup[0].0].sigma) {
+    if let Some((l, mut c)) = fit_wall(&sup.in_window(echoes), centre.1, half, sup.sigma(echoes)) {
         if l.x < 0.0 {
             // Line2::new turns (−ρ, α) into (ρ, α + π): ρ changes sign, so does the cross term.
             c[(0, 1)] = -c[(0, 1)];
@@ -169,13 +201,11 @@ pub(super) fn line_feature(
         let in_win = Line2::new(l.x, l.y);
         let world_from_window = window_pose(echoes);
         let j = in_win.transform_jacobians(&world_from_window).wrt_line;
-        let propagated = estimates.iter().map(|e| e.1).sum::<Matrix2<f64>>() / estimates.len() as f64;
         line = in_win.transform(&world_from_window);
-        cov = j * c * j.transpose() + propagated;
-        cov = 0.5 * (cov + cov.transpose());
+        cov = fit_cov_in_world(&j, &c, &estimates);
     }
-    let used = sup.iter().map(|&(k, _)| k).collect();
-    Some((SonarLine { line, votes, positions, cov, returns: ids }, used))
+    let used = sup.used();
+    Some((SonarLine { line, votes, positions: sup.positions, cov, returns: sup.ids }, used))
 }
 
 impl Echo {

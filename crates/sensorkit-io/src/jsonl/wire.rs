@@ -4,7 +4,7 @@
 //! types stay free of serde, and the conversions below are where the file's rules live
 //! (`null` ranges, "no return" above `range_max`, `encoder_bits` in 1..=64).
 
-use crate::json::{nullable, opt_cov3, pose};
+use crate::json::{nullable, opt_cov, pose};
 use sensorkit_core::geometry::Pose2;
 use sensorkit_core::log::{
     ImageFrame, LandmarkObservation, OdometryNoise, RangeObservation, Record, RobotParams, SonarImage, SonarImageBeam,
@@ -31,7 +31,7 @@ pub(super) enum Wire {
     Start {
         #[serde(with = "pose")]
         pose: Pose2,
-        #[serde(default, skip_serializing_if = "Option::is_none", with = "opt_cov3")]
+        #[serde(default, skip_serializing_if = "Option::is_none", with = "opt_cov")]
         cov: Option<nalgebra::Matrix3<f64>>,
     },
     Encoders {
@@ -41,7 +41,7 @@ pub(super) enum Wire {
     Odometry {
         #[serde(with = "pose")]
         delta: Pose2,
-        #[serde(default, skip_serializing_if = "Option::is_none", with = "opt_cov3")]
+        #[serde(default, skip_serializing_if = "Option::is_none", with = "opt_cov")]
         cov: Option<nalgebra::Matrix3<f64>>,
     },
     Control {

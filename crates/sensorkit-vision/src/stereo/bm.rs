@@ -120,10 +120,7 @@ pub fn block_matching(
     if b % 2 == 0 || !(3..=21).contains(&b) {
         return Err(Error::invalid(format!("block size {b} must be odd and in 3…21")));
     }
-    if !(params.speckle_range >= 0.0) {
-        return Err(Error::invalid(format!("speckle range {} must be ≥ 0", params.speckle_range)));
-    }
-    if !check_pair(&left, &right, params.max_disparity)? {
+    if !check_pair(&left, &right, params.max_disparity, params.speckle_range)? {
         return Ok(DisparityMap::empty(left.width(), left.height()));
     }
     let (w, h) = (left.width(), left.height());

@@ -57,9 +57,17 @@ pub enum MatchingCost {
     Census,
 }
 
-/// Checks a pair and a disparity range; returns `Ok(false)` when the images are empty (an
-/// empty result, not an error).
-pub(super) fn check_pair(left: &ImageView<'_, u8>, right: &ImageView<'_, u8>, max_disparity: usize) -> Result<bool> {
+/// Checks the arguments every matcher shares (a pair, a disparity range and the speckle
+/// filter's step); returns `Ok(false)` when the images are empty (an empty result, not an error).
+pub(super) fn check_pair(
+    left: &ImageView<'_, u8>,
+    right: &ImageView<'_, u8>,
+    max_disparity: usize,
+    speckle_range: f32,
+) -> Result<bool> {
+    if !(speckle_range >= 0.0) {
+        return Err(Error::invalid(format!("speckle range {speckle_range} must be ≥ 0")));
+    }
     if (left.width(), left.height()) != (right.width(), right.height()) {
         return Err(Error::invalid(format!(
             "stereo pair sizes differ: left {}×{}, right {}×{}",
@@ -175,13 +183,14 @@ mod tests {
     fn pair_checks_name_the_problem() {
         let a = Image::<u8>::new(10, 5);
         let b = Image::<u8>::new(9, 5);
-        let e = check_pair(&a.view(), &b.view(), 4).unwrap_err().to_string();
+        let e = check_pair(&a.view(), &b.view(), 4, 1.0).unwrap_err().to_string();
         assert!(e.contains("sizes differ"), "{e}");
-        assert!(check_pair(&a.view(), &a.view(), 0).unwrap_err().to_string().contains("is 0"));
-        assert!(check_pair(&a.view(), &a.view(), 11).unwrap_err().to_string().contains("width"));
-        assert!(check_pair(&a.view(), &a.view(), 10).unwrap());
+        assert!(check_pair(&a.view(), &a.view(), 0, 1.0).unwrap_err().to_string().contains("is 0"));
+        assert!(check_pair(&a.view(), &a.view(), 11, 1.0).unwrap_err().to_string().contains("width"));
+        assert!(check_pair(&a.view(), &a.view(), 10, 1.0).unwrap());
+        assert!(check_pair(&a.view(), &a.view(), 10, f32::NAN).unwrap_err().to_string().contains("speckle"));
         let e0 = Image::<u8>::new(0, 0);
-        assert!(!check_pair(&e0.view(), &e0.view(), 4).unwrap());
+        assert!(!check_pair(&e0.view(), &e0.view(), 4, 1.0).unwrap());
     }
 
     #[test]

@@ -99,10 +99,7 @@ pub fn semi_global_matching(
             params.p1, params.p2
         )));
     }
-    if !(params.speckle_range >= 0.0) {
-        return Err(Error::invalid(format!("speckle range {} must be ≥ 0", params.speckle_range)));
-    }
-    if !check_pair(&left, &right, params.max_disparity)? {
+    if !check_pair(&left, &right, params.max_disparity, params.speckle_range)? {
         return Ok(DisparityMap::empty(left.width(), left.height()));
     }
     let (w, h) = (left.width(), left.height());
