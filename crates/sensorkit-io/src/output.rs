@@ -9,6 +9,7 @@ use sensorkit_core::geometry::Point2;
 use sensorkit_sensors::laser::corners::Corner;
 use sensorkit_sensors::laser::evaluate::EvaluationSummary;
 use sensorkit_sensors::laser::lines::LineSegment;
+use sensorkit_sonar::{ReturnId, SonarWindow};
 use sensorkit_vision::{Descriptors, Keypoint};
 use serde::{Serialize, Serializer};
 
@@ -164,6 +165,66 @@ impl<'a> KeypointsJson<'a> {
             descriptors: descriptors.map(DescriptorsJson),
         }
     }
+}
+
+/// One window of sonar features (the Sonar features output): `{"t_start", "t_end", "points": [{"x",
+/// "y", "votes", "positions", "cov", "returns"}], "lines": [{"rho", "alpha", "votes", "positions",
+/// "cov", "returns"}]}`, `returns` as `[sonar record, reading]` pairs.
+pub fn sonar_window_json(w: &SonarWindow) -> String {
+    #[derive(Serialize)]
+    struct Window {
+        t_start: f64,
+        t_end: f64,
+        points: Vec<Point>,
+        lines: Vec<Line>,
+    }
+    #[derive(Serialize)]
+    struct Point {
+        x: f64,
+        y: f64,
+        votes: f64,
+        positions: usize,
+        cov: Vec<Vec<f64>>,
+        returns: Vec<[usize; 2]>,
+    }
+    #[derive(Serialize)]
+    struct Line {
+        rho: f64,
+        alpha: f64,
+        votes: f64,
+        positions: usize,
+        cov: Vec<Vec<f64>>,
+        returns: Vec<[usize; 2]>,
+    }
+    let returns = |ids: &[ReturnId]| ids.iter().map(|i| [i.position, i.sensor]).collect();
+    to_sorted_string(&Window {
+        t_start: w.t_start,
+        t_end: w.t_end,
+        points: w
+            .points
+            .iter()
+            .map(|p| Point {
+                x: p.position.x,
+                y: p.position.y,
+                votes: p.votes,
+                positions: p.positions,
+                cov: matrix_json(&p.cov),
+                returns: returns(&p.returns),
+            })
+            .collect(),
+        lines: w
+            .lines
+            .iter()
+            .map(|l| Line {
+                rho: l.line.rho,
+                alpha: l.line.alpha,
+                votes: l.votes,
+                positions: l.positions,
+                cov: matrix_json(&l.cov),
+                returns: returns(&l.returns),
+            })
+            .collect(),
+    })
 }
 
 #[cfg(test)]

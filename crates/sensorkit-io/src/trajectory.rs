@@ -22,6 +22,18 @@ pub enum TrajectoryFormat {
 }
 
 impl TrajectoryFormat {
+    /// The names [`TrajectoryFormat::from_name`] accepts: `jsonl`, `tum`.
+    pub const NAMES: [&'static str; 2] = ["jsonl", "tum"];
+
+    /// The format of a name of [`TrajectoryFormat::NAMES`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "jsonl" => Some(TrajectoryFormat::JsonLines),
+            "tum" => Some(TrajectoryFormat::Tum),
+            _ => None,
+        }
+    }
+
     /// Guesses the format from the file name: `.jsonl` (optionally `.gz`) is JSON Lines,
     /// anything else TUM.
     pub fn from_path(path: &Path) -> Self {

@@ -67,6 +67,21 @@ pub enum SonarFeatureKind {
     Both,
 }
 
+impl SonarFeatureKind {
+    /// The names [`SonarFeatureKind::from_name`] accepts: `points`, `lines`, `both`.
+    pub const NAMES: [&'static str; 3] = ["points", "lines", "both"];
+
+    /// The kind of a name of [`SonarFeatureKind::NAMES`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "points" => Some(SonarFeatureKind::Points),
+            "lines" => Some(SonarFeatureKind::Lines),
+            "both" => Some(SonarFeatureKind::Both),
+            _ => None,
+        }
+    }
+}
+
 /// Parameters of [`vote_window`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SonarVotingParams {

@@ -5,8 +5,11 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::Matrix3;
 use sensorkit::geometry::Pose2;
+use sensorkit::io::breezyslam::{breezyslam_robot, breezyslam_scan_geometry, BEAMS};
 use sensorkit::io::{read_any_log, ReadOptions};
+use sensorkit::laser::LaserScan;
 use sensorkit::log::OdometryNoise;
+use sensorkit::log::{Record, Stamped};
 use sensorkit::odometry::{dead_reckon_log, wheel_odometry_step, DeadReckoningParams, PoseUpdateForm, WheelDistances};
 use sensorkit::uncertainty::UncertainPose2;
 
@@ -37,6 +40,34 @@ fn odometry_step_independent(c: &mut Criterion) {
     });
 }
 
+/// The plain reader the fast one is measured against: the same whole-buffer decompression, then
+/// `str::lines`, `split_ascii_whitespace` and `str::parse` per field, into the same records.
+fn simple_breezyslam(path: &std::path::Path) -> Vec<Stamped> {
+    let bytes = sensorkit::io::read_bytes(path).expect("reads");
+    let text = std::str::from_utf8(&bytes).expect("ASCII");
+    let geometry = breezyslam_scan_geometry();
+    let mut out = Vec::new();
+    for line in text.lines().filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#')) {
+        let f: Vec<&str> = line.split_ascii_whitespace().collect();
+        assert!(f.len() >= 24 + BEAMS, "short line");
+        let head: Vec<i64> = f[..4].iter().map(|x| x.parse().expect("integer")).collect();
+        let t = head[0] as f64 * 1e-6;
+        let ranges = f[24..24 + BEAMS]
+            .iter()
+            .map(|x| match x.parse::<f64>().expect("range") {
+                mm if mm == 0.0 => f64::INFINITY,
+                mm => mm * 1e-3,
+            })
+            .collect();
+        if out.is_empty() {
+            out.push(Stamped::new(t, Record::Robot(breezyslam_robot())));
+        }
+        out.push(Stamped::new(t, Record::Encoders { left: head[2], right: head[3] }));
+        out.push(Stamped::new(t, Record::Scan(LaserScan { ranges, ..geometry.clone() })));
+    }
+    out
+}
+
 fn breezyslam_end_to_end(c: &mut Criterion) {
     let Some(dir) = sensorkit::testdata::dataset("mines-paristech-breezyslam") else { return };
     let path = dir.join("exp1.dat.gz");
@@ -55,6 +86,9 @@ fn breezyslam_end_to_end(c: &mut Criterion) {
             text.len()
         })
     });
+    let fast = read_any_log(&path, &ReadOptions::default()).expect("exp1 reads").records;
+    assert_eq!(simple_breezyslam(&path), fast, "the simple reader gives the same records");
+    group.bench_function("breezyslam_exp1_simple_reader", |b| b.iter(|| simple_breezyslam(&path).len()));
     group.bench_function("breezyslam_exp1_parse_only", |b| {
         b.iter(|| read_any_log(&path, &ReadOptions::default()).expect("exp1 reads").records.len())
     });

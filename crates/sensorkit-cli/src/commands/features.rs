@@ -1,18 +1,11 @@
 //! `sensorkit features IMAGE --detector harris|shi-tomasi|fast|orb|sift [...]`: keypoints as JSON.
 
-use super::{emit_json, CliError, CliResult};
+use super::{emit_json, named, CliError, CliResult};
 use clap::Args;
 use sensorkit::io::image_file::read_gray_image;
 use sensorkit::io::output::KeypointsJson;
 use sensorkit::vision::{detect_keypoints, CornerMeasure, Detector, DetectorKind, GrayImage, RgbCanvas, SubPixParams};
 use std::path::{Path, PathBuf};
-
-/// `--detector`: a [`DetectorKind`] by name.
-pub fn detector_parser() -> impl clap::builder::TypedValueParser<Value = DetectorKind> {
-    use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(DetectorKind::NAMES)
-        .try_map(|name: String| DetectorKind::from_name(&name).ok_or_else(|| format!("unknown detector {name}")))
-}
 
 /// Arguments of `sensorkit features`.
 #[derive(Args, Debug)]
@@ -36,7 +29,7 @@ pub struct FeaturesArgs {
     /// The image: PNG (8 or 16 bit), JPEG or PGM; colour is converted to gray.
     image: PathBuf,
     /// The detector.
-    #[arg(long, value_parser = detector_parser())]
+    #[arg(long, value_parser = named(&DetectorKind::NAMES, DetectorKind::from_name))]
     detector: DetectorKind,
     /// Keep at most this many keypoints (goodFeaturesToTrack default 1000, ORB 500, FAST and SIFT all; 0 = all).
     #[arg(long)]

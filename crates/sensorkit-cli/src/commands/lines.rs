@@ -1,6 +1,6 @@
 //! `sensorkit lines LOG --method M [--evaluate --scenario NAME] [--out FILE] [--plot DIR]`.
 
-use super::{CliError, CliResult};
+use super::{named, CliError, CliResult};
 use clap::Args;
 use sensorkit::geometry::{Point2, Pose2, Segment2};
 use sensorkit::io::output::{scan_lines_json, EvaluationJson};
@@ -13,13 +13,6 @@ use sensorkit::plot::{Color, Style, SvgPlot};
 use serde_json::json;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-
-/// `--method`: a [`LineMethod`] by name, with the method's default parameters.
-fn method_parser() -> impl clap::builder::TypedValueParser<Value = LineMethod> {
-    use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(LineMethod::NAMES)
-        .try_map(|name: String| LineMethod::from_name(&name).ok_or_else(|| format!("unknown method {name}")))
-}
 
 /// Arguments of `sensorkit lines`.
 #[derive(Args, Debug)]
@@ -43,7 +36,7 @@ pub struct LinesArgs {
     /// The log.
     log: PathBuf,
     /// Extraction method (all five with --evaluate when omitted).
-    #[arg(long, value_parser = method_parser())]
+    #[arg(long, value_parser = named(&LineMethod::NAMES, LineMethod::from_name))]
     method: Option<LineMethod>,
     /// Score against ground truth (needs --scenario and `truth` records).
     #[arg(long)]

@@ -1,18 +1,11 @@
 //! `sensorkit match IMAGE1 IMAGE2 --detector sift|orb [--ratio 0.75]`: descriptor matches as JSON.
 
 use super::features::load_gray;
-use super::{emit_json, CliError, CliResult};
+use super::{emit_json, named, CliError, CliResult};
 use clap::Args;
 use sensorkit::vision::{detect_keypoints, match_descriptors, Detector, DetectorKind, GrayImage, Keypoint};
 use serde_json::json;
 use std::path::PathBuf;
-
-/// `--detector`: the detectors with descriptors, `sift` (Euclidean distance) or `orb` (Hamming).
-fn descriptor_parser() -> impl clap::builder::TypedValueParser<Value = DetectorKind> {
-    use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(["sift", "orb"])
-        .try_map(|name: String| DetectorKind::from_name(&name).ok_or_else(|| format!("unknown detector {name}")))
-}
 
 /// Arguments of `sensorkit match`.
 #[derive(Args, Debug)]
@@ -30,7 +23,7 @@ pub struct MatchArgs {
     /// The second image.
     image2: PathBuf,
     /// The detector and descriptor.
-    #[arg(long, value_parser = descriptor_parser())]
+    #[arg(long, value_parser = named(&["sift", "orb"], DetectorKind::from_name))]
     detector: DetectorKind,
     /// Lowe's ratio, in (0, 1] (default 0.75).
     #[arg(long, default_value_t = 0.75, allow_negative_numbers = true)]

@@ -58,6 +58,17 @@ impl From<sensorkit::Error> for CliError {
 /// The result of a command.
 pub type CliResult = Result<(), CliError>;
 
+/// A clap value parser into a library enum by its names (`NAMES` and `from_name` of the enum),
+/// so that the command line has no mirror of the library's enums.
+pub fn named<T: Clone + Send + Sync + 'static>(
+    names: &'static [&'static str],
+    from_name: fn(&str) -> Option<T>,
+) -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names)
+        .try_map(move |name: String| from_name(&name).ok_or_else(|| format!("unknown value {name}")))
+}
+
 /// Parses `n` comma-separated finite numbers, e.g. a pose `x,y,theta`.
 pub fn parse_numbers(text: &str, n: usize, what: &str) -> Result<Vec<f64>, CliError> {
     let values: Vec<f64> = text

@@ -1,7 +1,7 @@
 //! `sensorkit odometry LOG`: dead reckoning with covariance, as a trajectory.
 
-use super::{CliError, CliResult};
-use clap::{Args, ValueEnum};
+use super::{named, CliError, CliResult};
+use clap::Args;
 use sensorkit::geometry::Point2;
 use sensorkit::io::trajectory::{write_trajectory, write_trajectory_to, TrajectoryFormat};
 use sensorkit::io::{read_any_log, ReadOptions};
@@ -11,37 +11,6 @@ use sensorkit::trajectory::Trajectory;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// The pose-update form of the differential drive.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Model {
-    /// The course's form: ΔU along the new heading (error ≈ ΔU|Δθ|/2).
-    Slide,
-    /// ΔU along the mean heading (error ≈ ΔU Δθ²/24).
-    Midpoint,
-    /// The exact arc.
-    Arc,
-}
-
-/// Which records to integrate.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Source {
-    /// `encoders` records with the `robot` parameters.
-    Encoders,
-    /// `odometry` increments.
-    Odometry,
-    /// `control` records (speed with steering or omega).
-    Control,
-}
-
-/// Output format.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Format {
-    /// JSON Lines `{"t", "pose", "cov"}`.
-    Jsonl,
-    /// TUM `t x y z qx qy qz qw`.
-    Tum,
-}
-
 /// Arguments of `sensorkit odometry`.
 #[derive(Args, Debug)]
 #[command(
@@ -50,15 +19,16 @@ pub enum Format {
 pub struct OdometryArgs {
     /// The log.
     log: PathBuf,
-    /// Pose-update form for encoders.
-    #[arg(long, value_enum, default_value = "arc")]
-    model: Model,
+    /// Pose-update form for encoders: slide (the course's, ΔU along the new heading), midpoint
+    /// (along the mean heading) or arc (exact).
+    #[arg(long, value_parser = named(&PoseUpdateForm::NAMES, PoseUpdateForm::from_name), default_value = "arc")]
+    model: PoseUpdateForm,
     /// Records to integrate (default: encoders, else odometry, else control).
-    #[arg(long, value_enum)]
-    source: Option<Source>,
-    /// Output format (default: from the --out name, JSON Lines on stdout).
-    #[arg(long, value_enum)]
-    format: Option<Format>,
+    #[arg(long, value_parser = named(&OdometrySource::NAMES, OdometrySource::from_name))]
+    source: Option<OdometrySource>,
+    /// Output format, jsonl or tum (default: from the --out name, JSON Lines on stdout).
+    #[arg(long, value_parser = named(&TrajectoryFormat::NAMES, TrajectoryFormat::from_name))]
+    format: Option<TrajectoryFormat>,
     /// Output file (default stdout).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -82,19 +52,7 @@ pub fn run(args: OdometryArgs) -> CliResult {
     for w in &log.warnings {
         eprintln!("warning: {w}");
     }
-    let params = DeadReckoningParams {
-        form: match args.model {
-            Model::Slide => PoseUpdateForm::Slide,
-            Model::Midpoint => PoseUpdateForm::Midpoint,
-            Model::Arc => PoseUpdateForm::Arc,
-        },
-        source: args.source.map(|s| match s {
-            Source::Encoders => OdometrySource::Encoders,
-            Source::Odometry => OdometrySource::Odometry,
-            Source::Control => OdometrySource::Control,
-        }),
-        ..Default::default()
-    };
+    let params = DeadReckoningParams { form: args.model, source: args.source, ..Default::default() };
     let dr =
         dead_reckon_log(&log.records, &params).map_err(|e| CliError::Input(format!("{}: {e}", args.log.display())))?;
     for w in &dr.warnings {
@@ -104,8 +62,7 @@ pub fn run(args: OdometryArgs) -> CliResult {
         return Err(CliError::Usage("--ellipse-every must be at least 1".into()));
     }
     let format = match (args.format, &args.out) {
-        (Some(Format::Jsonl), _) => TrajectoryFormat::JsonLines,
-        (Some(Format::Tum), _) => TrajectoryFormat::Tum,
+        (Some(f), _) => f,
         (None, Some(out)) => TrajectoryFormat::from_path(out),
         (None, None) => TrajectoryFormat::JsonLines,
     };

@@ -1,29 +1,18 @@
 //! `sensorkit sonar LOG [--features points|lines|both] [--window N] [--out FILE] [--plot FILE.svg]`:
 //! Hough voting of sonar rings for corners and walls.
 
-use super::{CliError, CliResult};
-use clap::{Args, ValueEnum};
+use super::{named, CliError, CliResult};
+use clap::Args;
 use sensorkit::geometry::{Point2, Segment2};
+use sensorkit::io::output::sonar_window_json;
 use sensorkit::io::{read_any_log, ReadOptions};
 use sensorkit::odometry::DeadReckoningParams;
 use sensorkit::plot::plot_world;
 use sensorkit::plot::{Color, Style, SvgPlot};
 use sensorkit::sim::{scenario, SCENARIO_NAMES};
-use sensorkit::sonar::{sonar_log, vote_windows, ReturnId, SonarFeatureKind, SonarVotingParams, SonarWindow};
-use serde_json::{json, Value};
+use sensorkit::sonar::{sonar_log, vote_windows, SonarFeatureKind, SonarVotingParams, SonarWindow};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-
-/// Which features to vote for.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Features {
-    /// Corners and edges (point model).
-    Points,
-    /// Walls (line model).
-    Lines,
-    /// Both.
-    Both,
-}
 
 /// Arguments of `sensorkit sonar`.
 #[derive(Args, Debug)]
@@ -33,9 +22,9 @@ pub enum Features {
 pub struct SonarArgs {
     /// The log (JSON Lines with sonar records).
     log: PathBuf,
-    /// Which features.
-    #[arg(long, value_enum, default_value = "both")]
-    features: Features,
+    /// Which features: points (corners and edges), lines (walls) or both.
+    #[arg(long, value_parser = named(&SonarFeatureKind::NAMES, SonarFeatureKind::from_name), default_value = "both")]
+    features: SonarFeatureKind,
     /// Sonar records (robot positions) per window.
     #[arg(long)]
     window: Option<usize>,
@@ -59,35 +48,11 @@ pub struct SonarArgs {
     strict: bool,
 }
 
-fn ids_json(ids: &[ReturnId]) -> Value {
-    json!(ids.iter().map(|i| [i.position, i.sensor]).collect::<Vec<_>>())
-}
-
-fn mat2(m: &nalgebra::Matrix2<f64>) -> Value {
-    json!([[m[(0, 0)], m[(0, 1)]], [m[(1, 0)], m[(1, 1)]]])
-}
-
-/// One window as its JSON object.
-pub fn window_json(w: &SonarWindow) -> Value {
-    json!({
-        "t_start": w.t_start,
-        "t_end": w.t_end,
-        "points": w.points.iter().map(|p| json!({
-            "x": p.position.x, "y": p.position.y, "votes": p.votes, "positions": p.positions,
-            "cov": mat2(&p.cov), "returns": ids_json(&p.returns),
-        })).collect::<Vec<_>>(),
-        "lines": w.lines.iter().map(|l| json!({
-            "rho": l.line.rho, "alpha": l.line.alpha, "votes": l.votes, "positions": l.positions,
-            "cov": mat2(&l.cov), "returns": ids_json(&l.returns),
-        })).collect::<Vec<_>>(),
-    })
-}
-
 /// Writes one JSON line per window to `out` (stdout when `None`).
 pub fn write_windows(windows: &[SonarWindow], out: Option<&Path>) -> CliResult {
     let mut text = String::new();
     for w in windows {
-        text.push_str(&window_json(w).to_string());
+        text.push_str(&sonar_window_json(w));
         text.push('\n');
     }
     match out {
@@ -136,11 +101,7 @@ pub fn run(args: SonarArgs) -> CliResult {
         )));
     }
     let params = SonarVotingParams {
-        kind: match args.features {
-            Features::Points => SonarFeatureKind::Points,
-            Features::Lines => SonarFeatureKind::Lines,
-            Features::Both => SonarFeatureKind::Both,
-        },
+        kind: args.features,
         point_cell: args.point_cell,
         min_votes: args.min_votes,
         ..SonarVotingParams::default()

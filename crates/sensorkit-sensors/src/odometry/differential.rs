@@ -42,6 +42,21 @@ pub enum PoseUpdateForm {
     Arc,
 }
 
+impl PoseUpdateForm {
+    /// The names [`PoseUpdateForm::from_name`] accepts: `slide`, `midpoint`, `arc`.
+    pub const NAMES: [&'static str; 3] = ["slide", "midpoint", "arc"];
+
+    /// The form of a name of [`PoseUpdateForm::NAMES`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "slide" => Some(PoseUpdateForm::Slide),
+            "midpoint" => Some(PoseUpdateForm::Midpoint),
+            "arc" => Some(PoseUpdateForm::Arc),
+            _ => None,
+        }
+    }
+}
+
 /// Distances travelled by the two wheels during one step (m).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct WheelDistances {

@@ -42,6 +42,16 @@ impl OdometrySource {
         )
     }
 
+    /// The names of the sources, the record types: `encoders`, `odometry`, `control`.
+    pub const NAMES: [&'static str; 3] = ["encoders", "odometry", "control"];
+
+    /// The source of a name of [`OdometrySource::NAMES`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        [OdometrySource::Encoders, OdometrySource::Odometry, OdometrySource::Control]
+            .into_iter()
+            .find(|s| s.name() == name)
+    }
+
     /// The record type name.
     pub fn name(&self) -> &'static str {
         match self {
