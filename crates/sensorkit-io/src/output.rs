@@ -6,11 +6,12 @@
 
 use crate::json::{matrix_json, to_sorted_string};
 use sensorkit_core::geometry::Point2;
+use sensorkit_sensors::cloud::DetectedPlane;
 use sensorkit_sensors::laser::corners::Corner;
 use sensorkit_sensors::laser::evaluate::EvaluationSummary;
 use sensorkit_sensors::laser::lines::LineSegment;
 use sensorkit_sonar::{ReturnId, SonarWindow};
-use sensorkit_vision::{Descriptors, Keypoint};
+use sensorkit_vision::{Descriptors, ImageLine, ImageSegment, Keypoint, VerticalEdge};
 use serde::{Serialize, Serializer};
 
 fn xy(p: &Point2) -> [f64; 2] {
@@ -163,6 +164,82 @@ impl<'a> KeypointsJson<'a> {
             detector,
             keypoints: keypoints.iter().map(KeypointJson::from).collect(),
             descriptors: descriptors.map(DescriptorsJson),
+        }
+    }
+}
+
+/// An image segment of `image-lines --probabilistic`: `{"start": [x, y], "end": [x, y]}`.
+#[derive(Serialize)]
+pub struct ImageSegmentJson {
+    start: [i32; 2],
+    end: [i32; 2],
+}
+
+impl From<&ImageSegment> for ImageSegmentJson {
+    fn from(s: &ImageSegment) -> Self {
+        ImageSegmentJson { start: s.start, end: s.end }
+    }
+}
+
+/// An image line in OpenCV's `HoughLines` convention: `{"rho", "theta", "votes"}`.
+#[derive(Serialize)]
+pub struct ImageLineJson {
+    rho: f64,
+    theta: f64,
+    votes: u32,
+}
+
+impl From<&ImageLine> for ImageLineJson {
+    fn from(l: &ImageLine) -> Self {
+        ImageLineJson { rho: l.rho, theta: l.theta, votes: l.votes }
+    }
+}
+
+/// A vertical edge as a bearing: `{"u", "bearing", "sigma", "votes", "polyline"}`.
+#[derive(Serialize)]
+pub struct BearingJson {
+    u: f64,
+    bearing: f64,
+    sigma: f64,
+    votes: u32,
+    polyline: Vec<[f64; 2]>,
+}
+
+impl From<&VerticalEdge> for BearingJson {
+    fn from(e: &VerticalEdge) -> Self {
+        BearingJson { u: e.u, bearing: e.bearing, sigma: e.sigma, votes: e.votes, polyline: e.polyline.clone() }
+    }
+}
+
+/// One plane of the Planes output: `{"normal": [nx, ny, nz], "d", "inliers", "centroid", "rms",
+/// "trials"}`, with `"cov"` (3×3 over tilt₁, tilt₂, d) and `"tangents"` when the plane has a
+/// covariance.
+#[derive(Serialize)]
+pub struct PlaneJson {
+    normal: [f64; 3],
+    d: f64,
+    inliers: usize,
+    centroid: [f64; 3],
+    rms: f64,
+    trials: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    cov: Option<Vec<Vec<f64>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tangents: Option<Vec<[f64; 3]>>,
+}
+
+impl From<&DetectedPlane> for PlaneJson {
+    fn from(p: &DetectedPlane) -> Self {
+        let n = p.plane.normal;
+        PlaneJson {
+            normal: [n.x, n.y, n.z],
+            d: p.plane.d,
+            inliers: p.inliers.len(),
+            centroid: [p.centroid.x, p.centroid.y, p.centroid.z],
+            rms: p.rms,
+            trials: p.trials,
+            cov: p.covariance.as_ref().map(|c| matrix_json(&c.cov)),
+            tangents: p.covariance.as_ref().map(|c| c.tangents.iter().map(|t| [t.x, t.y, t.z]).collect()),
         }
     }
 }

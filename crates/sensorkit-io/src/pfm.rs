@@ -16,11 +16,16 @@ fn parse_err(path: &Path, message: impl Into<String>) -> Error {
 /// Reads a grayscale (`Pf`) PFM file into an image whose row 0 is the top row.
 pub fn read_pfm(path: &Path) -> Result<Image<f32>> {
     let bytes = std::fs::read(path).map_err(|e| Error::Io { path: path.to_path_buf(), source: e })?;
-    decode_pfm(&bytes).map_err(|m| parse_err(path, m))
+    decode(&bytes).map_err(|m| parse_err(path, m))
 }
 
-/// Decodes PFM bytes (see the module docs); the error says what was wrong.
-pub fn decode_pfm(bytes: &[u8]) -> std::result::Result<Image<f32>, String> {
+/// Decodes PFM bytes (see the module docs); malformed bytes are [`Error::InvalidInput`] saying
+/// what was wrong ([`read_pfm`] reports them as [`Error::Parse`] naming the file).
+pub fn decode_pfm(bytes: &[u8]) -> Result<Image<f32>> {
+    decode(bytes).map_err(|m| Error::invalid(format!("PFM: {m}")))
+}
+
+fn decode(bytes: &[u8]) -> std::result::Result<Image<f32>, String> {
     // Three whitespace-separated header fields after the magic, each ended by one whitespace byte.
     let mut pos = 0;
     let mut token = || -> std::result::Result<String, String> {
@@ -108,11 +113,11 @@ mod tests {
 
     #[test]
     fn bad_pfm_files_give_errors_naming_the_file() {
-        assert!(decode_pfm(b"P5\n2 2\n255\n").unwrap_err().contains("not a PFM"));
-        assert!(decode_pfm(b"PF\n1 1\n-1\n\0\0\0\0\0\0\0\0\0\0\0\0").unwrap_err().contains("colour"));
-        assert!(decode_pfm(b"Pf\n2 2\n-1\n\0\0").unwrap_err().contains("expected 16"));
-        assert!(decode_pfm(b"Pf\n2").unwrap_err().contains("truncated"));
-        assert!(decode_pfm(b"Pf\n2 2\n0\n").unwrap_err().contains("scale"));
+        assert!(decode_pfm(b"P5\n2 2\n255\n").unwrap_err().to_string().contains("not a PFM"));
+        assert!(decode_pfm(b"PF\n1 1\n-1\n\0\0\0\0\0\0\0\0\0\0\0\0").unwrap_err().to_string().contains("colour"));
+        assert!(decode_pfm(b"Pf\n2 2\n-1\n\0\0").unwrap_err().to_string().contains("expected 16"));
+        assert!(decode_pfm(b"Pf\n2").unwrap_err().to_string().contains("truncated"));
+        assert!(decode_pfm(b"Pf\n2 2\n0\n").unwrap_err().to_string().contains("scale"));
         let e = read_pfm(Path::new("/nonexistent/x.pfm")).unwrap_err().to_string();
         assert!(e.contains("/nonexistent/x.pfm"), "{e}");
         let dir = std::env::temp_dir().join(format!("sensorkit-pfm-{}", std::process::id()));

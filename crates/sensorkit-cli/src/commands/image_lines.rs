@@ -4,6 +4,7 @@
 use super::edges::{load_and_detect, write_canvas, CannyArgs};
 use super::{emit_json, parse_numbers, CliError, CliResult};
 use clap::Args;
+use sensorkit::io::output::{BearingJson, ImageLineJson, ImageSegmentJson};
 use sensorkit::vision::{
     hough_lines, hough_segments, vertical_edges, HoughLinesParams, HoughSegmentsParams, PinholeCamera, RgbCanvas,
     VerticalEdgeParams,
@@ -129,8 +130,7 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
                 c.line(a, b, [40, 255, 40], 2);
             }
         }
-        output["segments"] =
-            json!(found.segments.iter().map(|s| json!({ "start": s.start, "end": s.end })).collect::<Vec<_>>());
+        output["segments"] = json!(found.segments.iter().map(ImageSegmentJson::from).collect::<Vec<_>>());
     } else {
         let params = HoughLinesParams {
             rho: args.rho,
@@ -148,11 +148,7 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
                 c.line([x0 - reach * st, y0 + reach * ct], [x0 + reach * st, y0 - reach * ct], [40, 255, 40], 1);
             }
         }
-        output["lines"] = json!(found
-            .lines
-            .iter()
-            .map(|l| json!({ "rho": l.rho, "theta": l.theta, "votes": l.votes }))
-            .collect::<Vec<_>>());
+        output["lines"] = json!(found.lines.iter().map(ImageLineJson::from).collect::<Vec<_>>());
     }
     if args.vertical {
         let Some(cam) = camera.as_ref() else {
@@ -166,11 +162,7 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
                 }
             }
         }
-        output["bearings"] = json!(found
-            .edges
-            .iter()
-            .map(|e| json!({ "u": e.u, "bearing": e.bearing, "sigma": e.sigma, "votes": e.votes, "polyline": e.polyline }))
-            .collect::<Vec<_>>());
+        output["bearings"] = json!(found.edges.iter().map(BearingJson::from).collect::<Vec<_>>());
     }
     if let (Some(path), Some(c)) = (&args.overlay, canvas) {
         write_canvas(path, c)?;

@@ -5,7 +5,7 @@ use clap::Args;
 use sensorkit::camera::PinholeIntrinsics;
 use sensorkit::cloud::{depth_to_cloud, extract_planes, DepthParams, PlaneExtractionParams, PointCloud};
 use sensorkit::io::cloud_file::{read_cloud, CloudFormat};
-use sensorkit::io::jsonl::matrix_json;
+use sensorkit::io::output::PlaneJson;
 use serde_json::json;
 use std::io::Write;
 use std::path::PathBuf;
@@ -93,26 +93,7 @@ pub fn run(args: PlanesArgs) -> CliResult {
     }
     let (cloud, frame) = load(&args)?;
     let found = extract_planes(&cloud, &params)?;
-    let planes: Vec<_> = found
-        .planes
-        .iter()
-        .map(|p| {
-            let n = p.plane.normal;
-            let mut v = json!({
-                "normal": [n.x, n.y, n.z],
-                "d": p.plane.d,
-                "inliers": p.inliers.len(),
-                "centroid": [p.centroid.x, p.centroid.y, p.centroid.z],
-                "rms": p.rms,
-                "trials": p.trials,
-            });
-            if let Some(c) = &p.covariance {
-                v["cov"] = json!(matrix_json(&c.cov));
-                v["tangents"] = json!(c.tangents.iter().map(|t| [t.x, t.y, t.z]).collect::<Vec<_>>());
-            }
-            v
-        })
-        .collect();
+    let planes: Vec<PlaneJson> = found.planes.iter().map(PlaneJson::from).collect();
     if let Some(path) = &args.labels {
         let mut out = sensorkit::io::create_text(path)?;
         let io = |e: std::io::Error| CliError::Input(format!("{}: {e}", path.display()));
