@@ -7,7 +7,7 @@
 //! | MRPT text | a first data line starting with `ODOM` or `SCAN` |
 //! | Victoria Park | a `# Victoria Park` header, or a name with `dead_reckoning` |
 //! | CARMEN | a `.clf` name, or a `FLASER`, `ROBOTLASER1` or `PARAM` line among the first 500 |
-//! | CMU Plaza | a name `<log>_DR.txt(.gz)` (or `_DRp`, `_GT`, `_TD`, `_TL`): the whole set of that log |
+//! | CMU Plaza | a name `<log>_DR.txt(.gz)` (or `_DRp`, `_GT`, `_TD`, `_TL`), or the prefix `<log>` itself when `<log>_DR.txt(.gz)` exists: the whole set of that log |
 //!
 //! A log whose first data line is `ODOM` is MRPT text unless it has CARMEN lines (a CARMEN log
 //! may begin with `ODOM` too). The CARMEN reader takes no [`ReadOptions`]: it has no lenient
@@ -24,7 +24,7 @@ use super::text::open_text;
 use super::victoria::read_victoria_dead_reckoning;
 use sensorkit_core::error::{Error, Result};
 use std::io::BufRead;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The log formats that [`read_any_log`] knows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -50,6 +50,18 @@ fn plaza_log_name(file_name: &str) -> Option<&str> {
     (["DR", "DRp", "GT", "TD", "TL"].contains(&part) && !name.is_empty()).then_some(name)
 }
 
+/// The folder and log name of a CMU Plaza log given by one of its file names
+/// (`.../Plaza1_DR.txt.gz`) or by its prefix (`.../Plaza1`, when `Plaza1_DR.txt(.gz)` exists).
+pub fn plaza_parts(path: &Path) -> Option<(PathBuf, String)> {
+    let file_name = path.file_name()?.to_str()?;
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+    if let Some(name) = plaza_log_name(file_name) {
+        return Some((dir, name.to_string()));
+    }
+    let prefix = ["_DR.txt.gz", "_DR.txt"].iter().any(|ext| dir.join(format!("{file_name}{ext}")).is_file());
+    (prefix && !path.is_file()).then(|| (dir, file_name.to_string()))
+}
+
 /// Guesses the format of a log from its name, then from its first lines.
 pub fn detect_log_format(path: &Path) -> Result<LogFormat> {
     let name = path.file_name().map(|n| n.to_string_lossy().to_lowercase()).unwrap_or_default();
@@ -63,7 +75,7 @@ pub fn detect_log_format(path: &Path) -> Result<LogFormat> {
     if stem.contains("dead_reckoning") {
         return Ok(LogFormat::VictoriaPark);
     }
-    if path.file_name().and_then(|n| n.to_str()).and_then(plaza_log_name).is_some() {
+    if plaza_parts(path).is_some() {
         return Ok(LogFormat::Plaza);
     }
     if stem.ends_with(".clf") {
@@ -126,14 +138,12 @@ pub fn read_any_log(path: &Path, options: &ReadOptions) -> Result<Log> {
         LogFormat::Mrpt => read_mrpt(path, options),
         LogFormat::VictoriaPark => read_victoria_dead_reckoning(path, options),
         LogFormat::Plaza => {
-            let file_name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
-            let name = plaza_log_name(file_name).ok_or_else(|| Error::Parse {
+            let (dir, name) = plaza_parts(path).ok_or_else(|| Error::Parse {
                 path: path.into(),
                 line: 0,
                 message: "not a Plaza file name (<log>_DR.txt.gz)".into(),
             })?;
-            let dir = path.parent().unwrap_or_else(|| Path::new("."));
-            let plaza = read_plaza(dir, name, &PlazaOptions::default())?;
+            let plaza = read_plaza(&dir, &name, &PlazaOptions::default())?;
             Ok(Log { records: plaza.records, ..Log::default() })
         }
         LogFormat::Carmen => Ok(carmen_to_log(path, read_carmen(path, &CarmenOptions::default())?)),

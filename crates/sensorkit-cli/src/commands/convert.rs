@@ -31,9 +31,7 @@ pub fn run(args: ConvertArgs) -> CliResult {
         return Err(CliError::Usage(format!("OUT \"{name}\" must end in .jsonl or .jsonl.gz")));
     }
     let log = read_any_log(&args.input, &ReadOptions { strict: args.strict, lenient: args.lenient })?;
-    for w in &log.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::print_warnings(&log.warnings);
     write_log(&args.output, &log.records)?;
     super::emit_json(
         &serde_json::json!({"records": log.records.len(), "warnings": log.warnings.len(), "skipped_lines": log.skipped_lines}),

@@ -70,9 +70,7 @@ pub struct LinesArgs {
 /// Reads a log of any format of [`sensorkit::io::read_any_log`] (CARMEN included).
 fn load(path: &Path) -> Result<Vec<Stamped>, CliError> {
     let log = read_any_log(path, &ReadOptions::default())?;
-    for w in &log.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::print_warnings(&log.warnings);
     Ok(log.records)
 }
 

@@ -1,20 +1,15 @@
 //! `sensorkit localize LOG --map MAP --out DIR [--filter ekf|ukf]`.
 
-use super::{emit_json, CliError, CliResult};
+use super::{consistency_json, emit_json, CliError, CliResult};
 use clap::{Args, ValueEnum};
-use sensorkit::filters::consistency::{chi2_band, time_averaged_nis};
-use sensorkit::io::jsonl::{read_log, LogReadOptions};
 use sensorkit::io::map::{read_map, write_map};
 use sensorkit::io::plaza::{read_plaza, PlazaOptions};
 use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
-use sensorkit::localization::{
-    estimate_range_model, estimate_range_scale, estimate_range_sigma, has_only_range_observations, localize,
-    scale_ranges, set_range_sigma, FilterKind, LocalizationParams, RangeModelParams, RangeScaleParams,
-    RangeSigmaParams,
-};
+use sensorkit::io::{plaza_parts, read_any_log, ReadOptions};
+use sensorkit::localization::{localize_log, FilterKind, LocalizationParams, LogLocalizationParams, RangeSetting};
 use sensorkit::trajectory::truth_trajectory;
 use serde_json::json;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// The filter.
@@ -54,26 +49,13 @@ pub struct LocalizeArgs {
     strict: bool,
 }
 
-fn plaza_prefix(log: &Path) -> Option<(PathBuf, String)> {
-    let name = log.file_name()?.to_str()?.to_string();
-    let dir = log.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
-    dir.join(format!("{name}_DR.txt.gz")).is_file().then_some((dir, name))
-}
-
-/// What `--range-scale` and `--range-sigma` ask for.
-#[derive(Clone, Copy)]
-enum RangeScale {
-    Auto,
-    None,
-    Given(f64),
-}
-
-fn parse_range_scale(text: &str, option: &str) -> Result<RangeScale, CliError> {
+/// `auto`, `none` or a number > 0.
+fn parse_setting(text: &str, option: &str) -> Result<RangeSetting, CliError> {
     match text {
-        "auto" => Ok(RangeScale::Auto),
-        "none" => Ok(RangeScale::None),
+        "auto" => Ok(RangeSetting::Auto),
+        "none" => Ok(RangeSetting::Keep),
         _ => match text.parse::<f64>() {
-            Ok(v) if v.is_finite() && v > 0.0 => Ok(RangeScale::Given(v)),
+            Ok(v) if v.is_finite() && v > 0.0 => Ok(RangeSetting::Given(v)),
             _ => Err(CliError::Usage(format!("--{option} must be auto, none or a number > 0, got \"{text}\""))),
         },
     }
@@ -81,27 +63,27 @@ fn parse_range_scale(text: &str, option: &str) -> Result<RangeScale, CliError> {
 
 /// Runs the localization.
 pub fn run(args: LocalizeArgs) -> CliResult {
-    let range_scale = parse_range_scale(&args.range_scale, "range-scale")?;
-    let range_sigma = parse_range_scale(&args.range_sigma, "range-sigma")?;
+    let range_scale = parse_setting(&args.range_scale, "range-scale")?;
+    let range_sigma = parse_setting(&args.range_sigma, "range-sigma")?;
     let started = Instant::now();
-    let mut warnings = Vec::new();
-    let (records, map) = match plaza_prefix(&args.log) {
+    let (records, map, warnings) = match plaza_parts(&args.log) {
         Some((dir, name)) => {
             let plaza = read_plaza(&dir, &name, &PlazaOptions::default())?;
             let map = match &args.map {
                 Some(m) => read_map(m)?,
                 None => plaza.map,
             };
-            (plaza.records, map)
+            (plaza.records, map, Vec::new())
         }
         None => {
-            let map_path = args
-                .map
-                .as_ref()
-                .ok_or_else(|| CliError::Usage("--map MAP is required for a JSON Lines log".into()))?;
-            let log = read_log(&args.log, &LogReadOptions { strict: args.strict })?;
-            warnings = log.warnings;
-            (log.records, read_map(map_path)?)
+            let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, ..Default::default() })?;
+            let map_path = args.map.as_ref().ok_or_else(|| {
+                CliError::Usage(format!(
+                    "--map MAP is required for {} (only a Plaza log has its own map)",
+                    args.log.display()
+                ))
+            })?;
+            (log.records, read_map(map_path)?, log.warnings)
         }
     };
     let read_s = started.elapsed().as_secs_f64();
@@ -109,56 +91,14 @@ pub fn run(args: LocalizeArgs) -> CliResult {
         Filter::Ekf => FilterKind::Ekf,
         Filter::Ukf => FilterKind::Ukf,
     };
-    let params = LocalizationParams { filter, ..Default::default() };
-    let t_scale = Instant::now();
-    let range_only = has_only_range_observations(&records);
-    let (mut sigma, mut sigma_source): (Option<f64>, &str) = match range_sigma {
-        RangeScale::Given(v) => (Some(v), "given"),
-        _ => (None, "none"),
+    let params = LogLocalizationParams {
+        localization: LocalizationParams { filter, ..Default::default() },
+        range_scale,
+        range_sigma,
+        ..Default::default()
     };
-    let (scale, scale_source) = match range_scale {
-        RangeScale::None => (1.0, "none"),
-        RangeScale::Given(v) => (v, "given"),
-        RangeScale::Auto if range_only && matches!(range_sigma, RangeScale::Auto) => {
-            let search = RangeModelParams {
-                scale: RangeScaleParams { localization: params, ..Default::default() },
-                ..Default::default()
-            };
-            match estimate_range_model(&records, &map, &search)? {
-                Some(e) => {
-                    (sigma, sigma_source) = (Some(e.sigma.sigma), "estimated");
-                    (e.scale.scale, "estimated")
-                }
-                None => (1.0, "none"),
-            }
-        }
-        RangeScale::Auto if range_only => {
-            let search = RangeScaleParams { localization: params, ..Default::default() };
-            let input = match sigma {
-                Some(v) => set_range_sigma(&records, v),
-                None => records.clone(),
-            };
-            match estimate_range_scale(&input, &map, &search)? {
-                Some(e) => (e.scale, "estimated"),
-                None => (1.0, "none"),
-            }
-        }
-        RangeScale::Auto => (1.0, "none"),
-    };
-    let mut used = if scale == 1.0 { records.clone() } else { scale_ranges(&records, scale) };
-    if range_only && matches!(range_sigma, RangeScale::Auto) && sigma_source == "none" {
-        let search = RangeSigmaParams { localization: params, ..Default::default() };
-        if let Some(e) = estimate_range_sigma(&used, &map, &search)? {
-            (sigma, sigma_source) = (Some(e.sigma), "estimated");
-        }
-    }
-    if let Some(v) = sigma {
-        used = set_range_sigma(&used, v);
-    }
-    let scale_s = t_scale.elapsed().as_secs_f64();
-    let t0 = Instant::now();
-    let out = localize(&used, &map, &params)?;
-    let run_s = t0.elapsed().as_secs_f64();
+    let result = localize_log(&records, &map, &params)?;
+    let out = &result.localization;
     std::fs::create_dir_all(&args.out).map_err(|e| CliError::Input(format!("{}: {e}", args.out.display())))?;
     write_trajectory(&args.out.join("trajectory.jsonl"), &out.trajectory, TrajectoryFormat::JsonLines)?;
     write_trajectory(&args.out.join("trajectory.tum"), &out.trajectory, TrajectoryFormat::Tum)?;
@@ -169,9 +109,8 @@ pub fn run(args: LocalizeArgs) -> CliResult {
     if !truth.is_empty() {
         write_trajectory(&args.out.join("truth.tum"), &truth, TrajectoryFormat::Tum)?;
     }
-    for w in &warnings {
-        eprintln!("warning: {w}");
-    }
+    super::print_warnings(&warnings);
+    super::print_warnings(&result.warnings);
     let s = &out.stats;
     let mut summary = json!({
         "command": "localize",
@@ -185,33 +124,29 @@ pub fn run(args: LocalizeArgs) -> CliResult {
         "observations_of_unknown_landmarks": s.unknown,
         "observations_unassociated": s.unassociated,
         "skipped_records": out.skipped_records,
-        "warnings": warnings.len(),
-        "gate_probability": params.gate_probability,
-        "range_scale": scale,
-        "range_scale_source": scale_source,
-        "range_sigma": sigma,
-        "range_sigma_source": sigma_source,
-        "timing_s": { "read": read_s, "range_scale": scale_s, "localize": run_s, "per_record_us": 1e6 * run_s / records.len().max(1) as f64 },
+        "warnings": warnings.len() + result.warnings.len(),
+        "divergence_warnings": result.warnings,
+        "gate_probability": params.localization.gate_probability,
+        "range_scale": result.range_scale,
+        "range_scale_source": result.range_scale_source.name(),
+        "range_sigma": result.range_sigma,
+        "range_sigma_source": result.range_sigma_source.name(),
+        "consistency_flagged": result.flagged(),
+        "timing_s": {
+            "read": read_s, "range_scale": result.range_model_seconds, "localize": result.filter_seconds,
+            "per_record_us": 1e6 * result.filter_seconds / records.len().max(1) as f64,
+        },
     });
-    if !s.nis.is_empty() {
-        let band = time_averaged_nis(&s.nis, 0.95)?;
-        summary["nis"] = json!({
-            "count": s.nis.len(), "time_averaged": band.value, "band_95": [band.lower, band.upper], "inside_band": band.inside,
-        });
+    if let Some(nis) = &result.nis {
+        summary["nis"] = consistency_json(nis);
     }
     if let Some(ate) = out.ate_rmse() {
-        let nees: Vec<f64> = out.truth_errors.iter().filter_map(|e| e.nees).collect();
         summary["ate_rmse"] = json!(ate);
         summary["truth_poses"] = json!(out.truth_errors.len());
-        if !nees.is_empty() {
-            let mean = nees.iter().sum::<f64>() / nees.len() as f64;
-            let (lo, hi) = chi2_band(3.0, 1, 0.95)?;
-            let inside = nees.iter().filter(|&&v| lo <= v && v <= hi).count() as f64 / nees.len() as f64;
-            summary["nees"] = json!({
-                "count": nees.len(), "mean": mean, "expected_mean": 3.0,
-                "fraction_inside_95": inside, "band_95_per_pose": [lo, hi],
-            });
-        }
     }
-    emit_json(&summary, Some(&args.out.join("summary.json")))
+    if let Some(nees) = &result.nees {
+        summary["nees"] = consistency_json(nees);
+    }
+    emit_json(&summary, Some(&args.out.join("summary.json")))?;
+    emit_json(&summary, None)
 }

@@ -92,3 +92,61 @@ pub fn emit_json(value: &Value, out: Option<&Path>) -> CliResult {
         }
     }
 }
+
+/// At most this many warnings are printed one by one; the rest are counted.
+pub const WARNINGS_SHOWN: usize = 5;
+
+/// The lines `print_warnings` writes: the first [`WARNINGS_SHOWN`] warnings, then how many more.
+pub fn warning_lines(warnings: &[String]) -> Vec<String> {
+    let mut lines: Vec<String> = warnings.iter().take(WARNINGS_SHOWN).map(|w| format!("warning: {w}")).collect();
+    if warnings.len() > WARNINGS_SHOWN {
+        lines.push(format!(
+            "warning: … and {} more warnings ({} in all)",
+            warnings.len() - WARNINGS_SHOWN,
+            warnings.len()
+        ));
+    }
+    lines
+}
+
+/// Prints warnings to stderr, summarized past the first few.
+pub fn print_warnings(warnings: &[String]) {
+    for line in warning_lines(warnings) {
+        eprintln!("{line}");
+    }
+}
+
+/// The JSON of a NEES or NIS summary: mean, median, fraction inside the 95 % band, the band of
+/// the mean and the verdict.
+pub fn consistency_json(s: &sensorkit::filters::consistency_summary::ConsistencySummary) -> Value {
+    let pct = (100.0 * s.probability).round();
+    serde_json::json!({
+        "count": s.count,
+        "mean": s.mean,
+        "time_averaged": s.mean,
+        "median": s.median,
+        "expected_mean": s.expected_mean,
+        format!("fraction_inside_{pct}"): s.fraction_inside,
+        format!("band_{pct}"): [s.mean_band.0, s.mean_band.1],
+        "inside_band": !s.flagged(),
+        "verdict": s.verdict.name(),
+        "non_finite": s.non_finite,
+        "rank_deficient_covariances": s.rank_deficient,
+        "skipped": s.skipped,
+        "singular_covariances": "rank-deficient covariances: NEES on the supported subspace, dof = rank",
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn many_warnings_are_summarized_by_their_count() {
+        let warnings: Vec<String> = (1..=293).map(|i| format!("line {i}: t decreases")).collect();
+        let lines = warning_lines(&warnings);
+        assert_eq!(lines.len(), WARNINGS_SHOWN + 1);
+        assert!(lines[0].contains("line 1:") && lines.last().unwrap().contains("288 more warnings (293 in all)"));
+        assert_eq!(warning_lines(&warnings[..3]).len(), 3);
+    }
+}

@@ -79,9 +79,7 @@ pub struct OdometryArgs {
 /// Runs dead reckoning.
 pub fn run(args: OdometryArgs) -> CliResult {
     let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, lenient: args.lenient })?;
-    for w in &log.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::print_warnings(&log.warnings);
     let params = DeadReckoningParams {
         form: match args.model {
             Model::Slide => PoseUpdateForm::Slide,
@@ -97,9 +95,7 @@ pub fn run(args: OdometryArgs) -> CliResult {
     };
     let dr =
         dead_reckon_log(&log.records, &params).map_err(|e| CliError::Input(format!("{}: {e}", args.log.display())))?;
-    for w in &dr.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::print_warnings(&dr.warnings);
     if args.ellipse_every == Some(0) {
         return Err(CliError::Usage("--ellipse-every must be at least 1".into()));
     }

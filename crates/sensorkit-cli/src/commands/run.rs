@@ -13,7 +13,7 @@ use sensorkit::io::map::{read_map, write_map};
 use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
 use sensorkit::io::{create_text, read_any_log, ReadOptions};
 use sensorkit::laser::lines::{extract_lines, LineExtractionParams};
-use sensorkit::localization::{localize, LocalizationParams};
+use sensorkit::localization::{localize_log, LogLocalizationParams};
 use sensorkit::log::{Record, Stamped};
 use sensorkit::map::LandmarkMap;
 use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams};
@@ -174,7 +174,10 @@ pub fn run(args: RunArgs) -> CliResult {
     let loc = match &map {
         Some(m) => {
             let t = Instant::now();
-            let l = localize(&records, m, &LocalizationParams::default())?;
+            // The pipeline of `sensorkit localize`: the same range model, the same answer.
+            let result = localize_log(&records, m, &LogLocalizationParams::default())?;
+            super::print_warnings(&result.warnings);
+            let l = result.localization;
             write_trajectory(&args.out.join("localization.jsonl"), &l.trajectory, TrajectoryFormat::JsonLines)?;
             write_trajectory(&args.out.join("localization.tum"), &l.trajectory, TrajectoryFormat::Tum)?;
             if args.map.is_none() {

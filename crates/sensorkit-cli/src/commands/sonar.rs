@@ -118,14 +118,10 @@ pub fn run(args: SonarArgs) -> CliResult {
         None => None,
     };
     let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, lenient: false })?;
-    for w in &log.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::print_warnings(&log.warnings);
     let at = |e: sensorkit::Error| CliError::Input(format!("{}: {e}", args.log.display()));
     let sonar = sonar_log(&log.records, &DeadReckoningParams::default()).map_err(at)?;
-    for w in &sonar.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::print_warnings(&sonar.warnings);
     if sonar.positions.is_empty() {
         return Err(CliError::Input(format!("{}: the log has no sonar records", args.log.display())));
     }

@@ -15,7 +15,29 @@ pub fn chi2_quantile(p: f64, dof: f64) -> Result<f64> {
         return Err(Error::invalid(format!("χ² probability {p} is not in (0, 1)")));
     }
     let dist = ChiSquared::new(dof).map_err(|_| Error::invalid(format!("χ² degrees of freedom {dof} must be > 0")))?;
-    Ok(dist.inverse_cdf(p))
+    let q = dist.inverse_cdf(p);
+    if q.is_finite() && q >= 0.0 {
+        return Ok(q);
+    }
+    // statrs's inverse gives NaN in the lower tail of small degrees of freedom (χ²₁ at 0.025):
+    // bisect the CDF instead, on [0, hi] with hi doubled until it holds p.
+    let mut hi = dof.max(1.0);
+    while dist.cdf(hi) < p && hi < 1e300 {
+        hi *= 2.0;
+    }
+    let mut lo = 0.0;
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if dist.cdf(mid) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-15 * hi {
+            break;
+        }
+    }
+    Ok(0.5 * (lo + hi))
 }
 
 /// The χ² cumulative distribution `Pr{χ²_dof ≤ x}`.
@@ -32,6 +54,15 @@ pub fn probability_within_sigma(k: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lower_tail_quantiles_of_one_degree_of_freedom_are_finite() {
+        // scipy.stats.chi2.ppf(0.025, 1) = 0.000982069117..., ppf(0.0005, 1) = 3.92699e-07.
+        assert!((chi2_quantile(0.025, 1.0).unwrap() - 0.000_982_069_117_175_255_5).abs() < 1e-12);
+        assert!((chi2_quantile(0.0005, 1.0).unwrap() / 3.926_991_331_029_226_5e-7 - 1.0).abs() < 1e-6);
+        // The upper tail still comes from statrs: ppf(0.975, 1) = 5.02388618731...
+        assert!((chi2_quantile(0.975, 1.0).unwrap() - 5.023_886_187_314_888).abs() < 1e-9);
+    }
 
     #[test]
     fn course_sigma_probabilities() {

@@ -10,7 +10,9 @@
 //! - [`update`]: what every update returns ([`Update`]: ν, S, NIS, gate decision) and the
 //!   covariance forms (Joseph form, short form) behind it.
 //! - [`consistency`]: NEES, NIS, ANEES bands, time-averaged NIS and innovation whiteness, so
-//!   that users can check their own filters.
+//!   that users can check their own filters; [`consistency_summary`]: one run's NEES or NIS
+//!   as mean, median, fraction inside the band and a verdict, with rank-deficient covariances
+//!   taken on their supported subspace.
 //!
 //! Every update path validates R, checks S by Cholesky, uses the Joseph form (or its
 //! general-gain expansion for the UKF), symmetrizes P and checks it; a failure is an
@@ -20,6 +22,7 @@
 
 mod chol;
 pub mod consistency;
+pub mod consistency_summary;
 pub mod ekf;
 pub mod kf;
 pub mod model;

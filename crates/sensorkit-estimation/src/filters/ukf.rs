@@ -14,8 +14,8 @@
 
 use super::model::{MeasurementModel, MotionModel};
 use super::update::{
-    checked_noise, checked_prediction, checked_state, general_gain_covariance, innovation_statistics, Update,
-    UpdateParams,
+    checked_noise, checked_prediction, checked_state, gate_decision, general_gain_covariance, innovation_statistics,
+    Update, UpdateParams,
 };
 use nalgebra::{SMatrix, SVector};
 use sensorkit_core::error::{Error, Result};
@@ -71,7 +71,7 @@ pub fn ukf_update<const N: usize, const M: usize, Me: MeasurementModel<N, M>>(
     if !gain.iter().all(|v| v.is_finite()) {
         return Err(Error::not_pd("Kalman gain is not finite"));
     }
-    let accepted = params.gate.map_or(true, |g| nis <= g);
+    let accepted = gate_decision(nis, params)?;
     let posterior = if accepted {
         let mean = model.normalize_state(&(state.mean + gain * nu));
         checked_state(mean, &general_gain_covariance(&state.cov, &gain, &p_xz, &s))?

@@ -102,7 +102,7 @@ pub(crate) fn linear_update<const N: usize, const M: usize>(
     if !gain.iter().all(|v| v.is_finite()) {
         return Err(Error::not_pd("Kalman gain is not finite"));
     }
-    let accepted = params.gate.map_or(true, |g| nis <= g);
+    let accepted = gate_decision(nis, params)?;
     let posterior = if accepted {
         let mean = normalize(&(state.mean + gain * nu));
         checked_state(mean, &joseph_with_hp(p, &hp, &gain, h, r))?
@@ -159,7 +159,19 @@ fn innovation_covariance_error<const M: usize>(s: &SMatrix<f64, M, M>) -> Error 
     }
 }
 
-/// Checks `S` (finite, symmetric positive definite) and returns its Cholesky factor and the NIS.
+/// Whether an update with this NIS passes `params`' gate; an infinite NIS without a gate is an
+/// error (the update would overflow the state).
+#[inline]
+pub(crate) fn gate_decision(nis: f64, params: &UpdateParams) -> Result<bool> {
+    match params.gate {
+        Some(g) => Ok(nis <= g),
+        None if nis.is_finite() => Ok(true),
+        None => Err(Error::invalid("innovation far too large for an ungated update (NIS overflows); set a gate")),
+    }
+}
+
+/// Checks `S` (finite, symmetric positive definite) and returns its Cholesky factor and the NIS
+/// (+∞ when it overflows).
 #[inline(always)]
 pub(crate) fn innovation_statistics<const M: usize>(
     nu: &SVector<f64, M>,
@@ -171,11 +183,10 @@ pub(crate) fn innovation_statistics<const M: usize>(
     let Some(chol) = SmallCholesky::new(s) else {
         return Err(innovation_covariance_error(s));
     };
+    // S factored, ν finite: a NIS that overflows is an innovation far too large (an outlier such
+    // as a range of 1e308), +∞, which any gate rejects; [`gate_decision`] refuses it ungated.
     let nis = chol.quadratic_form(nu);
-    if !nis.is_finite() {
-        return Err(Error::not_pd("innovation covariance S is numerically singular (NIS not finite)"));
-    }
-    Ok((chol, nis))
+    Ok((chol, if nis.is_finite() { nis } else { f64::INFINITY }))
 }
 
 /// The symmetrized `a` when `a` is finite, symmetric to [`SYMMETRY_TOLERANCE`] (relative, as

@@ -11,15 +11,20 @@
 //! - [`range_scale`]: a range scale factor estimated from the innovations, without truth.
 //! - [`range_noise`]: the range σ estimated from the innovations (covariance matching), alone or
 //!   together with the scale.
+//! - [`localize_log`] ([`pipeline`]): the one pipeline of the commands: the range model, the
+//!   filter, the NIS and NEES summaries and divergence warnings.
 
 pub mod localizer;
 pub mod measurements;
 pub mod motion;
+pub mod pipeline;
 pub mod range_noise;
+mod range_run;
 pub mod range_scale;
 pub mod run;
 
 pub use localizer::{FilterKind, LocalizationParams, LocalizationStats, Localizer, ObservationOutcome};
+pub use pipeline::{localize_log, LogLocalization, LogLocalizationParams, RangeSetting, SettingSource};
 pub use range_noise::{
     estimate_range_model, estimate_range_sigma, set_range_sigma, RangeModelEstimate, RangeModelParams,
     RangeSigmaEstimate, RangeSigmaParams,

@@ -10,8 +10,13 @@
 //! ```text
 //! m(σ) = (1/n) Σ_{νᵢ²/Sᵢ ≤ g} νᵢ²/Sᵢ,   Sᵢ = Hᵢ Pᵢ Hᵢᵀ + σ²,   g = χ²₁(gate_probability)
 //! target = E[χ²₁ | χ²₁ ≤ g] = F₃(g) / F₁(g)      (0.988 for the default gate 0.999)
-//! σ̂ solves m(σ) = target, by bisection on ln σ
+//! σ̂ solves m(σ) = target, by false position (Illinois) on ln σ
 //! ```
+//!
+//! The Illinois rule halves the value kept at a bracket end that survives twice, so the bracket
+//! shrinks from both sides; it falls back to bisection while an end's m is +∞ (every range
+//! gated). Each candidate is one filter run over the log prepared once ([`super::range_run`]);
+//! about 8 runs from the default bracket, fewer from a warm start in later rounds.
 //!
 //! For a consistent filter each NIS is χ²₁, so its mean is 1; the gate removes the tail above
 //! g, and `x f₁(x) = f₃(x)` gives the truncated mean above. `m` falls as σ grows (S grows with
@@ -24,8 +29,8 @@
 //! moving, because the scale's score is computed with a σ and σ's with a scale.
 
 use super::localizer::LocalizationParams;
-use super::range_scale::{estimate_range_scale, map_ranges, scale_ranges, RangeScaleEstimate, RangeScaleParams};
-use super::run::localize;
+use super::range_run::RangeRun;
+use super::range_scale::{map_ranges, scale_ranges, search_scale, RangeScaleEstimate, RangeScaleParams};
 use sensorkit_core::error::{ensure_positive, Error, Result};
 use sensorkit_core::log::Stamped;
 use sensorkit_core::map::LandmarkMap;
@@ -38,8 +43,8 @@ pub struct RangeSigmaParams {
     pub min_sigma: f64,
     /// Largest σ searched (m) (default 10).
     pub max_sigma: f64,
-    /// The bisection stops when the bracket's ratio is below `1 + relative_tolerance`
-    /// (default 1e-3: 13 runs of the localizer for the default bracket, plus its two ends).
+    /// The search stops when the bracket's ratio is below `1 + relative_tolerance`, or m is
+    /// within 1e-4 of its target (default 1e-3).
     pub relative_tolerance: f64,
     /// The localizer run for each candidate (default [`LocalizationParams::default`]).
     pub localization: LocalizationParams,
@@ -114,6 +119,19 @@ pub fn estimate_range_sigma(
     map: &LandmarkMap,
     params: &RangeSigmaParams,
 ) -> Result<Option<RangeSigmaEstimate>> {
+    let run = RangeRun::new(records, &params.localization)?;
+    search_sigma(&run, map, params, 1.0, None)
+}
+
+/// The σ search on a prepared run whose ranges are divided by `scale`. With `start`, the
+/// bracket begins at `start / 2 … 2 start` and widens fourfold (within the bounds) until it holds.
+pub(crate) fn search_sigma(
+    run: &RangeRun,
+    map: &LandmarkMap,
+    params: &RangeSigmaParams,
+    scale: f64,
+    start: Option<f64>,
+) -> Result<Option<RangeSigmaEstimate>> {
     let p = params;
     ensure_positive(p.min_sigma, "range σ search minimum")?;
     ensure_positive(p.relative_tolerance, "range σ search tolerance")?;
@@ -126,11 +144,11 @@ pub fn estimate_range_sigma(
     // (mean gated NIS, count) at σ; +∞ when every range fails the gate (σ far too small), None
     // when there is no range update at all.
     let mut stat = |sigma: f64| -> Result<Option<(f64, usize)>> {
-        let out = localize(&set_range_sigma(records, sigma), map, &p.localization)?;
-        if !out.stats.nis.iter().any(|n| n.1 == 1) {
+        let nis = run.range_nis(map, scale, Some(sigma))?;
+        if nis.is_empty() {
             return Ok(None);
         }
-        let inside: Vec<f64> = out.stats.nis.iter().filter(|n| n.1 == 1 && n.0 <= gate).map(|n| n.0).collect();
+        let inside: Vec<f64> = nis.into_iter().filter(|n| *n <= gate).collect();
         let mean = if inside.is_empty() { f64::INFINITY } else { inside.iter().sum::<f64>() / inside.len() as f64 };
         evaluated.push((sigma, mean));
         Ok(Some((mean, inside.len())))
@@ -138,27 +156,56 @@ pub fn estimate_range_sigma(
     let done = |sigma: f64, (mean_nis, count): (f64, usize), bracketed: bool, evaluated: Vec<(f64, f64)>| {
         Ok(Some(RangeSigmaEstimate { sigma, mean_nis, target, count, bracketed, evaluated }))
     };
-    let (mut lo, mut hi) = (p.min_sigma, p.max_sigma);
-    let Some(at_lo) = stat(lo)? else { return Ok(None) };
+    // A bracket m(lo) > target > m(hi), from the warm start outwards or the whole range.
+    let (mut lo, mut hi) = match start.filter(|s| s.is_finite() && *s > 0.0) {
+        Some(s) => ((s / 2.0).clamp(p.min_sigma, p.max_sigma), (s * 2.0).clamp(p.min_sigma, p.max_sigma)),
+        None => (p.min_sigma, p.max_sigma),
+    };
+    let Some(mut at_lo) = stat(lo)? else { return Ok(None) };
+    while at_lo.0 <= target && lo > p.min_sigma {
+        hi = lo;
+        lo = (lo / 4.0).max(p.min_sigma);
+        let Some(v) = stat(lo)? else { return Ok(None) };
+        at_lo = v;
+    }
     if at_lo.0 <= target {
         return done(lo, at_lo, false, evaluated);
     }
-    let Some(at_hi) = stat(hi)? else { return Ok(None) };
+    let Some(mut at_hi) = stat(hi)? else { return Ok(None) };
+    while at_hi.0 >= target && hi < p.max_sigma {
+        (lo, at_lo) = (hi, at_hi);
+        hi = (hi * 4.0).min(p.max_sigma);
+        let Some(v) = stat(hi)? else { return Ok(None) };
+        at_hi = v;
+    }
     if at_hi.0 >= target {
         return done(hi, at_hi, false, evaluated);
     }
-    // m(lo) > target > m(hi): bisect on ln σ.
-    let mut best = if at_lo.0 - target < target - at_hi.0 { (lo, at_lo) } else { (hi, at_hi) };
-    while hi / lo > 1.0 + p.relative_tolerance {
-        let mid = (lo * hi).sqrt();
-        let Some(at_mid) = stat(mid)? else { return Ok(None) };
-        if (at_mid.0 - target).abs() < (best.1 .0 - target).abs() {
-            best = (mid, at_mid);
+    // m(lo) > target > m(hi): false position on ln σ with the Illinois rule.
+    let g = |m: f64| m - target;
+    let (mut a, mut ga, mut b, mut gb) = (lo.ln(), g(at_lo.0), hi.ln(), g(at_hi.0));
+    let mut best = if ga.abs() < gb.abs() { (lo, at_lo) } else { (hi, at_hi) };
+    let mut side = 0;
+    while b - a > p.relative_tolerance.ln_1p() && (best.1 .0 - target).abs() > 1e-4 {
+        let secant = (a * gb - b * ga) / (gb - ga);
+        let u = if ga.is_finite() && secant > a && secant < b { secant } else { 0.5 * (a + b) };
+        let Some(at) = stat(u.exp())? else { return Ok(None) };
+        if (at.0 - target).abs() < (best.1 .0 - target).abs() {
+            best = (u.exp(), at);
         }
-        if at_mid.0 > target {
-            lo = mid;
+        let gu = g(at.0);
+        if gu > 0.0 {
+            (a, ga) = (u, gu);
+            if side == 1 {
+                gb *= 0.5;
+            }
+            side = 1;
         } else {
-            hi = mid;
+            (b, gb) = (u, gu);
+            if side == -1 && ga.is_finite() {
+                ga *= 0.5;
+            }
+            side = -1;
         }
     }
     done(best.0, best.1, true, evaluated)
@@ -188,7 +235,8 @@ pub struct RangeModelEstimate {
     pub scale: RangeScaleEstimate,
     /// The σ of the last round (estimated on the ranges divided by `scale.scale`).
     pub sigma: RangeSigmaEstimate,
-    /// Scale searches run (the last one repeated the scale before it, unless `max_rounds`
+    /// Scale searches run (the last one repeated the scale before it to the scale search's
+    /// tolerance, unless `max_rounds`
     /// stopped the search).
     pub rounds: usize,
 }
@@ -203,28 +251,40 @@ impl RangeModelEstimate {
 
 /// Estimates the range scale and σ of a log together, without ground truth: the scale search
 /// of [`estimate_range_scale`] with the records' σ, then [`estimate_range_sigma`] on the scaled
-/// ranges, then the scale again with that σ, and so on until the scale repeats (at most
-/// `max_rounds`). `None` when no range is associated with the map.
+/// ranges, then the scale again with that σ, and so on until the scale repeats to the scale
+/// search's tolerance (at most `max_rounds`). Later rounds search only about the scale and σ
+/// of the round before. `None` when no range is associated with the map.
 pub fn estimate_range_model(
     records: &[Stamped],
     map: &LandmarkMap,
     params: &RangeModelParams,
 ) -> Result<Option<RangeModelEstimate>> {
+    let run = RangeRun::new(records, &params.scale.localization)?;
+    model_on_run(&run, map, params)
+}
+
+/// [`estimate_range_model`] on a prepared run.
+pub(crate) fn model_on_run(
+    run: &RangeRun,
+    map: &LandmarkMap,
+    params: &RangeModelParams,
+) -> Result<Option<RangeModelEstimate>> {
     let sigma_params = RangeSigmaParams { localization: params.scale.localization, ..params.sigma };
-    let mut with_sigma: Option<Vec<Stamped>> = None;
     let mut last: Option<RangeModelEstimate> = None;
     for round in 1..=params.max_rounds.max(1) {
-        let input = with_sigma.as_deref().unwrap_or(records);
-        let Some(scale) = estimate_range_scale(input, map, &params.scale)? else { return Ok(None) };
+        let (sigma, around) = match &last {
+            Some(l) => (Some(l.sigma.sigma), Some(l.scale.scale)),
+            None => (None, None),
+        };
+        let Some(scale) = search_scale(run, map, &params.scale, sigma, around)? else { return Ok(None) };
         if let Some(prev) = last.as_mut() {
-            if prev.scale.scale == scale.scale {
+            if (prev.scale.scale - scale.scale).abs() <= params.scale.tolerance {
                 prev.rounds = round;
                 break;
             }
         }
-        let scaled = scale_ranges(records, scale.scale);
-        let Some(sigma) = estimate_range_sigma(&scaled, map, &sigma_params)? else { return Ok(None) };
-        with_sigma = Some(set_range_sigma(records, sigma.sigma));
+        let start = last.as_ref().map(|l| l.sigma.sigma);
+        let Some(sigma) = search_sigma(run, map, &sigma_params, scale.scale, start)? else { return Ok(None) };
         last = Some(RangeModelEstimate { scale, sigma, rounds: round });
     }
     Ok(last)

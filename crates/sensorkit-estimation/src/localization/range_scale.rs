@@ -8,7 +8,8 @@
 //!
 //! ```text
 //! score(s) = (1/n) Σᵢ min(νᵢ² / Sᵢ, g),   g = χ²₁(gate_probability)   (the localizer's gate)
-//! ŝ = argmin_s score(s)   over a coarse grid, then a fine grid around the best coarse value
+//! ŝ = argmin_s score(s)   over a coarse grid, then a golden-section search around the best
+//!                         grid value until the bracket is narrower than the tolerance
 //! ```
 //!
 //! This is the innovation log-likelihood `Σ −½(ν²/S + ln S)` with the `ln S` term dropped and
@@ -17,12 +18,16 @@
 //! makes the innovations systematically large. Capping at the gate gives a rejected range the
 //! same penalty for every `s`, so every candidate is scored on the same observations.
 //!
+//! Each candidate is one run of the filter over a log prepared once ([`super::range_run`]: the
+//! motion front-end's increments, composed between ranges for the EKF), and the defaults cost
+//! 11 grid runs and about 10 golden-section runs (the former 0.001 grid cost 42).
+//!
 //! The estimate is truth-free: it reads only the motion records, the ranges and the map
 //! (`truth` records are never read by the localizer except to report errors, and the score
 //! does not use those errors).
 
 use super::localizer::LocalizationParams;
-use super::run::localize;
+use super::range_run::RangeRun;
 use sensorkit_core::error::{Error, Result};
 use sensorkit_core::log::{RangeObservation, Record, Stamped};
 use sensorkit_core::map::LandmarkMap;
@@ -35,12 +40,12 @@ pub struct RangeScaleParams {
     pub min: f64,
     /// Largest scale of the coarse grid (default 1.10).
     pub max: f64,
-    /// Step of the coarse grid (default 0.01).
+    /// Step of the coarse grid (default 0.02); the golden-section search spans the best grid
+    /// value ± this.
     pub coarse_step: f64,
-    /// The fine grid spans the best coarse value ± this (default 0.01).
-    pub fine_half_width: f64,
-    /// Step of the fine grid (default 0.001).
-    pub fine_step: f64,
+    /// The golden-section search stops when its bracket is narrower than this (default 5e-4:
+    /// ŝ to 0.05 %).
+    pub tolerance: f64,
     /// The localizer run for each candidate (default [`LocalizationParams::default`]).
     pub localization: LocalizationParams,
 }
@@ -50,9 +55,8 @@ impl Default for RangeScaleParams {
         RangeScaleParams {
             min: 0.90,
             max: 1.10,
-            coarse_step: 0.01,
-            fine_half_width: 0.01,
-            fine_step: 0.001,
+            coarse_step: 0.02,
+            tolerance: 5e-4,
             localization: LocalizationParams::default(),
         }
     }
@@ -93,12 +97,19 @@ pub fn scale_ranges(records: &[Stamped], scale: f64) -> Vec<Stamped> {
     })
 }
 
-/// True when the log has range observations and no other kind of landmark observation (the
-/// logs for which a range scale is estimated by default).
+/// True when the log has range observations and no record of another exteroceptive sensor
+/// (`landmarks`, `scan`, `sonar`, `sonar_image`): the logs for which a range scale and σ are
+/// estimated by default. A log with scans and beacon ranges keeps its ranges as they are.
 pub fn has_only_range_observations(records: &[Stamped]) -> bool {
     let ranges =
         records.iter().any(|s| matches!(&s.record, Record::Ranges { observations, .. } if !observations.is_empty()));
-    ranges && !records.iter().any(|s| matches!(s.record, Record::Landmarks { .. }))
+    ranges
+        && !records.iter().any(|s| {
+            matches!(
+                s.record,
+                Record::Landmarks { .. } | Record::Scan(_) | Record::Sonar { .. } | Record::SonarImage(_)
+            )
+        })
 }
 
 /// Estimates the range scale of a log from its innovations (see the module doc), or `None`
@@ -129,44 +140,92 @@ pub fn estimate_range_scale(
     map: &LandmarkMap,
     params: &RangeScaleParams,
 ) -> Result<Option<RangeScaleEstimate>> {
-    let p = params;
-    for (v, name) in [(p.min, "min"), (p.coarse_step, "coarse step"), (p.fine_step, "fine step")] {
+    check_scale_params(params)?;
+    let run = RangeRun::new(records, &params.localization)?;
+    search_scale(&run, map, params, None, None)
+}
+
+fn check_scale_params(p: &RangeScaleParams) -> Result<()> {
+    for (v, name) in [(p.min, "min"), (p.coarse_step, "coarse step"), (p.tolerance, "tolerance")] {
         sensorkit_core::error::ensure_positive(v, &format!("range scale {name}"))?;
     }
-    if !(p.max >= p.min && p.max.is_finite() && p.fine_half_width.is_finite() && p.fine_half_width >= 0.0) {
-        return Err(Error::invalid(format!(
-            "range scale grid [{}, {}] ± {} is not valid",
-            p.min, p.max, p.fine_half_width
-        )));
+    if !(p.max >= p.min && p.max.is_finite()) {
+        return Err(Error::invalid(format!("range scale grid [{}, {}] is not valid", p.min, p.max)));
     }
+    Ok(())
+}
+
+/// The scale search on a prepared run with range σ `sigma` (`None`: the records' own). With
+/// `around`, only the golden-section search about it runs (a later round of
+/// [`super::estimate_range_model`]); when its best value lands on that bracket's edge, the full
+/// search runs instead.
+pub(crate) fn search_scale(
+    run: &RangeRun,
+    map: &LandmarkMap,
+    p: &RangeScaleParams,
+    sigma: Option<f64>,
+    around: Option<f64>,
+) -> Result<Option<RangeScaleEstimate>> {
+    check_scale_params(p)?;
     let gate = chi2_quantile(p.localization.gate_probability, 1.0)?;
-    let score = |s: f64| -> Result<Option<f64>> {
-        let out = localize(&scale_ranges(records, s), map, &p.localization)?;
-        let nis: Vec<f64> = out.stats.nis.iter().filter(|n| n.1 == 1).map(|n| n.0.min(gate)).collect();
-        Ok((!nis.is_empty()).then(|| nis.iter().sum::<f64>() / nis.len() as f64))
-    };
-    let grid = |lo: f64, hi: f64, step: f64| -> Vec<f64> {
-        let n = ((hi - lo) / step + 1e-9).floor() as usize;
-        (0..=n).map(|i| lo + i as f64 * step).collect()
-    };
     let mut evaluated: Vec<(f64, f64)> = Vec::new();
-    let mut best: Option<(f64, f64)> = None;
-    let visit = |s: f64, evaluated: &mut Vec<(f64, f64)>, best: &mut Option<(f64, f64)>| -> Result<()> {
-        if let Some(v) = score(s)? {
-            evaluated.push((s, v));
-            if best.map_or(true, |b| v < b.1) {
-                *best = Some((s, v));
-            }
+    // The score at s, +∞ when no range is associated (recorded only when finite).
+    let mut score = |s: f64| -> Result<f64> {
+        let nis = run.range_nis(map, s, sigma)?;
+        if nis.is_empty() {
+            return Ok(f64::INFINITY);
         }
-        Ok(())
+        let v = nis.iter().map(|n| n.min(gate)).sum::<f64>() / nis.len() as f64;
+        evaluated.push((s, v));
+        Ok(v)
     };
-    for s in grid(p.min, p.max, p.coarse_step) {
-        visit(s, &mut evaluated, &mut best)?;
+    let lowest = f64::MIN_POSITIVE;
+    if let Some(centre) = around.filter(|c| c.is_finite() && *c > 0.0) {
+        let (lo, hi) = ((centre - p.coarse_step).max(lowest), centre + p.coarse_step);
+        let (s, _) = golden_section(&mut score, lo, hi, p.tolerance)?;
+        if s - lo > p.tolerance && hi - s > p.tolerance {
+            return Ok(best_of(evaluated));
+        }
     }
-    let Some((coarse, _)) = best else { return Ok(None) };
-    let lo = (coarse - p.fine_half_width).max(f64::MIN_POSITIVE);
-    for s in grid(lo, coarse + p.fine_half_width, p.fine_step) {
-        visit(s, &mut evaluated, &mut best)?;
+    let n = ((p.max - p.min) / p.coarse_step + 1e-9).floor() as usize;
+    let mut coarse: Option<(f64, f64)> = None;
+    for s in (0..=n).map(|i| p.min + i as f64 * p.coarse_step) {
+        let v = score(s)?;
+        if v.is_finite() && coarse.map_or(true, |b| v < b.1) {
+            coarse = Some((s, v));
+        }
     }
-    Ok(best.map(|(scale, score)| RangeScaleEstimate { scale, score, evaluated }))
+    let Some((c, _)) = coarse else { return Ok(None) };
+    golden_section(&mut score, (c - p.coarse_step).max(lowest), c + p.coarse_step, p.tolerance)?;
+    Ok(best_of(evaluated))
+}
+
+fn best_of(evaluated: Vec<(f64, f64)>) -> Option<RangeScaleEstimate> {
+    let (scale, score) = evaluated.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1))?;
+    Some(RangeScaleEstimate { scale, score, evaluated })
+}
+
+/// Golden-section search for a minimum of `f` in `[lo, hi]` until the bracket is narrower than
+/// `tolerance`; returns the best point evaluated and its value.
+fn golden_section(
+    f: &mut impl FnMut(f64) -> Result<f64>,
+    mut lo: f64,
+    mut hi: f64,
+    tolerance: f64,
+) -> Result<(f64, f64)> {
+    let r = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut c, mut d) = (hi - r * (hi - lo), lo + r * (hi - lo));
+    let (mut fc, mut fd) = (f(c)?, f(d)?);
+    while hi - lo > tolerance {
+        if fc <= fd {
+            (hi, d, fd) = (d, c, fc);
+            c = hi - r * (hi - lo);
+            fc = f(c)?;
+        } else {
+            (lo, c, fc) = (c, d, fd);
+            d = lo + r * (hi - lo);
+            fd = f(d)?;
+        }
+    }
+    Ok(if fc <= fd { (c, fc) } else { (d, fd) })
 }

@@ -12,7 +12,7 @@
 
 use super::localizer::{LocalizationParams, LocalizationStats, Localizer};
 use super::motion::OdometryStep;
-use crate::filters::consistency::nees;
+use crate::filters::consistency_summary::nees_on_support;
 use nalgebra::Vector3;
 use sensorkit_core::angle::angle_diff;
 use sensorkit_core::error::{Error, Result};
@@ -32,8 +32,11 @@ pub struct TruthError {
     pub t: f64,
     /// `truth − estimate` over `(x, y, θ)`, heading differenced on the circle.
     pub error: Vector3<f64>,
-    /// NEES of the error, when the covariance is positive definite.
+    /// NEES of the error on the supported subspace of the covariance
+    /// ([`nees_on_support`]), `None` when the covariance supports no direction.
     pub nees: Option<f64>,
+    /// The degrees of freedom of `nees`: the rank of the covariance (3 when it is full).
+    pub nees_dof: usize,
 }
 
 /// The result of [`localize`].
@@ -177,7 +180,11 @@ fn finish_step(
     points.push(TrajectoryPoint { t, pose: est, cov: Some(loc.state.cov) });
     if let Some(tp) = truth {
         let error = Vector3::new(tp.x - est.x, tp.y - est.y, angle_diff(tp.theta, est.theta));
-        out.truth_errors.push(TruthError { t, error, nees: nees(&error, &loc.state.cov).ok() });
+        let (nees, nees_dof) = match nees_on_support(&error, &loc.state.cov) {
+            Some((v, d)) => (Some(v), d),
+            None => (None, 0),
+        };
+        out.truth_errors.push(TruthError { t, error, nees, nees_dof });
     }
     Ok(())
 }
