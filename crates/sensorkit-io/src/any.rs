@@ -93,6 +93,15 @@ pub fn detect_log_format(path: &Path) -> Result<LogFormat> {
             continue;
         }
         if l.starts_with('#') {
+            if l.contains("Victoria Park") && l.contains("GPS") {
+                return Err(Error::Parse {
+                    path: path.into(),
+                    line: i + 1,
+                    message: "a Victoria Park GPS file: no sensorkit log record holds GPS fixes (the dead \
+                              reckoning is dead_reckoning_speed_steering.txt.gz)"
+                        .into(),
+                });
+            }
             if l.contains("Victoria Park") {
                 return Ok(LogFormat::VictoriaPark);
             }

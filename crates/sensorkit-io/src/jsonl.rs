@@ -60,7 +60,10 @@ pub fn read_log(path: &Path, options: &LogReadOptions) -> Result<Log> {
         }
         last_t = last_t.max(t);
         match parse_record(obj).map_err(perr)? {
-            Some(record) => log.records.push(Stamped { t, record }),
+            Some(record) => {
+                crate::plausible::check_physically_possible(&record).map_err(perr)?;
+                log.records.push(Stamped { t, record })
+            }
             None => log.unknown_records += 1,
         }
     }

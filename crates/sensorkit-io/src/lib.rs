@@ -20,6 +20,7 @@ pub mod map;
 pub mod mrpt;
 pub mod pcd;
 pub mod pfm;
+pub mod plausible;
 pub mod plaza;
 pub mod ply;
 mod real_log;

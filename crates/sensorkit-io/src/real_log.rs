@@ -1,6 +1,7 @@
 //! What the readers of real logs share: options, line errors, time checks, missing stamps.
 
 use super::jsonl::Log;
+use super::plausible::check_physically_possible;
 use sensorkit_core::error::{Error, Result};
 use sensorkit_core::log::{Record, Stamped};
 use std::path::Path;
@@ -72,8 +73,12 @@ impl<'a> LogBuilder<'a> {
         Ok(())
     }
 
-    /// Adds a record with a valid stamp; earlier records without one take this time.
+    /// Adds a record with a valid stamp; earlier records without one take this time. A record
+    /// that no robot can give ([`check_physically_possible`]) is a malformed line.
     pub(crate) fn push(&mut self, line: usize, t: f64, record: Record) -> Result<()> {
+        if let Err(m) = check_physically_possible(&record) {
+            return self.malformed(line, format!("{m}: no robot gives this; is the file of another kind?"));
+        }
         self.check_time(line, t)?;
         for i in self.unstamped.drain(..) {
             self.log.records[i].t = t;

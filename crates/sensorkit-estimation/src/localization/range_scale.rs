@@ -156,9 +156,10 @@ fn check_scale_params(p: &RangeScaleParams) -> Result<()> {
 }
 
 /// The scale search on a prepared run with range σ `sigma` (`None`: the records' own). With
-/// `around`, only the golden-section search about it runs (a later round of
-/// [`super::estimate_range_model`]); when its best value lands on that bracket's edge, the full
-/// search runs instead.
+/// `around` (a later round of [`super::estimate_range_model`]): when it scores no worse than its
+/// neighbours at ± the tolerance it is returned as it is (the scale repeats); otherwise only the
+/// golden-section search about it runs, and when its best value lands on that bracket's edge,
+/// the full search runs instead.
 pub(crate) fn search_scale(
     run: &RangeRun,
     map: &LandmarkMap,
@@ -181,6 +182,11 @@ pub(crate) fn search_scale(
     };
     let lowest = f64::MIN_POSITIVE;
     if let Some(centre) = around.filter(|c| c.is_finite() && *c > 0.0) {
+        // The former scale still best at the tolerance's resolution: it repeats (3 runs).
+        let at = [score(centre)?, score((centre - p.tolerance).max(lowest))?, score(centre + p.tolerance)?];
+        if at[0].is_finite() && at[0] <= at[1] && at[0] <= at[2] {
+            return Ok(Some(RangeScaleEstimate { scale: centre, score: at[0], evaluated }));
+        }
         let (lo, hi) = ((centre - p.coarse_step).max(lowest), centre + p.coarse_step);
         let (s, _) = golden_section(&mut score, lo, hi, p.tolerance)?;
         if s - lo > p.tolerance && hi - s > p.tolerance {
