@@ -87,8 +87,12 @@ fn lines_evaluate_prints_the_table_and_writes_the_summary() {
 #[test]
 fn lines_exit_codes_follow_the_contract() {
     let log = wall_log();
-    let usage = bin().args(["lines", log.to_str().unwrap()]).output().unwrap();
-    assert_eq!(usage.status.code(), Some(2), "no method");
+    // Without --method: split-and-merge, the default.
+    let default = bin().args(["lines", log.to_str().unwrap()]).output().unwrap();
+    let split = bin().args(["lines", log.to_str().unwrap(), "--method", "split-merge"]).output().unwrap();
+    assert!(default.status.success() && default.stdout == split.stdout, "default method");
+    let usage = bin().args(["lines", log.to_str().unwrap(), "--method", "spline"]).output().unwrap();
+    assert_eq!(usage.status.code(), Some(2), "unknown method");
     let usage = bin().args(["lines", log.to_str().unwrap(), "--evaluate"]).output().unwrap();
     assert_eq!(usage.status.code(), Some(2), "no scenario");
     let bad = tmp("bad.jsonl");

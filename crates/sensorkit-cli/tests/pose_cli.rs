@@ -38,8 +38,11 @@ fn negative_values_work_without_double_dash() {
 
 #[test]
 fn bad_input_exits_3_and_usage_errors_exit_2() {
-    assert_eq!(sensorkit(&["pose", "compose", "1,2", "3,4,0"]).status.code(), Some(3));
-    assert_eq!(sensorkit(&["pose", "compose", "nan,2,0", "3,4,0"]).status.code(), Some(3));
+    // A pose argument that is not three finite numbers is a usage error, like any bad argument;
+    // a covariance that is not one (not positive semi-definite) is bad input.
+    assert_eq!(sensorkit(&["pose", "compose", "1,2", "3,4,0"]).status.code(), Some(2));
+    assert_eq!(sensorkit(&["pose", "compose", "nan,2,0", "3,4,0"]).status.code(), Some(2));
+    assert_eq!(sensorkit(&["pose", "compose", "a,b,c", "3,4,0"]).status.code(), Some(2));
     assert_eq!(
         sensorkit(&["pose", "compose", "1,2,0", "3,4,0", "--cov-a", "1,0,0,0,-1,0,0,0,1"]).status.code(),
         Some(3)

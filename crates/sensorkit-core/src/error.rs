@@ -21,8 +21,9 @@ pub enum Error {
         /// Which matrix, and why.
         what: String,
     },
-    /// A file has a malformed line.
-    #[error("{}:{line}: {message}", path.display())]
+    /// A file has a malformed line (shown as `file:line: message`, or `file: message` for a
+    /// whole-file error, line 0).
+    #[error("{}{}: {message}", path.display(), if *line > 0 { format!(":{line}") } else { String::new() })]
     Parse {
         /// The file.
         path: PathBuf,

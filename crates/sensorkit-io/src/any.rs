@@ -165,9 +165,12 @@ fn carmen_to_log(path: &Path, carmen: CarmenLog) -> Log {
     let mut warnings = Vec::new();
     if carmen.bad_stamps > 0 {
         warnings.push(format!(
-            "{}: {} records had a bad or decreasing time stamp and keep the last good time",
+            "{}: {} records had a bad or decreasing time stamp and keep the last good time (line{} {}{})",
             path.display(),
-            carmen.bad_stamps
+            carmen.bad_stamps,
+            if carmen.bad_stamps > 1 { "s" } else { "" },
+            carmen.bad_stamp_lines.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(", "),
+            if carmen.bad_stamps > carmen.bad_stamp_lines.len() { ", …" } else { "" }
         ));
     }
     Log { records: carmen.records, warnings, unknown_records: carmen.skipped_lines, skipped_lines: 0 }

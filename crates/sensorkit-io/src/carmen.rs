@@ -50,6 +50,9 @@ pub struct CarmenOptions {
 /// Default maximum range (m) of a log without `PARAM robot_front_laser_max`.
 pub const DEFAULT_RANGE_MAX: f64 = 32.0;
 
+/// At most this many lines with a bad stamp are listed in [`CarmenLog::bad_stamp_lines`].
+pub const LISTED_BAD_STAMPS: usize = 5;
+
 /// A CARMEN log read into memory.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CarmenLog {
@@ -63,6 +66,8 @@ pub struct CarmenLog {
     pub params: Vec<(String, String)>,
     /// Records whose time stamp was bad (see the module docs).
     pub bad_stamps: usize,
+    /// The line numbers of the first [`LISTED_BAD_STAMPS`] of them.
+    pub bad_stamp_lines: Vec<usize>,
     /// Lines of other message types, comments and blank lines.
     pub skipped_lines: usize,
 }
@@ -73,6 +78,8 @@ struct Reader<'a> {
     log: CarmenLog,
     last_t: Option<f64>,
     last_odom: Option<Pose2>,
+    /// The line being read.
+    line: usize,
     fov_param: Option<f64>,
     range_max_param: Option<f64>,
     laser_offset: f64,
@@ -103,12 +110,14 @@ pub fn read_carmen(path: &Path, options: &CarmenOptions) -> Result<CarmenLog> {
         log: CarmenLog::default(),
         last_t: None,
         last_odom: None,
+        line: 0,
         fov_param: None,
         range_max_param: None,
         laser_offset: 0.0,
     };
     for line in numbered_lines(path)? {
         let (lineno, line) = line?;
+        r.line = lineno;
         r.line(lineno, &line)?;
     }
     Ok(r.log)
@@ -127,6 +136,9 @@ impl Reader<'_> {
             }
             (_, last) => {
                 self.log.bad_stamps += 1;
+                if self.log.bad_stamp_lines.len() < LISTED_BAD_STAMPS {
+                    self.log.bad_stamp_lines.push(self.line);
+                }
                 last.unwrap_or(0.0)
             }
         }
@@ -296,6 +308,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!((log.scans, log.odometry, log.skipped_lines, log.bad_stamps), (1, 2, 2, 1));
+        assert_eq!(log.bad_stamp_lines.len(), 1);
         let Record::Scan(scan) = &log.records[1].record else { panic!("{:?}", log.records[1]) };
         // Odd n: 3 beams over 180° are −90°, 0°, 90°.
         assert!((scan.angle_min + PI / 2.0).abs() < 1e-12 && (scan.angle_increment - PI / 2.0).abs() < 1e-12);

@@ -41,7 +41,8 @@ fn parse_landmark(l: &Value) -> std::result::Result<Landmark, String> {
         Some("point") => LandmarkKind::Point,
         Some("beacon") => LandmarkKind::Beacon,
         Some("line") => LandmarkKind::Line,
-        other => return Err(format!("\"kind\" must be point, beacon or line, found {other:?}")),
+        Some(other) => return Err(format!("\"kind\" must be point, beacon or line, found \"{other}\"")),
+        None => return Err("\"kind\" must be point, beacon or line, and is missing or not a string".into()),
     };
     let m = pair(l.get("mean").ok_or("missing \"mean\"")?, "\"mean\"")?;
     let cov = match l.get("cov") {

@@ -61,7 +61,7 @@ pub use ground_truth_map::{ground_truth_map, CORNER_ID0, LINE_ID0};
 pub use landmark_sensor::{BeaconRangeSensor, RangeBearingSensor};
 pub use laser_sensor::LaserSensor;
 pub use office_room::{office_room, office_room_poses};
-pub use robot::RobotSimParams;
+pub use robot::{RobotSimParams, MAX_RATE_HZ, MAX_SLIP};
 pub use scenario::Scenario;
 pub use scenarios::{corridor, default_sensors, office, park, scenario, scenario_with_sensors, SCENARIO_NAMES};
 pub use sensor::SimSensor;

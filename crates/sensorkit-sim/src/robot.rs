@@ -73,6 +73,12 @@ pub struct RobotSimParams {
     pub goal_tolerance: f64,
 }
 
+/// The largest simulated rate (Hz): encoders and odometry of real robots come at 10–1000 Hz.
+pub const MAX_RATE_HZ: f64 = 1000.0;
+/// The largest slip variance per metre (m²/m): σ of 1 m per metre travelled, far beyond any
+/// wheel; larger values overflow the tick counters.
+pub const MAX_SLIP: f64 = 1.0;
+
 impl Default for RobotSimParams {
     fn default() -> Self {
         RobotSimParams {
@@ -121,9 +127,11 @@ impl RobotSimParams {
         RobotSimParams::model_matched(0.0)
     }
 
-    /// Checks every parameter: positive wheel diameter, resolution, gear ratio, wheelbase, rate,
-    /// speeds, look-ahead and tolerance; true diameters and wheelbase positive; slip variances
-    /// ≥ 0; `encoder_bits` in 1..=62.
+    /// Checks every parameter: positive wheel diameter, resolution, gear ratio, wheelbase, rate
+    /// (at most [`MAX_RATE_HZ`]), speeds, look-ahead and tolerance; true diameters and wheelbase
+    /// positive; slip variances in `0..=`[`MAX_SLIP`]; `encoder_bits` in 1..=62 and wide enough
+    /// that a wheel moves less than a quarter of a wrap per step at top speed (else the counts
+    /// alias).
     pub fn validate(&self) -> Result<()> {
         ensure_positive(self.wheel_diameter, "wheel_diameter")?;
         ensure_positive(self.encoder_resolution, "encoder_resolution")?;
@@ -137,14 +145,33 @@ impl RobotSimParams {
         ensure_positive(1.0 + self.diameter_error_left, "1 + diameter_error_left")?;
         ensure_positive(1.0 + self.diameter_error_right, "1 + diameter_error_right")?;
         ensure_positive(self.wheelbase + self.wheelbase_error, "true wheelbase (wheelbase + wheelbase_error)")?;
+        if self.rate_hz > MAX_RATE_HZ {
+            return Err(Error::invalid(format!("rate_hz is {}, expected at most {MAX_RATE_HZ} Hz", self.rate_hz)));
+        }
         for (k, name) in [(self.k_left, "k_left"), (self.k_right, "k_right")] {
-            if !(ensure_finite(k, name)? >= 0.0) {
-                return Err(Error::invalid(format!("{name} is {k}, expected a variance per metre ≥ 0")));
+            if !(ensure_finite(k, name)? >= 0.0 && k <= MAX_SLIP) {
+                return Err(Error::invalid(format!(
+                    "{name} is {k}, expected a variance per metre in 0..={MAX_SLIP} m²/m (σ of 1 m per metre travelled)"
+                )));
             }
         }
         if let Some(b) = self.encoder_bits {
             if !(1..=62).contains(&b) {
                 return Err(Error::invalid(format!("encoder_bits is {b}, expected 1 to 62")));
+            }
+            // A wrapped counter is unwrapped by the shortest way round, which is right only while
+            // a wheel moves less than half a wrap per step; keep a factor 2 for slip.
+            let wheel_speed = self.max_speed + self.max_turn_rate * self.wheelbase / 2.0;
+            let ticks_per_step = wheel_speed / self.rate_hz / self.meters_per_tick();
+            let half_wrap = 2f64.powi(b as i32 - 1);
+            if half_wrap <= 2.0 * ticks_per_step {
+                let needed = (4.0 * ticks_per_step).log2().ceil() as u32;
+                return Err(Error::invalid(format!(
+                    "encoder_bits {b} wraps every {} ticks, but a wheel moves up to {ticks_per_step:.0} ticks per step at \
+                     {} Hz: the counts would alias; use at least {needed} bits",
+                    2f64.powi(b as i32),
+                    self.rate_hz
+                )));
             }
         }
         Ok(())
@@ -268,10 +295,25 @@ mod tests {
             RobotSimParams { encoder_bits: Some(0), ..Default::default() },
             RobotSimParams { diameter_error_left: -1.0, ..Default::default() },
             RobotSimParams { rate_hz: 0.0, ..Default::default() },
+            // Settings whose logs cannot be read back: overflowing slip, aliasing counters, a
+            // rate beyond any odometry.
+            RobotSimParams { k_left: 1e300, ..Default::default() },
+            RobotSimParams { k_right: 1.5, ..Default::default() },
+            RobotSimParams { encoder_bits: Some(1), ..Default::default() },
+            RobotSimParams { encoder_bits: Some(8), ..Default::default() },
+            RobotSimParams { encoder_bits: Some(13), ..Default::default() },
+            RobotSimParams { rate_hz: 1e9, ..Default::default() },
         ];
         for p in bad {
             assert!(p.validate().is_err(), "{p:?}");
         }
+        // 3421 ticks per step at 0.7 m/s and 10 Hz: 14 bits (half a wrap 8192) are enough, and a
+        // faster rate makes fewer bits enough.
+        let e = RobotSimParams { encoder_bits: Some(8), ..Default::default() }.validate().unwrap_err().to_string();
+        assert!(e.contains("alias") && e.contains("at least 14 bits"), "{e}");
+        assert!(RobotSimParams { encoder_bits: Some(14), ..Default::default() }.validate().is_ok());
+        assert!(RobotSimParams { encoder_bits: Some(12), rate_hz: 100.0, ..Default::default() }.validate().is_ok());
+        assert!(RobotSimParams { k_left: 1.0, k_right: 0.0, ..Default::default() }.validate().is_ok());
     }
 
     #[test]

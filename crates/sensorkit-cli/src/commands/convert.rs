@@ -31,6 +31,7 @@ pub fn run(args: ConvertArgs) -> CliResult {
         return Err(CliError::Usage(format!("OUT \"{name}\" must end in .jsonl or .jsonl.gz")));
     }
     let log = read_any_log(&args.input, &ReadOptions { strict: args.strict, lenient: args.lenient })?;
+    super::require_records(&log.records, &args.input)?;
     super::print_warnings(&log.warnings);
     write_log(&args.output, &log.records)?;
     super::emit_json(

@@ -286,7 +286,10 @@ pub fn run_descriptor_detector(opts: &DescriptorOptions, img: &GrayImage) -> Res
             };
             Ok(WithDescriptors::Sift(sift(img.view(), &params)?))
         }
-        other => Err(CliError::Usage(format!("--detector {other:?} has no descriptors; use orb or sift"))),
+        other => Err(CliError::Usage(format!(
+            "--detector {} has no descriptors; use orb or sift",
+            format!("{other:?}").to_lowercase()
+        ))),
     }
 }
 

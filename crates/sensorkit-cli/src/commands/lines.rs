@@ -26,9 +26,12 @@ fn method_parser() -> impl clap::builder::TypedValueParser<Value = LineMethod> {
 /// Arguments of `sensorkit lines`.
 #[derive(Args, Debug)]
 #[command(after_help = "Examples:
-  sensorkit lines scans.jsonl --method split-merge --out lines.jsonl
-  sensorkit lines intel-corrected.log.gz --method hough --plot figures/
-  sensorkit lines office.jsonl --evaluate --scenario office-room
+  sensorkit lines office.jsonl --out office-lines.jsonl
+  sensorkit lines office.jsonl --method hough --plot office-figures/
+  sensorkit lines office.jsonl --evaluate --scenario office
+  sensorkit lines ../shared/data/carmen-radish-corrected/intel-corrected.log.gz --method ransac --every 50
+
+(office.jsonl from `sensorkit simulate --scenario office --seed 1 --out office.jsonl`.)
 
 LOG is any log sensorkit reads: JSON Lines, CARMEN (.log, .clf, .gz), MRPT text, BreezySLAM. Prints one JSON
 line per scan, {\"t\", \"lines\": [{\"rho\", \"alpha\", \"cov\", \"start\", \"end\", \"points\"}], \"corners\":
@@ -44,7 +47,7 @@ at the scan time composed with the scan's sensor_pose. With --out, the summary i
 pub struct LinesArgs {
     /// The log.
     log: PathBuf,
-    /// Extraction method (all five with --evaluate when omitted).
+    /// Extraction method (default split-merge; all five with --evaluate when omitted).
     #[arg(long, value_parser = method_parser())]
     method: Option<LineMethod>,
     /// Score against ground truth (needs --scenario and `truth` records).
@@ -70,6 +73,7 @@ pub struct LinesArgs {
 /// Reads a log of any format of [`sensorkit::io::read_any_log`] (CARMEN included).
 fn load(path: &Path) -> Result<Vec<Stamped>, CliError> {
     let log = read_any_log(path, &ReadOptions::default())?;
+    super::require_records(&log.records, path)?;
     super::print_warnings(&log.warnings);
     Ok(log.records)
 }
@@ -154,13 +158,12 @@ fn plot_scan(dir: &Path, k: usize, scan: &LaserScan, r: &LineExtraction, corners
 
 /// Runs the extraction (and the evaluation).
 pub fn run(args: LinesArgs) -> CliResult {
+    if let Some(p) = &args.out {
+        // Lines are JSON Lines; the evaluation's table rows are one JSON object.
+        super::require_ending(p, if args.evaluate { &[".json"] } else { &[".jsonl"] }, "--out")?;
+    }
     if args.every == 0 {
         return Err(CliError::Usage("--every must be at least 1".into()));
-    }
-    if args.method.is_none() && !args.evaluate {
-        return Err(CliError::Usage(
-            "--method is required (split-merge, incremental, regression, ransac, hough)".into(),
-        ));
     }
     let walls = match (args.evaluate, &args.scenario) {
         (true, Some(name)) => Some(scenario_walls(name)?),
@@ -200,7 +203,8 @@ pub fn run(args: LinesArgs) -> CliResult {
     }
     let methods: Vec<LineMethod> = match args.method {
         Some(m) => vec![m],
-        None => LineMethod::all().to_vec(),
+        None if args.evaluate => LineMethod::all().to_vec(),
+        None => LineMethod::all().into_iter().take(1).collect(),
     };
     if let Some(walls) = walls {
         return evaluate(&args, &methods, &walls, &scans, &truth_at, &selected);
@@ -264,6 +268,15 @@ fn evaluate(
             }
         }
         let s = EvaluationSummary::from_scores(&scores, seconds);
+        if s.false_positives > 0 && s.false_positive_rate() > 0.9 {
+            eprintln!(
+                "warning: {}: {:.0}% of the {} lines match no wall of --scenario {}: is the log from another world?",
+                m.name(),
+                100.0 * s.false_positive_rate(),
+                s.true_positives + s.false_positives,
+                args.scenario.as_deref().unwrap_or_default()
+            );
+        }
         table += &format!(
             "| {} | {} | {:.0} | {} | {} | {:.2}% | {:.1} | {:.3} | {:.2}% ({} of {}) |\n",
             m.name(),

@@ -77,6 +77,7 @@ pub fn run(args: LocalizeArgs) -> CliResult {
         }
         None => {
             let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, ..Default::default() })?;
+            super::require_records(&log.records, &args.log)?;
             let map_path = args.map.as_ref().ok_or_else(|| {
                 CliError::Usage(format!(
                     "--map MAP is required for {} (only a Plaza log has its own map)",

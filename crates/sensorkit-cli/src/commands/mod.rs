@@ -59,18 +59,19 @@ impl From<sensorkit::Error> for CliError {
 /// The result of a command.
 pub type CliResult = Result<(), CliError>;
 
-/// Parses `n` comma-separated finite numbers, e.g. a pose `x,y,theta`.
+/// Parses `n` comma-separated finite numbers of a command-line argument, e.g. a pose
+/// `x,y,theta`; anything else is a usage error (exit 2).
 pub fn parse_numbers(text: &str, n: usize, what: &str) -> Result<Vec<f64>, CliError> {
     let values: Vec<f64> = text
         .split(',')
         .map(|s| s.trim().parse::<f64>())
         .collect::<Result<_, _>>()
-        .map_err(|_| CliError::Input(format!("{what} \"{text}\" must be {n} comma-separated numbers")))?;
+        .map_err(|_| CliError::Usage(format!("{what} \"{text}\" must be {n} comma-separated numbers")))?;
     if values.len() != n {
-        return Err(CliError::Input(format!("{what} \"{text}\" has {} numbers, expected {n}", values.len())));
+        return Err(CliError::Usage(format!("{what} \"{text}\" has {} numbers, expected {n}", values.len())));
     }
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-        return Err(CliError::Input(format!("{what} \"{text}\" has a non-finite value {v}")));
+        return Err(CliError::Usage(format!("{what} \"{text}\" has a non-finite value {v}")));
     }
     Ok(values)
 }
@@ -149,4 +150,26 @@ mod tests {
         assert!(lines[0].contains("line 1:") && lines.last().unwrap().contains("288 more warnings (293 in all)"));
         assert_eq!(warning_lines(&warnings[..3]).len(), 3);
     }
+}
+
+/// A usage error unless `path` ends in one of `endings` (e.g. `[".svg"]`): a file is written in
+/// the format its name says, or refused, never silently in another one.
+pub fn require_ending(path: &Path, endings: &[&str], option: &str) -> CliResult {
+    let name = path.to_string_lossy().to_lowercase();
+    if endings.iter().any(|e| name.ends_with(e)) {
+        return Ok(());
+    }
+    Err(CliError::Usage(format!("{option} \"{}\" must end in {}", path.display(), endings.join(", "))))
+}
+
+/// File endings of trajectories: JSON Lines or TUM text.
+pub const TRAJECTORY_ENDINGS: [&str; 4] = [".jsonl", ".jsonl.gz", ".tum", ".txt"];
+
+/// The one empty-log rule of every command: a log without a record is bad input (exit 3), never
+/// an empty success.
+pub fn require_records(records: &[sensorkit::log::Stamped], path: &Path) -> CliResult {
+    if records.is_empty() {
+        return Err(CliError::Input(format!("{}: the log has no records", path.display())));
+    }
+    Ok(())
 }

@@ -78,7 +78,14 @@ pub struct OdometryArgs {
 
 /// Runs dead reckoning.
 pub fn run(args: OdometryArgs) -> CliResult {
+    if let Some(out) = &args.out {
+        super::require_ending(out, &super::TRAJECTORY_ENDINGS, "--out")?;
+    }
+    if let Some(plot) = &args.plot {
+        super::require_ending(plot, &[".svg"], "--plot")?;
+    }
     let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, lenient: args.lenient })?;
+    super::require_records(&log.records, &args.log)?;
     super::print_warnings(&log.warnings);
     let params = DeadReckoningParams {
         form: match args.model {

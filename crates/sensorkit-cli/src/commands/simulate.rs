@@ -90,6 +90,15 @@ fn draw(path: &Path, name: &str, world: &World, log: &[Stamped]) -> CliResult {
 
 /// Runs the simulator.
 pub fn run(args: SimulateArgs) -> CliResult {
+    for (path, endings, option) in [
+        (&args.out, &[".jsonl", ".jsonl.gz"][..], "--out"),
+        (&args.plot, &[".svg"][..], "--plot"),
+        (&args.map, &[".json"][..], "--map"),
+    ] {
+        if let Some(p) = path {
+            super::require_ending(p, endings, option)?;
+        }
+    }
     if args.list {
         let list: Vec<_> = SCENARIO_NAMES
             .iter()

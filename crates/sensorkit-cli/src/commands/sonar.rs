@@ -101,6 +101,12 @@ pub fn write_windows(windows: &[SonarWindow], out: Option<&Path>) -> CliResult {
 
 /// Runs sonar voting.
 pub fn run(args: SonarArgs) -> CliResult {
+    if let Some(p) = &args.out {
+        super::require_ending(p, &[".jsonl"], "--out")?;
+    }
+    if let Some(p) = &args.plot {
+        super::require_ending(p, &[".svg"], "--plot")?;
+    }
     if args.window == Some(0) {
         return Err(CliError::Usage("--window must be at least 1".into()));
     }
@@ -118,6 +124,7 @@ pub fn run(args: SonarArgs) -> CliResult {
         None => None,
     };
     let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, lenient: false })?;
+    super::require_records(&log.records, &args.log)?;
     super::print_warnings(&log.warnings);
     let at = |e: sensorkit::Error| CliError::Input(format!("{}: {e}", args.log.display()));
     let sonar = sonar_log(&log.records, &DeadReckoningParams::default()).map_err(at)?;

@@ -31,7 +31,11 @@ pub struct SonarImageArgs {
 
 /// Runs wall extraction on every scan.
 pub fn run(args: SonarImageArgs) -> CliResult {
+    if let Some(p) = &args.out {
+        super::require_ending(p, &[".jsonl"], "--out")?;
+    }
     let log = read_any_log(&args.log, &ReadOptions { strict: false, lenient: false })?;
+    super::require_records(&log.records, &args.log)?;
     let at = |e: sensorkit::Error| CliError::Input(format!("{}: {e}", args.log.display()));
     let trajectory = match default_source(&log.records) {
         Some(_) => Some(dead_reckon_log(&log.records, &DeadReckoningParams::default()).map_err(at)?.trajectory),

@@ -310,8 +310,9 @@ pub fn initial_pose(records: &[Stamped], source: OdometrySource) -> Result<(Unce
 /// Dead-reckons a log: the increments of its [`MotionFrontEnd`] compounded from its
 /// [`initial_pose`] with `P = J1 P J1ᵀ + J2 Q J2ᵀ`.
 ///
-/// The trajectory starts at the initial pose at the time of the first record of the source,
-/// then has a pose at the end of every increment.
+/// The trajectory starts at the initial pose at the time of the first record of the source
+/// (for `odometry` increments, which end at their time, the log's first time when it is
+/// earlier), then has a pose at the end of every increment.
 pub fn dead_reckon_log(records: &[Stamped], params: &DeadReckoningParams) -> Result<DeadReckoning> {
     let mut front = MotionFrontEnd::new(records, params)?;
     let mut increments = Vec::new();
@@ -320,9 +321,17 @@ pub fn dead_reckon_log(records: &[Stamped], params: &DeadReckoningParams) -> Res
             increments.push(inc);
         }
     }
-    let Some(t0) = front.first_motion_time() else {
+    let Some(mut t0) = front.first_motion_time() else {
         return Err(Error::invalid(format!("the log has no {} records", front.source().name())));
     };
+    // An `odometry` record is itself an increment, which ends at its time: the pose before the
+    // first one is stamped with the log's first time (its `start` record, typically), so that
+    // the first two poses do not share a stamp.
+    if front.source() == OdometrySource::Odometry {
+        if let Some(first) = records.first().map(|s| s.t).filter(|t| t.is_finite() && *t < t0) {
+            t0 = first;
+        }
+    }
     let mut warnings = front.warnings().to_vec();
     let (start, ignored) = initial_pose(records, front.source())?;
     if let Some(i) = ignored {
