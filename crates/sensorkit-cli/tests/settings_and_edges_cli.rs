@@ -93,6 +93,11 @@ fn every_command_refuses_an_empty_log_and_a_wrong_file_ending() {
     let scans = std::fs::read_to_string(&log).unwrap().matches("\"type\":\"scan\"").count();
     assert!(scans > 0);
     assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), scans);
+    // Scoring a log against the walls of another world warns; against its own it does not.
+    let o = sensorkit(&["lines", l, "--evaluate", "--scenario", "office-room", "--method", "split-merge"]);
+    assert!(o.status.success() && stderr(&o).contains("another world"), "{}", stderr(&o));
+    let o = sensorkit(&["lines", l, "--evaluate", "--scenario", "office", "--method", "split-merge"]);
+    assert!(o.status.success() && !stderr(&o).contains("another world"), "{}", stderr(&o));
     // A whole-file error names the file without a line 0, and no Rust debug text leaks.
     let junk = dir.join("junk.bin");
     std::fs::write(&junk, "\u{1}\u{2}\u{3}\n").unwrap();

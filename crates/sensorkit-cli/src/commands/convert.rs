@@ -9,7 +9,7 @@ use std::path::PathBuf;
 /// Arguments of `sensorkit convert`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit convert exp1.dat.gz exp1.jsonl\n  sensorkit convert intel_odom_scans.txt.gz intel.jsonl.gz --lenient\n\nIN is a JSON Lines log, a BreezySLAM .dat, an MRPT text log, Victoria Park dead reckoning, a CARMEN\nlog (.clf, .log) or a CMU Plaza <log>_DR.txt.gz (.gz accepted). OUT must end in .jsonl or .jsonl.gz. Prints {\"records\", \"warnings\", \"skipped_lines\"}."
+    after_help = "Examples:\n  sensorkit convert ../shared/data/mines-paristech-breezyslam/exp1.dat.gz exp1.jsonl\n  sensorkit convert ../shared/data/intel-lab-mrpt/intel_odom_scans.txt.gz intel.jsonl.gz --lenient\n\nIN is a JSON Lines log, a BreezySLAM .dat, an MRPT text log, Victoria Park dead reckoning, a CARMEN\nlog (.clf, .log) or a CMU Plaza <log>_DR.txt.gz (.gz accepted). OUT must end in .jsonl or .jsonl.gz. Prints {\"records\", \"warnings\", \"skipped_lines\"}."
 )]
 pub struct ConvertArgs {
     /// Input log.

@@ -42,7 +42,7 @@ impl CannyArgs {
 /// Arguments of `sensorkit edges`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit edges ../shared/data/opencv-samples/building.jpg --out /tmp/edges.png\n  sensorkit edges frame.png --out edges.png --low 30 --high 90 --l2 --overlay overlay.png\n\nReads PNG (8- or 16-bit), JPEG or PGM; colour is converted to gray with OpenCV's weights.\nWrites an 8-bit PNG, 255 on edge pixels and 0 elsewhere, and prints\n{\"width\", \"height\", \"edge_pixels\", ...}. With --blur 0 (the default) the edges are\nOpenCV's Canny(img, low, high, 3, L2gradient) pixel for pixel."
+    after_help = "Examples:\n  sensorkit edges ../shared/data/opencv-samples/building.jpg --out building-edges.png\n  sensorkit edges ../shared/data/rgbd-frames/tum/color.png --out tum-edges.png --low 30 --high 90 --l2 --overlay tum-overlay.png\n\nReads PNG (8- or 16-bit), JPEG or PGM; colour is converted to gray with OpenCV's weights.\nWrites an 8-bit PNG, 255 on edge pixels and 0 elsewhere, and prints\n{\"width\", \"height\", \"edge_pixels\", ...}. With --blur 0 (the default) the edges are\nOpenCV's Canny(img, low, high, 3, L2gradient) pixel for pixel."
 )]
 pub struct EdgesArgs {
     /// The image: PNG, JPEG or PGM.

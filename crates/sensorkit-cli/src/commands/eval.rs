@@ -29,7 +29,7 @@ pub enum Unit {
 /// Arguments of `sensorkit eval`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit eval ate --reference truth.tum --estimate out/trajectory.tum --align\n  sensorkit eval rpe --reference truth.tum --estimate est.jsonl --delta 2 --delta-unit m\n\nTrajectories are TUM text or JSON Lines ({\"t\", \"pose\"}), told apart by the extension (.jsonl).\nEach reference pose is matched to the nearest estimate within --max-dt (no interpolation);\nunmatched reference poses are skipped. Prints {\"ate_rmse\", \"matched\", ...} or\n{\"rpe_rmse\", \"rpe_rotation_rmse\", \"matched\", \"pairs\", ...}."
+    after_help = "Examples:\n  sensorkit eval ate --reference office-loc/truth.tum --estimate office-loc/trajectory.tum --align\n  sensorkit eval rpe --reference office-loc/truth.tum --estimate office-loc/trajectory.jsonl --delta 2 --delta-unit m\n\n(office-loc/ from `sensorkit localize office.jsonl --map office-map.json --out office-loc/`.)\n\nTrajectories are TUM text or JSON Lines ({\"t\", \"pose\"}), told apart by the extension (.jsonl).\nEach reference pose is matched to the nearest estimate within --max-dt (no interpolation);\nunmatched reference poses are skipped. Prints {\"ate_rmse\", \"matched\", ...} or\n{\"rpe_rmse\", \"rpe_rotation_rmse\", \"matched\", \"pairs\", ...}."
 )]
 pub struct EvalArgs {
     /// ate or rpe.

@@ -28,9 +28,9 @@ pub enum DetectorArg {
 /// Arguments of `sensorkit features`.
 #[derive(Args, Debug)]
 #[command(after_help = "Examples:
-  sensorkit features blox.jpg --detector shi-tomasi --max 200 --min-distance 8
-  sensorkit features blox.jpg --detector fast --threshold 30 --overlay fast.png
-  sensorkit features graf1.png --detector sift --max 500 --descriptors
+  sensorkit features ../shared/data/opencv-samples/blox.jpg --detector shi-tomasi --max 200 --min-distance 8
+  sensorkit features ../shared/data/opencv-samples/blox.jpg --detector fast --threshold 30 --overlay fast.png
+  sensorkit features ../shared/data/opencv-samples/graf1.png --detector sift --max 500 --descriptors
 
 Prints {\"width\", \"height\", \"keypoints\": [{\"x\", \"y\", \"score\", \"size\", \"angle\", \"octave\"}]}, strongest
 first; x is the column and y the row, pixel centres at integers. harris and shi-tomasi are OpenCV's

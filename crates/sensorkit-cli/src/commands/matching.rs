@@ -19,8 +19,8 @@ pub enum MatchDetectorArg {
 /// Arguments of `sensorkit match`.
 #[derive(Args, Debug)]
 #[command(after_help = "Examples:
-  sensorkit match graf1.png graf3.png --detector sift
-  sensorkit match box.png box_in_scene.png --detector orb --ratio 0.8 --max 1000
+  sensorkit match ../shared/data/opencv-samples/graf1.png ../shared/data/opencv-samples/graf3.png --detector sift --max 500
+  sensorkit match ../shared/data/opencv-samples/box.png ../shared/data/opencv-samples/box_in_scene.png --detector orb --ratio 0.8 --max 1000
 
 Prints {\"matches\": [{\"a\": [x, y], \"b\": [x, y], \"distance\"}], \"keypoints_a\", \"keypoints_b\"}, best
 first: for every keypoint of IMAGE1 the two nearest descriptors of IMAGE2 (L2 for SIFT, Hamming for ORB),
