@@ -171,7 +171,7 @@ pub fn park() -> Scenario {
         let radius = rng.random_range(0.15..0.4);
         let clear_of_route = route.iter().all(|s| s.distance_to_point(&p) > 1.5 + radius);
         let clear_of_trees = landmarks.iter().all(|l| (l.position - p).norm() > 2.0);
-        if clear_of_route && clear_of_trees && free.clearance(&p) > 1.0 + radius {
+        if clear_of_route && clear_of_trees && !free.inside_solid(&p) && free.clearance(&p) > 1.0 + radius {
             landmarks.push(Landmark { id, kind: LandmarkKind::Tree, position: p, radius });
             id += 1;
         }
@@ -205,6 +205,15 @@ mod tests {
     }
 
     #[test]
+    fn a_world_with_a_landmark_inside_a_solid_polygon_is_invalid() {
+        let mut w = park().world;
+        w.landmarks.push(Landmark { id: 999, kind: LandmarkKind::Tree, position: pt(25.0, 15.0), radius: 0.2 });
+        let e = w.validate().unwrap_err().to_string();
+        assert!(e.contains("landmark 999") && e.contains("inside a solid"), "{e}");
+        assert!(w.polygons[0].contains(&pt(25.0, 15.0)) && !w.polygons[0].contains(&pt(19.0, 15.0)));
+    }
+
+    #[test]
     fn the_office_has_height_a_ceiling_and_many_corners() {
         let w = office().world;
         let planes = w.planes();
@@ -214,9 +223,12 @@ mod tests {
     }
 
     #[test]
-    fn the_park_has_trees_clear_of_each_other() {
+    fn the_park_has_trees_clear_of_each_other_and_none_inside_the_building_or_a_bench() {
         let w = park().world;
         let trees = w.landmarks_of(LandmarkKind::Tree);
+        // The building is x 20…30, y 12…18; two trees once stood inside it.
+        assert!(trees.iter().all(|t| !w.inside_solid(&t.position)), "a tree inside a solid");
+        assert!(!trees.iter().any(|t| (20.0..=30.0).contains(&t.position.x) && (12.0..=18.0).contains(&t.position.y)));
         assert!(trees.len() >= 40, "{} trees", trees.len());
         for (i, a) in trees.iter().enumerate() {
             for b in &trees[i + 1..] {

@@ -66,6 +66,22 @@ impl Polygon {
         Polygon { kind: ObstacleKind::Wall, vertices, closed: false, free_side: FreeSide::Left, height }
     }
 
+    /// True when `p` is inside this closed polygon (even-odd rule); false for an open chain.
+    pub fn contains(&self, p: &Point2) -> bool {
+        if !self.closed {
+            return false;
+        }
+        let mut inside = false;
+        let n = self.vertices.len();
+        for i in 0..n {
+            let (a, b) = (self.vertices[i], self.vertices[(i + 1) % n]);
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                inside = !inside;
+            }
+        }
+        inside
+    }
+
     /// The edges, in vertex order (the closing edge last).
     pub fn edges(&self) -> Vec<Segment2> {
         self.edge_iter().collect()
@@ -179,8 +195,8 @@ pub struct World {
 
 impl World {
     /// Checks that every coordinate is finite, every polygon has enough vertices (2 for a
-    /// polyline, 3 for a closed polygon), heights and radii are positive (radius may be 0) and
-    /// landmark ids are unique.
+    /// polyline, 3 for a closed polygon), heights and radii are positive (radius may be 0),
+    /// landmark ids are unique and no landmark stands inside a solid polygon.
     pub fn validate(&self) -> Result<()> {
         for (i, p) in self.polygons.iter().enumerate() {
             let need = if p.closed { 3 } else { 2 };
@@ -202,6 +218,12 @@ impl World {
         for l in &self.landmarks {
             if !(l.position.x.is_finite() && l.position.y.is_finite() && l.radius >= 0.0 && l.radius.is_finite()) {
                 return Err(Error::invalid(format!("landmark {} has a non-finite position or a bad radius", l.id)));
+            }
+            if self.inside_solid(&l.position) {
+                return Err(Error::invalid(format!(
+                    "landmark {} at ({}, {}) is inside a solid polygon (a building, pillar or furniture)",
+                    l.id, l.position.x, l.position.y
+                )));
             }
         }
         if let Some(h) = self.ceiling_height {
@@ -243,6 +265,12 @@ impl World {
             }
         }
         hit.nearest().map(|(range, target)| RayHit { range, point: origin + dir * range, target })
+    }
+
+    /// True when `p` is inside a solid polygon (a block, pillar or piece of furniture: free
+    /// space outside), where nothing can stand.
+    pub fn inside_solid(&self, p: &Point2) -> bool {
+        self.polygons.iter().any(|poly| poly.free_side == FreeSide::Outside && poly.contains(p))
     }
 
     /// Distance from `p` to the nearest wall or trunk (m); +∞ in an empty world.
