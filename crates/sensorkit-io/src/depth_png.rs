@@ -44,6 +44,21 @@ pub fn write_depth_png(path: &Path, depth: &DepthImage) -> Result<()> {
     })
 }
 
+/// A PNG colour type in words, for messages.
+fn color_name(c: image::ColorType) -> String {
+    use image::ColorType::*;
+    match c {
+        L8 => "8-bit grey".into(),
+        La8 => "8-bit grey with alpha".into(),
+        Rgb8 => "8-bit RGB".into(),
+        Rgba8 => "8-bit RGBA".into(),
+        La16 => "16-bit grey with alpha".into(),
+        Rgb16 => "16-bit RGB".into(),
+        Rgba16 => "16-bit RGBA".into(),
+        other => format!("{} bytes per pixel", other.bytes_per_pixel()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -95,20 +110,5 @@ mod tests {
         assert!(matches!(write_depth_png(&dir.join("wide.png"), &wide), Err(Error::InvalidInput { .. })));
         let wraps = DepthImage { width: 1 << 63, height: 2, data: vec![] };
         assert!(write_depth_png(&dir.join("wraps.png"), &wraps).is_err());
-    }
-}
-
-/// A PNG colour type in words, for messages.
-fn color_name(c: image::ColorType) -> String {
-    use image::ColorType::*;
-    match c {
-        L8 => "8-bit grey".into(),
-        La8 => "8-bit grey with alpha".into(),
-        Rgb8 => "8-bit RGB".into(),
-        Rgba8 => "8-bit RGBA".into(),
-        La16 => "16-bit grey with alpha".into(),
-        Rgb16 => "16-bit RGB".into(),
-        Rgba16 => "16-bit RGBA".into(),
-        other => format!("{} bytes per pixel", other.bytes_per_pixel()),
     }
 }

@@ -53,12 +53,12 @@ pub fn check_physically_possible(record: &Record) -> Result<(), String> {
                 ));
             }
         }
-        Record::Sonar { beam_width, range_max, .. } => {
-            if !(*beam_width > 0.0 && *beam_width <= PI && *range_max > 0.0 && *range_max <= MAX_SENSOR_RANGE) {
-                return Err(format!(
-                    "sonar beam width {beam_width} rad and range_max {range_max} m are not those of a sensor"
-                ));
-            }
+        Record::Sonar { beam_width, range_max, .. }
+            if !(*beam_width > 0.0 && *beam_width <= PI && *range_max > 0.0 && *range_max <= MAX_SENSOR_RANGE) =>
+        {
+            return Err(format!(
+                "sonar beam width {beam_width} rad and range_max {range_max} m are not those of a sensor"
+            ));
         }
         Record::Landmarks { observations, .. } => {
             if let Some(o) = observations.iter().find(|o| !(o.range >= 0.0)) {

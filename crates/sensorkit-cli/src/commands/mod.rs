@@ -138,20 +138,6 @@ pub fn consistency_json(s: &sensorkit::filters::consistency_summary::Consistency
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn many_warnings_are_summarized_by_their_count() {
-        let warnings: Vec<String> = (1..=293).map(|i| format!("line {i}: t decreases")).collect();
-        let lines = warning_lines(&warnings);
-        assert_eq!(lines.len(), WARNINGS_SHOWN + 1);
-        assert!(lines[0].contains("line 1:") && lines.last().unwrap().contains("288 more warnings (293 in all)"));
-        assert_eq!(warning_lines(&warnings[..3]).len(), 3);
-    }
-}
-
 /// A usage error unless `path` ends in one of `endings` (e.g. `[".svg"]`): a file is written in
 /// the format its name says, or refused, never silently in another one.
 pub fn require_ending(path: &Path, endings: &[&str], option: &str) -> CliResult {
@@ -172,4 +158,18 @@ pub fn require_records(records: &[sensorkit::log::Stamped], path: &Path) -> CliR
         return Err(CliError::Input(format!("{}: the log has no records", path.display())));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn many_warnings_are_summarized_by_their_count() {
+        let warnings: Vec<String> = (1..=293).map(|i| format!("line {i}: t decreases")).collect();
+        let lines = warning_lines(&warnings);
+        assert_eq!(lines.len(), WARNINGS_SHOWN + 1);
+        assert!(lines[0].contains("line 1:") && lines.last().unwrap().contains("288 more warnings (293 in all)"));
+        assert_eq!(warning_lines(&warnings[..3]).len(), 3);
+    }
 }

@@ -85,7 +85,7 @@ impl RangeRun {
     /// The NIS (before gating) of every associated range update when every range is divided
     /// by `scale` and, when given, every range σ is `sigma`.
     pub(crate) fn range_nis(&self, map: &LandmarkMap, scale: f64, sigma: Option<f64>) -> Result<Vec<f64>> {
-        let mut loc = Localizer::new(map.clone(), self.params, self.start.clone())?;
+        let mut loc = Localizer::new(map.clone(), self.params, self.start)?;
         let variance_of = |v: f64| sigma.map_or(v, |s| s * s);
         for (i, e) in &self.events {
             let place = || format!("record {}", i + 1);
