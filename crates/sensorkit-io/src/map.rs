@@ -46,7 +46,7 @@ fn parse_landmark(l: LandmarkJson) -> std::result::Result<Landmark, String> {
         "point" => LandmarkKind::Point,
         "beacon" => LandmarkKind::Beacon,
         "line" => LandmarkKind::Line,
-        other => return Err(format!("\"kind\" must be point, beacon or line, found {other:?}")),
+        other => return Err(format!("\"kind\" must be point, beacon or line, found \"{other}\"")),
     };
     Ok(Landmark::from_mean(l.id, kind, Vector2::new(l.mean[0], l.mean[1]), l.cov.unwrap_or_else(Matrix2::zeros)))
 }

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 /// Arguments of `sensorkit convert`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit convert exp1.dat.gz exp1.jsonl\n  sensorkit convert intel_odom_scans.txt.gz intel.jsonl.gz --lenient\n\nIN is a JSON Lines log, a BreezySLAM .dat, an MRPT text log, Victoria Park dead reckoning, a CARMEN\nlog (.clf, .log) or a CMU Plaza <log>_DR.txt.gz (.gz accepted). OUT must end in .jsonl or .jsonl.gz. Prints {\"records\", \"warnings\", \"skipped_lines\"}."
+    after_help = "Examples:\n  sensorkit convert ../shared/data/mines-paristech-breezyslam/exp1.dat.gz exp1.jsonl\n  sensorkit convert ../shared/data/intel-lab-mrpt/intel_odom_scans.txt.gz intel.jsonl.gz --lenient\n\nIN is a JSON Lines log, a BreezySLAM .dat, an MRPT text log, Victoria Park dead reckoning, a CARMEN\nlog (.clf, .log) or a CMU Plaza <log>_DR.txt.gz (.gz accepted). OUT must end in .jsonl or .jsonl.gz. Prints {\"records\", \"warnings\", \"skipped_lines\"}."
 )]
 pub struct ConvertArgs {
     /// Input log.
@@ -31,9 +31,8 @@ pub fn run(args: ConvertArgs) -> CliResult {
         return Err(CliError::Usage(format!("OUT \"{name}\" must end in .jsonl or .jsonl.gz")));
     }
     let log = read_any_log(&args.input, &ReadOptions { strict: args.strict, lenient: args.lenient })?;
-    for w in &log.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::require_records(&log.records, &args.input)?;
+    super::print_warnings(&log.warnings);
     write_log(&args.output, &log.records)?;
     super::emit_json(
         &serde_json::json!({"records": log.records.len(), "warnings": log.warnings.len(), "skipped_lines": log.skipped_lines}),

@@ -17,9 +17,12 @@ use std::path::{Path, PathBuf};
 /// Arguments of `sensorkit lines`.
 #[derive(Args, Debug)]
 #[command(after_help = "Examples:
-  sensorkit lines scans.jsonl --method split-merge --out lines.jsonl
-  sensorkit lines intel-corrected.log.gz --method hough --plot figures/
-  sensorkit lines office.jsonl --evaluate --scenario office-room
+  sensorkit lines office.jsonl --out office-lines.jsonl
+  sensorkit lines office.jsonl --method hough --plot office-figures/
+  sensorkit lines office.jsonl --evaluate --scenario office
+  sensorkit lines ../shared/data/carmen-radish-corrected/intel-corrected.log.gz --method ransac --every 50
+
+(office.jsonl from `sensorkit simulate --scenario office --seed 1 --out office.jsonl`.)
 
 LOG is any log sensorkit reads: JSON Lines, CARMEN (.log, .clf, .gz), MRPT text, BreezySLAM. Prints one JSON
 line per scan, {\"t\", \"lines\": [{\"rho\", \"alpha\", \"cov\", \"start\", \"end\", \"points\"}], \"corners\":
@@ -35,7 +38,7 @@ at the scan time composed with the scan's sensor_pose. With --out, the summary i
 pub struct LinesArgs {
     /// The log.
     log: PathBuf,
-    /// Extraction method (all five with --evaluate when omitted).
+    /// Extraction method (default split-merge; all five with --evaluate when omitted).
     #[arg(long, value_parser = named(&LineMethod::NAMES, LineMethod::from_name))]
     method: Option<LineMethod>,
     /// Score against ground truth (needs --scenario and `truth` records).
@@ -93,27 +96,31 @@ fn plot_scan(dir: &Path, k: usize, scan: &LaserScan, r: &LineExtraction, corners
 
 /// Runs the extraction (and the evaluation).
 pub fn run(args: LinesArgs) -> CliResult {
+    if let Some(p) = &args.out {
+        // Lines are JSON Lines; the evaluation's table rows are one JSON object.
+        super::require_ending(p, if args.evaluate { &[".json"] } else { &[".jsonl"] }, "--out")?;
+    }
     if args.every == 0 {
         return Err(CliError::Usage("--every must be at least 1".into()));
     }
-    let walls = match (args.method, args.evaluate, &args.scenario) {
-        (None, false, _) => {
-            return Err(CliError::Usage(format!("--method is required ({})", LineMethod::NAMES.join(", "))))
-        }
-        (_, true, Some(name)) => Some(scenario_walls(name)?),
-        (_, true, None) => return Err(CliError::Usage("--evaluate needs --scenario NAME (e.g. office-room)".into())),
-        (_, false, _) => None,
+    let walls = match (args.evaluate, &args.scenario) {
+        (true, Some(name)) => Some(scenario_walls(name)?),
+        (true, None) => return Err(CliError::Usage("--evaluate needs --scenario NAME (e.g. office-room)".into())),
+        (false, _) => None,
     };
     let log = read_any_log(&args.log, &ReadOptions::default())?;
-    for w in &log.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::require_records(&log.records, &args.log)?;
+    super::print_warnings(&log.warnings);
     let all = scans_with_truth(&log.records);
     let scans: Vec<(usize, ScanWithTruth)> = all.into_iter().enumerate().step_by(args.every).collect();
     if let Some(dir) = &args.plot {
         std::fs::create_dir_all(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
     }
-    let methods = args.method.map_or_else(|| LineMethod::all().to_vec(), |m| vec![m]);
+    let methods: Vec<LineMethod> = match args.method {
+        Some(m) => vec![m],
+        None if args.evaluate => LineMethod::all().to_vec(),
+        None => LineMethod::all().into_iter().take(1).collect(),
+    };
     if let Some(walls) = walls {
         return evaluate(&args, &methods, &walls, &scans);
     }
@@ -155,6 +162,17 @@ fn evaluate(
             for (i, s) in usable.iter().take(args.plot_scans) {
                 let r = extract_lines(s.scan, &params);
                 plot_scan(dir, *i, s.scan, &r, &scan_corners(s.scan, &r))?;
+            }
+        }
+        if let Some((_, s)) = rows.last() {
+            if s.false_positives > 0 && s.false_positive_rate() > 0.9 {
+                eprintln!(
+                    "warning: {}: {:.0}% of the {} lines match no wall of --scenario {}: is the log from another world?",
+                    m.name(),
+                    100.0 * s.false_positive_rate(),
+                    s.true_positives + s.false_positives,
+                    args.scenario.as_deref().unwrap_or_default()
+                );
             }
         }
     }

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 /// Arguments of `sensorkit odometry`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit odometry exp1.dat.gz --out exp1.jsonl --plot exp1.svg --ellipse-every 50\n  sensorkit odometry intel_odom_scans.txt.gz --format tum --out intel.tum\n  sensorkit odometry sim.jsonl --model slide --source odometry\n\nLOG is a JSON Lines log or any supported real log (BreezySLAM .dat, MRPT text, Victoria Park,\nCMU Plaza <log>_DR.txt.gz).\nBy default the source is encoders, else odometry, else control, whichever the log has.\nWheel noise comes from the robot record's odometry_noise (default k = 1e-4 m²/m); odometry\nincrements without cov use the rotate-translate-rotate model. Prints the trajectory as JSON Lines\n{\"t\", \"pose\": [x, y, theta], \"cov\": 3×3} unless --out names a file. Exit 3 on bad input."
+    after_help = "Examples:\n  sensorkit odometry ../shared/data/mines-paristech-breezyslam/exp1.dat.gz --out exp1.jsonl --plot exp1.svg --ellipse-every 50\n  sensorkit odometry ../shared/data/intel-lab-mrpt/intel_odom_scans.txt.gz --format tum --out intel.tum\n  sensorkit odometry office.jsonl --model slide --source odometry --out office-odometry.tum\n\n(office.jsonl from `sensorkit simulate --scenario office --seed 1 --out office.jsonl`.)\n\nLOG is a JSON Lines log or any supported real log (BreezySLAM .dat, MRPT text, Victoria Park,\nCMU Plaza <log>_DR.txt.gz).\nBy default the source is encoders, else odometry, else control, whichever the log has.\nWheel noise comes from the robot record's odometry_noise (default k = 1e-4 m²/m); odometry\nincrements without cov use the rotate-translate-rotate model. Prints the trajectory as JSON Lines\n{\"t\", \"pose\": [x, y, theta], \"cov\": 3×3} unless --out names a file. Exit 3 on bad input."
 )]
 pub struct OdometryArgs {
     /// The log.
@@ -48,16 +48,19 @@ pub struct OdometryArgs {
 
 /// Runs dead reckoning.
 pub fn run(args: OdometryArgs) -> CliResult {
-    let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, lenient: args.lenient })?;
-    for w in &log.warnings {
-        eprintln!("warning: {w}");
+    if let Some(out) = &args.out {
+        super::require_ending(out, &super::TRAJECTORY_ENDINGS, "--out")?;
     }
+    if let Some(plot) = &args.plot {
+        super::require_ending(plot, &[".svg"], "--plot")?;
+    }
+    let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, lenient: args.lenient })?;
+    super::require_records(&log.records, &args.log)?;
+    super::print_warnings(&log.warnings);
     let params = DeadReckoningParams { form: args.model, source: args.source, ..Default::default() };
     let dr =
         dead_reckon_log(&log.records, &params).map_err(|e| CliError::Input(format!("{}: {e}", args.log.display())))?;
-    for w in &dr.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::print_warnings(&dr.warnings);
     if args.ellipse_every == Some(0) {
         return Err(CliError::Usage("--ellipse-every must be at least 1".into()));
     }

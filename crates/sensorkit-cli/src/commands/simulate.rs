@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 /// Arguments of `sensorkit simulate`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit simulate --scenario office --seed 42 --out office.jsonl.gz\n  sensorkit simulate --scenario corridor --seed 1 --duration 60 --encoder-bits 16 --out corridor.jsonl --plot corridor.svg\n  sensorkit simulate --list\n  sensorkit simulate --scenario office --seed 1 --duration 60 --sonar pioneer16 --out office-sonar.jsonl\n\nWrites a JSON Lines sensor log (gzipped when LOG ends in .gz; stdout without --out): robot, start,\nthen truth, encoders and odometry at --rate Hz, plus the records of the scenario's sensors.\nWithout --duration the robot drives its route once. The same seed gives the same bytes.\nWith --out, prints a JSON summary {\"scenario\", \"seed\", \"records\", \"duration\", \"distance\", \"out\"}."
+    after_help = "Examples:\n  sensorkit simulate --scenario office --seed 1 --out office.jsonl --map office-map.json\n  sensorkit simulate --scenario park --seed 42 --out park.jsonl.gz\n  sensorkit simulate --scenario corridor --seed 1 --duration 60 --encoder-bits 16 --out corridor.jsonl --plot corridor.svg\n  sensorkit simulate --list\n  sensorkit simulate --scenario office --seed 1 --duration 60 --sonar pioneer16 --out office-sonar.jsonl\n\nWrites a JSON Lines sensor log (gzipped when LOG ends in .gz; stdout without --out): robot, start,\nthen truth, encoders and odometry at --rate Hz, plus the records of the scenario's sensors.\nWithout --duration the robot drives its route once. The same seed gives the same bytes.\nWith --out, prints a JSON summary {\"scenario\", \"seed\", \"records\", \"duration\", \"distance\", \"out\"}."
 )]
 pub struct SimulateArgs {
     /// Built-in scenario: office, corridor or park.
@@ -90,6 +90,15 @@ fn draw(path: &Path, name: &str, world: &World, log: &[Stamped]) -> CliResult {
 
 /// Runs the simulator.
 pub fn run(args: SimulateArgs) -> CliResult {
+    for (path, endings, option) in [
+        (&args.out, &[".jsonl", ".jsonl.gz"][..], "--out"),
+        (&args.plot, &[".svg"][..], "--plot"),
+        (&args.map, &[".json"][..], "--map"),
+    ] {
+        if let Some(p) = path {
+            super::require_ending(p, endings, option)?;
+        }
+    }
     if args.list {
         let list: Vec<_> = SCENARIO_NAMES
             .iter()

@@ -66,6 +66,12 @@ pub fn write_windows(windows: &[SonarWindow], out: Option<&Path>) -> CliResult {
 
 /// Runs sonar voting.
 pub fn run(args: SonarArgs) -> CliResult {
+    if let Some(p) = &args.out {
+        super::require_ending(p, &[".jsonl"], "--out")?;
+    }
+    if let Some(p) = &args.plot {
+        super::require_ending(p, &[".svg"], "--plot")?;
+    }
     if args.window == Some(0) {
         return Err(CliError::Usage("--window must be at least 1".into()));
     }
@@ -83,14 +89,11 @@ pub fn run(args: SonarArgs) -> CliResult {
         None => None,
     };
     let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, lenient: false })?;
-    for w in &log.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::require_records(&log.records, &args.log)?;
+    super::print_warnings(&log.warnings);
     let at = |e: sensorkit::Error| CliError::Input(format!("{}: {e}", args.log.display()));
     let sonar = sonar_log(&log.records, &DeadReckoningParams::default()).map_err(at)?;
-    for w in &sonar.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::print_warnings(&sonar.warnings);
     if sonar.positions.is_empty() {
         return Err(CliError::Input(format!("{}: the log has no sonar records", args.log.display())));
     }

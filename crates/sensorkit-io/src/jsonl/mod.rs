@@ -79,6 +79,9 @@ fn parse_timed(text: &str, path: &Path, line: usize) -> Result<(f64, Option<Stam
     let perr = |message: String| Error::Parse { path: path.into(), line, message };
     let wire: wire::Line = serde_json::from_str(text).map_err(|e| perr(format!("invalid record: {e}")))?;
     let record = wire.record.into_record().map_err(perr)?;
+    if let Some(record) = &record {
+        crate::plausible::check_physically_possible(record).map_err(perr)?;
+    }
     let t = wire.t;
     Ok((
         t,
