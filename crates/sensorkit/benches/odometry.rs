@@ -54,9 +54,13 @@ fn simple_breezyslam(path: &std::path::Path) -> Vec<Stamped> {
         let t = head[0] as f64 * 1e-6;
         let ranges = f[24..24 + BEAMS]
             .iter()
-            .map(|x| match x.parse::<f64>().expect("range") {
-                mm if mm == 0.0 => f64::INFINITY,
-                mm => mm * 1e-3,
+            .map(|x| {
+                let mm = x.parse::<f64>().expect("range");
+                if mm == 0.0 {
+                    f64::INFINITY
+                } else {
+                    mm * 1e-3
+                }
             })
             .collect();
         if out.is_empty() {
