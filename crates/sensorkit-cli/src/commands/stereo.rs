@@ -1,7 +1,7 @@
 //! `sensorkit stereo LEFT RIGHT --max-disparity D [--method bm|sgm] [--block B] --out DISP.pfm
 //! [--focal F --baseline B --depth-out Z.pfm --sigma-out S.pfm] [--plot FILE.png]`.
 
-use super::{emit_json, CliError, CliResult};
+use super::{emit_json, named, CliError, CliResult};
 use clap::{Args, ValueEnum};
 use sensorkit::io::image_file::read_gray_image;
 use sensorkit::io::pfm::write_pfm;
@@ -23,15 +23,6 @@ pub enum Method {
     Sgm,
 }
 
-/// The block-matching cost.
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum Cost {
-    /// Sum of absolute differences of the x-Sobel pre-filter.
-    Sad,
-    /// Hamming distance of 5x5 census codes.
-    Census,
-}
-
 /// Arguments of `sensorkit stereo`.
 #[derive(Args, Debug)]
 #[command(
@@ -51,9 +42,10 @@ pub struct StereoArgs {
     /// Block side for bm, odd 3..21 (default 15).
     #[arg(long)]
     block: Option<usize>,
-    /// Block-matching cost (default sad).
-    #[arg(long, value_enum)]
-    cost: Option<Cost>,
+    /// Block-matching cost: sad (absolute differences of the x-Sobel pre-filter, the default) or
+    /// census (Hamming distance of 5x5 census codes).
+    #[arg(long, value_parser = named(&MatchingCost::NAMES, MatchingCost::from_name))]
+    cost: Option<MatchingCost>,
     /// SGM paths: 5 (one sweep, default) or 8.
     #[arg(long, default_value_t = 5)]
     paths: usize,
@@ -113,10 +105,7 @@ pub fn run(args: StereoArgs) -> CliResult {
             let params = BlockMatchingParams {
                 max_disparity: args.max_disparity,
                 block_size: args.block.unwrap_or(15),
-                cost: match args.cost.unwrap_or(Cost::Sad) {
-                    Cost::Sad => MatchingCost::Sad,
-                    Cost::Census => MatchingCost::Census,
-                },
+                cost: args.cost.unwrap_or(MatchingCost::Sad),
                 ..BlockMatchingParams::default()
             };
             block_matching(left.view(), right.view(), &params)

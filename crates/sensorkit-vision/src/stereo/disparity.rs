@@ -57,6 +57,20 @@ pub enum MatchingCost {
     Census,
 }
 
+impl MatchingCost {
+    /// The names [`MatchingCost::from_name`] accepts: `sad`, `census`.
+    pub const NAMES: [&'static str; 2] = ["sad", "census"];
+
+    /// The cost of a name of [`MatchingCost::NAMES`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "sad" => Some(MatchingCost::Sad),
+            "census" => Some(MatchingCost::Census),
+            _ => None,
+        }
+    }
+}
+
 /// Checks the arguments every matcher shares (a pair, a disparity range and the speckle
 /// filter's step); returns `Ok(false)` when the images are empty (an empty result, not an error).
 pub(super) fn check_pair(
