@@ -111,4 +111,17 @@ mod tests {
         c.circle([5.0, 2.0], 2.0, [0, 0, 255]);
         assert_eq!(&c.data[3 * (2 * 10 + 7)..3 * (2 * 10 + 7) + 3], &[0, 0, 255]);
     }
+
+    #[test]
+    fn keypoint_marks_trace_a_circle_of_at_least_three_pixels_and_the_centre() {
+        let img = GrayImage::filled(20, 20, 0);
+        let mut c = RgbCanvas::from_gray(img.view(), 1.0);
+        let red = [255, 40, 40];
+        c.mark_keypoints(&[Keypoint::new(10.0, 10.0, 1.0, 0.0), Keypoint::new(f32::NAN, 1.0, 1.0, 4.0)], red);
+        let at = |x: usize, y: usize| &c.data[3 * (y * 20 + x)..3 * (y * 20 + x) + 3];
+        assert_eq!(at(10, 10), &red, "centre");
+        assert_eq!(at(13, 10), &red, "radius 3 for a size-0 keypoint");
+        assert_eq!(at(10, 7), &red);
+        assert_eq!(at(12, 10), &[0, 0, 0], "inside the circle stays");
+    }
 }
