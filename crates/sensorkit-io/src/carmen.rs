@@ -25,6 +25,7 @@
 
 use super::text::numbered_lines;
 use super::text::open_text;
+use crate::plausible::check_physically_possible;
 use sensorkit_core::error::{Error, Result};
 use sensorkit_core::geometry::Pose2;
 use sensorkit_core::log::{Record, Stamped};
@@ -208,8 +209,7 @@ impl Reader<'_> {
             range_sigma: self.options.range_sigma,
             bearing_sigma: None,
         };
-        self.push_scan(t, scan, Pose2::new(pose[0], pose[1], pose[2]));
-        Ok(())
+        self.push_scan(lineno, t, scan, Pose2::new(pose[0], pose[1], pose[2]))
     }
 
     fn robotlaser(&mut self, lineno: usize, tokens: &[&str]) -> Result<()> {
@@ -238,15 +238,21 @@ impl Reader<'_> {
             range_sigma: self.options.range_sigma,
             bearing_sigma: None,
         };
-        self.push_scan(t, scan, robot);
-        Ok(())
+        self.push_scan(lineno, t, scan, robot)
     }
 
-    fn push_scan(&mut self, t: Option<f64>, scan: LaserScan, pose: Pose2) {
+    /// Adds a scan and its pose; a scan no laser gives ([`check_physically_possible`]) is an error.
+    fn push_scan(&mut self, lineno: usize, t: Option<f64>, scan: LaserScan, pose: Pose2) -> Result<()> {
+        let record = Record::Scan(scan);
+        if let Err(m) = check_physically_possible(&record) {
+            return Err(self.err(lineno, format!("{m}: no laser gives this; is the file of another kind?")));
+        }
+        let Record::Scan(scan) = record else { return Ok(()) };
         let t = self.stamp(t);
         self.log.scans += 1;
         self.log.records.push(Stamped { t, record: Record::Scan(scan) });
         self.log.records.push(Stamped { t, record: Record::Truth { pose } });
+        Ok(())
     }
 
     fn odom(&mut self, lineno: usize, tokens: &[&str]) -> Result<()> {
@@ -335,6 +341,23 @@ mod tests {
         assert_eq!(scan.counts().no_return, 1);
         assert!((scan.sensor_pose.x - 0.2).abs() < 1e-12);
         assert_eq!(log.records[0].t, 7.0);
+    }
+
+    #[test]
+    fn a_scan_no_laser_gives_is_refused_with_its_line() {
+        // A field of view of 100 rad over 3 beams, and a range limit of 1e9 m.
+        for bad in [
+            "ROBOTLASER1 0 -1.0 100.0 50.0 20.0 0.01 0 3 1.0 2.0 25.0 0 1.2 0.0 0.0 1.0 0.0 0.0 0 0 0 0 0 7.0 host 7.0\n",
+            "ROBOTLASER1 0 -1.0 2.0 1.0 1e9 0.01 0 3 1.0 2.0 25.0 0 1.2 0.0 0.0 1.0 0.0 0.0 0 0 0 0 0 7.0 host 7.0\n",
+        ] {
+            match read(&format!("PARAM a b c 0\n{bad}")) {
+                Err(Error::Parse { line, message, .. }) => {
+                    assert_eq!(line, 2, "{message}");
+                    assert!(message.contains("no laser gives this"), "{message}");
+                }
+                other => panic!("{bad}: {other:?}"),
+            }
+        }
     }
 
     #[test]

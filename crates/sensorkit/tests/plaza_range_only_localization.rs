@@ -32,6 +32,10 @@ fn filters_beat_dead_reckoning_threefold_on_both_plaza_logs_with_the_estimated_r
             est.rounds,
             t.elapsed().as_secs_f64()
         );
+        // The search reuses what does not depend on the candidate and stops at its tolerance: a
+        // few dozen filter runs (the former grids cost 157).
+        println!("{name}: {} filter runs", est.runs);
+        failures.extend((est.runs > 40).then(|| format!("{name}: the range model cost {} filter runs", est.runs)));
         failures.extend(((est.scale.scale - scale).abs() > 0.002 || (est.sigma.sigma - sigma).abs() > 0.005).then(
             || format!("{name}: scale {} and σ {} moved from {scale} and {sigma}", est.scale.scale, est.sigma.sigma),
         ));

@@ -239,6 +239,8 @@ pub struct RangeModelEstimate {
     /// tolerance, unless `max_rounds`
     /// stopped the search).
     pub rounds: usize,
+    /// Filter runs the search cost, over all rounds (each candidate scale or σ is one run).
+    pub runs: usize,
 }
 
 impl RangeModelEstimate {
@@ -271,21 +273,25 @@ pub(crate) fn model_on_run(
 ) -> Result<Option<RangeModelEstimate>> {
     let sigma_params = RangeSigmaParams { localization: params.scale.localization, ..params.sigma };
     let mut last: Option<RangeModelEstimate> = None;
+    let mut runs = 0;
     for round in 1..=params.max_rounds.max(1) {
         let (sigma, around) = match &last {
             Some(l) => (Some(l.sigma.sigma), Some(l.scale.scale)),
             None => (None, None),
         };
         let Some(scale) = search_scale(run, map, &params.scale, sigma, around)? else { return Ok(None) };
+        runs += scale.evaluated.len();
         if let Some(prev) = last.as_mut() {
             if (prev.scale.scale - scale.scale).abs() <= params.scale.tolerance {
                 prev.rounds = round;
+                prev.runs = runs;
                 break;
             }
         }
         let start = last.as_ref().map(|l| l.sigma.sigma);
         let Some(sigma) = search_sigma(run, map, &sigma_params, scale.scale, start)? else { return Ok(None) };
-        last = Some(RangeModelEstimate { scale, sigma, rounds: round });
+        runs += sigma.evaluated.len();
+        last = Some(RangeModelEstimate { scale, sigma, rounds: round, runs });
     }
     Ok(last)
 }
