@@ -29,10 +29,6 @@ const ORDER: [&str; 17] = [
     "sonar-image",
 ];
 
-/// Commands whose example needs a file no other example creates, with the reason.
-const NOT_IN_THE_CHAIN: [(&str, &str); 1] =
-    [("sonar-image", "no command writes sonar_image records yet (the library's sonar::simulate_scan does)")];
-
 fn help(command: &str) -> String {
     let o = Command::new(env!("CARGO_BIN_EXE_sensorkit")).args([command, "--help"]).output().unwrap();
     assert!(o.status.success(), "{command} --help");
@@ -78,10 +74,6 @@ fn every_help_example_runs_as_written_in_the_chain() {
     for command in ORDER {
         let list = examples(&help(command));
         assert!(!list.is_empty(), "{command} --help has no example");
-        if let Some((_, why)) = NOT_IN_THE_CHAIN.iter().find(|(c, _)| *c == command) {
-            eprintln!("skipped: {command} examples: {why}");
-            continue;
-        }
         for example in list {
             // The data set an example reads, if any.
             let needs = example

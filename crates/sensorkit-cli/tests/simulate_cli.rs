@@ -121,5 +121,5 @@ fn help_shows_a_worked_example() {
     let out = sensorkit(&["simulate", "--help"]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("sensorkit simulate --scenario office --seed 42 --out office.jsonl.gz"));
+    assert!(text.contains("sensorkit simulate --scenario office --seed 1 --out office.jsonl --map office-map.json"));
 }

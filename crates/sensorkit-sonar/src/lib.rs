@@ -26,6 +26,7 @@ mod arc_vote;
 mod evaluation;
 mod from_log;
 mod imaging;
+mod imaging_log;
 mod model;
 mod params;
 mod peak_features;
@@ -43,6 +44,7 @@ pub use imaging::{
     lines_agree, scan_walls, simulate_scan, ImagingSonarParams, ScanWall, ScanWallParams, ScanWalls, SonarImage,
     SonarImageBeam,
 };
+pub use imaging_log::with_imaging_scans;
 pub use model::{Echo, Reflector, SonarModel};
 pub use params::{is_echo, validate_beam, SonarParams};
 pub use ring::{validate_mounts, SonarRing};

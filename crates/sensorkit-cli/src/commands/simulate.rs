@@ -12,7 +12,7 @@ use sensorkit::sim::{
     ground_truth_map, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, World, MAX_STEPS,
     SCENARIO_NAMES,
 };
-use sensorkit::sonar::{SonarParams, SonarRing, SonarSensor};
+use sensorkit::sonar::{with_imaging_scans, ImagingSonarParams, SonarParams, SonarRing, SonarSensor};
 use sensorkit::trajectory::truth_trajectory;
 use serde_json::json;
 use std::io::Write;
@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 /// Arguments of `sensorkit simulate`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit simulate --scenario office --seed 1 --out office.jsonl --map office-map.json\n  sensorkit simulate --scenario park --seed 42 --out park.jsonl.gz\n  sensorkit simulate --scenario corridor --seed 1 --duration 60 --encoder-bits 16 --out corridor.jsonl --plot corridor.svg\n  sensorkit simulate --list\n  sensorkit simulate --scenario office --seed 1 --duration 60 --sonar pioneer16 --out office-sonar.jsonl\n\nWrites a JSON Lines sensor log (gzipped when LOG ends in .gz; stdout without --out): robot, start,\nthen truth, encoders and odometry at --rate Hz, plus the records of the scenario's sensors.\nWithout --duration the robot drives its route once. The same seed gives the same bytes.\nWith --out, prints a JSON summary {\"scenario\", \"seed\", \"records\", \"duration\", \"distance\", \"out\"}."
+    after_help = "Examples:\n  sensorkit simulate --scenario office --seed 1 --out office.jsonl --map office-map.json\n  sensorkit simulate --scenario park --seed 42 --out park.jsonl.gz\n  sensorkit simulate --scenario corridor --seed 1 --duration 60 --encoder-bits 16 --out corridor.jsonl --plot corridor.svg\n  sensorkit simulate --list\n  sensorkit simulate --scenario office --seed 1 --duration 60 --sonar pioneer16 --out office-sonar.jsonl\n  sensorkit simulate --scenario office --seed 1 --duration 60 --no-sensors --imaging-sonar --out office-imaging.jsonl\n\nWrites a JSON Lines sensor log (gzipped when LOG ends in .gz; stdout without --out): robot, start,\nthen truth, encoders and odometry at --rate Hz, plus the records of the scenario's sensors.\nWithout --duration the robot drives its route once. The same seed gives the same bytes.\nWith --out, prints a JSON summary {\"scenario\", \"seed\", \"records\", \"duration\", \"distance\", \"out\"}."
 )]
 pub struct SimulateArgs {
     /// Built-in scenario: office, corridor or park.
@@ -63,6 +63,10 @@ pub struct SimulateArgs {
     /// Without it the log has no sonar records (and the same bytes as before the option).
     #[arg(long, value_parser = ["pioneer16", "ring24"])]
     sonar: Option<String>,
+    /// Also turn a mechanically scanned imaging sonar at the robot (one 360° scan every 20 s,
+    /// written as `sonar_image` records), for `sensorkit sonar-image`.
+    #[arg(long)]
+    imaging_sonar: bool,
     /// List the scenarios and exit.
     #[arg(long)]
     list: bool,
@@ -138,7 +142,10 @@ pub fn run(args: SimulateArgs) -> CliResult {
             )));
         }
     }
-    let log = simulate(&sc, args.seed, &params)?;
+    let mut log = simulate(&sc, args.seed, &params)?;
+    if args.imaging_sonar {
+        log = with_imaging_scans(&log, &sc.world, &ImagingSonarParams::default(), args.seed)?;
+    }
     let duration = log.last().map_or(0.0, |s| s.t);
     let distance = truth_trajectory(&log).path_length();
     if let Some(p) = &args.plot {
