@@ -25,7 +25,7 @@ pub fn with_imaging_scans(
     let (Some(first), Some(last)) = (truth.points.first(), truth.points.last()) else { return Ok(log.to_vec()) };
     let (t_first, t_last, end_pose) = (first.t, last.t, last.pose);
     let path = |t: f64| truth.pose_at(t).unwrap_or(end_pose);
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5_0a4_1a6e);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x50a4_1a6e);
     let mut out = log.to_vec();
     let mut t0 = t_first;
     while params.scan_period > 0.0 && t0 + params.scan_period <= t_last {
