@@ -3,11 +3,12 @@
 //! The input is plain data (a motion and the observations of each step), so that any front end
 //! feeds it: dead reckoning from a log, a pose graph's odometry and sightings, or a simulator.
 
-use super::state::{SlamObservation, SlamState};
+use super::state::{FeatureKind, SlamObservation, SlamState};
 use super::step::{slam_step, SlamParams, StepMotion, StepReport};
 use nalgebra::Matrix3;
 use sensorkit_core::error::Result;
 use sensorkit_core::geometry::Pose2;
+use sensorkit_core::map::{Landmark, LandmarkKind, LandmarkMap};
 
 /// One step of a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,4 +51,25 @@ pub fn slam_run(
         pose_covs.push(state.robot_cov());
     }
     Ok(SlamRun { state, poses, pose_covs, reports })
+}
+
+impl SlamState {
+    /// The map as a [`LandmarkMap`] (the `map.json` of the SLAM output folder): every confirmed
+    /// landmark (and the tentative ones with `include_tentative`) with its id, mean and 2×2
+    /// covariance, points as `point` and lines as `line`.
+    pub fn landmark_map(&self, include_tentative: bool) -> Result<LandmarkMap> {
+        let landmarks = (0..self.landmarks.len())
+            .filter(|&k| include_tentative || self.landmarks[k].confirmed)
+            .map(|k| {
+                let lm = &self.landmarks[k];
+                let kind = match lm.kind {
+                    FeatureKind::Point => LandmarkKind::Point,
+                    FeatureKind::Line => LandmarkKind::Line,
+                };
+                let c = self.landmark_cov(k);
+                Landmark::from_mean(lm.id, kind, self.landmark_mean(k), 0.5 * (c + c.transpose()))
+            })
+            .collect();
+        LandmarkMap::new(landmarks)
+    }
 }
