@@ -51,6 +51,8 @@ enum Command {
     Sonar(commands::sonar::SonarArgs),
     /// Walls from the 360° scans of a mechanically scanned imaging sonar.
     SonarImage(commands::sonar_image::SonarImageArgs),
+    /// EKF-SLAM with point and line landmarks (NN, JCBB or known association), writing the SLAM output folder.
+    Slam(commands::slam::SlamArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -74,6 +76,7 @@ fn main() -> ExitCode {
         Command::Triangulate(args) => commands::triangulate::run(args),
         Command::Sonar(args) => commands::sonar::run(args),
         Command::SonarImage(args) => commands::sonar_image::run(args),
+        Command::Slam(args) => commands::slam::run(args),
         // ---- dispatch ----
     };
     match result {

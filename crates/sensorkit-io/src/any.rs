@@ -6,6 +6,7 @@
 //! | BreezySLAM | `.dat` (or `.dat.gz`), or a first data line of ≥ 706 numbers |
 //! | MRPT text | a first data line starting with `ODOM` or `SCAN` |
 //! | Victoria Park | a `# Victoria Park` header, or a name with `dead_reckoning` |
+//! | Victoria Park graph (GTSAM) | a first data line starting with `ODOMETRY` or `LANDMARK` |
 //! | CARMEN | a `.clf` name, or a `FLASER`, `ROBOTLASER1` or `PARAM` line among the first 500 |
 //! | CMU Plaza | a name `<log>_DR.txt(.gz)` (or `_DRp`, `_GT`, `_TD`, `_TL`): the whole set of that log |
 //!
@@ -22,6 +23,7 @@ use super::plaza::{read_plaza, PlazaOptions};
 use super::real_log::ReadOptions;
 use super::text::open_text;
 use super::victoria::read_victoria_dead_reckoning;
+use super::victoria_graph::read_victoria_graph;
 use sensorkit_core::error::{Error, Result};
 use std::io::BufRead;
 use std::path::Path;
@@ -37,6 +39,8 @@ pub enum LogFormat {
     Mrpt,
     /// Victoria Park dead reckoning (`time_ms speed steering`).
     VictoriaPark,
+    /// The GTSAM Victoria Park pose graph (`ODOMETRY` / `LANDMARK` lines), as records.
+    VictoriaGraph,
     /// The CMU Plaza range-only files of one log (`<log>_DR.txt.gz` and its siblings).
     Plaza,
     /// CARMEN (`.clf`, `.log`, and `.gz`).
@@ -93,6 +97,9 @@ pub fn detect_log_format(path: &Path) -> Result<LogFormat> {
         if matches!(first, "FLASER" | "ROBOTLASER1" | "PARAM") {
             return Ok(LogFormat::Carmen);
         }
+        if first == "ODOMETRY" || first == "LANDMARK" {
+            return Ok(LogFormat::VictoriaGraph);
+        }
         if first == "ODOM" || first == "SCAN" {
             return Ok(if is_carmen_log(path)? { LogFormat::Carmen } else { LogFormat::Mrpt });
         }
@@ -125,6 +132,7 @@ pub fn read_any_log(path: &Path, options: &ReadOptions) -> Result<Log> {
         LogFormat::BreezySlam => read_breezyslam(path, options),
         LogFormat::Mrpt => read_mrpt(path, options),
         LogFormat::VictoriaPark => read_victoria_dead_reckoning(path, options),
+        LogFormat::VictoriaGraph => Ok(Log { records: read_victoria_graph(path)?.to_records()?, ..Log::default() }),
         LogFormat::Plaza => {
             let file_name = path.file_name().and_then(|n| n.to_str()).unwrap_or_default();
             let name = plaza_log_name(file_name).ok_or_else(|| Error::Parse {

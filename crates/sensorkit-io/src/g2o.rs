@@ -18,6 +18,10 @@ use sensorkit_estimation::slam::{FeatureKind, SlamInput, SlamRun, StepMotion};
 use std::io::Write;
 use std::path::Path;
 
+/// The covariance added to an odometry edge whose covariance is singular: (1 mm)², (1 mm)²,
+/// (0.001°)².
+const EDGE_COV_FLOOR: [f64; 3] = [1e-6, 1e-6, 3e-10];
+
 /// A 2D pose–landmark graph.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct G2oGraph {
@@ -42,8 +46,8 @@ pub fn point_from_range_bearing_in_robot(range: f64, bearing: f64, cov: &Matrix2
 impl G2oGraph {
     /// The graph of a SLAM run: one pose vertex per step (the filtered pose, ids `0…`), one
     /// point vertex per point landmark of the final map (id `steps + map id`, so that the ids
-    /// share one namespace as g2o wants), an `EDGE_SE2` per odometry increment and an
-    /// `EDGE_SE2_XY` per point observation paired with a landmark still in the map (the
+    /// share one namespace as g2o wants), an `EDGE_SE2` between consecutive steps (the step's
+    /// increment; identity when it has none) and an `EDGE_SE2_XY` per point observation paired with a landmark still in the map (the
     /// range-bearing covariance turned into x–y). Line landmarks have no g2o 2D type and are
     /// left out.
     pub fn from_slam_run(run: &SlamRun, inputs: &[SlamInput]) -> Self {
@@ -59,8 +63,17 @@ impl G2oGraph {
             }
         }
         for (k, (input, rep)) in inputs.iter().zip(&run.reports).enumerate() {
-            if let (StepMotion::Increment { delta, cov }, true) = (&input.motion, k > 0) {
-                g.odometry.push((k as u64 - 1, k as u64, *delta, *cov));
+            if k > 0 {
+                // No motion between two steps is an identity edge, and a singular covariance
+                // (e.g. a log's exact odometry) gets a floor, so that the chain stays connected
+                // and every edge has an information matrix.
+                let (delta, cov) = match &input.motion {
+                    StepMotion::Increment { delta, cov } => (*delta, *cov),
+                    StepMotion::None | StepMotion::Known(_) => (Pose2::identity(), Matrix3::zeros()),
+                };
+                let cov =
+                    if cov.determinant() > 0.0 { cov } else { cov + Matrix3::from_diagonal(&EDGE_COV_FLOOR.into()) };
+                g.odometry.push((k as u64 - 1, k as u64, delta, cov));
             }
             for (o, p) in input.observations.iter().zip(&rep.pairing) {
                 let Some(id) = p else { continue };

@@ -17,6 +17,7 @@ use super::text::numbered_lines;
 use nalgebra::{Matrix2, Matrix3};
 use sensorkit_core::error::{Error, Result};
 use sensorkit_core::geometry::{Point2, Pose2};
+use sensorkit_core::log::{LandmarkObservation, Record, Stamped};
 use sensorkit_estimation::slam::{SlamInput, SlamObservation, StepMotion};
 use std::collections::HashMap;
 use std::path::Path;
@@ -115,6 +116,33 @@ impl VictoriaGraph {
         Ok(out)
     }
 
+    /// The graph as log records, so that every command reads it as a log: a `start` at the
+    /// identity (zero covariance), then per step of [`VictoriaGraph::slam_inputs`] an `odometry`
+    /// record with the file's covariance and one `landmarks` record per sighting (its σ_r and
+    /// σ_b, and the file's landmark id). The graph has no times: step k is at `t = k` s.
+    pub fn to_records(&self) -> Result<Vec<Stamped>> {
+        let inputs = self.slam_inputs()?;
+        let mut out = Vec::with_capacity(1 + inputs.len() + self.sightings.len());
+        out.push(Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::zeros()) } });
+        for (k, input) in inputs.iter().enumerate() {
+            let t = k as f64;
+            if let StepMotion::Increment { delta, cov } = input.motion {
+                out.push(Stamped { t, record: Record::Odometry { delta, cov: Some(cov) } });
+            }
+            for o in &input.observations {
+                out.push(Stamped {
+                    t,
+                    record: Record::Landmarks {
+                        observations: vec![LandmarkObservation { range: o.z[0], bearing: o.z[1], id: o.id }],
+                        range_sigma: Some(o.cov[(0, 0)].sqrt()),
+                        bearing_sigma: Some(o.cov[(1, 1)].sqrt()),
+                    },
+                });
+            }
+        }
+        Ok(out)
+    }
+
     /// The distinct landmark ids, sorted.
     pub fn landmark_ids(&self) -> Vec<u64> {
         let mut ids: Vec<u64> = self.sightings.iter().map(|s| s.landmark).collect();
@@ -205,6 +233,16 @@ mod tests {
         assert!((r - 5.0).abs() < 1e-15 && (b - (4.0f64).atan2(3.0)).abs() < 1e-15);
         // σ_r = √0.4 = 0.632 m, σ_b = √0.04 = 0.2 rad.
         assert!((cov[(0, 0)] - 0.4).abs() < 1e-15 && (cov[(1, 1)] - 0.04).abs() < 1e-15);
+        // As records: start, odometry 0→1 at t = 1 with the sighting, odometry 1→2 at t = 2.
+        let rec = g.to_records().unwrap();
+        assert_eq!(
+            rec.iter().map(|s| s.record.type_name()).collect::<Vec<_>>(),
+            ["start", "odometry", "landmarks", "odometry"]
+        );
+        assert_eq!(rec.iter().map(|s| s.t).collect::<Vec<_>>(), [0.0, 1.0, 1.0, 2.0]);
+        let Record::Landmarks { observations, range_sigma, bearing_sigma } = &rec[2].record else { panic!() };
+        assert_eq!(observations[0].id, Some(7000));
+        assert!((range_sigma.unwrap() - 0.4f64.sqrt()).abs() < 1e-15 && (bearing_sigma.unwrap() - 0.2).abs() < 1e-15);
         std::fs::remove_file(p).ok();
     }
 

@@ -13,6 +13,8 @@ pub mod planes;
 pub mod pose;
 pub mod run;
 pub mod simulate;
+pub mod slam;
+pub mod slam_output;
 pub mod sonar;
 pub mod sonar_image;
 pub mod stereo;

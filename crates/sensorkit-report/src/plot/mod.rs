@@ -23,10 +23,12 @@
 //! # Ok::<(), sensorkit::Error>(())
 //! ```
 
+mod landmark_map;
 mod render;
 mod style;
 mod world;
 
+pub use landmark_map::{plot_landmark_map, MapLayers, TWO_SIGMA_2D};
 pub use style::{Color, Style};
 pub use world::plot_world;
 

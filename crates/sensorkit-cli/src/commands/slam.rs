@@ -1,0 +1,100 @@
+//! `sensorkit slam LOG [--features points|lines|both] [--association nn|jcbb|known] --out DIR`.
+
+use super::slam_output::SlamOutput;
+use super::{emit_json, CliError, CliResult};
+use clap::{Args, ValueEnum};
+use sensorkit::io::{read_any_log, ReadOptions};
+use sensorkit::slam::{slam_log_streaming, Association, SlamFeatures, SlamLogParams};
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Which observations SLAM uses.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Features {
+    /// Range-bearing points of `landmarks` records.
+    Points,
+    /// Lines of `scan` records and the corners between them (as points).
+    Lines,
+    /// Both.
+    Both,
+}
+
+/// How observations are paired with landmarks.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum AssociationArg {
+    /// Individual compatibility and nearest neighbour (ICNN).
+    Nn,
+    /// Joint compatibility branch and bound.
+    Jcbb,
+    /// The observations' `id` fields (simulated truth, a data set's given association).
+    Known,
+}
+
+/// Arguments of `sensorkit slam`.
+#[derive(Args, Debug)]
+#[command(
+    after_help = "Examples:\n  sensorkit simulate --scenario park --seed 1 --out park.jsonl\n  sensorkit slam park.jsonl --out park-slam\n  sensorkit simulate --scenario office --seed 1 --out office.jsonl\n  sensorkit slam office.jsonl --features lines --association nn --out office-slam\n  sensorkit slam ../shared/data/victoria-park/victoria_park_gtsam_graph.txt.gz --association known --out vp\n\nLOG is any log that `sensorkit convert` reads (JSON Lines, MRPT, CARMEN, BreezySLAM, the GTSAM\nVictoria Park graph). Motion comes from the log's encoders, odometry or control records (the motion\nfront-end of `sensorkit odometry`); points from landmarks records, lines and corners from scan records\n(split-and-merge lines). With nn or jcbb the observations' ids are never read; known needs them, and\nuses no scan features. Writes, as the run goes, DIR/trajectory.jsonl and DIR/trajectory.tum (flushed\nevery step), DIR/map.json, DIR/map.svg (2σ ellipses over the laser points) and DIR/summary.json\n(rewritten every few seconds, \"complete\": false until the end), and at the end DIR/graph.g2o\n(VERTEX_SE2, VERTEX_XY, EDGE_SE2, EDGE_SE2_XY for g2o or GTSAM). The summary is also printed:\nate_rmse and dead_reckoning_ate_rmse when the log has truth records, NEES, landmarks, association\ncounts (precision and recall against the log's ids, for nn and jcbb), timings."
+)]
+pub struct SlamArgs {
+    /// The log.
+    log: PathBuf,
+    /// Which observations to use.
+    #[arg(long, value_enum, default_value_t = Features::Both)]
+    features: Features,
+    /// Data association.
+    #[arg(long, value_enum, default_value_t = AssociationArg::Jcbb)]
+    association: AssociationArg,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// First-estimates Jacobians (FEJ).
+    #[arg(long)]
+    fej: bool,
+    /// Stop at a decreasing time stamp instead of warning.
+    #[arg(long)]
+    strict: bool,
+}
+
+/// Runs EKF-SLAM on a log.
+pub fn run(args: SlamArgs) -> CliResult {
+    let started = Instant::now();
+    let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, ..Default::default() })?;
+    let read_s = started.elapsed().as_secs_f64();
+    for w in &log.warnings {
+        eprintln!("warning: {w}");
+    }
+    let mut params = SlamLogParams {
+        features: match args.features {
+            Features::Points => SlamFeatures::Points,
+            Features::Lines => SlamFeatures::Lines,
+            Features::Both => SlamFeatures::Both,
+        },
+        ..Default::default()
+    };
+    params.slam.association = match args.association {
+        AssociationArg::Nn => Association::NearestNeighbour,
+        AssociationArg::Jcbb => Association::Jcbb,
+        AssociationArg::Known => Association::Known,
+    };
+    params.slam.fej = args.fej;
+    let mut out = SlamOutput::create(&args.out, &log.records)?;
+    let name = args.log.display().to_string();
+    let run =
+        slam_log_streaming(&log.records, &params, &mut out).map_err(|e| CliError::Input(format!("{name}: {e}")))?;
+    for w in &run.warnings {
+        eprintln!("warning: {name}: {w}");
+    }
+    let summary = json!({
+        "command": "slam",
+        "log": name,
+        "records": log.records.len(),
+        "features": params.features.name(),
+        "association": params.slam.association.name(),
+        "fej": params.slam.fej,
+        "read_s": read_s,
+        "log_warnings": log.warnings.len(),
+    });
+    let summary = out.finish(&run, summary)?;
+    emit_json(&summary, None)
+}
