@@ -135,3 +135,39 @@ fn jcbb_on_victoria_park_agrees_with_the_files_association() {
     assert!(precision > 0.7, "precision {precision}");
     assert!(n > 50, "{n} trees");
 }
+
+/// The graph read as a log (`io::read_any_log`) through the log driver (`slam::slam_log`, the
+/// `sensorkit slam` command's library call) gives the state of `slam_run` over the graph's
+/// inputs with known association, and with JCBB the driver's own scoring against the file's ids
+/// (which JCBB never reads) matches the golden run: precision 0.787, recall 0.805, 259
+/// duplicated trees, 288 landmarks in the map (the causes: see the test above and
+/// docs/benchmarks/slam.md).
+#[test]
+fn the_graph_read_as_a_log_gives_the_same_run_and_the_golden_jcbb_summary() {
+    use sensorkit::io::{read_any_log, ReadOptions};
+    use sensorkit::slam::{slam_log, SlamLogParams};
+    let Some((direct, _, _)) = run(Association::Known) else { return };
+    let dir = sensorkit::testdata::dataset("victoria-park").unwrap();
+    let log = read_any_log(&dir.join("victoria_park_gtsam_graph.txt.gz"), &ReadOptions::default()).unwrap();
+    let mut p = SlamLogParams::default();
+    p.slam.association = Association::Known;
+    let known = slam_log(&log.records, &p).unwrap();
+    assert_eq!(known.trajectory.len(), 6969);
+    assert_eq!(known.run.state.landmarks.len(), 151);
+    let worst = direct.state.mean.iter().zip(&known.run.state.mean).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    println!("known: largest state difference between slam_run and slam_log {worst:.2e}");
+    assert!(worst < 1e-6, "{worst}");
+    p.slam.association = Association::Jcbb;
+    let jc = slam_log(&log.records, &p).unwrap();
+    let a = jc.association.unwrap();
+    let map = jc.run.state.landmark_map(false).unwrap();
+    println!(
+        "JCBB via the log: {a:?}, precision {:?}, recall {:?}, {} landmarks in the map",
+        a.precision(),
+        a.recall(),
+        map.len()
+    );
+    assert!((a.precision().unwrap() - 0.787).abs() < 0.03, "{a:?}");
+    assert!((a.recall().unwrap() - 0.805).abs() < 0.03, "{a:?}");
+    assert!((map.len() as f64 - 288.0).abs() < 30.0, "{}", map.len());
+}
