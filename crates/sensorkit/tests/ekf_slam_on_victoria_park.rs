@@ -171,3 +171,82 @@ fn the_graph_read_as_a_log_gives_the_same_run_and_the_golden_jcbb_summary() {
     assert!((a.recall().unwrap() - 0.805).abs() < 0.03, "{a:?}");
     assert!((map.len() as f64 - 288.0).abs() < 30.0, "{}", map.len());
 }
+
+/// The GPS of the data set (`gps_local_m.txt.gz`, noisy, with jumps and gaps) against the
+/// EKF-SLAM path. The graph has no times, so each graph pose gets the time at which the raw
+/// speed-and-steering dead reckoning (`dead_reckoning_speed_steering.txt.gz`, through the
+/// motion front-end) has driven the same fraction of its path length as the graph's odometry
+/// chain; a GPS fix is then matched to the pose nearest in time within 0.2 s, and the ATE is
+/// taken after the best SE(2) alignment (Umeyama, no scale) of the matched positions, as
+/// `sensorkit eval ate --align` does.
+#[test]
+fn the_slam_path_is_closer_to_gps_than_dead_reckoning() {
+    use sensorkit::eval::{ate, AteParams};
+    use sensorkit::io::{read_any_log, ReadOptions};
+    use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams};
+    use sensorkit::trajectory::{Trajectory, TrajectoryPoint};
+    let Some((known, _, inputs)) = run(Association::Known) else { return };
+    let (jc, _, _) = run(Association::Jcbb).unwrap();
+    let dir = sensorkit::testdata::dataset("victoria-park").unwrap();
+    let raw = read_any_log(&dir.join("dead_reckoning_speed_steering.txt.gz"), &ReadOptions::default()).unwrap();
+    let dr = dead_reckon_log(&raw.records, &DeadReckoningParams::default()).unwrap().trajectory;
+    let cumulative = |poses: &[Pose2]| {
+        let mut c = vec![0.0];
+        for w in poses.windows(2) {
+            c.push(c[c.len() - 1] + (w[1].translation() - w[0].translation()).norm());
+        }
+        let total = c[c.len() - 1];
+        c.into_iter().map(|v| v / total).collect::<Vec<f64>>()
+    };
+    let raw_poses: Vec<Pose2> = dr.points.iter().map(|p| p.pose).collect();
+    let raw_frac = cumulative(&raw_poses);
+    // The graph's own dead reckoning: its odometry chained.
+    let mut chain = vec![Pose2::identity()];
+    for i in &inputs[1..] {
+        if let sensorkit::slam::StepMotion::Increment { delta, .. } = i.motion {
+            chain.push(chain[chain.len() - 1].compose(&delta));
+        }
+    }
+    let times: Vec<f64> = cumulative(&chain)
+        .iter()
+        .map(|f| {
+            let j = raw_frac.partition_point(|v| v < f).min(raw_frac.len() - 1);
+            dr.points[j].t
+        })
+        .collect();
+    let traj = |poses: &[Pose2]| {
+        let pts = poses.iter().zip(&times).map(|(p, t)| TrajectoryPoint { t: *t, pose: *p, cov: None }).collect();
+        Trajectory::new(pts).unwrap()
+    };
+    let gps_text = std::fs::read(dir.join("gps_local_m.txt.gz")).unwrap();
+    let mut text = String::new();
+    std::io::Read::read_to_string(&mut flate2::read::GzDecoder::new(&gps_text[..]), &mut text).unwrap();
+    let gps: Vec<TrajectoryPoint> = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+            TrajectoryPoint { t: f[0] / 1000.0, pose: Pose2::new(f[1], f[2], 0.0), cov: None }
+        })
+        .collect();
+    let gps = Trajectory::new(gps).unwrap();
+    let params = AteParams { max_dt: 0.2, align: true };
+    let score = |name: &str, t: &Trajectory| {
+        let a = ate(&gps, t, &params).unwrap();
+        println!(
+            "{name}: ATE vs GPS {:.2} m (median {:.2} m) over {} fixes",
+            a.translation.rmse, a.translation.median, a.matched
+        );
+        a
+    };
+    let k = score("EKF-SLAM known", &traj(&known.poses));
+    let j = score("EKF-SLAM JCBB", &traj(&jc.poses));
+    let g = score("graph odometry chained", &traj(&chain));
+    let r = score("raw speed-steering dead reckoning", &dr);
+    // Golden: known 6.60 m (median 5.21 m) over 4053 fixes; JCBB 95.1 m (it diverges, see
+    // above); the graph's chained odometry 92.2 m; the raw dead reckoning 92.8 m.
+    assert!(k.matched > 4000, "{}", k.matched);
+    assert!(k.translation.rmse < 8.0, "{}", k.translation.rmse);
+    assert!(k.translation.rmse < 0.2 * g.translation.rmse && k.translation.rmse < 0.2 * r.translation.rmse);
+    assert!(j.matched == k.matched);
+}
