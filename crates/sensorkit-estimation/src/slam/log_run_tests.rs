@@ -192,3 +192,27 @@ fn known_association_warns_that_scans_are_not_used_and_lines_alone_need_scans() 
     assert_eq!(out.counts.point_observations, 0);
     assert!(out.counts.line_observations >= 1, "{:?}", out.counts);
 }
+
+#[test]
+fn two_landmarks_at_one_place_make_one_landmark_and_a_blown_up_covariance_warns() {
+    let mut log = straight_log(10, |j| Some(j as u64));
+    for s in log.iter_mut() {
+        if let Record::Landmarks { observations, .. } = &mut s.record {
+            let copy = observations.clone();
+            observations.extend(copy);
+        }
+    }
+    let out = slam_log(&log, &SlamLogParams::default()).unwrap();
+    assert_eq!(out.run.state.landmarks.len(), 2, "{:?}", out.run.state.landmarks);
+    assert!(out.counts.dropped_observations > 0);
+    // Odometry whose covariance is 10¹² m²: the position σ passes the blow-up threshold.
+    let mut log = straight_log(10, |j| Some(j as u64));
+    for s in log.iter_mut() {
+        if let Record::Odometry { cov, .. } = &mut s.record {
+            *cov = Some(nalgebra::Matrix3::identity() * 1e12);
+        }
+    }
+    let out = slam_log(&log, &SlamLogParams::default()).unwrap();
+    assert!(out.warnings.iter().any(|w| w.contains("blown up")), "{:?}", out.warnings);
+    assert_eq!(out.trajectory.len(), 11);
+}
