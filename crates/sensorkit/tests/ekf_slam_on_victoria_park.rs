@@ -172,21 +172,19 @@ fn the_graph_read_as_a_log_gives_the_same_run_and_the_golden_jcbb_summary() {
     assert!((map.len() as f64 - 288.0).abs() < 30.0, "{}", map.len());
 }
 
-/// The GPS of the data set (`gps_local_m.txt.gz`, noisy, with jumps and gaps) against the
-/// EKF-SLAM path. The graph has no times, so each graph pose gets the time at which the raw
-/// speed-and-steering dead reckoning (`dead_reckoning_speed_steering.txt.gz`, through the
-/// motion front-end) has driven the same fraction of its path length as the graph's odometry
-/// chain; a GPS fix is then matched to the pose nearest in time within 0.2 s, and the ATE is
-/// taken after the best SE(2) alignment (Umeyama, no scale) of the matched positions, as
-/// `sensorkit eval ate --align` does.
-#[test]
-fn the_slam_path_is_closer_to_gps_than_dead_reckoning() {
-    use sensorkit::eval::{ate, AteParams};
+/// The raw speed-and-steering log, its dead reckoning (motion front-end defaults), and the time
+/// of each graph pose: the time at which the raw dead reckoning has driven the same fraction of
+/// its path length as the graph's odometry chain (the graph has no times). Also the chain.
+struct Timing {
+    raw: Vec<sensorkit::log::Stamped>,
+    dr: sensorkit::trajectory::Trajectory,
+    chain: Vec<Pose2>,
+    times: Vec<f64>,
+}
+
+fn timing(inputs: &[SlamInput]) -> Timing {
     use sensorkit::io::{read_any_log, ReadOptions};
     use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams};
-    use sensorkit::trajectory::{Trajectory, TrajectoryPoint};
-    let Some((known, _, inputs)) = run(Association::Known) else { return };
-    let (jc, _, _) = run(Association::Jcbb).unwrap();
     let dir = sensorkit::testdata::dataset("victoria-park").unwrap();
     let raw = read_any_log(&dir.join("dead_reckoning_speed_steering.txt.gz"), &ReadOptions::default()).unwrap();
     let dr = dead_reckon_log(&raw.records, &DeadReckoningParams::default()).unwrap().trajectory;
@@ -200,7 +198,6 @@ fn the_slam_path_is_closer_to_gps_than_dead_reckoning() {
     };
     let raw_poses: Vec<Pose2> = dr.points.iter().map(|p| p.pose).collect();
     let raw_frac = cumulative(&raw_poses);
-    // The graph's own dead reckoning: its odometry chained.
     let mut chain = vec![Pose2::identity()];
     for i in &inputs[1..] {
         if let sensorkit::slam::StepMotion::Increment { delta, .. } = i.motion {
@@ -214,14 +211,17 @@ fn the_slam_path_is_closer_to_gps_than_dead_reckoning() {
             dr.points[j].t
         })
         .collect();
-    let traj = |poses: &[Pose2]| {
-        let pts = poses.iter().zip(&times).map(|(p, t)| TrajectoryPoint { t: *t, pose: *p, cov: None }).collect();
-        Trajectory::new(pts).unwrap()
-    };
-    let gps_text = std::fs::read(dir.join("gps_local_m.txt.gz")).unwrap();
+    Timing { raw: raw.records, dr, chain, times }
+}
+
+/// The GPS fixes as a trajectory (heading 0: only positions are compared).
+fn gps() -> sensorkit::trajectory::Trajectory {
+    use sensorkit::trajectory::{Trajectory, TrajectoryPoint};
+    let dir = sensorkit::testdata::dataset("victoria-park").unwrap();
+    let bytes = std::fs::read(dir.join("gps_local_m.txt.gz")).unwrap();
     let mut text = String::new();
-    std::io::Read::read_to_string(&mut flate2::read::GzDecoder::new(&gps_text[..]), &mut text).unwrap();
-    let gps: Vec<TrajectoryPoint> = text
+    std::io::Read::read_to_string(&mut flate2::read::GzDecoder::new(&bytes[..]), &mut text).unwrap();
+    let points = text
         .lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
         .map(|l| {
@@ -229,7 +229,28 @@ fn the_slam_path_is_closer_to_gps_than_dead_reckoning() {
             TrajectoryPoint { t: f[0] / 1000.0, pose: Pose2::new(f[1], f[2], 0.0), cov: None }
         })
         .collect();
-    let gps = Trajectory::new(gps).unwrap();
+    Trajectory::new(points).unwrap()
+}
+
+/// The GPS of the data set (`gps_local_m.txt.gz`, noisy, with jumps and gaps) against the
+/// EKF-SLAM path. The graph has no times, so each graph pose gets the time at which the raw
+/// speed-and-steering dead reckoning (`dead_reckoning_speed_steering.txt.gz`, through the
+/// motion front-end) has driven the same fraction of its path length as the graph's odometry
+/// chain; a GPS fix is then matched to the pose nearest in time within 0.2 s, and the ATE is
+/// taken after the best SE(2) alignment (Umeyama, no scale) of the matched positions, as
+/// `sensorkit eval ate --align` does.
+#[test]
+fn the_slam_path_is_closer_to_gps_than_dead_reckoning() {
+    use sensorkit::eval::{ate, AteParams};
+    use sensorkit::trajectory::{Trajectory, TrajectoryPoint};
+    let Some((known, _, inputs)) = run(Association::Known) else { return };
+    let (jc, _, _) = run(Association::Jcbb).unwrap();
+    let Timing { dr, chain, times, .. } = timing(&inputs);
+    let traj = |poses: &[Pose2]| {
+        let pts = poses.iter().zip(&times).map(|(p, t)| TrajectoryPoint { t: *t, pose: *p, cov: None }).collect();
+        Trajectory::new(pts).unwrap()
+    };
+    let gps = gps();
     let params = AteParams { max_dt: 0.2, align: true };
     let score = |name: &str, t: &Trajectory| {
         let a = ate(&gps, t, &params).unwrap();
@@ -249,4 +270,59 @@ fn the_slam_path_is_closer_to_gps_than_dead_reckoning() {
     assert!(k.translation.rmse < 8.0, "{}", k.translation.rmse);
     assert!(k.translation.rmse < 0.2 * g.translation.rmse && k.translation.rmse < 0.2 * r.translation.rmse);
     assert!(j.matched == k.matched);
+}
+
+/// EKF-SLAM from the raw speed and steering (Ackermann, the motion front-end's control noise)
+/// with the graph's sightings placed at the times of their poses (see [`timing`]), known
+/// association: one log with both, through `slam_log`. Compared with GTSAM's trees and with GPS;
+/// then JCBB on the same log.
+#[test]
+fn raw_speed_and_steering_with_the_graphs_sightings_maps_the_trees() {
+    use sensorkit::eval::{ate, AteParams};
+    use sensorkit::log::{LandmarkObservation, Record, Stamped};
+    use sensorkit::slam::{slam_log, SlamLogParams};
+    let Some((_, _, inputs)) = run(Association::Known) else { return };
+    let Timing { raw, times, .. } = timing(&inputs);
+    let mut records = raw;
+    for (input, t) in inputs.iter().zip(&times) {
+        for o in &input.observations {
+            let obs = LandmarkObservation { range: o.z[0], bearing: o.z[1], id: o.id };
+            let (sr, sb) = (o.cov[(0, 0)].sqrt(), o.cov[(1, 1)].sqrt());
+            let record = Record::Landmarks { observations: vec![obs], range_sigma: Some(sr), bearing_sigma: Some(sb) };
+            records.push(Stamped { t: *t, record });
+        }
+    }
+    records.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let mut p = SlamLogParams::default();
+    p.slam.association = Association::Known;
+    let out = slam_log(&records, &p).unwrap();
+    let s = &out.run.state;
+    let trees: HashMap<u64, Point2> = (0..s.landmarks.len())
+        .map(|k| (s.landmarks[k].id, Point2::new(s.landmark_mean(k)[0], s.landmark_mean(k)[1])))
+        .collect();
+    let (rms, n) = aligned_rms(&trees, &reference());
+    let params = AteParams { max_dt: 0.2, align: true };
+    let a = ate(&gps(), &out.trajectory, &params).unwrap();
+    let d = ate(&gps(), &out.dead_reckoning, &params).unwrap();
+    println!(
+        "raw speed-steering + sightings, known: {n} trees, RMS {rms:.2} m from GTSAM's; ATE vs GPS {:.2} m (dead reckoning {:.2} m) over {} fixes; {:.2} s",
+        a.translation.rmse, d.translation.rmse, a.matched, out.timings.total
+    );
+    assert_eq!(n, 151);
+    assert!(rms < 5.0 && a.translation.rmse < 8.0, "{rms} {}", a.translation.rmse);
+    // JCBB on the same log.
+    p.slam.association = Association::Jcbb;
+    let jc = slam_log(&records, &p).unwrap();
+    let aj = ate(&gps(), &jc.trajectory, &params).unwrap();
+    let st = jc.association.unwrap();
+    println!(
+        "raw speed-steering + sightings, JCBB: {st:?}, precision {:?}, recall {:?}, {} landmarks in the map; ATE vs GPS {:.2} m",
+        st.precision(),
+        st.recall(),
+        jc.run.state.landmark_map(false).unwrap().len(),
+        aj.translation.rmse
+    );
+    // Golden: known 4.47 m from GTSAM's trees and 6.49 m from GPS; JCBB precision 0.775,
+    // recall 0.813, 288 landmarks, 92.9 m from GPS (the same failure as from the graph's odometry).
+    assert!((st.precision().unwrap() - 0.775).abs() < 0.04, "{st:?}");
 }
