@@ -123,21 +123,21 @@ impl VictoriaGraph {
     pub fn to_records(&self) -> Result<Vec<Stamped>> {
         let inputs = self.slam_inputs()?;
         let mut out = Vec::with_capacity(1 + inputs.len() + self.sightings.len());
-        out.push(Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::zeros()) } });
+        out.push(Stamped::new(0.0, Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::zeros()) }));
         for (k, input) in inputs.iter().enumerate() {
             let t = k as f64;
             if let StepMotion::Increment { delta, cov } = input.motion {
-                out.push(Stamped { t, record: Record::Odometry { delta, cov: Some(cov) } });
+                out.push(Stamped::new(t, Record::Odometry { delta, cov: Some(cov) }));
             }
             for o in &input.observations {
-                out.push(Stamped {
+                out.push(Stamped::new(
                     t,
-                    record: Record::Landmarks {
+                    Record::Landmarks {
                         observations: vec![LandmarkObservation { range: o.z[0], bearing: o.z[1], id: o.id }],
                         range_sigma: Some(o.cov[(0, 0)].sqrt()),
                         bearing_sigma: Some(o.cov[(1, 1)].sqrt()),
                     },
-                });
+                ));
             }
         }
         Ok(out)

@@ -289,7 +289,7 @@ fn raw_speed_and_steering_with_the_graphs_sightings_maps_the_trees() {
             let obs = LandmarkObservation { range: o.z[0], bearing: o.z[1], id: o.id };
             let (sr, sb) = (o.cov[(0, 0)].sqrt(), o.cov[(1, 1)].sqrt());
             let record = Record::Landmarks { observations: vec![obs], range_sigma: Some(sr), bearing_sigma: Some(sb) };
-            records.push(Stamped { t: *t, record });
+            records.push(Stamped::new(*t, record));
         }
     }
     records.sort_by(|a, b| a.t.total_cmp(&b.t));

@@ -1,7 +1,7 @@
 //! `sensorkit odometry LOG`: dead reckoning with covariance, as a trajectory.
 
-use super::{CliError, CliResult};
-use clap::{Args, ValueEnum};
+use super::{named, CliError, CliResult};
+use clap::Args;
 use sensorkit::geometry::Point2;
 use sensorkit::io::trajectory::{write_trajectory, write_trajectory_to, TrajectoryFormat};
 use sensorkit::io::{read_any_log, ReadOptions};
@@ -11,54 +11,24 @@ use sensorkit::trajectory::Trajectory;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// The pose-update form of the differential drive.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Model {
-    /// The course's form: ΔU along the new heading (error ≈ ΔU|Δθ|/2).
-    Slide,
-    /// ΔU along the mean heading (error ≈ ΔU Δθ²/24).
-    Midpoint,
-    /// The exact arc.
-    Arc,
-}
-
-/// Which records to integrate.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Source {
-    /// `encoders` records with the `robot` parameters.
-    Encoders,
-    /// `odometry` increments.
-    Odometry,
-    /// `control` records (speed with steering or omega).
-    Control,
-}
-
-/// Output format.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Format {
-    /// JSON Lines `{"t", "pose", "cov"}`.
-    Jsonl,
-    /// TUM `t x y z qx qy qz qw`.
-    Tum,
-}
-
 /// Arguments of `sensorkit odometry`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit odometry exp1.dat.gz --out exp1.jsonl --plot exp1.svg --ellipse-every 50\n  sensorkit odometry intel_odom_scans.txt.gz --format tum --out intel.tum\n  sensorkit odometry sim.jsonl --model slide --source odometry\n\nLOG is a JSON Lines log or any supported real log (BreezySLAM .dat, MRPT text, Victoria Park,\nCMU Plaza <log>_DR.txt.gz).\nBy default the source is encoders, else odometry, else control, whichever the log has.\nWheel noise comes from the robot record's odometry_noise (default k = 1e-4 m²/m); odometry\nincrements without cov use the rotate-translate-rotate model. Prints the trajectory as JSON Lines\n{\"t\", \"pose\": [x, y, theta], \"cov\": 3×3} unless --out names a file. Exit 3 on bad input."
+    after_help = "Examples:\n  sensorkit odometry ../shared/data/mines-paristech-breezyslam/exp1.dat.gz --out exp1.jsonl --plot exp1.svg --ellipse-every 50\n  sensorkit odometry ../shared/data/intel-lab-mrpt/intel_odom_scans.txt.gz --format tum --out intel.tum\n  sensorkit odometry office.jsonl --model slide --source odometry --out office-odometry.tum\n\n(office.jsonl from `sensorkit simulate --scenario office --seed 1 --out office.jsonl`.)\n\nLOG is a JSON Lines log or any supported real log (BreezySLAM .dat, MRPT text, Victoria Park,\nCMU Plaza <log>_DR.txt.gz).\nBy default the source is encoders, else odometry, else control, whichever the log has.\nWheel noise comes from the robot record's odometry_noise (default k = 1e-4 m²/m); odometry\nincrements without cov use the rotate-translate-rotate model. Prints the trajectory as JSON Lines\n{\"t\", \"pose\": [x, y, theta], \"cov\": 3×3} unless --out names a file. Exit 3 on bad input."
 )]
 pub struct OdometryArgs {
     /// The log.
     log: PathBuf,
-    /// Pose-update form for encoders.
-    #[arg(long, value_enum, default_value = "arc")]
-    model: Model,
+    /// Pose-update form for encoders: slide (the course's, ΔU along the new heading), midpoint
+    /// (along the mean heading) or arc (exact).
+    #[arg(long, value_parser = named(&PoseUpdateForm::NAMES, PoseUpdateForm::from_name), default_value = "arc")]
+    model: PoseUpdateForm,
     /// Records to integrate (default: encoders, else odometry, else control).
-    #[arg(long, value_enum)]
-    source: Option<Source>,
-    /// Output format (default: from the --out name, JSON Lines on stdout).
-    #[arg(long, value_enum)]
-    format: Option<Format>,
+    #[arg(long, value_parser = named(&OdometrySource::NAMES, OdometrySource::from_name))]
+    source: Option<OdometrySource>,
+    /// Output format, jsonl or tum (default: from the --out name, JSON Lines on stdout).
+    #[arg(long, value_parser = named(&TrajectoryFormat::NAMES, TrajectoryFormat::from_name))]
+    format: Option<TrajectoryFormat>,
     /// Output file (default stdout).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -78,34 +48,24 @@ pub struct OdometryArgs {
 
 /// Runs dead reckoning.
 pub fn run(args: OdometryArgs) -> CliResult {
-    let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, lenient: args.lenient })?;
-    for w in &log.warnings {
-        eprintln!("warning: {w}");
+    if let Some(out) = &args.out {
+        super::require_ending(out, &super::TRAJECTORY_ENDINGS, "--out")?;
     }
-    let params = DeadReckoningParams {
-        form: match args.model {
-            Model::Slide => PoseUpdateForm::Slide,
-            Model::Midpoint => PoseUpdateForm::Midpoint,
-            Model::Arc => PoseUpdateForm::Arc,
-        },
-        source: args.source.map(|s| match s {
-            Source::Encoders => OdometrySource::Encoders,
-            Source::Odometry => OdometrySource::Odometry,
-            Source::Control => OdometrySource::Control,
-        }),
-        ..Default::default()
-    };
+    if let Some(plot) = &args.plot {
+        super::require_ending(plot, &[".svg"], "--plot")?;
+    }
+    let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, lenient: args.lenient })?;
+    super::require_records(&log.records, &args.log)?;
+    super::print_warnings(&log.warnings);
+    let params = DeadReckoningParams { form: args.model, source: args.source, ..Default::default() };
     let dr =
         dead_reckon_log(&log.records, &params).map_err(|e| CliError::Input(format!("{}: {e}", args.log.display())))?;
-    for w in &dr.warnings {
-        eprintln!("warning: {w}");
-    }
+    super::print_warnings(&dr.warnings);
     if args.ellipse_every == Some(0) {
         return Err(CliError::Usage("--ellipse-every must be at least 1".into()));
     }
     let format = match (args.format, &args.out) {
-        (Some(Format::Jsonl), _) => TrajectoryFormat::JsonLines,
-        (Some(Format::Tum), _) => TrajectoryFormat::Tum,
+        (Some(f), _) => f,
         (None, Some(out)) => TrajectoryFormat::from_path(out),
         (None, None) => TrajectoryFormat::JsonLines,
     };

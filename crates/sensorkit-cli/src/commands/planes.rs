@@ -5,7 +5,7 @@ use clap::Args;
 use sensorkit::camera::PinholeIntrinsics;
 use sensorkit::cloud::{depth_to_cloud, extract_planes, DepthParams, PlaneExtractionParams, PointCloud};
 use sensorkit::io::cloud_file::{read_cloud, CloudFormat};
-use sensorkit::io::jsonl::matrix_json;
+use sensorkit::io::output::PlaneJson;
 use serde_json::json;
 use std::io::Write;
 use std::path::PathBuf;
@@ -13,7 +13,7 @@ use std::path::PathBuf;
 /// Arguments of `sensorkit planes`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit planes table.pcd.gz --threshold 0.01 --labels table.labels\n  sensorkit planes depth.png --intrinsics tum1 --depth-scale 5000 --out planes.json\n  sensorkit planes scan.bin.gz --max-planes 3 --cloud-out planes.ply\n\nReads PCD, PLY, KITTI .bin (all optionally .gz) or a 16-bit depth PNG. Prints\n{\"planes\": [{\"normal\": [nx,ny,nz], \"d\", \"inliers\", \"cov\", ...}], ...}, largest first, with the\nnormal toward the sensor (d >= 0). Planes from a depth image are in the optical frame\n(x right, y down, z forward); from a cloud, in the cloud's frame. --labels writes one integer\nper input point (per pixel, row-major, for a depth image): its plane index, or -1.\n\"cov\" is the covariance of (tilt1, tilt2, d): two small angles of the normal toward the\n\"tangents\" directions, and the offset."
+    after_help = "Examples:\n  sensorkit planes ../shared/data/pcl-test-clouds/table_scene_mug_stereo_textured.ascii.pcd.gz --threshold 0.01 --labels table.labels\n  sensorkit planes ../shared/data/rgbd-frames/tum/depth.png --intrinsics tum1 --depth-scale 5000 --out planes.json\n  sensorkit planes ../shared/data/kitti-samples/odometry_seq00_velodyne_000000.bin.gz --max-planes 3 --cloud-out planes.ply\n\nReads PCD, PLY, KITTI .bin (all optionally .gz) or a 16-bit depth PNG. Prints\n{\"planes\": [{\"normal\": [nx,ny,nz], \"d\", \"inliers\", \"cov\", ...}], ...}, largest first, with the\nnormal toward the sensor (d >= 0). Planes from a depth image are in the optical frame\n(x right, y down, z forward); from a cloud, in the cloud's frame. --labels writes one integer\nper input point (per pixel, row-major, for a depth image): its plane index, or -1.\n\"cov\" is the covariance of (tilt1, tilt2, d): two small angles of the normal toward the\n\"tangents\" directions, and the offset."
 )]
 pub struct PlanesArgs {
     /// The cloud: .pcd, .ply, .bin (KITTI), or a 16-bit depth .png; .gz allowed except for .png.
@@ -93,26 +93,7 @@ pub fn run(args: PlanesArgs) -> CliResult {
     }
     let (cloud, frame) = load(&args)?;
     let found = extract_planes(&cloud, &params)?;
-    let planes: Vec<_> = found
-        .planes
-        .iter()
-        .map(|p| {
-            let n = p.plane.normal;
-            let mut v = json!({
-                "normal": [n.x, n.y, n.z],
-                "d": p.plane.d,
-                "inliers": p.inliers.len(),
-                "centroid": [p.centroid.x, p.centroid.y, p.centroid.z],
-                "rms": p.rms,
-                "trials": p.trials,
-            });
-            if let Some(c) = &p.covariance {
-                v["cov"] = matrix_json(&c.cov);
-                v["tangents"] = json!(c.tangents.iter().map(|t| [t.x, t.y, t.z]).collect::<Vec<_>>());
-            }
-            v
-        })
-        .collect();
+    let planes: Vec<PlaneJson> = found.planes.iter().map(PlaneJson::from).collect();
     if let Some(path) = &args.labels {
         let mut out = sensorkit::io::create_text(path)?;
         let io = |e: std::io::Error| CliError::Input(format!("{}: {e}", path.display()));

@@ -24,7 +24,7 @@ use super::run::{SlamInput, SlamRun};
 use super::scan_features::scan_features;
 use super::state::{SlamObservation, SlamState};
 use super::step::{slam_step, Association, StepMotion, StepReport};
-use crate::filters::consistency::nees;
+use crate::filters::consistency_summary::nees_on_support;
 use crate::localization::TruthError;
 use nalgebra::Vector3;
 use sensorkit_core::angle::angle_diff;
@@ -45,14 +45,14 @@ use std::time::Instant;
 /// use sensorkit::geometry::Pose2;
 /// use sensorkit::slam::{slam_log, SlamLogParams};
 ///
-/// let mut log = vec![Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: None } }];
+/// let mut log = vec![Stamped::new(0.0, Record::Start { pose: Pose2::identity(), cov: None })];
 /// for k in 1..=20 {
 ///     let t = k as f64;
-///     log.push(Stamped { t, record: Record::Odometry { delta: Pose2::new(0.5, 0.0, 0.0), cov: None } });
+///     log.push(Stamped::new(t, Record::Odometry { delta: Pose2::new(0.5, 0.0, 0.0), cov: None }));
 ///     // A tree at (12, 3), seen by range and bearing (its id is never read by JCBB).
 ///     let (dx, dy) = (12.0 - 0.5 * t, 3.0);
 ///     let obs = LandmarkObservation { range: dx.hypot(dy), bearing: dy.atan2(dx), id: Some(4) };
-///     log.push(Stamped { t, record: Record::Landmarks { observations: vec![obs], range_sigma: Some(0.05), bearing_sigma: Some(0.01) } });
+///     log.push(Stamped::new(t, Record::Landmarks { observations: vec![obs], range_sigma: Some(0.05), bearing_sigma: Some(0.01) }));
 /// }
 /// let out = slam_log(&log, &SlamLogParams::default())?;
 /// assert_eq!(out.trajectory.len(), 21);
@@ -363,5 +363,9 @@ pub fn slam_log_streaming(records: &[Stamped], params: &SlamLogParams, sink: &mu
 
 fn truth_error(t: f64, truth: &Pose2, est: &UncertainPose2) -> TruthError {
     let error = Vector3::new(truth.x - est.mean.x, truth.y - est.mean.y, angle_diff(truth.theta, est.mean.theta));
-    TruthError { t, error, nees: nees(&error, &est.cov).ok() }
+    let (nees, nees_dof) = match nees_on_support(&error, &est.cov) {
+        Some((v, d)) => (Some(v), d),
+        None => (None, 0),
+    };
+    TruthError { t, error, nees, nees_dof }
 }

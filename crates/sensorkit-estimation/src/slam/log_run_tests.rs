@@ -14,13 +14,13 @@ const TREES: [(f64, f64); 4] = [(6.0, 3.0), (9.0, -2.5), (14.0, 2.0), (18.0, -3.
 /// a truth record per step; `id_of` maps a tree's index to the id written in the log.
 fn straight_log(steps: usize, id_of: impl Fn(usize) -> Option<u64>) -> Vec<Stamped> {
     let mut log = vec![
-        Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: None } },
-        Stamped { t: 0.0, record: Record::Truth { pose: Pose2::identity() } },
+        Stamped::new(0.0, Record::Start { pose: Pose2::identity(), cov: None }),
+        Stamped::new(0.0, Record::Truth { pose: Pose2::identity() }),
     ];
     for k in 1..=steps {
         let t = k as f64;
         let x = 0.5 * t;
-        log.push(Stamped { t, record: Record::Odometry { delta: Pose2::new(0.5, 0.0, 0.0), cov: None } });
+        log.push(Stamped::new(t, Record::Odometry { delta: Pose2::new(0.5, 0.0, 0.0), cov: None }));
         let observations = TREES
             .iter()
             .enumerate()
@@ -31,11 +31,11 @@ fn straight_log(steps: usize, id_of: impl Fn(usize) -> Option<u64>) -> Vec<Stamp
                 id: id_of(j),
             })
             .collect();
-        log.push(Stamped {
+        log.push(Stamped::new(
             t,
-            record: Record::Landmarks { observations, range_sigma: Some(0.05), bearing_sigma: Some(0.01) },
-        });
-        log.push(Stamped { t, record: Record::Truth { pose: Pose2::new(x, 0.0, 0.0) } });
+            Record::Landmarks { observations, range_sigma: Some(0.05), bearing_sigma: Some(0.01) },
+        ));
+        log.push(Stamped::new(t, Record::Truth { pose: Pose2::new(x, 0.0, 0.0) }));
     }
     log
 }
@@ -105,10 +105,7 @@ fn observations_before_odometry_nan_and_zero_ranges_and_featureless_scans_warn_a
     let early = LandmarkObservation { range: 6.7, bearing: 0.46, id: Some(0) };
     log.insert(
         2,
-        Stamped {
-            t: 0.0,
-            record: Record::Landmarks { observations: vec![early], range_sigma: None, bearing_sigma: None },
-        },
+        Stamped::new(0.0, Record::Landmarks { observations: vec![early], range_sigma: None, bearing_sigma: None }),
     );
     // A NaN bearing, a zero range and a tree behind the robot at step 5.
     let bad = vec![
@@ -117,10 +114,7 @@ fn observations_before_odometry_nan_and_zero_ranges_and_featureless_scans_warn_a
         LandmarkObservation { range: 2.0, bearing: std::f64::consts::PI, id: Some(11) },
     ];
     let at5 = log.iter().position(|s| s.t == 5.0).unwrap();
-    log.insert(
-        at5,
-        Stamped { t: 5.0, record: Record::Landmarks { observations: bad, range_sigma: None, bearing_sigma: None } },
-    );
+    log.insert(at5, Stamped::new(5.0, Record::Landmarks { observations: bad, range_sigma: None, bearing_sigma: None }));
     // A scan that sees nothing.
     let empty = LaserScan {
         angle_min: -1.5,
@@ -132,7 +126,7 @@ fn observations_before_odometry_nan_and_zero_ranges_and_featureless_scans_warn_a
         range_sigma: None,
         bearing_sigma: None,
     };
-    log.insert(at5, Stamped { t: 5.0, record: Record::Scan(empty) });
+    log.insert(at5, Stamped::new(5.0, Record::Scan(empty)));
     let out = slam_log(&log, &SlamLogParams::default()).unwrap();
     assert_eq!(out.counts.invalid_observations, 2);
     assert_eq!((out.counts.scans, out.counts.scans_without_features), (1, 1));
@@ -181,7 +175,7 @@ fn known_association_warns_that_scans_are_not_used_and_lines_alone_need_scans() 
         range_sigma: None,
         bearing_sigma: None,
     };
-    log.push(Stamped { t: 6.0, record: Record::Scan(scan) });
+    log.push(Stamped::new(6.0, Record::Scan(scan)));
     let mut p = SlamLogParams::default();
     p.slam.association = Association::Known;
     let out = slam_log(&log, &p).unwrap();
