@@ -32,7 +32,7 @@ fn run(name: &str, seed: u64, features: SlamFeatures, association: Association) 
 /// The park's trees by range and bearing, seeds 1–3: JCBB and ICNN both pair with precision
 /// ≥ 0.99 and recall ≥ 0.95 against the simulator's ids (which they never read), and the path
 /// is far better than dead reckoning. Seed 1 measured: JCBB precision 1.0, recall 0.990, ATE
-/// 0.048 m vs dead reckoning 2.45 m.
+/// 0.021 m vs dead reckoning 2.45 m.
 #[test]
 fn park_trees_are_paired_correctly_and_the_path_beats_dead_reckoning() {
     for seed in 1..=3 {
