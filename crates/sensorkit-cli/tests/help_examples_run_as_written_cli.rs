@@ -9,7 +9,7 @@
 use std::process::Command;
 
 /// The commands in the order of the chain.
-const ORDER: [&str; 17] = [
+const ORDER: [&str; 18] = [
     "simulate",
     "pose",
     "triangulate",
@@ -18,6 +18,7 @@ const ORDER: [&str; 17] = [
     "lines",
     "localize",
     "eval",
+    "slam",
     "sonar",
     "run",
     "planes",
