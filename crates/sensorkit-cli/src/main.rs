@@ -27,7 +27,7 @@ enum Command {
     Simulate(commands::simulate::SimulateArgs),
     /// Dead reckoning with covariance from encoders, odometry or controls.
     Odometry(commands::odometry::OdometryArgs),
-    /// Converts any supported log to JSON Lines.
+    /// Converts any supported log to JSON Lines, or to MCAP for Foxglove.
     Convert(commands::convert::ConvertArgs),
     /// Map-based localization (EKF or UKF) against a known map.
     Localize(commands::localize::LocalizeArgs),
@@ -51,6 +51,8 @@ enum Command {
     Sonar(commands::sonar::SonarArgs),
     /// Walls from the 360° scans of a mechanically scanned imaging sonar.
     SonarImage(commands::sonar_image::SonarImageArgs),
+    /// What a file holds: record types and counts, time span, scan grid, image size, point count.
+    Inspect(commands::inspect::InspectArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -74,6 +76,7 @@ fn main() -> ExitCode {
         Command::Triangulate(args) => commands::triangulate::run(args),
         Command::Sonar(args) => commands::sonar::run(args),
         Command::SonarImage(args) => commands::sonar_image::run(args),
+        Command::Inspect(args) => commands::inspect::run(args),
         // ---- dispatch ----
     };
     match result {

@@ -5,6 +5,7 @@ pub mod edges;
 pub mod eval;
 pub mod features;
 pub mod image_lines;
+pub mod inspect;
 pub mod lines;
 pub mod localize;
 pub mod matching;

@@ -24,10 +24,13 @@
 //! ```
 
 mod render;
+mod series;
 mod style;
+mod ticks;
 mod world;
 
-pub use style::{Color, Style};
+pub use series::SeriesPlot;
+pub use style::{Color, LegendMark, Style};
 pub use world::plot_world;
 
 use nalgebra::{Matrix2, Vector2};
@@ -51,6 +54,9 @@ pub(super) enum Shape {
 pub(super) struct Element {
     pub(super) shape: Shape,
     pub(super) style: Style,
+    /// Counts toward the automatic bounds (ellipses and context drawn with
+    /// [`SvgPlot::set_autofit`]`(false)` do not; they are clipped to the frame instead).
+    pub(super) fit: bool,
 }
 
 /// An SVG figure in world coordinates; see the module documentation.
@@ -62,7 +68,8 @@ pub struct SvgPlot {
     bounds: Option<(Point2, Point2)>,
     axes: bool,
     elements: Vec<Element>,
-    legend: Vec<(String, Color)>,
+    legend: Vec<(String, Style, LegendMark)>,
+    autofit: bool,
 }
 
 fn finite(p: &Point2) -> bool {
@@ -82,6 +89,7 @@ impl SvgPlot {
             axes: true,
             elements: Vec::new(),
             legend: Vec::new(),
+            autofit: true,
         }
     }
 
@@ -106,8 +114,16 @@ impl SvgPlot {
         self
     }
 
+    /// Whether what is added next counts toward the automatic bounds (default `true`). With
+    /// `false`, large context (a 200 m ellipse, a far landmark) is drawn but clipped to the
+    /// frame, and the frame fits what matters (the paths).
+    pub fn set_autofit(&mut self, fit: bool) -> &mut Self {
+        self.autofit = fit;
+        self
+    }
+
     fn push(&mut self, shape: Shape, style: Style) -> &mut Self {
-        self.elements.push(Element { shape, style });
+        self.elements.push(Element { shape, style, fit: self.autofit });
         self
     }
 
@@ -193,20 +209,39 @@ impl SvgPlot {
     /// A trajectory: its path, and the confidence ellipse of probability `p` of the x, y
     /// marginal of every `ellipse_every`-th pose that has a covariance (0 for none). For "2σ"
     /// ellipses in 2D pass `p = 1 − e^{−2} = 0.8647` (`uncertainty::chi2::chi2_cdf(4.0, 2.0)`).
-    /// Poses whose covariance is not a valid covariance get no ellipse.
+    /// Poses whose covariance is not a valid covariance get no ellipse. The ellipses are drawn
+    /// in `style` thinned to 0.75 of its width; [`SvgPlot::add_trajectory_styled`] takes their
+    /// own style.
     pub fn add_trajectory(&mut self, trajectory: &Trajectory, ellipse_every: usize, p: f64, style: Style) -> &mut Self {
+        let ellipse_style = Style { fill: None, width_px: 0.75 * style.width_px, ..style };
+        self.add_trajectory_styled(trajectory, ellipse_every, p, style, ellipse_style)
+    }
+
+    /// [`SvgPlot::add_trajectory`] with the ellipses in `ellipse_style`. The ellipses do not
+    /// count toward the automatic bounds (they are clipped to the frame), so that a run whose
+    /// uncertainty grows to hundreds of metres still shows its path at a readable scale.
+    pub fn add_trajectory_styled(
+        &mut self,
+        trajectory: &Trajectory,
+        ellipse_every: usize,
+        p: f64,
+        style: Style,
+        ellipse_style: Style,
+    ) -> &mut Self {
         let poses: Vec<Pose2> = trajectory.points.iter().map(|q| q.pose).collect();
         self.add_path(&poses, style);
         if ellipse_every == 0 {
             return self;
         }
-        let ellipse_style = Style { fill: None, width_px: 0.75 * style.width_px, ..style };
+        let fit = self.autofit;
+        self.autofit = false;
         for q in trajectory.points.iter().step_by(ellipse_every) {
             if let Some(c) = q.cov {
                 let marginal = Matrix2::new(c[(0, 0)], c[(0, 1)], c[(1, 0)], c[(1, 1)]);
                 let _ = self.add_covariance_ellipse(Point2::new(q.pose.x, q.pose.y), &marginal, p, ellipse_style);
             }
         }
+        self.autofit = fit;
         self
     }
 
@@ -221,9 +256,15 @@ impl SvgPlot {
         self.push(Shape::Text { at, text: text.to_string(), size_px: size_px.max(1.0) }, style)
     }
 
-    /// An entry of the legend (top-left corner of the figure).
+    /// An entry of the legend, a solid line of `colour`. The legend sits right of the frame,
+    /// so that it never covers what is drawn.
     pub fn add_legend(&mut self, label: &str, colour: Color) -> &mut Self {
-        self.legend.push((label.to_string(), colour));
+        self.add_legend_entry(label, Style::stroke(colour).with_width(2.0), LegendMark::Line)
+    }
+
+    /// An entry of the legend drawn as `mark` in `style` (a dashed line, a dot, an ellipse).
+    pub fn add_legend_entry(&mut self, label: &str, style: Style, mark: LegendMark) -> &mut Self {
+        self.legend.push((label.to_string(), style, mark));
         self
     }
 
@@ -239,7 +280,7 @@ impl SvgPlot {
             min = Point2::new(min.x.min(p.x), min.y.min(p.y));
             max = Point2::new(max.x.max(p.x), max.y.max(p.y));
         };
-        for e in &self.elements {
+        for e in self.elements.iter().filter(|e| e.fit) {
             match &e.shape {
                 Shape::Polyline { points, .. } | Shape::Markers { points, .. } => points.iter().for_each(&mut grow),
                 Shape::Text { at, .. } => grow(at),
@@ -312,10 +353,9 @@ mod tests {
         plot.add_trajectory(&trajectory, 3, 0.95, Style::stroke(Color::BLUE));
         // The path, then ellipses at poses 0, 3 and 9 (pose 6 has no covariance).
         assert_eq!(plot.elements.len(), 1 + 3);
-        // The last ellipse: σ = √0.1, 95% semi-axis 2.4477 σ = 0.774, around x = 9.
-        let (_, max) = plot.bounds();
-        let pad = 0.05 * (9.0 + 0.774 + 0.032 * 2.4477);
-        assert!((max.x - (9.0 + 0.774 + pad)).abs() < 1e-2, "{max:?}");
+        // The ellipses are clipped, not fitted: the bounds are the path's, x 0..9 padded by 5%.
+        let (min, max) = plot.bounds();
+        assert!((max.x - 9.45).abs() < 1e-9 && (min.x + 0.45).abs() < 1e-9, "{min:?} {max:?}");
     }
 
     #[test]

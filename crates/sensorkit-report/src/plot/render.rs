@@ -1,5 +1,9 @@
 //! Rendering an [`SvgPlot`] as SVG text: the world-to-pixel map, axes and ticks, shapes.
+//!
+//! The data area is a nested `<svg>` viewport, so that whatever leaves the frame (an ellipse
+//! hundreds of metres wide) is clipped there; the legend is a column right of the frame.
 
+use super::ticks::{escape, legend_width, tick_label, tick_step, ticks, write_legend};
 use super::{Color, Shape, SvgPlot};
 use nalgebra::Vector2;
 use sensorkit_core::geometry::Point2;
@@ -20,80 +24,53 @@ impl Canvas {
     }
 }
 
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
-}
-
-/// A "nice" tick step (1, 2 or 5 × 10ᵏ) giving about `n` ticks over `span`.
-fn tick_step(span: f64, n: f64) -> f64 {
-    let raw = span / n;
-    let mag = 10f64.powf(raw.log10().floor());
-    let r = raw / mag;
-    let nice = if r < 1.5 {
-        1.0
-    } else if r < 3.5 {
-        2.0
-    } else if r < 7.5 {
-        5.0
-    } else {
-        10.0
-    };
-    nice * mag
-}
-
 impl SvgPlot {
     fn canvas(&self) -> Canvas {
-        let (min, max) = self.bounds();
-        let (left, right, top, bottom) = (60.0, 20.0, if self.title.is_some() { 40.0 } else { 20.0 }, 45.0);
+        let (mut min, mut max) = self.bounds();
+        let legend = legend_width(&self.legend);
+        let (left, right, top, bottom) = (60.0, 20.0 + legend, if self.title.is_some() { 40.0 } else { 20.0 }, 45.0);
         let (aw, ah) = ((self.width_px - left - right).max(10.0), (self.height_px - top - bottom).max(10.0));
         let scale = (aw / (max.x - min.x)).min(ah / (max.y - min.y));
-        // Centre the world rectangle in the drawing area.
-        let offset =
-            Vector2::new(left + 0.5 * (aw - (max.x - min.x) * scale), top + 0.5 * (ah - (max.y - min.y) * scale));
-        Canvas { min, max, scale, offset }
+        // Widen the world rectangle to the drawing area's aspect, centred, so that the frame
+        // (and the clipping) is the whole area.
+        let (wx, wy) = (aw / scale, ah / scale);
+        let (cx, cy) = (0.5 * (min.x + max.x), 0.5 * (min.y + max.y));
+        min = Point2::new(cx - 0.5 * wx, cy - 0.5 * wy);
+        max = Point2::new(cx + 0.5 * wx, cy + 0.5 * wy);
+        Canvas { min, max, scale, offset: Vector2::new(left, top) }
     }
 
     fn write_axes(&self, out: &mut String, c: &Canvas) {
         let (x0, y1) = c.px(&c.min);
         let (x1, y0) = c.px(&c.max);
         let step = tick_step((c.max.x - c.min.x).max(c.max.y - c.min.y), 8.0);
-        let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
         let mut grid = String::new();
         let mut labels = String::new();
-        let mut v = (c.min.x / step).ceil() * step;
-        while v <= c.max.x {
+        for v in ticks(c.min.x, c.max.x, step) {
             let (x, _) = c.px(&Point2::new(v, c.min.y));
             let _ = write!(grid, "M{x:.2},{y0:.2}V{y1:.2}");
             let _ = writeln!(
                 labels,
-                "<text x=\"{x:.2}\" y=\"{:.2}\" text-anchor=\"middle\">{v:.decimals$}</text>",
-                y1 + 14.0
+                "<text x=\"{x:.2}\" y=\"{:.2}\" text-anchor=\"middle\">{}</text>",
+                y1 + 14.0,
+                tick_label(v, step)
             );
-            v += step;
         }
-        let mut v = (c.min.y / step).ceil() * step;
-        while v <= c.max.y {
+        for v in ticks(c.min.y, c.max.y, step) {
             let (_, y) = c.px(&Point2::new(c.min.x, v));
             let _ = write!(grid, "M{x0:.2},{y:.2}H{x1:.2}");
             let _ = writeln!(
                 labels,
-                "<text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"end\">{v:.decimals$}</text>",
+                "<text x=\"{:.2}\" y=\"{:.2}\" text-anchor=\"end\">{}</text>",
                 x0 - 4.0,
-                y + 4.0
+                y + 4.0,
+                tick_label(v, step)
             );
-            v += step;
         }
         let _ = writeln!(
             out,
             "<path d=\"{grid}\" stroke=\"{}\" stroke-width=\"0.5\" fill=\"none\"/>",
             Color::LIGHT_GREY.hex()
-        );
-        let _ = writeln!(
-            out,
-            "<rect x=\"{x0:.2}\" y=\"{y0:.2}\" width=\"{:.2}\" height=\"{:.2}\" stroke=\"{}\" fill=\"none\"/>",
-            x1 - x0,
-            y1 - y0,
-            Color::GREY.hex()
         );
         let _ = writeln!(out, "<g font-family=\"sans-serif\" font-size=\"11\" fill=\"#333333\">\n{labels}</g>");
         let _ = writeln!(
@@ -132,6 +109,14 @@ impl SvgPlot {
         if self.axes {
             self.write_axes(&mut out, &c);
         }
+        let (x0, y1) = c.px(&c.min);
+        let (x1, y0) = c.px(&c.max);
+        let _ = writeln!(
+            out,
+            "<svg class=\"data\" x=\"{x0:.2}\" y=\"{y0:.2}\" width=\"{w:.2}\" height=\"{h:.2}\" viewBox=\"{x0:.2} {y0:.2} {w:.2} {h:.2}\" overflow=\"hidden\">",
+            w = x1 - x0,
+            h = y1 - y0
+        );
         for e in &self.elements {
             let attrs = e.style.attributes();
             match &e.shape {
@@ -164,17 +149,17 @@ impl SvgPlot {
                 }
             }
         }
-        for (i, (label, colour)) in self.legend.iter().enumerate() {
-            let (x, y) = (c.offset.x + 10.0, c.offset.y + 16.0 + 16.0 * i as f64);
+        out.push_str("</svg>\n");
+        if self.axes {
             let _ = writeln!(
                 out,
-                "<path d=\"M{x:.1},{y:.1}h18\" stroke=\"{}\" stroke-width=\"3\"/><text x=\"{:.1}\" y=\"{:.1}\" font-family=\"sans-serif\" font-size=\"12\">{}</text>",
-                colour.hex(),
-                x + 24.0,
-                y + 4.0,
-                escape(label)
+                "<rect x=\"{x0:.2}\" y=\"{y0:.2}\" width=\"{:.2}\" height=\"{:.2}\" stroke=\"{}\" fill=\"none\"/>",
+                x1 - x0,
+                y1 - y0,
+                Color::GREY.hex()
             );
         }
+        write_legend(&mut out, &self.legend, x1 + 14.0, y0);
         out.push_str("</svg>\n");
         out
     }
@@ -214,10 +199,16 @@ mod tests {
     }
 
     #[test]
-    fn tick_steps_are_one_two_or_five_times_a_power_of_ten() {
-        // Powers of ten come from powf, so compare with a relative tolerance of 1e-12.
-        for (span, step) in [(10.0, 1.0), (25.0, 2.0), (40.0, 5.0), (0.3, 0.05), (150.0, 20.0)] {
-            assert!((tick_step(span, 8.0) - step).abs() < 1e-12 * step, "{span}");
-        }
+    fn the_legend_sits_right_of_the_frame_and_nothing_reads_minus_zero() {
+        let mut plot = SvgPlot::new(600.0, 400.0);
+        plot.add_polyline(&[Point2::new(-3.0, -2.0), Point2::new(3.0, 2.0)], Style::stroke(Color::RED))
+            .add_legend("a long legend label", Color::RED);
+        let c = plot.canvas();
+        let (frame_right, _) = c.px(&c.max);
+        let svg = plot.to_svg();
+        let legend = svg.split("<g class=\"legend\"").nth(1).unwrap();
+        let x: f64 = legend.split("M").nth(1).unwrap().split(',').next().unwrap().parse().unwrap();
+        assert!(x > frame_right, "legend at {x}, frame ends at {frame_right}");
+        assert!(!svg.contains(">-0<") && !svg.contains(">−0<"));
     }
 }

@@ -60,6 +60,19 @@ impl Color {
     }
 }
 
+/// How a legend entry is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LegendMark {
+    /// A line (solid or dashed, as the style says).
+    Line,
+    /// A dot.
+    Dot,
+    /// A small ellipse outline.
+    Ellipse,
+    /// A filled box (a band).
+    Patch,
+}
+
 /// How a shape is drawn: stroke, fill, width in pixels, opacity, dashes.
 ///
 /// Widths and marker sizes are in pixels of the figure, so that they do not depend on the
