@@ -53,6 +53,8 @@ enum Command {
     SonarImage(commands::sonar_image::SonarImageArgs),
     /// What a file holds: record types and counts, time span, scan grid, image size, point count.
     Inspect(commands::inspect::InspectArgs),
+    /// EKF-SLAM with point and line landmarks (NN, JCBB or known association), writing the SLAM output folder.
+    Slam(commands::slam::SlamArgs),
     // ---- further commands: one variant per module ----
 }
 
@@ -77,6 +79,7 @@ fn main() -> ExitCode {
         Command::Sonar(args) => commands::sonar::run(args),
         Command::SonarImage(args) => commands::sonar_image::run(args),
         Command::Inspect(args) => commands::inspect::run(args),
+        Command::Slam(args) => commands::slam::run(args),
         // ---- dispatch ----
     };
     match result {

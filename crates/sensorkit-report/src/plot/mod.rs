@@ -23,12 +23,14 @@
 //! # Ok::<(), sensorkit::Error>(())
 //! ```
 
+mod landmark_map;
 mod render;
 mod series;
 mod style;
 mod ticks;
 mod world;
 
+pub use landmark_map::{plot_landmark_map, MapLayers, TWO_SIGMA_2D};
 pub use series::SeriesPlot;
 pub use style::{Color, LegendMark, Style};
 pub use world::plot_world;
