@@ -17,7 +17,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// The main job: odometry, line features and localization on a log (default: a simulated office), with an HTML report.
+    /// The main job: dead reckoning, lines and corners, and EKF-SLAM on a log (default: a simulated office), with an HTML report.
     Run(commands::run::RunArgs),
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),

@@ -13,6 +13,7 @@ pub mod odometry;
 pub mod planes;
 pub mod pose;
 pub mod run;
+mod run_data;
 pub mod simulate;
 pub mod slam;
 pub mod slam_output;

@@ -1,255 +1,232 @@
-//! `sensorkit run [--log LOG] [--out DIR]`: the main job.
+//! `sensorkit run [--log LOG] [--scenario NAME] [--seed N] [--out DIR] [--mcap] [--quiet]`: the main job.
 //!
-//! Odometry, feature extraction and localization on one log, with an HTML report and a
-//! `summary.json`. Without `--log` it simulates the built-in `office` scenario (laser and
-//! beacons) and localizes against that world's ground-truth map.
+//! Dead reckoning, line and corner extraction and EKF-SLAM on one log (by default a simulated
+//! office), written as the run goes (the SLAM output folder), then `report.html` and
+//! `summary.json`. The report's figures and captions are built by `report::run_report`.
 
+use super::run_data::{banana, laser_points, scan_figure, scan_segments, truth_is_the_odometry};
+use super::slam_output::SlamOutput;
 use super::{emit_json, CliError, CliResult};
 use clap::Args;
-use sensorkit::angle::angle_diff;
-use sensorkit::eval::{ate, AteParams};
-use sensorkit::geometry::{Point2, Pose2, Segment2};
-use sensorkit::io::map::{read_map, write_map};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use sensorkit::io::mcap::{write_mcap, McapContent};
 use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
-use sensorkit::io::{create_text, read_any_log, ReadOptions};
-use sensorkit::laser::lines::{extract_lines, LineExtractionParams};
-use sensorkit::localization::{localize, LocalizationParams};
-use sensorkit::log::{Record, Stamped};
-use sensorkit::map::LandmarkMap;
-use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams};
-use sensorkit::plot::plot_world;
-use sensorkit::plot::{Color, Style, SvgPlot};
-use sensorkit::report::HtmlReport;
-use sensorkit::sim::{ground_truth_map, scenario_with_sensors, simulate, SimParams, World};
-use sensorkit::trajectory::{truth_trajectory, Trajectory};
-use serde_json::{json, Value};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use sensorkit::io::{read_any_log, ReadOptions};
+use sensorkit::log::Stamped;
+use sensorkit::report::{run_report, RunFigures};
+use sensorkit::sim::{scenario_with_sensors, simulate, SimParams};
+use sensorkit::slam::{slam_log_streaming, SlamLogParams, SlamLogStep, SlamSink};
+use sensorkit::trajectory::truth_trajectory;
+use serde_json::json;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Arguments of `sensorkit run`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit run\n  sensorkit run --out office-run --seed 7\n  sensorkit run --log ../shared/data/intel-lab-mrpt/intel_odom_scans.txt.gz --out intel-run\n\nWithout --log, simulates the built-in office scenario (seed --seed) and localizes against its\nground-truth map. Writes DIR/report.html, DIR/summary.json, DIR/odometry.{jsonl,tum},\nDIR/lines.jsonl and, when a map is known (simulated, or --map), DIR/localization.{jsonl,tum}."
+    after_help = "Examples:\n  sensorkit run\n  sensorkit run --out office-run --seed 7 --mcap\n  sensorkit run --log ../shared/data/intel-lab-mrpt/intel_odom_scans.txt.gz --out intel-run\n\nWithout --log, simulates --scenario (default office: laser and beacons) with --seed. Runs EKF-SLAM\n(split-and-merge lines and their corners, JCBB association) and writes, as it goes, DIR/trajectory.{jsonl,tum}\n(flushed every step), DIR/map.json, DIR/map.svg and a partial DIR/summary.json; at the end DIR/graph.g2o,\nDIR/odometry.{jsonl,tum}, DIR/truth.tum (when the log has independent truth), DIR/report.html and\nDIR/summary.json (ate_rmse, dead_reckoning_ate_rmse, nees, association precision and recall, features per\nscan, stages in seconds); with --mcap also DIR/run.mcap for Foxglove. Ctrl-C stops the run and keeps\nwhat was written. A progress bar shows on stderr when it is a terminal (not with --quiet)."
 )]
 pub struct RunArgs {
-    /// A log in any supported format; default: the simulated office scenario.
+    /// A log in any supported format; default: the simulated scenario.
     #[arg(long)]
     log: Option<PathBuf>,
-    /// A landmark map to localize against (INTERFACES.md map format).
-    #[arg(long)]
-    map: Option<PathBuf>,
+    /// The simulated scenario (office, corridor, park) when there is no --log.
+    #[arg(long, default_value = "office")]
+    scenario: String,
     /// Output folder.
     #[arg(long, default_value = "sensorkit-run")]
     out: PathBuf,
-    /// Seed of the built-in simulation.
+    /// Seed of the simulation.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Also write the whole run (log, estimate, features, map) as DIR/run.mcap.
+    #[arg(long)]
+    mcap: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
-/// ATE RMSE (no alignment) of a trajectory against the truth, with the matching rule of `eval`.
-fn ate_against_truth(trajectory: &Trajectory, truth: &Trajectory) -> Option<(f64, usize)> {
-    if truth.is_empty() {
-        return None;
-    }
-    let params = AteParams { max_dt: 1e-6, align: false };
-    ate(truth, trajectory, &params).ok().filter(|a| a.matched > 0).map(|a| (a.translation.rmse, a.matched))
+/// The output folder's sink, the progress bar, the Ctrl-C flag and the NIS of every update.
+struct RunSink<'a> {
+    out: SlamOutput<'a>,
+    bar: ProgressBar,
+    stop: Arc<AtomicBool>,
+    nis: Vec<(f64, f64, usize)>,
 }
 
-/// Final heading error against the last truth record (rad).
-fn final_heading_error(trajectory: &Trajectory, records: &[Stamped]) -> Option<f64> {
-    let (t, truth) = records.iter().rev().find_map(|s| match &s.record {
-        Record::Truth { pose } => Some((s.t, *pose)),
-        _ => None,
-    })?;
-    let p = trajectory.pose_at(t)?;
-    Some(angle_diff(p.theta, truth.theta))
-}
-
-struct LineStats {
-    scans: usize,
-    segments: usize,
-    seconds: f64,
-    /// (robot pose at the scan, scan points and segments in the sensor frame, mounting pose) of one scan.
-    example: Option<(Vec<Point2>, Vec<Segment2>)>,
-    /// Segments of every 10th scan, in the world frame through the given trajectory.
-    world_segments: Vec<Segment2>,
-}
-
-fn extract_all_lines(records: &[Stamped], trajectory: &Trajectory, out: &Path) -> Result<LineStats, CliError> {
-    let params = LineExtractionParams::default();
-    let path = out.join("lines.jsonl");
-    let mut w = create_text(&path)?;
-    let io = |e: std::io::Error| CliError::Input(format!("{}: {e}", path.display()));
-    let mut stats = LineStats { scans: 0, segments: 0, seconds: 0.0, example: None, world_segments: Vec::new() };
-    let scans: Vec<_> = records
-        .iter()
-        .filter_map(|s| match &s.record {
-            Record::Scan(scan) => Some((s.t, scan)),
-            _ => None,
-        })
-        .collect();
-    let example_index = scans.len() / 3;
-    for (k, (t, scan)) in scans.iter().enumerate() {
-        let started = Instant::now();
-        let lines = extract_lines(scan, &params);
-        stats.seconds += started.elapsed().as_secs_f64();
-        stats.scans += 1;
-        stats.segments += lines.segments.len();
-        let json_lines: Vec<Value> = lines
-            .segments
-            .iter()
-            .map(|s| {
-                json!({"rho": s.line.rho, "alpha": s.line.alpha, "cov": sensorkit::io::jsonl::matrix_json(&s.cov),
-                       "start": [s.start.x, s.start.y], "end": [s.end.x, s.end.y], "points": s.indices.len()})
-            })
-            .collect();
-        writeln!(w, "{}", json!({"t": t, "lines": json_lines})).map_err(io)?;
-        let segments: Vec<Segment2> = lines.segments.iter().map(|s| Segment2::new(s.start, s.end)).collect();
-        if k == example_index {
-            let points = scan.points_in_sensor().points.iter().map(|p| p.point).collect();
-            stats.example = Some((points, segments.clone()));
+impl SlamSink for RunSink<'_> {
+    fn on_step(&mut self, step: &SlamLogStep<'_>) -> sensorkit::Result<()> {
+        if self.stop.load(Ordering::Relaxed) {
+            return Err(sensorkit::Error::invalid("interrupted by Ctrl-C"));
         }
-        if k % 10 == 0 {
-            if let Some(world_from_robot) = trajectory.pose_at(*t) {
-                let world_from_laser = world_from_robot.compose(&scan.sensor_pose);
-                stats.world_segments.extend(segments.iter().map(|s| {
-                    Segment2::new(world_from_laser.transform_point(&s.start), world_from_laser.transform_point(&s.end))
-                }));
-            }
+        self.out.on_step(step)?;
+        if let Some(r) = step.report.filter(|r| r.dof > 0) {
+            self.nis.push((step.t, r.nis, r.dof));
         }
+        self.bar.set_position(step.records.end as u64);
+        Ok(())
     }
-    w.flush().map_err(io)?;
-    Ok(stats)
 }
 
-fn trajectory_plot(world: Option<&World>, records: &[Stamped], odo: &Trajectory, loc: Option<&Trajectory>) -> SvgPlot {
-    let mut plot = SvgPlot::new(900.0, 650.0);
-    plot.set_title("Trajectories: truth, dead reckoning (95% ellipses), localization");
-    if let Some(w) = world {
-        plot_world(&mut plot, w);
+fn progress(quiet: bool, len: usize) -> ProgressBar {
+    let bar = ProgressBar::new(len as u64);
+    if quiet || !std::io::stderr().is_terminal() {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
     }
-    let truth: Vec<Pose2> = truth_trajectory(records).points.iter().map(|p| p.pose).collect();
-    if !truth.is_empty() {
-        plot.add_path(&truth, Style::stroke(Color::BLUE).with_width(1.5)).add_legend("truth", Color::BLUE);
+    if let Ok(style) = ProgressStyle::with_template("{msg:>14} [{bar:40}] {pos}/{len} records ({elapsed})") {
+        bar.set_style(style.progress_chars("=> "));
     }
-    let every = (odo.len() / 15).max(1);
-    plot.add_trajectory(odo, every, 0.95, Style::stroke(Color::ORANGE).with_width(1.5).dashed())
-        .add_legend("dead reckoning", Color::ORANGE);
-    if let Some(l) = loc {
-        plot.add_trajectory(l, every, 0.95, Style::stroke(Color::GREEN).with_width(1.5))
-            .add_legend("EKF localization", Color::GREEN);
-    }
-    plot
+    bar
 }
 
-fn fmt(v: Option<f64>, unit: &str) -> String {
-    v.map_or_else(|| "—".to_string(), |x| format!("{x:.3} {unit}"))
+fn io_err(what: &std::path::Path) -> impl Fn(std::io::Error) -> CliError + '_ {
+    move |e| CliError::Input(format!("{}: {e}", what.display()))
 }
 
 /// Runs the main job.
 pub fn run(args: RunArgs) -> CliResult {
-    let started = Instant::now();
-    let (source, records, world) = match &args.log {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    // A second handler cannot be installed (tests call run once per process); Ctrl-C then kills.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    let mut stages: Vec<(String, f64)> = Vec::new();
+    let t = Instant::now();
+    let (source, records, world): (String, Vec<Stamped>, _) = match &args.log {
         Some(path) => (path.display().to_string(), read_any_log(path, &ReadOptions::default())?.records, None),
         None => {
-            let sc = scenario_with_sensors("office").ok_or_else(|| CliError::Input("no office scenario".into()))?;
+            let sc = scenario_with_sensors(&args.scenario).ok_or_else(|| {
+                CliError::Usage(format!("no scenario \"{}\" (try office, corridor or park)", args.scenario))
+            })?;
             let records = simulate(&sc, args.seed, &SimParams::default())?;
-            (format!("simulated office scenario, seed {}", args.seed), records, Some(sc.world))
+            (format!("the simulated {} scenario, seed {}", args.scenario, args.seed), records, Some(sc.world))
         }
     };
-    let map: Option<LandmarkMap> = match (&args.map, &world) {
-        (Some(p), _) => Some(read_map(p)?),
-        (None, Some(w)) => Some(ground_truth_map(w)?),
-        (None, None) => None,
-    };
-    std::fs::create_dir_all(&args.out).map_err(|e| CliError::Input(format!("{}: {e}", args.out.display())))?;
+    stages.push((if args.log.is_some() { "reading the log" } else { "simulation" }.into(), t.elapsed().as_secs_f64()));
+    std::fs::create_dir_all(&args.out).map_err(io_err(&args.out))?;
 
-    let t_odo = Instant::now();
-    let odo = dead_reckon_log(&records, &DeadReckoningParams::default())?;
-    let odo_s = t_odo.elapsed().as_secs_f64();
-    write_trajectory(&args.out.join("odometry.jsonl"), &odo.trajectory, TrajectoryFormat::JsonLines)?;
-    write_trajectory(&args.out.join("odometry.tum"), &odo.trajectory, TrajectoryFormat::Tum)?;
-
-    let loc = match &map {
-        Some(m) => {
-            let t = Instant::now();
-            let l = localize(&records, m, &LocalizationParams::default())?;
-            write_trajectory(&args.out.join("localization.jsonl"), &l.trajectory, TrajectoryFormat::JsonLines)?;
-            write_trajectory(&args.out.join("localization.tum"), &l.trajectory, TrajectoryFormat::Tum)?;
-            if args.map.is_none() {
-                write_map(&args.out.join("map.json"), m)?;
-            }
-            Some((l, t.elapsed().as_secs_f64()))
+    let bar = progress(args.quiet, records.len());
+    bar.set_message("EKF-SLAM");
+    let params = SlamLogParams::default();
+    let mut sink = RunSink { out: SlamOutput::create(&args.out, &records)?, bar, stop: stop.clone(), nis: Vec::new() };
+    let result = slam_log_streaming(&records, &params, &mut sink);
+    let RunSink { out, bar, nis, .. } = sink;
+    let run = match result {
+        Ok(run) => run,
+        Err(_) if stop.load(Ordering::Relaxed) => {
+            bar.abandon_with_message("interrupted");
+            return Err(CliError::Input(format!(
+                "interrupted by Ctrl-C: {} keeps trajectory.jsonl, trajectory.tum and the last map.json and summary.json",
+                args.out.display()
+            )));
         }
-        None => None,
+        Err(e) => return Err(CliError::Input(format!("{source}: {e}"))),
     };
-    let best = loc.as_ref().map_or(&odo.trajectory, |(l, _)| &l.trajectory);
-    let lines = extract_all_lines(&records, best, &args.out)?;
+    stages.push(("feature extraction and motion".into(), run.timings.front_end));
+    stages.push(("EKF-SLAM".into(), run.timings.slam));
+    stages.push(("writing as the run goes".into(), run.timings.sink));
+    bar.set_message("report");
 
+    let t = Instant::now();
+    let dr = &run.dead_reckoning;
+    write_trajectory(&args.out.join("odometry.jsonl"), dr, TrajectoryFormat::JsonLines)?;
+    write_trajectory(&args.out.join("odometry.tum"), dr, TrajectoryFormat::Tum)?;
     let truth = truth_trajectory(&records);
-    let odo_ate = ate_against_truth(&odo.trajectory, &truth);
-    let loc_ate = loc.as_ref().and_then(|(l, _)| ate_against_truth(&l.trajectory, &truth));
-    let mut summary = json!({
-        "command": "run",
-        "source": source,
-        "records": records.len(),
-        "odometry": {
-            "source": odo.source.name(), "steps": odo.steps, "poses": odo.trajectory.len(),
-            "ate_rmse": odo_ate.map(|a| a.0), "final_heading_error": final_heading_error(&odo.trajectory, &records),
-            "seconds": odo_s,
-        },
-        "lines": {
-            "scans": lines.scans, "segments": lines.segments,
-            "segments_per_scan": lines.segments as f64 / lines.scans.max(1) as f64,
-            "scans_per_second": if lines.seconds > 0.0 { lines.scans as f64 / lines.seconds } else { 0.0 },
-        },
-        "slam": "not part of this release: localization runs against the known map instead",
-    });
-    if let Some((l, secs)) = &loc {
-        summary["localization"] = json!({
-            "filter": "ekf", "poses": l.trajectory.len(), "updates_applied": l.stats.applied,
-            "updates_rejected_by_gate": l.stats.rejected, "ate_rmse": loc_ate.map(|a| a.0), "seconds": secs,
-        });
-        summary["ate_rmse"] = json!(loc_ate.map(|a| a.0));
+    let own_truth = truth_is_the_odometry(run.dead_reckoning_ate_rmse(), 1e-3);
+    let independent = (!truth.is_empty() && !own_truth).then_some(&truth);
+    if let Some(tr) = independent {
+        write_trajectory(&args.out.join("truth.tum"), tr, TrajectoryFormat::Tum)?;
+    }
+    let map = run.run.state.landmark_map(false)?;
+    let mut summary = json!({"command": "run", "source": source, "records": records.len()});
+    let c = &run.counts;
+    let scans = c.scans.max(1) as f64;
+    summary["features_per_scan"] =
+        json!({"lines": c.line_observations as f64 / scans, "corners": c.corner_observations as f64 / scans});
+    if let Some(a) = &run.association {
+        summary["association"] = json!({"precision": a.precision(), "recall": a.recall()});
+    }
+    let mut summary = out.finish(&run, summary)?;
+    let ate = run.ate_rmse().zip(run.dead_reckoning_ate_rmse()).filter(|_| independent.is_some());
+    let nees: Vec<(f64, f64)> = if independent.is_some() {
+        run.truth_errors.iter().filter_map(|e| Some((e.t, e.nees?))).collect()
     } else {
-        summary["ate_rmse"] = json!(odo_ate.map(|a| a.0));
-    }
-    summary["seconds"] = json!(started.elapsed().as_secs_f64());
-
-    let mut report = HtmlReport::new("sensorkit run");
-    report.paragraph(&format!("Input: {source}; {} records.", records.len()));
-    report.heading("Summary").table(&[
-        ("dead-reckoning steps", odo.steps.to_string()),
-        ("dead-reckoning ATE RMSE", fmt(odo_ate.map(|a| a.0), "m")),
-        ("localization ATE RMSE", fmt(loc_ate.map(|a| a.0), "m")),
-        ("laser scans", lines.scans.to_string()),
-        ("line segments per scan", format!("{:.2}", lines.segments as f64 / lines.scans.max(1) as f64)),
-        ("line extraction", format!("{:.0} scans/s", lines.scans as f64 / lines.seconds.max(1e-9))),
-    ]);
-    report.heading("Trajectory").figure(
-        &trajectory_plot(world.as_ref(), &records, &odo.trajectory, loc.as_ref().map(|(l, _)| &l.trajectory)),
-        "Truth (blue), dead reckoning with its 95% ellipses (orange) and EKF localization (green).",
-    );
-    if let Some((points, segments)) = &lines.example {
-        let mut plot = SvgPlot::new(700.0, 500.0);
-        plot.set_title("One scan and its split-and-merge lines (sensor frame)")
-            .add_points(points, 1.5, Style::fill(Color::GREY))
-            .add_segments(segments, Style::stroke(Color::RED).with_width(2.0))
-            .add_pose(&Pose2::identity(), 0.5, Style::stroke(Color::BLACK));
-        report.heading("Features").figure(&plot, "Scan points (grey) and the extracted segments (red).");
-    }
-    if !lines.world_segments.is_empty() {
-        let mut plot = SvgPlot::new(900.0, 650.0);
-        plot.set_title("Lines of every 10th scan placed with the best trajectory (world frame)");
-        if let Some(w) = &world {
-            plot_world(&mut plot, w);
+        vec![]
+    };
+    if let Some(o) = summary.as_object_mut() {
+        if independent.is_none() {
+            for k in ["ate_rmse", "dead_reckoning_ate_rmse", "nees", "truth_poses"] {
+                o.remove(k);
+            }
         }
-        plot.add_segments(&lines.world_segments, Style::stroke(Color::RED).with_width(1.0).with_opacity(0.5));
-        report.figure(&plot, "Extracted segments in the world frame: a line map.");
     }
-    report.write(&args.out.join("report.html"))?;
+    if !nees.is_empty() {
+        let mut v: Vec<f64> = nees.iter().map(|p| p.1).collect();
+        v.sort_by(f64::total_cmp);
+        summary["nees"]["median"] = json!(v[v.len() / 2]);
+    }
+    stages.push(("trajectories and map files".into(), t.elapsed().as_secs_f64()));
+
+    let t = Instant::now();
+    let mut figures = vec![
+        ("poses".to_string(), run.trajectory.len().to_string()),
+        ("landmarks in the map".to_string(), map.len().to_string()),
+        ("lines per scan".to_string(), format!("{:.2}", c.line_observations as f64 / scans)),
+        ("corners per scan".to_string(), format!("{:.2}", c.corner_observations as f64 / scans)),
+    ];
+    if let Some((a, d)) = ate {
+        figures.insert(0, ("dead-reckoning ATE RMSE".into(), format!("{d:.3} m")));
+        figures.insert(0, ("EKF-SLAM ATE RMSE".into(), format!("{a:.3} m")));
+    }
+    if let Some(a) = &run.association {
+        let pct = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{:.1} %", 100.0 * v));
+        figures
+            .push(("association precision / recall".into(), format!("{} / {}", pct(a.precision()), pct(a.recall()))));
+    }
+    let laser = if world.is_none() { laser_points(&records, &run.trajectory) } else { Vec::new() };
+    let report = RunFigures {
+        source: summary["source"].as_str().unwrap_or_default().to_string(),
+        world: world.as_ref(),
+        truth: independent,
+        truth_note: (own_truth && !truth.is_empty()).then(|| {
+            "The log's reference poses are its own odometry (a corrected log: dead reckoning matches them to under 1 mm), \
+             so they are not independent ground truth and no ATE is reported."
+                .to_string()
+        }),
+        dead_reckoning: Some(dr),
+        estimate: Some((&run.trajectory, "EKF-SLAM".to_string())),
+        map: Some(&map),
+        laser_points: &laser,
+        scan: scan_figure(&records),
+        nees,
+        nis,
+        banana: banana(&records, 20.0, args.seed),
+        stages: stages.clone(),
+        figures,
+        ate,
+        warnings: run.warnings.iter().take(3).cloned().collect(),
+    };
+    run_report(&report).write(&args.out.join("report.html"))?;
+    stages.push(("report".into(), t.elapsed().as_secs_f64()));
+    if args.mcap {
+        let t = Instant::now();
+        let features = scan_segments(&records);
+        let content = McapContent {
+            records: &records,
+            odometry: Some(dr),
+            estimate: Some(&run.trajectory),
+            features: &features,
+            map: Some(&map),
+        };
+        let m = write_mcap(&args.out.join("run.mcap"), &content)?;
+        summary["mcap"] = json!({"file": "run.mcap", "topics": m.topics});
+        stages.push(("MCAP".into(), t.elapsed().as_secs_f64()));
+    }
+    summary["stages"] = json!(stages.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>());
+    bar.finish_and_clear();
     emit_json(&summary, Some(&args.out.join("summary.json")))?;
-    println!("{}", serde_json::to_string_pretty(&summary).map_err(|e| CliError::Input(e.to_string()))?);
-    Ok(())
+    emit_json(&summary, None)
 }

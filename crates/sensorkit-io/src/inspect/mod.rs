@@ -165,6 +165,7 @@ fn format_name(f: LogFormat) -> &'static str {
         LogFormat::VictoriaPark => "victoria_park",
         LogFormat::Plaza => "plaza",
         LogFormat::Carmen => "carmen",
+        LogFormat::VictoriaGraph => "victoria_graph",
     }
 }
 

@@ -1,10 +1,10 @@
 //! Drawing an estimated landmark map: points with their 2σ ellipses, lines as the segments of
 //! the laser points that lie on them, over the laser points and the robot's path.
 
-use crate::plot::{Color, Style, SvgPlot};
+use crate::plot::{Color, LegendMark, Style, SvgPlot};
 use nalgebra::Vector2;
 use sensorkit_core::geometry::{Point2, Segment2};
-use sensorkit_core::map::{LandmarkGeometry, LandmarkMap};
+use sensorkit_core::map::{LandmarkGeometry, LandmarkKind, LandmarkMap};
 use sensorkit_core::trajectory::Trajectory;
 
 /// The probability inside a "2σ" ellipse in 2D: `1 − e^{−2}` (χ²₂ = 4).
@@ -22,7 +22,7 @@ pub struct MapLayers<'a> {
 }
 
 /// Draws `map` over `layers`: each point landmark as a red dot with its 2σ ellipse, each line
-/// `(ρ, α)` as the segment spanned by the laser points within `line_tolerance` metres of it
+/// `(ρ, α)` as a blue segment spanned by the laser points within `line_tolerance` metres of it
 /// (a line without such points is not drawn: it has no extent). Covariances that are not
 /// valid get no ellipse.
 pub fn plot_landmark_map(plot: &mut SvgPlot, map: &LandmarkMap, layers: &MapLayers<'_>, line_tolerance: f64) {
@@ -58,12 +58,15 @@ pub fn plot_landmark_map(plot: &mut SvgPlot, map: &LandmarkMap, layers: &MapLaye
                 if lo < hi {
                     let foot = n * line.rho;
                     let seg = Segment2::new(Point2::from(foot + dir * lo), Point2::from(foot + dir * hi));
-                    plot.add_segment(&seg, Style::stroke(Color::BLACK).with_width(1.5));
+                    plot.add_segment(&seg, Style::stroke(Color::BLUE).with_width(2.0));
                 }
             }
         }
     }
-    plot.add_legend("landmarks (2σ)", Color::RED);
+    if map.of_kind(LandmarkKind::Line).next().is_some() {
+        plot.add_legend("estimated walls", Color::BLUE);
+    }
+    plot.add_legend_entry("estimated points (2σ)", Style::stroke(Color::RED).with_width(0.8), LegendMark::Ellipse);
 }
 
 #[cfg(test)]
@@ -89,7 +92,7 @@ mod tests {
         assert_eq!(svg.matches("Z\"").count(), 1, "{svg}");
         let segments = svg.lines().filter(|l| l.starts_with("<path d=\"M") && l.matches('L').count() == 1).count();
         assert_eq!(segments, 1, "{svg}");
-        assert!(svg.contains("landmarks (2σ)"));
+        assert!(svg.contains("estimated points (2σ)") && svg.contains("estimated walls"));
         let (min, max) = plot.bounds();
         assert!(min.y <= -1.0 + 1e-9 && max.y >= 0.9, "{min:?} {max:?}");
     }

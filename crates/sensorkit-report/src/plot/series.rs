@@ -184,7 +184,9 @@ impl SeriesPlot {
             );
         }
         let y_ticks: Vec<(f64, String)> = if self.log_y {
-            let decades: Vec<f64> = ticks(ya, yb, 1.0);
+            // At most about 7 labelled decades, so that the labels do not overlap.
+            let every = ((yb - ya) / 7.0).ceil().max(1.0);
+            let decades: Vec<f64> = ticks(ya, yb, every);
             let mut t: Vec<(f64, String)> = Vec::new();
             for d in decades.iter().copied() {
                 let mult: &[f64] = if decades.len() < 3 { &[1.0, 2.0, 5.0] } else { &[1.0] };

@@ -82,14 +82,8 @@ pub fn linearization_check_path(
     let xy = linearized.cov.fixed_view::<2, 2>(0, 0).into_owned();
     let chol = cholesky(&xy, "x, y marginal of the linearized pose")?;
     let gate = chi2_quantile(params.confidence, 2.0)?;
-    let start_sqrt = (start.mean.to_vector(), psd_sqrt(&start.cov));
-    let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
     let mut inside = 0usize;
-    for _ in 0..params.samples {
-        let mut pose = Pose2::from_vector(&sample(&start_sqrt, &mut rng));
-        for g in &gaussians {
-            pose = pose.compose(&Pose2::from_vector(&sample(g, &mut rng)));
-        }
+    for pose in sampled_poses(start, &gaussians, params.samples, params.seed) {
         let d = Vector2::new(pose.x - linearized.mean.x, pose.y - linearized.mean.y);
         if d.dot(&chol.solve(&d)) <= gate {
             inside += 1;
@@ -101,6 +95,45 @@ pub fn linearization_check_path(
         expected: params.confidence,
         samples: params.samples,
     })
+}
+
+/// `samples` final poses of `start ⊕ u₁ ⊕ … ⊕ u_n`, each increment drawn from its Gaussian and
+/// composed exactly (the "banana" that the linearized ellipse approximates), seeded by `seed`.
+///
+/// # Errors
+/// `InvalidInput` or `NotPositiveDefinite` when a mean or covariance is not valid.
+pub fn sample_path(
+    start: &UncertainPose2,
+    increments: &[UncertainPose2],
+    samples: usize,
+    seed: u64,
+) -> Result<Vec<Pose2>> {
+    let start = UncertainPose2::new(start.mean, start.cov)?;
+    let mut gaussians = Vec::with_capacity(increments.len());
+    for inc in increments {
+        let inc = UncertainPose2::new(inc.mean, inc.cov)?;
+        gaussians.push((inc.mean.to_vector(), psd_sqrt(&inc.cov)));
+    }
+    Ok(sampled_poses(&start, &gaussians, samples, seed))
+}
+
+fn sampled_poses(
+    start: &UncertainPose2,
+    gaussians: &[(Vector3<f64>, Matrix3<f64>)],
+    n: usize,
+    seed: u64,
+) -> Vec<Pose2> {
+    let start_sqrt = (start.mean.to_vector(), psd_sqrt(&start.cov));
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let mut pose = Pose2::from_vector(&sample(&start_sqrt, &mut rng));
+            for g in gaussians {
+                pose = pose.compose(&Pose2::from_vector(&sample(g, &mut rng)));
+            }
+            pose
+        })
+        .collect()
 }
 
 /// `μ + L ε` with `L Lᵀ = Σ` computed once per Gaussian.

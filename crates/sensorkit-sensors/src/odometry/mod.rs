@@ -29,8 +29,8 @@ pub mod velocity;
 pub use calibration::{drive_square_by_odometry, umbmark_calibration, SquareDirection, UmbmarkCalibration};
 pub use dead_reckoning::{dead_reckon, wheel_odometry_step, TimedIncrement};
 pub use diagnostics::{
-    fraction_inside_vs_heading_noise, linearization_check_path, linearization_check_step, HeadingNoiseSweepParams,
-    LinearizationCheck, LinearizationCheckParams,
+    fraction_inside_vs_heading_noise, linearization_check_path, linearization_check_step, sample_path,
+    HeadingNoiseSweepParams, LinearizationCheck, LinearizationCheckParams,
 };
 pub use differential::{
     increment_from_motion, increment_from_wheels, increment_jacobian_wrt_motion, increment_jacobian_wrt_wheels,
