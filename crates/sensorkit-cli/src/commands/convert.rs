@@ -11,7 +11,7 @@ use std::path::PathBuf;
 /// Arguments of `sensorkit convert`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit convert exp1.dat.gz exp1.jsonl\n  sensorkit convert intel_odom_scans.txt.gz intel.jsonl.gz --lenient\n  sensorkit convert exp1.dat.gz exp1.mcap\n\nIN is a JSON Lines log, a BreezySLAM .dat, an MRPT text log, Victoria Park dead reckoning, a CARMEN\nlog (.clf, .log) or a CMU Plaza <log>_DR.txt.gz (.gz accepted). OUT must end in .jsonl, .jsonl.gz or .mcap. An .mcap file holds protobuf Foxglove messages: /scan\n(LaserScan), /tf (map -> odom -> base_link -> laser), /odometry (dead reckoning) and /truth (PosesInFrame),\n/features (SceneUpdate of landmark observations). Prints {\"records\", \"warnings\", \"skipped_lines\"} (and\n\"topics\" with the message count of each topic for MCAP)."
+    after_help = "Examples:\n  sensorkit simulate --scenario office --seed 1 --duration 5 --out office.jsonl\n  sensorkit convert office.jsonl office.mcap\n  sensorkit convert exp1.dat.gz exp1.jsonl\n  sensorkit convert intel_odom_scans.txt.gz intel.jsonl.gz --lenient\n\nIN is a JSON Lines log, a BreezySLAM .dat, an MRPT text log, Victoria Park dead reckoning, a CARMEN\nlog (.clf, .log) or a CMU Plaza <log>_DR.txt.gz (.gz accepted). OUT must end in .jsonl, .jsonl.gz or .mcap. An .mcap file holds protobuf Foxglove messages: /scan\n(LaserScan), /tf (map -> odom -> base_link -> laser), /odometry (dead reckoning) and /truth (PosesInFrame),\n/features (SceneUpdate of landmark observations). Prints {\"records\", \"warnings\", \"skipped_lines\"} (and\n\"topics\" with the message count of each topic for MCAP)."
 )]
 pub struct ConvertArgs {
     /// Input log.

@@ -10,6 +10,26 @@ use sensorkit_core::trajectory::Trajectory;
 /// The probability inside a "2σ" ellipse in 2D: `1 − e^{−2}` (χ²₂ = 4).
 pub const TWO_SIGMA_2D: f64 = 0.864_664_716_763_387_3;
 
+/// Supporting points further apart than this (m) along a line split it into separate stretches;
+/// the longest stretch is drawn, so that an infinite line through a building does not pick up
+/// every point of the walls it crosses.
+const MAX_GAP: f64 = 0.5;
+
+/// The ends of the longest stretch of `s` (sorted here) without a gap above `gap`; (0, 0) when empty.
+fn longest_run(s: &mut [f64], gap: f64) -> (f64, f64) {
+    s.sort_by(f64::total_cmp);
+    let (mut best, mut start) = ((0.0, 0.0), 0);
+    for i in 0..s.len() {
+        if i > 0 && s[i] - s[i - 1] > gap {
+            start = i;
+        }
+        if s[i] - s[start] > best.1 - best.0 {
+            best = (s[start], s[i]);
+        }
+    }
+    best
+}
+
 /// What to draw in [`plot_landmark_map`].
 #[derive(Debug, Clone, Copy, Default)]
 pub struct MapLayers<'a> {
@@ -22,8 +42,9 @@ pub struct MapLayers<'a> {
 }
 
 /// Draws `map` over `layers`: each point landmark as a red dot with its 2σ ellipse, each line
-/// `(ρ, α)` as a blue segment spanned by the laser points within `line_tolerance` metres of it
-/// (a line without such points is not drawn: it has no extent). Covariances that are not
+/// `(ρ, α)` as a blue segment spanned by the laser points within `line_tolerance` metres of it,
+/// the longest stretch of them without a gap over 0.5 m (a line without such points is not
+/// drawn: it has no extent). Covariances that are not
 /// valid get no ellipse.
 pub fn plot_landmark_map(plot: &mut SvgPlot, map: &LandmarkMap, layers: &MapLayers<'_>, line_tolerance: f64) {
     if !layers.laser_points.is_empty() {
@@ -47,14 +68,13 @@ pub fn plot_landmark_map(plot: &mut SvgPlot, map: &LandmarkMap, layers: &MapLaye
             LandmarkGeometry::Line(line) => {
                 let n = Vector2::new(line.alpha.cos(), line.alpha.sin());
                 let dir = Vector2::new(-n.y, n.x);
-                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                for p in layers.laser_points {
-                    if (n.dot(&p.coords) - line.rho).abs() <= line_tolerance {
-                        let s = dir.dot(&p.coords);
-                        lo = lo.min(s);
-                        hi = hi.max(s);
-                    }
-                }
+                let mut along: Vec<f64> = layers
+                    .laser_points
+                    .iter()
+                    .filter(|p| (n.dot(&p.coords) - line.rho).abs() <= line_tolerance)
+                    .map(|p| dir.dot(&p.coords))
+                    .collect();
+                let (lo, hi) = longest_run(&mut along, MAX_GAP);
                 if lo < hi {
                     let foot = n * line.rho;
                     let seg = Segment2::new(Point2::from(foot + dir * lo), Point2::from(foot + dir * hi));
