@@ -91,8 +91,12 @@ pub fn emit_json(value: &Value, out: Option<&Path>) -> CliResult {
             std::fs::write(path, text + "\n").map_err(|e| CliError::Input(format!("{}: {e}", path.display())))
         }
         None => {
-            println!("{text}");
-            Ok(())
+            // A closed pipe (`sensorkit … | head`) is the reader's choice, not an error.
+            use std::io::Write as _;
+            match writeln!(std::io::stdout(), "{text}") {
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Input(format!("stdout: {e}"))),
+                _ => Ok(()),
+            }
         }
     }
 }
