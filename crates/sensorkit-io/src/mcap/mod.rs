@@ -48,7 +48,7 @@ impl McapSummary {
 /// # Errors
 /// `InvalidInput` when `t` is negative, not finite or beyond the year 2500.
 pub fn nanoseconds(t: f64) -> Result<u64> {
-    if !(t >= 0.0 && t < 1.6e10) {
+    if !(0.0..1.6e10).contains(&t) {
         return Err(Error::invalid(format!("time {t} s cannot be an MCAP time (it needs 0 ≤ t < 1.6e10 s)")));
     }
     Ok((t * 1e9).round() as u64)
