@@ -186,7 +186,7 @@ pub fn run(args: RunArgs) -> CliResult {
         figures
             .push(("association precision / recall".into(), format!("{} / {}", pct(a.precision()), pct(a.recall()))));
     }
-    let laser = if world.is_none() { laser_points(&records, &run.trajectory) } else { Vec::new() };
+    let laser = laser_points(&records, &run.trajectory);
     let report = RunFigures {
         source: summary["source"].as_str().unwrap_or_default().to_string(),
         world: world.as_ref(),

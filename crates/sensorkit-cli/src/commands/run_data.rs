@@ -76,7 +76,7 @@ pub fn banana(records: &[Stamped], distance: f64, seed: u64) -> Option<BananaFig
         linearized: check.linearized,
         fraction_inside: check.fraction_inside,
         description: format!(
-            "the run's first {travelled:.1} m ({} increments of its {} source, its own noise model)",
+            "the run's first {travelled:.1} m of travel ({} {} increments with the robot's own noise model)",
             increments.len(),
             front.source().name()
         ),

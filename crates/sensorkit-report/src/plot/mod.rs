@@ -270,6 +270,15 @@ impl SvgPlot {
         self
     }
 
+    /// Appends what `other` draws, except its first `skip` elements, with its legend; the
+    /// appended elements count toward the automatic bounds as [`SvgPlot::set_autofit`] says now.
+    pub fn merge_from(&mut self, other: &SvgPlot, skip: usize) -> &mut Self {
+        let fit = self.autofit;
+        self.elements.extend(other.elements.iter().skip(skip).cloned().map(|e| Element { fit, ..e }));
+        self.legend.extend(other.legend.iter().cloned());
+        self
+    }
+
     /// The world rectangle the figure shows: the fixed bounds, or the extent of every element
     /// padded by 5% (1 m around a single point; the unit square when empty).
     pub fn bounds(&self) -> (Point2, Point2) {

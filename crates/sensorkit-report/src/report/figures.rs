@@ -34,6 +34,7 @@ pub(super) fn trajectory_plot(f: &RunFigures) -> Option<(SvgPlot, String)> {
     if let Some(w) = f.world {
         plot_world(&mut plot, w);
     } else if !f.laser_points.is_empty() {
+        // Without a world, the laser points placed with the estimate show the building.
         plot.set_autofit(false)
             .add_points(f.laser_points, 0.6, Style::fill(Color::rgb(190, 190, 190)))
             .set_autofit(true);
@@ -103,16 +104,25 @@ pub(super) fn map_plot(f: &RunFigures) -> Option<(SvgPlot, String)> {
         plot.add_legend_entry("true walls", Style::stroke(Color::rgb(64, 64, 64)).with_width(2.0), LegendMark::Line);
         if w.landmarks.iter().any(|l| l.kind == WorldLandmark::Corner) {
             plot.add_legend_entry("true corners", Style::fill(Color::BLACK), LegendMark::Dot);
+            drawn.push("the true world (dark grey walls, black corners)".to_string());
+        } else {
+            drawn.push("the true world (dark grey walls)".to_string());
         }
-        drawn.push("the true world (grey walls, black corners)".to_string());
     }
     plot.set_autofit(f.world.is_none());
+    // The laser points give the walls their extent; over a true world they are not drawn.
     let layers = MapLayers { laser_points: f.laser_points, trajectory: None, dead_reckoning: None };
-    plot_landmark_map(&mut plot, map, &layers, 0.1);
+    if f.world.is_some() {
+        let mut hidden = SvgPlot::new(100.0, 100.0);
+        plot_landmark_map(&mut hidden, map, &layers, 0.1);
+        plot.merge_from(&hidden, usize::from(!f.laser_points.is_empty()));
+    } else {
+        plot_landmark_map(&mut plot, map, &layers, 0.1);
+    }
     plot.set_autofit(true);
     let lines = map.of_kind(LandmarkKind::Line).count();
     let points = map.landmarks().len() - lines;
-    if !f.laser_points.is_empty() {
+    if f.world.is_none() && !f.laser_points.is_empty() {
         drawn.push("the laser points placed with the estimate (light grey)".to_string());
     }
     drawn.push(format!("{lines} estimated walls (blue, drawn where laser points support them)"));
