@@ -191,3 +191,32 @@ fn inspect_summarizes_a_simulated_log_and_names_a_missing_file() {
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/x.jsonl"));
     std::fs::remove_dir_all(d).ok();
 }
+
+#[test]
+fn run_with_mcap_writes_the_estimate_features_and_map_that_the_python_reader_decodes() {
+    if !python_has_mcap() && skip_or_fail("python3 with mcap and mcap-protobuf-support") {
+        return;
+    }
+    let d = dir("run");
+    let o = Command::new(env!("CARGO_BIN_EXE_sensorkit"))
+        .args(["run", "--quiet", "--mcap", "--out"])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let py = Command::new("python3").args(["-c", READER]).arg(d.join("run.mcap")).output().unwrap();
+    assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
+    let read: Value = serde_json::from_slice(&py.stdout).unwrap();
+    for (topic, schema) in [
+        ("/estimate", "foxglove.PosesInFrame"),
+        ("/features", "foxglove.SceneUpdate"),
+        ("/landmarks", "foxglove.SceneUpdate"),
+    ] {
+        assert_eq!(read["channels"][topic]["schema"], schema, "{topic}");
+        assert_eq!(read["decoded"][topic], summary["mcap"]["topics"][topic], "{topic}: every message decodes");
+    }
+    assert_eq!(count(&read, "/estimate"), summary["poses"].as_u64().unwrap());
+    assert_eq!(count(&read, "/scan"), summary["scans"].as_u64().unwrap());
+    std::fs::remove_dir_all(d).ok();
+}
