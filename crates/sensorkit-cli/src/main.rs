@@ -17,7 +17,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// The main job: odometry, line features and localization on a log (default: a simulated office), with an HTML report.
+    /// The main job: dead reckoning, lines and corners, and EKF-SLAM on a log (default: a simulated office), with an HTML report.
     Run(commands::run::RunArgs),
     /// The uncertain-pose calculator: compose, inverse, between.
     Pose(commands::pose::PoseArgs),
@@ -27,7 +27,7 @@ enum Command {
     Simulate(commands::simulate::SimulateArgs),
     /// Dead reckoning with covariance from encoders, odometry or controls.
     Odometry(commands::odometry::OdometryArgs),
-    /// Converts any supported log to JSON Lines.
+    /// Converts any supported log to JSON Lines, or to MCAP for Foxglove.
     Convert(commands::convert::ConvertArgs),
     /// Map-based localization (EKF or UKF) against a known map.
     Localize(commands::localize::LocalizeArgs),
@@ -51,6 +51,8 @@ enum Command {
     Sonar(commands::sonar::SonarArgs),
     /// Walls from the 360° scans of a mechanically scanned imaging sonar.
     SonarImage(commands::sonar_image::SonarImageArgs),
+    /// What a file holds: record types and counts, time span, scan grid, image size, point count.
+    Inspect(commands::inspect::InspectArgs),
     /// EKF-SLAM with point and line landmarks (NN, JCBB or known association), writing the SLAM output folder.
     Slam(commands::slam::SlamArgs),
     // ---- further commands: one variant per module ----
@@ -76,6 +78,7 @@ fn main() -> ExitCode {
         Command::Triangulate(args) => commands::triangulate::run(args),
         Command::Sonar(args) => commands::sonar::run(args),
         Command::SonarImage(args) => commands::sonar_image::run(args),
+        Command::Inspect(args) => commands::inspect::run(args),
         Command::Slam(args) => commands::slam::run(args),
         // ---- dispatch ----
     };

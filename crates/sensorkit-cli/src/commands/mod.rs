@@ -5,6 +5,7 @@ pub mod edges;
 pub mod eval;
 pub mod features;
 pub mod image_lines;
+pub mod inspect;
 pub mod lines;
 pub mod localize;
 pub mod matching;
@@ -12,6 +13,7 @@ pub mod odometry;
 pub mod planes;
 pub mod pose;
 pub mod run;
+mod run_data;
 pub mod simulate;
 pub mod slam;
 pub mod slam_output;
@@ -100,8 +102,12 @@ pub fn emit_json<T: serde::Serialize>(value: &T, out: Option<&Path>) -> CliResul
             std::fs::write(path, text + "\n").map_err(|e| CliError::Input(format!("{}: {e}", path.display())))
         }
         None => {
-            println!("{text}");
-            Ok(())
+            // A closed pipe (`sensorkit … | head`) is the reader's choice, not an error.
+            use std::io::Write as _;
+            match writeln!(std::io::stdout(), "{text}") {
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Input(format!("stdout: {e}"))),
+                _ => Ok(()),
+            }
         }
     }
 }
