@@ -132,6 +132,14 @@ impl PartialEq for HoughAccumulator {
 pub trait VotingRule<T> {
     /// Adds the votes of `item`.
     fn vote(&self, item: &T, accumulator: &mut HoughAccumulator);
+
+    /// Adds the votes of every item, in order: the same as [`VotingRule::vote`] on each. A rule
+    /// whose items share work (a table of directions) overrides it to do that work once.
+    fn vote_all(&self, items: &[T], accumulator: &mut HoughAccumulator) {
+        for item in items {
+            self.vote(item, accumulator);
+        }
+    }
 }
 
 impl<T, F: Fn(&T, &mut HoughAccumulator)> VotingRule<T> for F {
@@ -301,9 +309,7 @@ impl HoughAccumulator {
 
     /// Casts the votes of every item with `rule`.
     pub fn vote_all<T>(&mut self, items: &[T], rule: &impl VotingRule<T>) {
-        for item in items {
-            rule.vote(item, self);
-        }
+        rule.vote_all(items, self);
     }
 
     /// The peaks: cells with at least `min_votes` that beat every other cell in their

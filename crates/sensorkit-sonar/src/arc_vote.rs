@@ -74,19 +74,91 @@ pub struct LineArcVote {
     pub arc_step: f64,
 }
 
-/// The cell index of `offset` (already in cells), or `usize::MAX` (outside) when negative or NaN.
-#[inline(always)]
-fn cell(offset: f64) -> usize {
-    if offset >= 0.0 {
-        offset as usize
-    } else {
-        usize::MAX
+/// The unit directions of a beam's arc samples in the sensor frame, `(cos θ_k, sin θ_k)`,
+/// computed once per beam width and step and shared by every return that has them.
+///
+/// A sample's direction in the grid frame is the sensor's heading h rotated by θ_k,
+/// `(cos h cos θ_k − sin h sin θ_k, sin h cos θ_k + cos h sin θ_k)`: one rotation per
+/// return, then two products per sample and no recurrence, so the samples are independent
+/// (the loops vectorize) and the rounding does not grow along the arc.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArcTable {
+    /// The sampling the table was built for.
+    pub sampling: ArcSampling,
+    /// The beam width and step it was built from (the cache key).
+    key: (f64, f64),
+    cos: Vec<f64>,
+    sin: Vec<f64>,
+}
+
+impl ArcTable {
+    /// The table of a beam of width `beam_width` sampled at about `arc_step` ([`arc_sampling`]).
+    pub fn new(beam_width: f64, arc_step: f64) -> Self {
+        let sampling = arc_sampling(beam_width, arc_step);
+        let (sin, cos) = (0..sampling.count).map(|k| (sampling.first + k as f64 * sampling.step).sin_cos()).unzip();
+        ArcTable { sampling, key: (beam_width, arc_step), cos, sin }
     }
+
+    /// Whether the table is the one of `beam_width` and `arc_step` (bit for bit).
+    fn fits(&self, beam_width: f64, arc_step: f64) -> bool {
+        self.key.0.to_bits() == beam_width.to_bits() && self.key.1.to_bits() == arc_step.to_bits()
+    }
+
+    /// Rebuilds the table unless it already fits.
+    fn refit(&mut self, beam_width: f64, arc_step: f64) {
+        if !self.fits(beam_width, arc_step) {
+            *self = ArcTable::new(beam_width, arc_step);
+        }
+    }
+}
+
+/// An invalid cell: a sample outside the grid (it still breaks a run of repeats).
+const OUTSIDE: u64 = u64::MAX;
+
+/// The cell `(i0, i1)` packed as `i0 << 32 | i1`, or [`OUTSIDE`]; `inside` comes from the
+/// float offsets, so a NaN or out-of-range sample never reaches the integer conversion's
+/// saturation.
+#[inline(always)]
+fn pack(inside: bool, i0: u32, i1: u32) -> u64 {
+    let packed = (u64::from(i0) << 32) | u64::from(i1);
+    if inside {
+        packed
+    } else {
+        OUTSIDE
+    }
+}
+
+/// Votes the packed cells of one chunk: consecutive repeats count once (branch-free: the
+/// write always happens, the cursor moves only on a new cell), then one call to
+/// [`HoughAccumulator::add_cells`], which drops the cells outside the grid.
+#[inline(always)]
+fn add_chunk(acc: &mut HoughAccumulator, cells: &[u64], last: &mut u64, weight: f64) {
+    let mut buf = [OUTSIDE; CHUNK];
+    let mut n = 0;
+    for (&c, slot) in cells.iter().zip(0..CHUNK) {
+        buf[n.min(slot)] = c;
+        n += usize::from(c != *last);
+        *last = c;
+    }
+    acc.add_cells(buf[..n].iter().map(|&c| ((c >> 32) as usize, (c & 0xffff_ffff) as usize)), weight);
+}
+
+/// The bins of an axis as a float bound for the packed cells (an axis past `i32::MAX` cells
+/// keeps its first `i32::MAX`; such a grid would not fit in memory anyway).
+fn bins_bound(bins: usize) -> f64 {
+    bins.min(i32::MAX as usize) as f64
 }
 
 impl VotingRule<ArcReturn> for PointArcVote {
     fn vote(&self, ret: &ArcReturn, acc: &mut HoughAccumulator) {
         vote_point_arc(acc, ret, self.arc_step, 1.0);
+    }
+
+    fn vote_all(&self, rets: &[ArcReturn], acc: &mut HoughAccumulator) {
+        let mut table = ArcTable::new(rets.first().map_or(0.0, |r| r.beam_width), self.arc_step);
+        for ret in rets {
+            vote_point_arc_with(acc, ret, &mut table, 1.0);
+        }
     }
 }
 
@@ -94,82 +166,103 @@ impl VotingRule<ArcReturn> for LineArcVote {
     fn vote(&self, ret: &ArcReturn, acc: &mut HoughAccumulator) {
         vote_line_arc(acc, ret, self.arc_step, 1.0);
     }
-}
 
-/// Adds `weight` to every (x, y) cell of the arc of `ret` (once per cell); a weight of −1
-/// takes back exactly the votes of a weight of 1.
-pub fn vote_point_arc(acc: &mut HoughAccumulator, ret: &ArcReturn, arc_step: f64, weight: f64) {
-    let samples = arc_sampling(ret.beam_width, arc_step);
-    let [ax, ay] = acc.axes;
-    let (inv_x, inv_y) = (1.0 / ax.width(), 1.0 / ay.width());
-    let s = ret.frame_from_sonar;
-    let r = ret.range;
-    // Offsets in cells: (s + r u − min) / width = s' + r' u.
-    let (ox, oy) = ((s.x - ax.min) * inv_x, (s.y - ay.min) * inv_y);
-    let (rx, ry) = (r * inv_x, r * inv_y);
-    let (mut sn, mut cs) = (s.theta + samples.first).sin_cos();
-    let (sd, cd) = samples.step.sin_cos();
-    // The cells of the arc into a buffer, consecutive repeats dropped without a branch
-    // (the write always happens, the cursor moves only on a new cell).
-    let mut buf = [(usize::MAX, usize::MAX); CHUNK + 1];
-    let mut last = (usize::MAX, usize::MAX);
-    let mut k = 0;
-    while k < samples.count {
-        let end = (k + CHUNK).min(samples.count);
-        let mut n = 0;
-        for _ in k..end {
-            let c = (cell(ox + rx * cs), cell(oy + ry * sn));
-            (cs, sn) = (cs * cd - sn * sd, sn * cd + cs * sd);
-            buf[n] = c;
-            n += usize::from(c != last);
-            last = c;
+    fn vote_all(&self, rets: &[ArcReturn], acc: &mut HoughAccumulator) {
+        let mut table = ArcTable::new(rets.first().map_or(0.0, |r| r.beam_width), self.arc_step);
+        for ret in rets {
+            vote_line_arc_with(acc, ret, &mut table, 1.0);
         }
-        acc.add_cells(buf[..n].iter().copied(), weight);
-        k = end;
     }
 }
 
-/// Adds `weight` to every (ρ, α) cell of the lines tangent to the arc of `ret` (once per cell).
+/// Adds `weight` to every (x, y) cell of the arc of `ret` (once per cell); a weight of −1
+/// takes back exactly the votes of a weight of 1. Builds the arc table on every call:
+/// [`vote_point_arc_with`] reuses one.
+pub fn vote_point_arc(acc: &mut HoughAccumulator, ret: &ArcReturn, arc_step: f64, weight: f64) {
+    vote_point_arc_with(acc, ret, &mut ArcTable::new(ret.beam_width, arc_step), weight);
+}
+
+/// [`vote_point_arc`] with a reusable arc table (rebuilt only when the beam width or the
+/// step differ from the table's).
+///
+/// In cells, the sample k lands at `(x_k, y_k) = o + r' (cos(h + θ_k), sin(h + θ_k))`, with
+/// `o = (s − min) / width` and `r' = r / width` per axis.
+pub fn vote_point_arc_with(acc: &mut HoughAccumulator, ret: &ArcReturn, table: &mut ArcTable, weight: f64) {
+    table.refit(ret.beam_width, table.key.1);
+    let [ax, ay] = acc.axes;
+    let (inv_x, inv_y) = (1.0 / ax.width(), 1.0 / ay.width());
+    let s = ret.frame_from_sonar;
+    let (ox, oy) = ((s.x - ax.min) * inv_x, (s.y - ay.min) * inv_y);
+    let (rx, ry) = (ret.range * inv_x, ret.range * inv_y);
+    let (sh, ch) = s.theta.sin_cos();
+    // x_k = ox + rx (ch c_k − sh s_k), y_k = oy + ry (sh c_k + ch s_k).
+    let (xc, xs, yc, ys) = (rx * ch, -(rx * sh), ry * sh, ry * ch);
+    let (bx, by) = (bins_bound(ax.bins), bins_bound(ay.bins));
+    let mut cells = [OUTSIDE; CHUNK];
+    let mut last = OUTSIDE;
+    for (cos, sin) in table.cos.chunks(CHUNK).zip(table.sin.chunks(CHUNK)) {
+        for ((cell, &c), &s) in cells.iter_mut().zip(cos).zip(sin) {
+            let x = ox + xc * c + xs * s;
+            let y = oy + yc * c + ys * s;
+            *cell = pack((x >= 0.0) & (x < bx) & (y >= 0.0) & (y < by), x as i32 as u32, y as i32 as u32);
+        }
+        add_chunk(acc, &cells[..cos.len()], &mut last, weight);
+    }
+}
+
+/// Adds `weight` to every (ρ, α) cell of the lines tangent to the arc of `ret` (once per
+/// cell). Builds the arc table on every call: [`vote_line_arc_with`] reuses one.
 pub fn vote_line_arc(acc: &mut HoughAccumulator, ret: &ArcReturn, arc_step: f64, weight: f64) {
-    let samples = arc_sampling(ret.beam_width, arc_step);
+    vote_line_arc_with(acc, ret, &mut ArcTable::new(ret.beam_width, arc_step), weight);
+}
+
+/// [`vote_line_arc`] with a reusable arc table.
+///
+/// The tangent at sample k has normal `g_k = h + θ_k` and, in ρ cells,
+/// `ρ_k = (s · u_k + r) / width = A cos θ_k + B sin θ_k + r'` with
+/// `A = (s_x cos h + s_y sin h) / width`, `B = (s_y cos h − s_x sin h) / width`; its α cell
+/// offset is `a_0 + k δ / width_α`, half a turn on when ρ_k < 0 (the line (−ρ, g + π)).
+pub fn vote_line_arc_with(acc: &mut HoughAccumulator, ret: &ArcReturn, table: &mut ArcTable, weight: f64) {
+    table.refit(ret.beam_width, table.key.1);
+    let samples = table.sampling;
     let [arho, aalpha] = acc.axes;
     let inv_rho = 1.0 / arho.width();
-    let nb = aalpha.bins;
+    let nb = aalpha.bins.min(i32::MAX as usize);
     let nbf = nb as f64;
     let inv_a = 1.0 / aalpha.width();
     let s = ret.frame_from_sonar;
     let g0 = s.theta + samples.first;
-    // α offset in cells from the axis start, in [0, nb); a flipped line (ρ < 0) is half a turn on.
+    // α offset in cells from the axis start, in [0, nb); a flipped line is half a turn on.
     let a0 = ((g0 - aalpha.min) * inv_a).rem_euclid(nbf);
     let a_step = samples.step * inv_a;
     let half_turn = 0.5 * nbf;
-    // ρ in cells: (s·u + r) / width, then offset by the axis start.
+    // Offsets below 3 nb wrap with two subtractions; a beam wider than a turn takes the remainder.
+    let narrow = a0 + (samples.count as f64) * a_step + half_turn < 3.0 * nbf;
+    let (sh, ch) = s.theta.sin_cos();
     let (ox, oy, r_c, min_c) = (s.x * inv_rho, s.y * inv_rho, ret.range * inv_rho, arho.min * inv_rho);
-    let (mut sn, mut cs) = g0.sin_cos();
-    let (sd, cd) = samples.step.sin_cos();
-    let mut buf = [(usize::MAX, usize::MAX); CHUNK + 1];
-    let mut last = (usize::MAX, usize::MAX);
-    let mut k = 0;
-    while k < samples.count {
-        let end = (k + CHUNK).min(samples.count);
-        let mut n = 0;
-        for i in k..end {
-            let rho = ox * cs + oy * sn + r_c;
-            let a = a0 + i as f64 * a_step;
-            // s·u + r < 0: the line is (−ρ, g + π).
-            let (rho, a) = if rho >= 0.0 { (rho, a) } else { (-rho, a + half_turn) };
-            let mut ia = a as usize;
-            while ia >= nb {
-                ia -= nb;
+    let (a, b) = (ox * ch + oy * sh, oy * ch - ox * sh);
+    let bins_rho = bins_bound(arho.bins);
+    let mut cells = [OUTSIDE; CHUNK];
+    let mut last = OUTSIDE;
+    for (chunk, (cos, sin)) in table.cos.chunks(CHUNK).zip(table.sin.chunks(CHUNK)).enumerate() {
+        let k0 = chunk * CHUNK;
+        for (i, ((cell, &c), &s)) in cells.iter_mut().zip(cos).zip(sin).enumerate() {
+            let rho = a * c + b * s + r_c;
+            let alpha = a0 + (k0 + i) as f64 * a_step;
+            // s·u + r < 0 (or NaN): the line is (−ρ, g + π).
+            let flip = !(rho >= 0.0);
+            let (rho, alpha) = if flip { (-rho, alpha + half_turn) } else { (rho, alpha) };
+            let off = rho - min_c;
+            let mut ia = alpha as u32;
+            if narrow {
+                ia -= if ia >= nb as u32 { nb as u32 } else { 0 };
+                ia -= if ia >= nb as u32 { nb as u32 } else { 0 };
+            } else {
+                ia %= nb as u32;
             }
-            let c = (cell(rho - min_c), ia);
-            (cs, sn) = (cs * cd - sn * sd, sn * cd + cs * sd);
-            buf[n] = c;
-            n += usize::from(c != last);
-            last = c;
+            *cell = pack((off >= 0.0) & (off < bins_rho), off as i32 as u32, ia);
         }
-        acc.add_cells(buf[..n].iter().copied(), weight);
-        k = end;
+        add_chunk(acc, &cells[..cos.len()], &mut last, weight);
     }
 }
 

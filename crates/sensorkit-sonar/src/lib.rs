@@ -35,7 +35,8 @@ mod window;
 
 mod sim_sensor;
 pub use arc_vote::{
-    arc_sampling, vote_line_arc, vote_point_arc, ArcReturn, ArcSampling, LineArcVote, PointArcVote, MAX_ARC_SAMPLES,
+    arc_sampling, vote_line_arc, vote_line_arc_with, vote_point_arc, vote_point_arc_with, ArcReturn, ArcSampling,
+    ArcTable, LineArcVote, PointArcVote, MAX_ARC_SAMPLES,
 };
 pub use evaluation::{evaluate_windows, score_window, FeatureTolerances, PrecisionRecall, WindowScore};
 pub use from_log::{sonar_log, vote_windows, SonarLog};

@@ -25,7 +25,7 @@
 //! so the propagated part is not divided by n), plus a resolution floor w²/12 / n for the arc
 //! sampling.
 
-use super::arc_vote::{vote_line_arc, vote_point_arc, ArcReturn, LineArcVote, PointArcVote};
+use super::arc_vote::{vote_line_arc_with, vote_point_arc_with, ArcReturn, ArcTable, LineArcVote, PointArcVote};
 use super::params::{is_echo, validate_beam};
 use super::peak_features::{line_feature, point_feature};
 use super::ring::validate_mounts;
@@ -331,6 +331,7 @@ fn explain(
         max_peaks: CANDIDATES_PER_ROUND,
     };
     let mut free = vec![true; echoes.len()];
+    let mut table = ArcTable::new(echoes.first().map_or(0.0, |e| e.arc.beam_width), params.arc_step);
     loop {
         let points_full = out.points.len() >= params.max_features;
         let lines_full = out.lines.len() >= params.max_features;
@@ -365,10 +366,10 @@ fn explain(
         for k in used {
             free[k] = false;
             if let Some(acc) = point_acc.as_mut() {
-                vote_point_arc(acc, &echoes[k].arc, params.arc_step, -1.0);
+                vote_point_arc_with(acc, &echoes[k].arc, &mut table, -1.0);
             }
             if let Some(acc) = line_acc.as_mut() {
-                vote_line_arc(acc, &echoes[k].arc, params.arc_step, -1.0);
+                vote_line_arc_with(acc, &echoes[k].arc, &mut table, -1.0);
             }
         }
     }

@@ -1,0 +1,156 @@
+//! Per-call medians (and minima) of the kernels compared with their peers in
+//! `docs/benchmarks/speed.md`: the statistic of the peers' scripts (the median of single
+//! calls after warm-up), which a loaded shared machine inflates far less than batched means.
+//!
+//! Run: `python3 crates/sensorkit/benches/peers/export_vision_images.py target/vision-bench &&
+//! cargo run --release -p sensorkit --example kernel_timing -- [sonar] [fast] [orb] [sift] [canny] [stereo]`
+//! (no argument: all).
+
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+use sensorkit::geometry::Pose2;
+use sensorkit::io::image_file::read_gray_image;
+use sensorkit::robust::{HoughAccumulator, HoughAxis};
+use sensorkit::sonar::{ArcReturn, LineArcVote, PointArcVote, SonarModel, SonarParams, SonarRing};
+use sensorkit::vision::stereo::{block_matching, semi_global_matching, BlockMatchingParams, SgmParams, SgmPaths};
+use sensorkit::vision::{canny, fast, orb, sift, CannyParams, FastParams, GrayImage, Image, OrbParams, SiftParams};
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Median and minimum (ms) of `repeats` single calls after two warm-up calls.
+fn time_ms(label: &str, repeats: usize, mut f: impl FnMut() -> usize) {
+    let n = f();
+    black_box(f());
+    let mut times = Vec::with_capacity(repeats);
+    for _ in 0..repeats {
+        let start = Instant::now();
+        black_box(f());
+        times.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    times.sort_by(f64::total_cmp);
+    println!("  {label:<40} -> {n:>6}: median {:9.4} ms (min {:.4} ms)", times[repeats / 2], times[0]);
+}
+
+/// The sonar bench's workload: 24 sonars × 20 positions in the office room (14 880 samples).
+fn sonar_workload() -> Vec<ArcReturn> {
+    let world = sensorkit::sim::office_room();
+    let params = SonarParams { beam_width: 30f64.to_radians(), range_max: 10.0, ..SonarParams::default() };
+    let Ok(model) = SonarModel::new(&world, params) else { return Vec::new() };
+    let ring = SonarRing::uniform(24, 0.0);
+    let mut out = Vec::new();
+    for i in 0..20 {
+        let s = i as f64 / 19.0;
+        let robot = Pose2::new(-2.0 + 5.5 * s, 0.5, 0.3 * s);
+        for m in &ring.robot_from_sonar {
+            let pose = robot.compose(m);
+            let range = model.echo(&pose).map_or(9.99, |e| e.range);
+            out.push(ArcReturn { frame_from_sonar: pose, range, beam_width: params.beam_width });
+        }
+    }
+    out
+}
+
+fn sonar() -> Option<()> {
+    println!("sonar (14 880 arc samples)");
+    let arcs = sonar_workload();
+    let step = 1f64.to_radians();
+    let pa = (HoughAxis::linear(-6.0, 6.0, 240).ok()?, HoughAxis::linear(-6.0, 6.0, 240).ok()?);
+    let la = (HoughAxis::linear(0.0, 24.0, 1200).ok()?, HoughAxis::angle(360).ok()?);
+    let mut points = HoughAccumulator::new(pa.0, pa.1);
+    let mut lines = HoughAccumulator::new(la.0, la.1);
+    time_ms("vote points 240x240", 2001, || {
+        points.reset(pa.0, pa.1);
+        points.vote_all(black_box(&arcs), &PointArcVote { arc_step: step });
+        points.votes().len()
+    });
+    let cells = |a: &HoughAccumulator| a.votes().iter().filter(|&&v| v > 0.0).count();
+    println!("  voted cells: points {}, lines {}", cells(&points), cells(&lines));
+    time_ms("vote lines 1200x360", 2001, || {
+        lines.reset(la.0, la.1);
+        lines.vote_all(black_box(&arcs), &LineArcVote { arc_step: step });
+        lines.votes().len()
+    });
+    println!("  voted cells: points {}, lines {}", cells(&points), cells(&lines));
+    Some(())
+}
+
+/// The stereo bench's random-dot pair (640×480, disparities 12…40, noise σ = 2).
+fn stereo_pair() -> (Image<u8>, Image<u8>) {
+    let (w, h, pad) = (640usize, 480usize, 48usize);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let tw = w + pad + 2;
+    let raw: Vec<f32> = (0..tw * h).map(|_| rng.random::<u8>() as f32).collect();
+    let tex = |x: usize, y: usize| 0.25 * raw[y * tw + x] + 0.5 * raw[y * tw + x + 1] + 0.25 * raw[y * tw + x + 2];
+    let disp = |x: usize, y: usize| -> usize {
+        if (100..250).contains(&y) && (80..260).contains(&x) {
+            30
+        } else if (180..330).contains(&y) && (380..560).contains(&x) {
+            40
+        } else if y as f64 > 0.55 * h as f64 {
+            12 + ((y as f64 - 0.55 * h as f64) / (0.45 * h as f64) * 28.0) as usize
+        } else {
+            12
+        }
+    };
+    let Ok(noise) = Normal::new(0.0f32, 2.0) else {
+        return (Image::from_fn(0, 0, |_, _| 0), Image::from_fn(0, 0, |_, _| 0));
+    };
+    let mut n = |v: f32| (v + noise.sample(&mut rng)).clamp(0.0, 255.0) as u8;
+    let left = Image::from_fn(w, h, |x, y| n(tex(x + pad - disp(x, y), y)));
+    let right = Image::from_fn(w, h, |x, y| n(tex(x + pad, y)));
+    (left, right)
+}
+
+fn stereo() {
+    println!("stereo 640x480, 64 disparities");
+    let (l, r) = stereo_pair();
+    let bm = BlockMatchingParams { max_disparity: 64, block_size: 15, ..Default::default() };
+    time_ms("BM SAD block 15", 21, || block_matching(l.view(), r.view(), &bm).map_or(0, |d| d.valid_pixels));
+    let sgm5 = SgmParams { max_disparity: 64, paths: SgmPaths::Five, ..Default::default() };
+    time_ms("SGM 5 paths", 11, || semi_global_matching(l.view(), r.view(), &sgm5).map_or(0, |d| d.valid_pixels));
+    let sgm8 = SgmParams { paths: SgmPaths::Eight, ..sgm5 };
+    time_ms("SGM 8 paths", 7, || semi_global_matching(l.view(), r.view(), &sgm8).map_or(0, |d| d.valid_pixels));
+}
+
+fn images() -> Vec<(&'static str, GrayImage)> {
+    let dir = std::env::var("SENSORKIT_VISION_BENCH_DIR").unwrap_or_else(|_| "target/vision-bench".into());
+    let mut out = Vec::new();
+    for name in ["synthetic-corridor", "skimage-camera-resized"] {
+        match read_gray_image(std::path::Path::new(&format!("{dir}/{name}.pgm"))) {
+            Ok(img) => out.push((name, img)),
+            Err(_) => eprintln!("{dir}/{name}.pgm missing: run benches/peers/export_vision_images.py"),
+        }
+    }
+    out
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let on = |k: &str| args.is_empty() || args.iter().any(|a| a == k);
+    if on("sonar") {
+        sonar();
+    }
+    for (name, img) in images() {
+        let v = img.view();
+        println!("image: {name}");
+        if on("fast") {
+            time_ms("FAST-9 t 20 nonmax", 51, || fast(v, &FastParams::default()).map_or(0, |k| k.len()));
+            let no = FastParams { nonmax_suppression: false, ..FastParams::default() };
+            time_ms("FAST-9 t 20 no-nonmax", 51, || fast(v, &no).map_or(0, |k| k.len()));
+        }
+        if on("orb") {
+            time_ms("ORB 500 detect+describe", 21, || orb(v, &OrbParams::default()).map_or(0, |f| f.keypoints.len()));
+        }
+        if on("sift") {
+            time_ms("SIFT detect+describe", 7, || sift(v, &SiftParams::default()).map_or(0, |f| f.keypoints.len()));
+        }
+        if on("canny") {
+            let l2 = CannyParams { l2_gradient: true, ..CannyParams::default() };
+            time_ms("Canny 50/150 L1", 51, || canny(v, &CannyParams::default()).map_or(0, |e| e.n_edges));
+            time_ms("Canny 50/150 L2", 51, || canny(v, &l2).map_or(0, |e| e.n_edges));
+        }
+    }
+    if on("stereo") {
+        stereo();
+    }
+}
