@@ -101,17 +101,19 @@ pub fn fast(image: ImageView<'_, u8>, params: &FastParams) -> Result<Vec<Keypoin
             let row = image.row(y);
             candidates(&row[3..w - 3], up, down, &row[..inner], &row[6..], t, &mut flags);
             let rows: [&[u8]; 7] = std::array::from_fn(|i| image.row(y + i - 3));
-            for (chunk_index, chunk) in flags.chunks(8).enumerate() {
-                let mut word = [0u8; 8];
-                word[..chunk.len()].copy_from_slice(chunk);
-                if u64::from_le_bytes(word) == 0 {
+            for (chunk_index, chunk) in flags.chunks_mut(LANES).enumerate() {
+                if chunk.iter().all(|&f| f == 0) {
                     continue;
+                }
+                let x0 = 3 + chunk_index * LANES;
+                if chunk.len() == LANES {
+                    opposite_pairs(&rows, x0, t, chunk);
                 }
                 for (j, &f) in chunk.iter().enumerate() {
                     if f == 0 {
                         continue;
                     }
-                    let x = 3 + chunk_index * 8 + j;
+                    let x = x0 + j;
                     if let Some(score) = corner_score(&rows, x, t, n) {
                         ring[slot][x] = u16::from(score) + 1;
                         ring_xs[slot].push(x);
@@ -168,6 +170,41 @@ fn candidates(center: &[u8], up: &[u8], down: &[u8], left: &[u8], right: &[u8], 
         let bright = (bu & br) | (br & bd) | (bd & bl) | (bl & bu);
         let dark = (du & dr) | (dr & dd) | (dd & dl) | (dl & du);
         flags[i] = u8::from(bright | dark);
+    }
+}
+
+/// Pixels tested together by [`opposite_pairs`].
+const LANES: usize = 16;
+
+/// Clears the flags of the `LANES` pixels from column `x0` of the middle row of `rows` that
+/// fail the opposite-pairs test: an arc of 9 or more circle pixels holds one pixel of each of
+/// the 8 opposite pairs (k, k + 8), so a corner has, in every pair, a member brighter than
+/// `v + t` (or, in every pair, a member darker than `v − t`). Lane-parallel and branch-free, so
+/// that it compiles to 16-lane vector code; the exact test follows on the few survivors.
+fn opposite_pairs(rows: &[&[u8]; 7], x0: usize, t: u8, flags: &mut [u8]) {
+    let Some(center) = rows[3].get(x0..x0 + LANES) else { return };
+    let mut hi = [0u8; LANES];
+    let mut lo = [0u8; LANES];
+    for i in 0..LANES {
+        hi[i] = center[i].saturating_add(t);
+        lo[i] = center[i].saturating_sub(t);
+    }
+    let mut bright = [true; LANES];
+    let mut dark = [true; LANES];
+    for (&(dxa, dya), &(dxb, dyb)) in CIRCLE[..8].iter().zip(&CIRCLE[8..]) {
+        let (Some(a), Some(b)) = (
+            rows[(3 + dya) as usize].get((x0 as isize + dxa) as usize..(x0 as isize + dxa) as usize + LANES),
+            rows[(3 + dyb) as usize].get((x0 as isize + dxb) as usize..(x0 as isize + dxb) as usize + LANES),
+        ) else {
+            return;
+        };
+        for i in 0..LANES {
+            bright[i] &= (a[i] > hi[i]) | (b[i] > hi[i]);
+            dark[i] &= (a[i] < lo[i]) | (b[i] < lo[i]);
+        }
+    }
+    for i in 0..LANES {
+        flags[i] &= u8::from(bright[i] | dark[i]);
     }
 }
 

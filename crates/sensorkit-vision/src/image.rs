@@ -219,8 +219,23 @@ impl Image<f32> {
     /// The image rounded and saturated to `u8` (NaN becomes 0).
     pub fn to_u8(&self) -> Image<u8> {
         // `as` saturates and maps NaN to 0, which is the documented behaviour.
-        self.map(|v| v.round() as u8)
+        self.map(|v| round_f32(v) as u8)
     }
+}
+
+/// `v.round()` (half away from zero) without the library call that `f32::round` becomes on
+/// the baseline x86-64 target (no SSE4.1 `roundss`): truncate through an integer, then step
+/// by the exact remainder `v − trunc(v)`. The same value for every input, up to the sign of a
+/// zero result; |v| ≥ 2²³ (already an integer), infinities and NaN come back unchanged.
+#[inline]
+pub(crate) fn round_f32(v: f32) -> f32 {
+    if !(v.abs() < 8_388_608.0) {
+        return v;
+    }
+    let t = v as i32 as f32;
+    let f = v - t;
+    // Branch-free: the remainder's side is data, and a mispredicted branch costs more than both steps.
+    t + f32::from(u8::from(f >= 0.5)) - f32::from(u8::from(f <= -0.5))
 }
 
 /// OpenCV's gray conversion of one RGB pixel: `0.299 R + 0.587 G + 0.114 B`, rounded, computed
@@ -232,6 +247,21 @@ pub fn rgb_to_gray(r: u8, g: u8, b: u8) -> u8 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn round_f32_is_f32_round_on_halves_neighbours_and_extremes() {
+        let mut values = vec![0.5f32, 1.5, 2.5, -0.5, -1.5, 0.49999997, -0.49999997, 8388607.5, 8388608.0, 1e30];
+        values.extend([f32::INFINITY, f32::NEG_INFINITY, f32::MAX, f32::MIN_POSITIVE, 254.5, 255.49998]);
+        let mut x = -300.0f32;
+        while x < 300.0 {
+            values.extend([x, f32::from_bits(x.to_bits() + 1), f32::from_bits(x.to_bits().saturating_sub(1))]);
+            x += 0.125;
+        }
+        for v in values {
+            assert_eq!(super::round_f32(v), v.round(), "{v}");
+        }
+        assert!(super::round_f32(f32::NAN).is_nan());
+    }
+
     use super::*;
 
     #[test]

@@ -15,6 +15,7 @@
 
 use super::fast::{fast, FastParams};
 use super::filter::{gaussian_blur, GaussianParams};
+use super::image::round_f32;
 use super::keypoint::Keypoint;
 use super::{GrayImage, Image, ImageView};
 use rand::SeedableRng;
@@ -159,22 +160,47 @@ fn level_budgets(p: &OrbParams) -> Vec<usize> {
 }
 
 /// Harris response at (x, y) on a 7×7 block of 3×3 Sobel gradients (OpenCV's ORB scoring).
+///
+/// Pixels outside the image read as 0 (keypoints lie `edge_threshold` pixels inside, so the
+/// fast path over row slices is the one taken).
 fn harris_at(img: ImageView<'_, u8>, x: i64, y: i64) -> f32 {
-    let px = |x: i64, y: i64| i32::from(img.get(x as usize, y as usize).unwrap_or(0));
     let r = HARRIS_BLOCK / 2;
+    let (w, h) = (img.width() as i64, img.height() as i64);
     let (mut a, mut b, mut c) = (0i64, 0i64, 0i64);
-    for v in -r..=r {
-        for u in -r..=r {
-            let (xx, yy) = (x + u, y + v);
-            let ix = (px(xx + 1, yy) - px(xx - 1, yy)) * 2
-                + (px(xx + 1, yy - 1) - px(xx - 1, yy - 1))
-                + (px(xx + 1, yy + 1) - px(xx - 1, yy + 1));
-            let iy = (px(xx, yy + 1) - px(xx, yy - 1)) * 2
-                + (px(xx - 1, yy + 1) - px(xx - 1, yy - 1))
-                + (px(xx + 1, yy + 1) - px(xx + 1, yy - 1));
-            a += i64::from(ix * ix);
-            b += i64::from(ix * iy);
-            c += i64::from(iy * iy);
+    if x - r - 1 >= 0 && y - r - 1 >= 0 && x + r + 1 < w && y + r + 1 < h {
+        let x0 = (x - r - 1) as usize;
+        let span = (2 * r + 3) as usize;
+        for v in -r..=r {
+            let yy = (y + v) as usize;
+            let (up, mid, down) =
+                (&img.row(yy - 1)[x0..x0 + span], &img.row(yy)[x0..x0 + span], &img.row(yy + 1)[x0..x0 + span]);
+            for i in 1..span - 1 {
+                let p = |row: &[u8], k: usize| i32::from(row[k]);
+                let ix = (p(mid, i + 1) - p(mid, i - 1)) * 2
+                    + (p(up, i + 1) - p(up, i - 1))
+                    + (p(down, i + 1) - p(down, i - 1));
+                let iy =
+                    (p(down, i) - p(up, i)) * 2 + (p(down, i - 1) - p(up, i - 1)) + (p(down, i + 1) - p(up, i + 1));
+                a += i64::from(ix * ix);
+                b += i64::from(ix * iy);
+                c += i64::from(iy * iy);
+            }
+        }
+    } else {
+        let px = |x: i64, y: i64| i32::from(img.get(x as usize, y as usize).unwrap_or(0));
+        for v in -r..=r {
+            for u in -r..=r {
+                let (xx, yy) = (x + u, y + v);
+                let ix = (px(xx + 1, yy) - px(xx - 1, yy)) * 2
+                    + (px(xx + 1, yy - 1) - px(xx - 1, yy - 1))
+                    + (px(xx + 1, yy + 1) - px(xx - 1, yy + 1));
+                let iy = (px(xx, yy + 1) - px(xx, yy - 1)) * 2
+                    + (px(xx - 1, yy + 1) - px(xx - 1, yy - 1))
+                    + (px(xx + 1, yy + 1) - px(xx + 1, yy - 1));
+                a += i64::from(ix * ix);
+                b += i64::from(ix * iy);
+                c += i64::from(iy * iy);
+            }
         }
     }
     let s = 1.0 / (4.0 * HARRIS_BLOCK as f32 * 255.0);
@@ -183,18 +209,24 @@ fn harris_at(img: ImageView<'_, u8>, x: i64, y: i64) -> f32 {
     (a * c - b * b - HARRIS_K * (a + c) * (a + c)) * s4
 }
 
-/// `atan2(m₀₁, m₁₀)` in degrees [0, 360) over the disc of radius `half`.
+/// `atan2(m₀₁, m₁₀)` in degrees [0, 360) over the disc of radius `half`: row `v` of the disc
+/// spans `|u| ≤ ⌊√(half² − v²)⌋`, summed over a row slice.
 fn intensity_centroid_angle(img: ImageView<'_, u8>, x: i64, y: i64, half: i64) -> f32 {
     let (mut m01, mut m10) = (0i64, 0i64);
     for v in -half..=half {
         let row = img.row((y + v) as usize);
-        for u in -half..=half {
-            if u * u + v * v <= half * half {
-                let p = i64::from(row[(x + u) as usize]);
-                m10 += u * p;
-                m01 += v * p;
-            }
+        let mut reach = 0;
+        while (reach + 1) * (reach + 1) + v * v <= half * half {
+            reach += 1;
         }
+        let span = &row[(x - reach) as usize..=(x + reach) as usize];
+        let (mut sum, mut moment) = (0i64, 0i64);
+        for (u, &p) in (-reach..=reach).zip(span) {
+            sum += i64::from(p);
+            moment += u * i64::from(p);
+        }
+        m10 += moment;
+        m01 += v * sum;
     }
     let mut a = (m01 as f64).atan2(m10 as f64).to_degrees() as f32;
     if a < 0.0 {
@@ -220,8 +252,8 @@ fn describe(smooth: &GrayImage, x: i64, y: i64, angle_deg: f32, pattern: &[[i8; 
     let (s, c) = angle_deg.to_radians().sin_cos();
     let at = |px: i8, py: i8| {
         let (px, py) = (f32::from(px), f32::from(py));
-        let u = (px * c - py * s).round() as i64;
-        let v = (px * s + py * c).round() as i64;
+        let u = round_f32(px * c - py * s) as i64;
+        let v = round_f32(px * s + py * c) as i64;
         smooth.get((x + u) as usize, (y + v) as usize).unwrap_or(0)
     };
     let mut d = [0u8; 32];
@@ -234,26 +266,33 @@ fn describe(smooth: &GrayImage, x: i64, y: i64, angle_deg: f32, pattern: &[[i8; 
 }
 
 /// Bilinear resize with pixel centres aligned (OpenCV's `INTER_LINEAR`), border replicated.
+///
+/// The column taps and weights are computed once, each row's once per row; the source
+/// positions are ≥ 0, so the floor is a truncation.
 fn resize_bilinear(img: ImageView<'_, u8>, w: usize, h: usize) -> Image<u8> {
     let (sw, sh) = (img.width(), img.height());
     let (fx, fy) = (sw as f32 / w as f32, sh as f32 / h as f32);
     let cols: Vec<(usize, usize, f32)> = (0..w)
         .map(|x| {
             let sx = ((x as f32 + 0.5) * fx - 0.5).max(0.0);
-            let x0 = (sx.floor() as usize).min(sw - 1);
+            let x0 = (sx as usize).min(sw - 1);
             (x0, (x0 + 1).min(sw - 1), sx - x0 as f32)
         })
         .collect();
-    Image::from_fn(w, h, |x, y| {
+    let mut data = Vec::with_capacity(w * h);
+    for y in 0..h {
         let sy = ((y as f32 + 0.5) * fy - 0.5).max(0.0);
-        let y0 = (sy.floor() as usize).min(sh - 1);
+        let y0 = (sy as usize).min(sh - 1);
         let (y1, ay) = ((y0 + 1).min(sh - 1), sy - y0 as f32);
-        let (x0, x1, ax) = cols[x];
         let (r0, r1) = (img.row(y0), img.row(y1));
-        let top = f32::from(r0[x0]) * (1.0 - ax) + f32::from(r0[x1]) * ax;
-        let bottom = f32::from(r1[x0]) * (1.0 - ax) + f32::from(r1[x1]) * ax;
-        (top * (1.0 - ay) + bottom * ay).round() as u8
-    })
+        data.extend(cols.iter().map(|&(x0, x1, ax)| {
+            let top = f32::from(r0[x0]) * (1.0 - ax) + f32::from(r0[x1]) * ax;
+            let bottom = f32::from(r1[x0]) * (1.0 - ax) + f32::from(r1[x1]) * ax;
+            round_f32(top * (1.0 - ay) + bottom * ay) as u8
+        }));
+    }
+    // `data` holds w × h pixels by construction.
+    Image::from_vec(w, h, data).unwrap_or_else(|_| Image::new(w, h))
 }
 
 #[cfg(test)]

@@ -13,11 +13,30 @@ use sensorkit::io::image_file::read_gray_image;
 use sensorkit::robust::{HoughAccumulator, HoughAxis};
 use sensorkit::sonar::{ArcReturn, LineArcVote, PointArcVote, SonarModel, SonarParams, SonarRing};
 use sensorkit::vision::stereo::{block_matching, semi_global_matching, BlockMatchingParams, SgmParams, SgmPaths};
+use sensorkit::vision::Keypoint;
 use sensorkit::vision::{canny, fast, orb, sift, CannyParams, FastParams, GrayImage, Image, OrbParams, SiftParams};
+use std::collections::hash_map::DefaultHasher;
+use std::hash::{Hash, Hasher};
 use std::hint::black_box;
 use std::time::Instant;
 
-/// Median and minimum (ms) of `repeats` single calls after two warm-up calls.
+/// A digest of the output, printed beside the times so that two builds can be checked to give
+/// identical results.
+fn digest<T: Hash + ?Sized>(v: &T) -> usize {
+    let mut h = DefaultHasher::new();
+    v.hash(&mut h);
+    h.finish() as usize
+}
+
+/// The bits of keypoints (position, score, size, angle, octave).
+fn kp_bits(kps: &[Keypoint]) -> Vec<u32> {
+    kps.iter()
+        .flat_map(|k| [k.x, k.y, k.score, k.size, k.angle].map(f32::to_bits).into_iter().chain([k.octave as u32]))
+        .collect()
+}
+
+/// Median and minimum (ms) of `repeats` single calls after two warm-up calls; `f` returns the
+/// output's digest.
 fn time_ms(label: &str, repeats: usize, mut f: impl FnMut() -> usize) {
     let n = f();
     black_box(f());
@@ -28,7 +47,7 @@ fn time_ms(label: &str, repeats: usize, mut f: impl FnMut() -> usize) {
         times.push(start.elapsed().as_secs_f64() * 1e3);
     }
     times.sort_by(f64::total_cmp);
-    println!("  {label:<40} -> {n:>6}: median {:9.4} ms (min {:.4} ms)", times[repeats / 2], times[0]);
+    println!("  {label:<40} -> {n:016x}: median {:9.4} ms (min {:.4} ms)", times[repeats / 2], times[0]);
 }
 
 /// The sonar bench's workload: 24 sonars × 20 positions in the office room (14 880 samples).
@@ -61,14 +80,14 @@ fn sonar() -> Option<()> {
     time_ms("vote points 240x240", 2001, || {
         points.reset(pa.0, pa.1);
         points.vote_all(black_box(&arcs), &PointArcVote { arc_step: step });
-        points.votes().len()
+        digest(&points.votes().iter().map(|v| v.to_bits()).collect::<Vec<_>>())
     });
     let cells = |a: &HoughAccumulator| a.votes().iter().filter(|&&v| v > 0.0).count();
     println!("  voted cells: points {}, lines {}", cells(&points), cells(&lines));
     time_ms("vote lines 1200x360", 2001, || {
         lines.reset(la.0, la.1);
         lines.vote_all(black_box(&arcs), &LineArcVote { arc_step: step });
-        lines.votes().len()
+        digest(&lines.votes().iter().map(|v| v.to_bits()).collect::<Vec<_>>())
     });
     println!("  voted cells: points {}, lines {}", cells(&points), cells(&lines));
     Some(())
@@ -105,11 +124,20 @@ fn stereo() {
     println!("stereo 640x480, 64 disparities");
     let (l, r) = stereo_pair();
     let bm = BlockMatchingParams { max_disparity: 64, block_size: 15, ..Default::default() };
-    time_ms("BM SAD block 15", 21, || block_matching(l.view(), r.view(), &bm).map_or(0, |d| d.valid_pixels));
+    time_ms("BM SAD block 15", 21, || {
+        block_matching(l.view(), r.view(), &bm)
+            .map_or(0, |d| digest(&d.disparity.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>()))
+    });
     let sgm5 = SgmParams { max_disparity: 64, paths: SgmPaths::Five, ..Default::default() };
-    time_ms("SGM 5 paths", 11, || semi_global_matching(l.view(), r.view(), &sgm5).map_or(0, |d| d.valid_pixels));
+    time_ms("SGM 5 paths", 11, || {
+        semi_global_matching(l.view(), r.view(), &sgm5)
+            .map_or(0, |d| digest(&d.disparity.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>()))
+    });
     let sgm8 = SgmParams { paths: SgmPaths::Eight, ..sgm5 };
-    time_ms("SGM 8 paths", 7, || semi_global_matching(l.view(), r.view(), &sgm8).map_or(0, |d| d.valid_pixels));
+    time_ms("SGM 8 paths", 7, || {
+        semi_global_matching(l.view(), r.view(), &sgm8)
+            .map_or(0, |d| digest(&d.disparity.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>()))
+    });
 }
 
 fn images() -> Vec<(&'static str, GrayImage)> {
@@ -134,20 +162,29 @@ fn main() {
         let v = img.view();
         println!("image: {name}");
         if on("fast") {
-            time_ms("FAST-9 t 20 nonmax", 51, || fast(v, &FastParams::default()).map_or(0, |k| k.len()));
+            time_ms("FAST-9 t 20 nonmax", 51, || fast(v, &FastParams::default()).map_or(0, |k| digest(&kp_bits(&k))));
             let no = FastParams { nonmax_suppression: false, ..FastParams::default() };
-            time_ms("FAST-9 t 20 no-nonmax", 51, || fast(v, &no).map_or(0, |k| k.len()));
+            time_ms("FAST-9 t 20 no-nonmax", 51, || fast(v, &no).map_or(0, |k| digest(&kp_bits(&k))));
         }
         if on("orb") {
-            time_ms("ORB 500 detect+describe", 21, || orb(v, &OrbParams::default()).map_or(0, |f| f.keypoints.len()));
+            time_ms("ORB 500 detect+describe", 21, || {
+                orb(v, &OrbParams::default()).map_or(0, |f| digest(&(kp_bits(&f.keypoints), &f.descriptors)))
+            });
         }
         if on("sift") {
-            time_ms("SIFT detect+describe", 7, || sift(v, &SiftParams::default()).map_or(0, |f| f.keypoints.len()));
+            time_ms("SIFT detect+describe", 7, || {
+                sift(v, &SiftParams::default()).map_or(0, |f| {
+                    let d: Vec<u32> = f.descriptors.iter().flatten().map(|v| v.to_bits()).collect();
+                    digest(&(kp_bits(&f.keypoints), d))
+                })
+            });
         }
         if on("canny") {
             let l2 = CannyParams { l2_gradient: true, ..CannyParams::default() };
-            time_ms("Canny 50/150 L1", 51, || canny(v, &CannyParams::default()).map_or(0, |e| e.n_edges));
-            time_ms("Canny 50/150 L2", 51, || canny(v, &l2).map_or(0, |e| e.n_edges));
+            time_ms("Canny 50/150 L1", 51, || {
+                canny(v, &CannyParams::default()).map_or(0, |e| digest(e.edges.as_slice()))
+            });
+            time_ms("Canny 50/150 L2", 51, || canny(v, &l2).map_or(0, |e| digest(e.edges.as_slice())));
         }
     }
     if on("stereo") {
