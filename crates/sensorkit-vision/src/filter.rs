@@ -204,24 +204,59 @@ pub fn gaussian_blur_f32(img: ImageView<'_, f32>, params: &GaussianParams) -> Re
         for (p, &c) in padded.iter_mut().zip(&cols) {
             *p = src[c];
         }
-        let out = &mut rows[y * w..(y + 1) * w];
-        for (j, &kj) in k.iter().enumerate() {
-            for (o, &p) in out.iter_mut().zip(&padded[j..j + w]) {
-                *o += kj * p;
-            }
-        }
+        convolve_row(&mut rows[y * w..(y + 1) * w], &k, |j, x| &padded[x + j..x + j + LANES_F32], |j, x| padded[x + j]);
     }
     let mut out = vec![0f32; w * h];
+    let mut taps = vec![0usize; k.len()];
     for y in 0..h {
-        let dst = &mut out[y * w..(y + 1) * w];
-        for (j, &kj) in k.iter().enumerate() {
-            let sy = reflect_101(y as isize + j as isize - r as isize, h);
-            for (o, &v) in dst.iter_mut().zip(&rows[sy * w..(sy + 1) * w]) {
-                *o += kj * v;
-            }
+        for (j, t) in taps.iter_mut().enumerate() {
+            *t = reflect_101(y as isize + j as isize - r as isize, h) * w;
         }
+        convolve_row(
+            &mut out[y * w..(y + 1) * w],
+            &k,
+            |j, x| &rows[taps[j] + x..taps[j] + x + LANES_F32],
+            |j, x| rows[taps[j] + x],
+        );
     }
     Image::from_vec(w, h, out)
+}
+
+/// Output pixels computed together by [`convolve_row`]: 8 SSE registers of partial sums, enough
+/// independent additions to cover the latency of each.
+const LANES_F32: usize = 32;
+
+/// `out[x] = Σ_j k_j · src_j(x)`, summed in tap order from 0 (the order of a tap-by-tap pass,
+/// so the result is the same to the last bit), `LANES_F32` outputs at a time with the partial
+/// sums in registers: the row is written once instead of once per tap. `lanes(j, x)` gives
+/// `src_j(x … x + LANES_F32)`, `one(j, x)` gives `src_j(x)` for the tail.
+#[inline(always)]
+fn convolve_row<'a>(
+    out: &mut [f32],
+    k: &[f32],
+    lanes: impl Fn(usize, usize) -> &'a [f32],
+    one: impl Fn(usize, usize) -> f32,
+) {
+    let mut chunks = out.chunks_exact_mut(LANES_F32);
+    let mut x = 0;
+    for o in &mut chunks {
+        let mut acc = [0f32; LANES_F32];
+        for (j, &kj) in k.iter().enumerate() {
+            let src = lanes(j, x);
+            for (a, &v) in acc.iter_mut().zip(src) {
+                *a += kj * v;
+            }
+        }
+        o.copy_from_slice(&acc);
+        x += LANES_F32;
+    }
+    for (i, o) in chunks.into_remainder().iter_mut().enumerate() {
+        let mut a = 0f32;
+        for (j, &kj) in k.iter().enumerate() {
+            a += kj * one(j, x + i);
+        }
+        *o = a;
+    }
 }
 
 /// The two 3×3 Sobel derivatives of an image, same size as the input.

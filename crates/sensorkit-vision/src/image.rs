@@ -223,6 +223,18 @@ impl Image<f32> {
     }
 }
 
+/// `v.floor()` without the library call of the baseline x86-64 target: truncate through an
+/// integer and step down when that went up. The same value for every input, up to the sign of
+/// a zero result; |v| ≥ 2²³, infinities and NaN come back unchanged.
+#[inline]
+pub(crate) fn floor_f32(v: f32) -> f32 {
+    if !(v.abs() < 8_388_608.0) {
+        return v;
+    }
+    let t = v as i32 as f32;
+    t - f32::from(u8::from(t > v))
+}
+
 /// `v.round()` (half away from zero) without the library call that `f32::round` becomes on
 /// the baseline x86-64 target (no SSE4.1 `roundss`): truncate through an integer, then step
 /// by the exact remainder `v − trunc(v)`. The same value for every input, up to the sign of a
@@ -248,7 +260,7 @@ pub fn rgb_to_gray(r: u8, g: u8, b: u8) -> u8 {
 #[cfg(test)]
 mod tests {
     #[test]
-    fn round_f32_is_f32_round_on_halves_neighbours_and_extremes() {
+    fn round_f32_and_floor_f32_are_f32_round_and_floor_on_halves_neighbours_and_extremes() {
         let mut values = vec![0.5f32, 1.5, 2.5, -0.5, -1.5, 0.49999997, -0.49999997, 8388607.5, 8388608.0, 1e30];
         values.extend([f32::INFINITY, f32::NEG_INFINITY, f32::MAX, f32::MIN_POSITIVE, 254.5, 255.49998]);
         let mut x = -300.0f32;
@@ -258,8 +270,10 @@ mod tests {
         }
         for v in values {
             assert_eq!(super::round_f32(v), v.round(), "{v}");
+            assert_eq!(super::floor_f32(v), v.floor(), "{v}");
         }
         assert!(super::round_f32(f32::NAN).is_nan());
+        assert!(super::floor_f32(f32::NAN).is_nan());
     }
 
     use super::*;

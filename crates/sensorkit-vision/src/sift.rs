@@ -188,7 +188,10 @@ fn dog_pyramid(gauss: &[Image<f32>], octaves: usize, layers: usize) -> Vec<Image
         for i in 0..layers + 2 {
             let (a, b) = (&gauss[o * per + i], &gauss[o * per + i + 1]);
             let data: Vec<f32> = b.as_slice().iter().zip(a.as_slice()).map(|(&q, &p)| q - p).collect();
-            dog.push(Image::from_fn(a.width(), a.height(), |x, y| data[y * a.width() + x]));
+            // `data` has the size of `a` by construction.
+            dog.push(
+                Image::from_vec(a.width(), a.height(), data).unwrap_or_else(|_| Image::new(a.width(), a.height())),
+            );
         }
     }
     dog

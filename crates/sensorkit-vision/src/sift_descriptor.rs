@@ -6,6 +6,7 @@
 //! are normalized, clamped at 0.2 of the norm (to damp large gradients from lighting), and
 //! scaled to 512 / ‖v‖ and rounded to 0…255, as OpenCV stores them.
 
+use super::image::floor_f32;
 use super::Image;
 
 const D: usize = 4;
@@ -55,7 +56,7 @@ pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scal
             }
             let mag = (dx * dx + dy * dy).sqrt() * ((c_rot * c_rot + r_rot * r_rot) * exp_scale).exp();
             let obin = (ori - angle_deg) * bins_per_rad;
-            let (r0, c0, o0) = (rbin.floor(), cbin.floor(), obin.floor());
+            let (r0, c0, o0) = (floor_f32(rbin), floor_f32(cbin), floor_f32(obin));
             let (fr, fc, fo) = (rbin - r0, cbin - c0, obin - o0);
             let mut o0 = o0 as i64;
             if o0 < 0 {
