@@ -55,3 +55,55 @@ fn a_scan_taken_while_moving_gives_the_four_tank_walls_in_the_world_frame() {
         Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(["sonar-image", q.to_str().unwrap()]).output().unwrap();
     assert_eq!(out.status.code(), Some(3));
 }
+
+/// The example of `sensorkit sonar-image --help` (on the office), then the corridor:
+/// `simulate --sonar-image` writes one scan per 20 s turn, the log without the option is the
+/// same log without its `sonar_image` lines, byte for byte, and `sonar-image` finds a corridor
+/// wall in the first scan (later scans carry the dead-reckoning drift of a 10 m drive, which
+/// moves ρ by x · Δθ far from the origin).
+#[test]
+fn simulated_scans_leave_the_other_records_unchanged_and_show_the_corridor_walls() {
+    let dir = std::env::temp_dir().join(format!("sensorkit-sonar-image-sim-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_sensorkit")).current_dir(&dir).args(args).output().unwrap();
+        assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    };
+    let office = ["simulate", "--scenario", "office", "--seed", "1", "--duration", "60"];
+    run(&[&office[..], &["--sonar-image", "--out", "scans.jsonl"]].concat());
+    run(&["sonar-image", "scans.jsonl", "--out", "walls.jsonl"]);
+    assert_eq!(std::fs::read_to_string(dir.join("walls.jsonl")).unwrap().lines().count(), 3);
+    run(&[&office[..], &["--out", "plain.jsonl"]].concat());
+    let scans = std::fs::read_to_string(dir.join("scans.jsonl")).unwrap();
+    let plain = std::fs::read_to_string(dir.join("plain.jsonl")).unwrap();
+    let without: Vec<&str> = scans.lines().filter(|l| !l.contains("\"type\":\"sonar_image\"")).collect();
+    assert_eq!(without, plain.lines().collect::<Vec<_>>());
+    assert_eq!(scans.lines().count() - without.len(), 3);
+
+    run(&[
+        "simulate",
+        "--scenario",
+        "corridor",
+        "--seed",
+        "1",
+        "--duration",
+        "25",
+        "--sonar-image",
+        "--out",
+        "c.jsonl",
+    ]);
+    run(&["sonar-image", "c.jsonl", "--out", "c-walls.jsonl"]);
+    let world = sensorkit::sim::scenario("corridor").unwrap().world;
+    let walls = std::fs::read_to_string(dir.join("c-walls.jsonl")).unwrap();
+    let first: serde_json::Value = serde_json::from_str(walls.lines().next().unwrap()).unwrap();
+    let found: Vec<sensorkit::geometry::Line2> = first["lines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .take(3)
+        .map(|l| sensorkit::geometry::Line2::new(l["rho"].as_f64().unwrap(), l["alpha"].as_f64().unwrap()))
+        .collect();
+    let true_ones =
+        found.iter().filter(|f| world.walls().iter().any(|w| lines_agree(f, &w.line, 0.15, 3f64.to_radians()))).count();
+    assert!(true_ones >= 1, "none of the 3 strongest lines {found:?} is a corridor wall");
+}

@@ -16,7 +16,8 @@
 //!   with their votes, distinct positions, covariance and supporting returns);
 //!   [`sonar_log`] and [`vote_windows`] do it for the `sonar` records of a log.
 //! - [`simulate_scan`] and [`scan_walls`]: a mechanically scanned imaging sonar, its motion
-//!   correction from odometry and its walls (Ribas et al., IROS 2006).
+//!   correction from odometry and its walls (Ribas et al., IROS 2006); [`add_imaging_scans`]
+//!   adds scans along the truth of a simulated log.
 //! - [`evaluate_windows`]: precision and recall against a simulated world.
 
 // Library code never unwraps data-dependent values (tests, benches and examples may).
@@ -26,6 +27,7 @@ mod arc_vote;
 mod evaluation;
 mod from_log;
 mod imaging;
+mod imaging_log;
 mod model;
 mod params;
 mod peak_features;
@@ -44,6 +46,7 @@ pub use imaging::{
     lines_agree, scan_walls, simulate_scan, ImagingSonarParams, ScanWall, ScanWallParams, ScanWalls, SonarImage,
     SonarImageBeam,
 };
+pub use imaging_log::add_imaging_scans;
 pub use model::{Echo, Reflector, SonarModel};
 pub use params::{is_echo, validate_beam, SonarParams};
 pub use ring::{validate_mounts, SonarRing};

@@ -12,7 +12,7 @@ use sensorkit::sim::{
     ground_truth_map, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, World, MAX_STEPS,
     SCENARIO_NAMES,
 };
-use sensorkit::sonar::{SonarParams, SonarRing, SonarSensor};
+use sensorkit::sonar::{add_imaging_scans, ImagingSonarParams, SonarParams, SonarRing, SonarSensor};
 use sensorkit::trajectory::truth_trajectory;
 use serde_json::json;
 use std::io::Write;
@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 /// Arguments of `sensorkit simulate`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit simulate --scenario office --seed 42 --out office.jsonl.gz\n  sensorkit simulate --scenario corridor --seed 1 --duration 60 --encoder-bits 16 --out corridor.jsonl --plot corridor.svg\n  sensorkit simulate --list\n  sensorkit simulate --scenario office --seed 1 --duration 60 --sonar pioneer16 --out office-sonar.jsonl\n\nWrites a JSON Lines sensor log (gzipped when LOG ends in .gz; stdout without --out): robot, start,\nthen truth, encoders and odometry at --rate Hz, plus the records of the scenario's sensors.\nWithout --duration the robot drives its route once. The same seed gives the same bytes.\nWith --out, prints a JSON summary {\"scenario\", \"seed\", \"records\", \"duration\", \"distance\", \"out\"}."
+    after_help = "Examples:\n  sensorkit simulate --scenario office --seed 42 --out office.jsonl.gz\n  sensorkit simulate --scenario corridor --seed 1 --duration 60 --encoder-bits 16 --out corridor.jsonl --plot corridor.svg\n  sensorkit simulate --list\n  sensorkit simulate --scenario office --seed 1 --duration 60 --sonar pioneer16 --out office-sonar.jsonl\n  sensorkit simulate --scenario office --seed 1 --duration 60 --sonar-image --out office-scans.jsonl\n\nWrites a JSON Lines sensor log (gzipped when LOG ends in .gz; stdout without --out): robot, start,\nthen truth, encoders and odometry at --rate Hz, plus the records of the scenario's sensors.\nWithout --duration the robot drives its route once. The same seed gives the same bytes.\nWith --out, prints a JSON summary {\"scenario\", \"seed\", \"records\", \"duration\", \"distance\", \"out\"}."
 )]
 pub struct SimulateArgs {
     /// Built-in scenario: office, corridor or park.
@@ -63,6 +63,11 @@ pub struct SimulateArgs {
     /// Without it the log has no sonar records (and the same bytes as before the option).
     #[arg(long, value_parser = ["pioneer16", "ring24"])]
     sonar: Option<String>,
+    /// Also turn a mechanically scanned imaging sonar (200 beams × 200 bins of 10 cm, one 360°
+    /// turn every 20 s, speckle) along the true path and write a `sonar_image` record after each
+    /// full turn. Without it the log has no scans (and the same bytes as before the option).
+    #[arg(long)]
+    sonar_image: bool,
     /// List the scenarios and exit.
     #[arg(long)]
     list: bool,
@@ -129,7 +134,11 @@ pub fn run(args: SimulateArgs) -> CliResult {
             )));
         }
     }
-    let log = simulate(&sc, args.seed, &params)?;
+    let mut log = simulate(&sc, args.seed, &params)?;
+    if args.sonar_image {
+        // Its own random stream, so that the other records keep their bytes.
+        log = add_imaging_scans(&sc.world, &log, &ImagingSonarParams::default(), args.seed ^ 0x5ca1_1ab1e)?;
+    }
     let duration = log.last().map_or(0.0, |s| s.t);
     let distance = truth_trajectory(&log).path_length();
     if let Some(p) = &args.plot {

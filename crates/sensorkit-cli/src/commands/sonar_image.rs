@@ -13,7 +13,7 @@ use std::path::PathBuf;
 /// Arguments of `sensorkit sonar-image`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Example:\n  sensorkit sonar-image scans.jsonl --out walls.jsonl\n\nFor each sonar_image record (one 360° scan of a mechanically scanned head), keeps the strongest\nbin of each beam above --threshold, corrects the vehicle's motion during the scan with the\ndead-reckoned pose at each beam's time (encoders, else odometry, else control; none: no\ncorrection), and extracts walls with the Hough engine (Ribas et al., IROS 2006). Writes one JSON\nline per scan in the sonar features format {\"t_start\", \"t_end\", \"points\": [], \"lines\": [{\"rho\",\n\"alpha\", \"votes\", \"positions\", \"cov\"}]}, in the world frame of the log's start pose. Exit 3 on bad input."
+    after_help = "Example:\n  sensorkit simulate --scenario office --seed 1 --duration 60 --sonar-image --out scans.jsonl\n  sensorkit sonar-image scans.jsonl --out walls.jsonl\n\nFor each sonar_image record (one 360° scan of a mechanically scanned head), keeps the strongest\nbin of each beam above --threshold, corrects the vehicle's motion during the scan with the\ndead-reckoned pose at each beam's time (encoders, else odometry, else control; none: no\ncorrection), and extracts walls with the Hough engine (Ribas et al., IROS 2006). Writes one JSON\nline per scan in the sonar features format {\"t_start\", \"t_end\", \"points\": [], \"lines\": [{\"rho\",\n\"alpha\", \"votes\", \"positions\", \"cov\"}]}, in the world frame of the log's start pose. Exit 3 on bad input."
 )]
 pub struct SonarImageArgs {
     /// The log (JSON Lines with sonar_image records).
