@@ -102,18 +102,18 @@ pub fn fast(image: ImageView<'_, u8>, params: &FastParams) -> Result<Vec<Keypoin
             candidates(&row[3..w - 3], up, down, &row[..inner], &row[6..], t, &mut flags);
             let rows: [&[u8]; 7] = std::array::from_fn(|i| image.row(y + i - 3));
             for (chunk_index, chunk) in flags.chunks_mut(LANES).enumerate() {
-                if chunk.iter().all(|&f| f == 0) {
+                if lane_mask(chunk) == 0 {
                     continue;
                 }
                 let x0 = 3 + chunk_index * LANES;
                 if chunk.len() == LANES {
                     opposite_pairs(&rows, x0, t, chunk);
                 }
-                for (j, &f) in chunk.iter().enumerate() {
-                    if f == 0 {
-                        continue;
-                    }
-                    let x = x0 + j;
+                // The surviving lanes, lowest first.
+                let mut mask = lane_mask(chunk);
+                while mask != 0 {
+                    let x = x0 + mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
                     if let Some(score) = corner_score(&rows, x, t, n) {
                         ring[slot][x] = u16::from(score) + 1;
                         ring_xs[slot].push(x);
@@ -171,6 +171,11 @@ fn candidates(center: &[u8], up: &[u8], down: &[u8], left: &[u8], right: &[u8], 
         let dark = (du & dr) | (dr & dd) | (dd & dl) | (dl & du);
         flags[i] = u8::from(bright | dark);
     }
+}
+
+/// Bit j set when flag j of the chunk (at most `LANES` flags) is set; branch-free.
+fn lane_mask(flags: &[u8]) -> u32 {
+    flags.iter().take(LANES).enumerate().fold(0, |m, (j, &f)| m | (u32::from(f != 0) << j))
 }
 
 /// Pixels tested together by [`opposite_pairs`].
