@@ -167,7 +167,7 @@ fn harris_at(img: ImageView<'_, u8>, x: i64, y: i64) -> f32 {
     let r = HARRIS_BLOCK / 2;
     let (w, h) = (img.width() as i64, img.height() as i64);
     let (mut a, mut b, mut c) = (0i64, 0i64, 0i64);
-    if x - r - 1 >= 0 && y - r - 1 >= 0 && x + r + 1 < w && y + r + 1 < h {
+    if x - r > 0 && y - r > 0 && x + r + 1 < w && y + r + 1 < h {
         let x0 = (x - r - 1) as usize;
         let span = (2 * r + 3) as usize;
         for v in -r..=r {

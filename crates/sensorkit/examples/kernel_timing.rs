@@ -35,16 +35,25 @@ fn kp_bits(kps: &[Keypoint]) -> Vec<u32> {
         .collect()
 }
 
-/// Median and minimum (ms) of `repeats` single calls after two warm-up calls; `f` returns the
-/// output's digest.
+/// CPU time of this thread (ns) from `/proc/thread-self/schedstat` (Linux), when readable.
+fn thread_cpu_ns() -> Option<u64> {
+    std::fs::read_to_string("/proc/thread-self/schedstat").ok()?.split_whitespace().next()?.parse().ok()
+}
+
+/// Median and minimum (ms) of `repeats` single calls after two warm-up calls, and the CPU time
+/// per call; `f` returns the output's digest.
 fn time_ms(label: &str, repeats: usize, mut f: impl FnMut() -> usize) {
     let n = f();
     black_box(f());
     let mut times = Vec::with_capacity(repeats);
+    let cpu0 = thread_cpu_ns();
     for _ in 0..repeats {
         let start = Instant::now();
         black_box(f());
         times.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    if let (Some(a), Some(b)) = (cpu0, thread_cpu_ns()) {
+        println!("  {label:<40}    CPU {:9.4} ms per call", (b - a) as f64 * 1e-6 / repeats as f64);
     }
     times.sort_by(f64::total_cmp);
     println!("  {label:<40} -> {n:016x}: median {:9.4} ms (min {:.4} ms)", times[repeats / 2], times[0]);
