@@ -156,31 +156,48 @@ pub fn gaussian_blur(img: ImageView<'_, u8>, params: &GaussianParams) -> Result<
         for i in (0..r).chain(r + w..w + 2 * r) {
             padded[i] = src[cols[i]];
         }
+        // 16 outputs at a time with the sums in registers (integer sums: any order is exact).
         let out = &mut rows[y * w..(y + 1) * w];
-        for (j, &kj) in k16.iter().enumerate() {
-            if kj == 0 {
-                continue;
+        let mut chunks = out.chunks_exact_mut(16);
+        let mut x = 0;
+        for o in &mut chunks {
+            let mut acc = [0u16; 16];
+            for (j, &kj) in k16.iter().enumerate() {
+                for (a, &p) in acc.iter_mut().zip(&padded[x + j..x + j + 16]) {
+                    *a = a.wrapping_add(kj * u16::from(p));
+                }
             }
-            for (o, &p) in out.iter_mut().zip(&padded[j..j + w]) {
-                *o = o.wrapping_add(kj * u16::from(p));
-            }
+            o.copy_from_slice(&acc);
+            x += 16;
+        }
+        for (i, o) in chunks.into_remainder().iter_mut().enumerate() {
+            *o = k16.iter().enumerate().fold(0u16, |a, (j, &kj)| a.wrapping_add(kj * u16::from(padded[x + i + j])));
         }
     }
     // Column pass, in 1/65536 units, rounded.
     let mut out = vec![0u8; w * h];
-    let mut acc = vec![0u32; w];
+    let mut taps = vec![0usize; k.len()];
     for y in 0..h {
-        acc.iter_mut().for_each(|a| *a = 1 << 15);
-        for (j, &kj) in k.iter().enumerate() {
-            if kj == 0 {
-                continue;
-            }
-            let sy = reflect_101(y as isize + j as isize - r as isize, h);
-            for (a, &v) in acc.iter_mut().zip(&rows[sy * w..(sy + 1) * w]) {
-                *a += kj * u32::from(v);
-            }
+        for (j, t) in taps.iter_mut().enumerate() {
+            *t = reflect_101(y as isize + j as isize - r as isize, h) * w;
         }
-        for (o, a) in out[y * w..(y + 1) * w].iter_mut().zip(&acc) {
+        let dst = &mut out[y * w..(y + 1) * w];
+        let mut chunks = dst.chunks_exact_mut(8);
+        let mut x = 0;
+        for o in &mut chunks {
+            let mut acc = [1u32 << 15; 8];
+            for (&kj, &t) in k.iter().zip(&taps) {
+                for (a, &v) in acc.iter_mut().zip(&rows[t + x..t + x + 8]) {
+                    *a += kj * u32::from(v);
+                }
+            }
+            for (o, a) in o.iter_mut().zip(acc) {
+                *o = (a >> 16).min(255) as u8;
+            }
+            x += 8;
+        }
+        for (i, o) in chunks.into_remainder().iter_mut().enumerate() {
+            let a = k.iter().zip(&taps).fold(1u32 << 15, |a, (&kj, &t)| a + kj * u32::from(rows[t + x + i]));
             *o = (a >> 16).min(255) as u8;
         }
     }
