@@ -89,16 +89,19 @@ fn sonar() -> Option<()> {
     time_ms("vote points 240x240", 2001, || {
         points.reset(pa.0, pa.1);
         points.vote_all(black_box(&arcs), &PointArcVote { arc_step: step });
-        digest(&points.votes().iter().map(|v| v.to_bits()).collect::<Vec<_>>())
+        points.votes().len()
     });
     let cells = |a: &HoughAccumulator| a.votes().iter().filter(|&&v| v > 0.0).count();
     println!("  voted cells: points {}, lines {}", cells(&points), cells(&lines));
     time_ms("vote lines 1200x360", 2001, || {
         lines.reset(la.0, la.1);
         lines.vote_all(black_box(&arcs), &LineArcVote { arc_step: step });
-        digest(&lines.votes().iter().map(|v| v.to_bits()).collect::<Vec<_>>())
+        lines.votes().len()
     });
     println!("  voted cells: points {}, lines {}", cells(&points), cells(&lines));
+    // The digests outside the timed calls (hashing a 3.4 MB grid takes longer than the vote).
+    let bits = |a: &HoughAccumulator| digest(&a.votes().iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    println!("  digests: points {:016x}, lines {:016x}", bits(&points), bits(&lines));
     Some(())
 }
 
