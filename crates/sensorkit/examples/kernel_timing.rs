@@ -41,9 +41,9 @@ fn thread_cpu_ns() -> Option<u64> {
 }
 
 /// Median and minimum (ms) of `repeats` single calls after two warm-up calls, and the CPU time
-/// per call; `f` returns the output's digest.
-fn time_ms(label: &str, repeats: usize, mut f: impl FnMut() -> usize) {
-    let n = f();
+/// per call; `d` gives the digest of the first call's output (outside the timed calls).
+fn time_ms<T>(label: &str, repeats: usize, mut f: impl FnMut() -> T, d: impl Fn(&T) -> usize) {
+    let n = d(&f());
     black_box(f());
     let mut times = Vec::with_capacity(repeats);
     let cpu0 = thread_cpu_ns();
@@ -86,18 +86,28 @@ fn sonar() -> Option<()> {
     let la = (HoughAxis::linear(0.0, 24.0, 1200).ok()?, HoughAxis::angle(360).ok()?);
     let mut points = HoughAccumulator::new(pa.0, pa.1);
     let mut lines = HoughAccumulator::new(la.0, la.1);
-    time_ms("vote points 240x240", 2001, || {
-        points.reset(pa.0, pa.1);
-        points.vote_all(black_box(&arcs), &PointArcVote { arc_step: step });
-        points.votes().len()
-    });
+    time_ms(
+        "vote points 240x240",
+        2001,
+        || {
+            points.reset(pa.0, pa.1);
+            points.vote_all(black_box(&arcs), &PointArcVote { arc_step: step });
+            points.votes().len()
+        },
+        |n| *n,
+    );
     let cells = |a: &HoughAccumulator| a.votes().iter().filter(|&&v| v > 0.0).count();
     println!("  voted cells: points {}, lines {}", cells(&points), cells(&lines));
-    time_ms("vote lines 1200x360", 2001, || {
-        lines.reset(la.0, la.1);
-        lines.vote_all(black_box(&arcs), &LineArcVote { arc_step: step });
-        lines.votes().len()
-    });
+    time_ms(
+        "vote lines 1200x360",
+        2001,
+        || {
+            lines.reset(la.0, la.1);
+            lines.vote_all(black_box(&arcs), &LineArcVote { arc_step: step });
+            lines.votes().len()
+        },
+        |n| *n,
+    );
     println!("  voted cells: points {}, lines {}", cells(&points), cells(&lines));
     // The digests outside the timed calls (hashing a 3.4 MB grid takes longer than the vote).
     let bits = |a: &HoughAccumulator| digest(&a.votes().iter().map(|v| v.to_bits()).collect::<Vec<_>>());
@@ -132,24 +142,20 @@ fn stereo_pair() -> (Image<u8>, Image<u8>) {
     (left, right)
 }
 
+/// The digest of a disparity map's bits.
+fn disp_digest(d: &sensorkit::Result<sensorkit::vision::stereo::DisparityMap>) -> usize {
+    d.as_ref().map_or(0, |d| digest(&d.disparity.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>()))
+}
+
 fn stereo() {
     println!("stereo 640x480, 64 disparities");
     let (l, r) = stereo_pair();
     let bm = BlockMatchingParams { max_disparity: 64, block_size: 15, ..Default::default() };
-    time_ms("BM SAD block 15", 21, || {
-        block_matching(l.view(), r.view(), &bm)
-            .map_or(0, |d| digest(&d.disparity.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>()))
-    });
+    time_ms("BM SAD block 15", 21, || block_matching(l.view(), r.view(), &bm), disp_digest);
     let sgm5 = SgmParams { max_disparity: 64, paths: SgmPaths::Five, ..Default::default() };
-    time_ms("SGM 5 paths", 11, || {
-        semi_global_matching(l.view(), r.view(), &sgm5)
-            .map_or(0, |d| digest(&d.disparity.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>()))
-    });
+    time_ms("SGM 5 paths", 11, || semi_global_matching(l.view(), r.view(), &sgm5), disp_digest);
     let sgm8 = SgmParams { paths: SgmPaths::Eight, ..sgm5 };
-    time_ms("SGM 8 paths", 7, || {
-        semi_global_matching(l.view(), r.view(), &sgm8)
-            .map_or(0, |d| digest(&d.disparity.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>()))
-    });
+    time_ms("SGM 8 paths", 7, || semi_global_matching(l.view(), r.view(), &sgm8), disp_digest);
 }
 
 fn images() -> Vec<(&'static str, GrayImage)> {
@@ -174,29 +180,45 @@ fn main() {
         let v = img.view();
         println!("image: {name}");
         if on("fast") {
-            time_ms("FAST-9 t 20 nonmax", 51, || fast(v, &FastParams::default()).map_or(0, |k| digest(&kp_bits(&k))));
+            time_ms(
+                "FAST-9 t 20 nonmax",
+                51,
+                || fast(v, &FastParams::default()),
+                |k| k.as_ref().map_or(0, |k| digest(&kp_bits(k))),
+            );
             let no = FastParams { nonmax_suppression: false, ..FastParams::default() };
-            time_ms("FAST-9 t 20 no-nonmax", 51, || fast(v, &no).map_or(0, |k| digest(&kp_bits(&k))));
+            time_ms("FAST-9 t 20 no-nonmax", 51, || fast(v, &no), |k| k.as_ref().map_or(0, |k| digest(&kp_bits(k))));
         }
         if on("orb") {
-            time_ms("ORB 500 detect+describe", 21, || {
-                orb(v, &OrbParams::default()).map_or(0, |f| digest(&(kp_bits(&f.keypoints), &f.descriptors)))
-            });
+            time_ms(
+                "ORB 500 detect+describe",
+                21,
+                || orb(v, &OrbParams::default()),
+                |f| f.as_ref().map_or(0, |f| digest(&(kp_bits(&f.keypoints), &f.descriptors))),
+            );
         }
         if on("sift") {
-            time_ms("SIFT detect+describe", 7, || {
-                sift(v, &SiftParams::default()).map_or(0, |f| {
-                    let d: Vec<u32> = f.descriptors.iter().flatten().map(|v| v.to_bits()).collect();
-                    digest(&(kp_bits(&f.keypoints), d))
-                })
-            });
+            time_ms(
+                "SIFT detect+describe",
+                7,
+                || sift(v, &SiftParams::default()),
+                |f| {
+                    f.as_ref().map_or(0, |f| {
+                        let d: Vec<u32> = f.descriptors.iter().flatten().map(|v| v.to_bits()).collect();
+                        digest(&(kp_bits(&f.keypoints), d))
+                    })
+                },
+            );
         }
         if on("canny") {
             let l2 = CannyParams { l2_gradient: true, ..CannyParams::default() };
-            time_ms("Canny 50/150 L1", 51, || {
-                canny(v, &CannyParams::default()).map_or(0, |e| digest(e.edges.as_slice()))
-            });
-            time_ms("Canny 50/150 L2", 51, || canny(v, &l2).map_or(0, |e| digest(e.edges.as_slice())));
+            time_ms(
+                "Canny 50/150 L1",
+                51,
+                || canny(v, &CannyParams::default()),
+                |e| e.as_ref().map_or(0, |e| digest(e.edges.as_slice())),
+            );
+            time_ms("Canny 50/150 L2", 51, || canny(v, &l2), |e| e.as_ref().map_or(0, |e| digest(e.edges.as_slice())));
         }
     }
     if on("stereo") {
