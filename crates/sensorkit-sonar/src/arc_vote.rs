@@ -19,6 +19,8 @@
 use sensorkit_core::geometry::Pose2;
 use sensorkit_robust::{HoughAccumulator, VotingRule};
 
+pub use super::arc_table::ArcTable;
+
 /// One echo to be voted: the sensor pose in the voting frame, the range and the beam width.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArcReturn {
@@ -72,44 +74,6 @@ pub struct PointArcVote {
 pub struct LineArcVote {
     /// Angular step δ between arc samples (rad).
     pub arc_step: f64,
-}
-
-/// The unit directions of a beam's arc samples in the sensor frame, `(cos θ_k, sin θ_k)`,
-/// computed once per beam width and step and shared by every return that has them.
-///
-/// A sample's direction in the grid frame is the sensor's heading h rotated by θ_k,
-/// `(cos h cos θ_k − sin h sin θ_k, sin h cos θ_k + cos h sin θ_k)`: one rotation per
-/// return, then two products per sample and no recurrence, so the samples are independent
-/// (the loops vectorize) and the rounding does not grow along the arc.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ArcTable {
-    /// The sampling the table was built for.
-    pub sampling: ArcSampling,
-    /// The beam width and step it was built from (the cache key).
-    key: (f64, f64),
-    cos: Vec<f64>,
-    sin: Vec<f64>,
-}
-
-impl ArcTable {
-    /// The table of a beam of width `beam_width` sampled at about `arc_step` ([`arc_sampling`]).
-    pub fn new(beam_width: f64, arc_step: f64) -> Self {
-        let sampling = arc_sampling(beam_width, arc_step);
-        let (sin, cos) = (0..sampling.count).map(|k| (sampling.first + k as f64 * sampling.step).sin_cos()).unzip();
-        ArcTable { sampling, key: (beam_width, arc_step), cos, sin }
-    }
-
-    /// Whether the table is the one of `beam_width` and `arc_step` (bit for bit).
-    fn fits(&self, beam_width: f64, arc_step: f64) -> bool {
-        self.key.0.to_bits() == beam_width.to_bits() && self.key.1.to_bits() == arc_step.to_bits()
-    }
-
-    /// Rebuilds the table unless it already fits.
-    fn refit(&mut self, beam_width: f64, arc_step: f64) {
-        if !self.fits(beam_width, arc_step) {
-            *self = ArcTable::new(beam_width, arc_step);
-        }
-    }
 }
 
 /// An invalid cell: a sample outside the grid (it still breaks a run of repeats).

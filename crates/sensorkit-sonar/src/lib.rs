@@ -23,6 +23,7 @@
 // Library code never unwraps data-dependent values (tests, benches and examples may).
 #![warn(clippy::unwrap_used)]
 
+mod arc_table;
 mod arc_vote;
 mod evaluation;
 mod from_log;
