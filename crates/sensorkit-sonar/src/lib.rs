@@ -16,12 +16,14 @@
 //!   with their votes, distinct positions, covariance and supporting returns);
 //!   [`sonar_log`] and [`vote_windows`] do it for the `sonar` records of a log.
 //! - [`simulate_scan`] and [`scan_walls`]: a mechanically scanned imaging sonar, its motion
-//!   correction from odometry and its walls (Ribas et al., IROS 2006).
+//!   correction from odometry and its walls (Ribas et al., IROS 2006); [`add_imaging_scans`]
+//!   adds scans along the truth of a simulated log.
 //! - [`evaluate_windows`]: precision and recall against a simulated world.
 
 // Library code never unwraps data-dependent values (tests, benches and examples may).
 #![warn(clippy::unwrap_used)]
 
+mod arc_table;
 mod arc_vote;
 mod evaluation;
 mod from_log;
@@ -36,7 +38,8 @@ mod window;
 
 mod sim_sensor;
 pub use arc_vote::{
-    arc_sampling, vote_line_arc, vote_point_arc, ArcReturn, ArcSampling, LineArcVote, PointArcVote, MAX_ARC_SAMPLES,
+    arc_sampling, vote_line_arc, vote_line_arc_with, vote_point_arc, vote_point_arc_with, ArcReturn, ArcSampling,
+    ArcTable, LineArcVote, PointArcVote, MAX_ARC_SAMPLES,
 };
 pub use evaluation::{evaluate_windows, score_window, FeatureTolerances, PrecisionRecall, WindowScore};
 pub use from_log::{sonar_log, vote_windows, SonarLog};
@@ -44,7 +47,7 @@ pub use imaging::{
     lines_agree, scan_walls, simulate_scan, ImagingSonarParams, ScanWall, ScanWallParams, ScanWalls, SonarImage,
     SonarImageBeam,
 };
-pub use imaging_log::with_imaging_scans;
+pub use imaging_log::add_imaging_scans;
 pub use model::{Echo, Reflector, SonarModel};
 pub use params::{is_echo, validate_beam, SonarParams};
 pub use ring::{validate_mounts, SonarRing};
