@@ -95,6 +95,11 @@ fn local_normals(prep: &Prepared, k: usize, span: f64) -> Vec<Option<f64>> {
     out
 }
 
+/// Most cells of the (ρ, α) grid.
+const MAX_CELLS: usize = 1 << 23;
+/// Most α cells (a resolution of 0.0055°).
+const MAX_ALPHA_BINS: usize = 1 << 16;
+
 /// The candidate point sets of the Hough transform.
 pub fn candidates(prep: &Prepared, params: &LineExtractionParams, h: &HoughLineParams) -> Vec<Vec<usize>> {
     let min_points = params.min_points.max(2);
@@ -103,8 +108,12 @@ pub fn candidates(prep: &Prepared, params: &LineExtractionParams, h: &HoughLineP
         return Vec::new();
     }
     let rho_max = pts.iter().map(|p| p.point.coords.norm()).fold(0.0, f64::max);
-    let rho_bins = ((rho_max / h.rho_resolution).ceil() as usize + 1).min(1 << 20);
-    let alpha_bins = ((2.0 * PI / h.alpha_resolution).round() as usize).max(1);
+    // The grid holds at most MAX_CELLS cells (64 MB of votes): α first, then as many ρ cells as
+    // fit. Points beyond the last ρ cell (hundreds of metres at the defaults) do not vote. The
+    // bin counts are clamped in f64, so that absurd ranges or resolutions cannot overflow them.
+    let alpha_bins = (2.0 * PI / h.alpha_resolution).round().clamp(1.0, MAX_ALPHA_BINS as f64) as usize;
+    let rho_cap = (MAX_CELLS / alpha_bins).min(1 << 20);
+    let rho_bins = ((rho_max / h.rho_resolution).ceil() + 1.0).clamp(1.0, rho_cap as f64) as usize;
     let (Ok(rho_axis), Ok(alpha_axis)) =
         (HoughAxis::linear(0.0, rho_bins as f64 * h.rho_resolution, rho_bins), HoughAxis::angle(alpha_bins))
     else {

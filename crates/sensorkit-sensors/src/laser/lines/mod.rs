@@ -279,4 +279,49 @@ mod tests {
         assert_eq!(run(LineMethod::Hough(HoughLineParams { max_peaks: 0, ..Default::default() })), 0);
         assert_eq!(run(LineMethod::Hough(HoughLineParams::default())), 3);
     }
+
+    /// Found by the `laser_lines` fuzz target: ranges near f32::MAX under a range_max of
+    /// f64::MAX overflowed the Hough grid size (`usize::MAX + 1`).
+    #[test]
+    fn every_method_survives_ranges_near_the_largest_float() {
+        let ranges: Vec<f64> = (0..40).map(|i| 3.0e38 * (1.0 + 0.001 * f64::from(i))).collect();
+        let scan = LaserScan {
+            angle_min: -0.2,
+            angle_increment: 0.01,
+            range_min: 0.0,
+            range_max: f64::MAX,
+            ranges,
+            sensor_pose: Pose2::identity(),
+            range_sigma: None,
+            bearing_sigma: None,
+        };
+        for method in LineMethod::all() {
+            let out = extract_lines(&scan, &LineExtractionParams { method, ..Default::default() });
+            assert!(out.segments.iter().all(|s| s.line.rho.is_finite()), "{}", method.name());
+        }
+    }
+
+    /// Found by the fuzz replay: returns at up to 1e35 m made the Hough grid 10⁶ ρ cells × 400 α
+    /// cells (3.4 GB of votes), and the peak search over it took seconds. The grid now has a
+    /// budget of cells; the far points do not vote.
+    #[test]
+    fn hough_on_absurdly_far_returns_stays_small_and_fast() {
+        let ranges: Vec<f64> = (0..180).map(|i| if i % 3 == 0 { 2.0 } else { 1e30 * (1.0 + f64::from(i)) }).collect();
+        let scan = LaserScan {
+            angle_min: 0.3,
+            angle_increment: 1e-307,
+            range_min: 0.0,
+            range_max: 1e300,
+            ranges,
+            sensor_pose: Pose2::identity(),
+            range_sigma: None,
+            bearing_sigma: None,
+        };
+        let start = std::time::Instant::now();
+        let params =
+            LineExtractionParams { method: LineMethod::Hough(HoughLineParams::default()), ..Default::default() };
+        let out = extract_lines(&scan, &params);
+        assert!(start.elapsed() < std::time::Duration::from_secs(1), "took {:?}", start.elapsed());
+        assert!(out.segments.iter().all(|s| s.line.rho.is_finite()));
+    }
 }
