@@ -52,9 +52,10 @@ pub fn decode_pfm(bytes: &[u8]) -> std::result::Result<Image<f32>, String> {
     }
     let little = scale < 0.0;
     let n = w.checked_mul(h).ok_or("PFM size overflows")?;
+    let needed = n.checked_mul(4).ok_or("PFM size overflows")?;
     let data = bytes.get(pos.min(bytes.len())..).unwrap_or(&[]);
-    if data.len() < n.saturating_mul(4) {
-        return Err(format!("PFM data has {} bytes, expected {} for {w}×{h}", data.len(), 4 * n));
+    if data.len() < needed {
+        return Err(format!("PFM data has {} bytes, expected {needed} for {w}×{h}", data.len()));
     }
     let mut img = Image::<f32>::new(w, h);
     for (k, chunk) in data.chunks_exact(4).take(n).enumerate() {
@@ -87,6 +88,14 @@ pub fn write_pfm(path: &Path, img: &Image<f32>) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Found by the `pfm` fuzz target: a size whose byte count overflows panicked in the error
+    /// message.
+    #[test]
+    fn a_pfm_whose_byte_count_overflows_is_an_error() {
+        let err = decode_pfm(b"Pf\n7 1007555555555555555\n7 1007555555555555554\0").unwrap_err();
+        assert!(err.contains("overflows"), "{err}");
+    }
 
     #[test]
     fn pfm_round_trips_with_infinity_and_bottom_to_top_rows() {

@@ -16,6 +16,24 @@ fn planes(cloud: &PointCloud, threshold: f64, max_planes: usize) -> PlaneExtract
     extract_planes(cloud, &params).expect("valid parameters")
 }
 
+/// The pairs of planes that are one surface twice: normals within 3° and, at the midpoint of
+/// their centroids, less than twice the inlier threshold apart.
+fn same_surface_pairs(found: &PlaneExtraction, threshold: f64) -> Vec<(usize, usize, f64, f64)> {
+    let mut out = Vec::new();
+    for (i, a) in found.planes.iter().enumerate() {
+        for (j, b) in found.planes.iter().enumerate().skip(i + 1) {
+            let cos = a.plane.normal.dot(&b.plane.normal);
+            let angle = cos.abs().min(1.0).acos().to_degrees();
+            let m = (a.centroid.coords + b.centroid.coords) / 2.0;
+            let step = (a.plane.normal.dot(&m) + a.plane.d) - cos.signum() * (b.plane.normal.dot(&m) + b.plane.d);
+            if angle < 3.0 && step.abs() < 2.0 * threshold {
+                out.push((i, j, angle, step));
+            }
+        }
+    }
+    out
+}
+
 fn every_kth(cloud: &PointCloud, k: usize) -> PointCloud {
     PointCloud::from_points(cloud.points.iter().step_by(k).copied().collect())
 }
@@ -109,6 +127,22 @@ fn kitti_velodyne_ground_plane_is_below_the_sensor() {
     }
 }
 
+/// At the command's defaults (2 cm, up to 10 planes) the road used to be cut into four to six
+/// planes, 0.1–1.4° and up to 11 cm apart: the four largest planes were all ground.
+#[test]
+fn kitti_ground_is_one_plane_at_the_default_threshold() {
+    let Some(dir) = dataset("kitti-samples") else { return };
+    for name in ["odometry_seq00_velodyne_000000.bin.gz", "raw_2011_09_26_drive_0079_velodyne_0000000000.bin.gz"] {
+        let cloud = every_kth(&read_cloud(&dir.join(name)).unwrap(), 2);
+        let found = planes(&cloud, 0.02, 10);
+        let ground = |p: &&sensorkit::cloud::DetectedPlane| p.plane.normal.z > 0.99 && (p.plane.d - 1.75).abs() < 0.15;
+        let grounds: Vec<_> = found.planes.iter().take(4).filter(ground).map(|p| (p.plane.d, p.inliers.len())).collect();
+        println!("{name}: {} planes, ground among the four largest: {grounds:?}", found.planes.len());
+        assert!(grounds.len() <= 1, "{name}: {grounds:?}");
+        assert!(found.planes.iter().all(|p| p.covariance.is_some()));
+    }
+}
+
 #[test]
 fn rgbd_depth_frames_give_planes_in_the_optical_frame() {
     let Some(dir) = dataset("rgbd-frames") else { return };
@@ -138,5 +172,8 @@ fn rgbd_depth_frames_give_planes_in_the_optical_frame() {
         for p in &found.planes {
             assert!(p.plane.d >= 0.0 && p.covariance.is_some());
         }
+        // The TUM floor used to come back as two planes 1–3° and 1–3 cm apart.
+        let twice = same_surface_pairs(&found, 0.02);
+        assert!(twice.is_empty(), "{name}: one surface in several planes (i, j, angle °, step m): {twice:?}");
     }
 }

@@ -2,6 +2,7 @@
 
 use super::connected::largest_connected_subset;
 use super::estimator::{pca_plane, CloudPlaneEstimator};
+use super::merge::{coplanar_chi2, CoplanarMerge, PlaneSide};
 use super::plane_cov::{plane_covariance, PlaneCovariance};
 use super::PointCloud;
 use sensorkit_core::error::{ensure_positive, Error, Result};
@@ -32,6 +33,10 @@ pub struct PlaneExtractionParams {
     /// Point noise σ (m) for the plane covariance; `None` estimates it from the residuals.
     /// Default `None`.
     pub sigma: Option<f64>,
+    /// Merge planes that are one surface ([`CoplanarMerge`], the χ² test of
+    /// [`coplanar_chi2`](super::coplanar_chi2)); `None` keeps every RANSAC plane. Default
+    /// `Some(CoplanarMerge::default())`.
+    pub merge: Option<CoplanarMerge>,
     /// Seed of the sampler: the same seed gives the same planes. Default 0.
     pub seed: u64,
 }
@@ -47,6 +52,7 @@ impl Default for PlaneExtractionParams {
             scoring: Scoring::Ransac,
             connectivity: None,
             sigma: None,
+            merge: Some(CoplanarMerge::default()),
             seed: 0,
         }
     }
@@ -63,7 +69,8 @@ pub struct DetectedPlane {
     pub centroid: Point3,
     /// RMS distance of the inliers to the plane (m).
     pub rms: f64,
-    /// Covariance of the plane parameters, when it could be computed.
+    /// Covariance of the plane parameters. [`extract_planes`] gives one to every plane (see
+    /// [`plane_covariance`] for the noise model, with its floor for exactly planar points).
     pub covariance: Option<PlaneCovariance>,
     /// RANSAC trials spent on this plane.
     pub trials: usize,
@@ -88,7 +95,8 @@ pub struct PlaneExtraction {
 /// Each round of [`sequential_ransac`] fits the points not yet assigned, keeps the plane when it holds
 /// at least `min_fraction` of the valid points (after the optional connectivity filter),
 /// refits it by PCA with its covariance ([`plane_covariance`]) and removes its inliers. It
-/// stops after `max_planes` planes or when no plane is large enough. Non-finite points are
+/// stops after `max_planes` planes or when no plane is large enough. Planes that are one
+/// surface within the noise are then merged (`params.merge`) and refitted. Non-finite points are
 /// skipped and counted; an empty cloud gives no plane. Errors only on invalid parameters.
 ///
 /// ```
@@ -135,18 +143,17 @@ pub fn extract_planes(cloud: &PointCloud, params: &PlaneExtractionParams) -> Res
             if inliers.len() < min_count {
                 return SequentialStep::Stop;
             }
-            let Some(fit) = pca_plane(round.points, &inliers) else { return SequentialStep::Stop };
-            let plane = DetectedPlane {
-                plane: fit.plane,
-                inliers: round.original_indices(&inliers).into_iter().map(|k| valid[k]).collect(),
-                centroid: fit.centroid,
-                rms: (fit.eigenvalues[0].max(0.0) / fit.count as f64).sqrt(),
-                covariance: plane_covariance(&fit, params.sigma),
-                trials: round.fit.trials,
-            };
-            SequentialStep::Keep { output: plane, taken: inliers }
+            let original: Vec<usize> = round.original_indices(&inliers).into_iter().map(|k| valid[k]).collect();
+            match refit(&cloud.points, original, round.fit.trials, params) {
+                Some(plane) => SequentialStep::Keep { output: plane, taken: inliers },
+                // Collinear inliers: no plane, and no covariance.
+                None => SequentialStep::Stop,
+            }
         },
     );
+    if let Some(merge) = &params.merge {
+        merge_coplanar(&cloud.points, &mut planes, merge, params);
+    }
     planes.sort_by_key(|p| std::cmp::Reverse(p.inliers.len()));
     let mut labels = vec![-1i32; cloud.len()];
     for (k, p) in planes.iter().enumerate() {
@@ -155,4 +162,58 @@ pub fn extract_planes(cloud: &PointCloud, params: &PlaneExtractionParams) -> Res
         }
     }
     Ok(PlaneExtraction { planes, labels, valid_points: valid.len(), invalid_points })
+}
+
+/// The PCA plane of `inliers` (indices into `points`) with its covariance; `None` when they are
+/// collinear.
+fn refit(points: &[[f32; 3]], inliers: Vec<usize>, trials: usize, params: &PlaneExtractionParams) -> Option<DetectedPlane> {
+    let fit = pca_plane(points, &inliers)?;
+    let covariance = plane_covariance(&fit, params.sigma, params.threshold / 3f64.sqrt())?;
+    Some(DetectedPlane {
+        plane: fit.plane,
+        inliers,
+        centroid: fit.centroid,
+        rms: (fit.eigenvalues[0].max(0.0) / fit.count as f64).sqrt(),
+        covariance: Some(covariance),
+        trials,
+    })
+}
+
+/// With `params.connectivity`, two planes merge only when their union is one connected cluster.
+fn connected(points: &[[f32; 3]], a: &DetectedPlane, b: &DetectedPlane, params: &PlaneExtractionParams) -> bool {
+    let Some(r) = params.connectivity else { return true };
+    let union: Vec<usize> = a.inliers.iter().chain(&b.inliers).copied().collect();
+    largest_connected_subset(points, &union, r).len() == union.len()
+}
+
+fn side(p: &DetectedPlane) -> Option<PlaneSide<'_>> {
+    p.covariance.as_ref().map(|cov| PlaneSide { normal: p.plane.normal.into_inner(), d: p.plane.d, cov, centroid: p.centroid })
+}
+
+/// Merges, greedily from the most similar pair, every two planes whose [`coplanar_chi2`] is
+/// within the gate, refitting the union each time.
+fn merge_coplanar(points: &[[f32; 3]], planes: &mut Vec<DetectedPlane>, merge: &CoplanarMerge, params: &PlaneExtractionParams) {
+    let Some(gate) = merge.gate() else { return };
+    let offset_sigma = merge.offset_sigma.unwrap_or(params.threshold / 4.0);
+    loop {
+        let mut best: Option<(f64, usize, usize)> = None;
+        for i in 0..planes.len() {
+            for j in i + 1..planes.len() {
+                let (Some(a), Some(b)) = (side(&planes[i]), side(&planes[j])) else { continue };
+                if let Some(chi2) = coplanar_chi2(&a, &b, merge.tilt_sigma, offset_sigma) {
+                    if chi2 <= gate && best.map_or(true, |(c, _, _)| chi2 < c) && connected(points, &planes[i], &planes[j], params) {
+                        best = Some((chi2, i, j));
+                    }
+                }
+            }
+        }
+        let Some((_, i, j)) = best else { return };
+        let mut union = planes[i].inliers.clone();
+        union.extend_from_slice(&planes[j].inliers);
+        union.sort_unstable();
+        let trials = planes[i].trials + planes[j].trials;
+        let Some(merged) = refit(points, union, trials, params) else { return };
+        planes[i] = merged;
+        planes.remove(j);
+    }
 }

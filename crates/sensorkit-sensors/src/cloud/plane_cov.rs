@@ -27,19 +27,40 @@ pub struct PlaneCovariance {
 /// Σ = σ² (Σᵢ JᵢᵀJᵢ)⁻¹,   Σᵢ JᵢᵀJᵢ = [[tₖᵀ P tₗ, m tₖ·c], [m tₗ·c, m]],  P = S + m c cᵀ
 /// ```
 ///
-/// with centroid `c`, scatter `S` (`tₖᵀ S tₗ = λₖ δₖₗ`), and, when `sigma` is `None`,
-/// `σ² = λ_min / (m − 3)` from the residuals. `None` with fewer than four points or when the
-/// information matrix is singular.
-pub fn plane_covariance(fit: &PlaneFit, sigma: Option<f64>) -> Option<PlaneCovariance> {
+/// with centroid `c` and scatter `S` (`tₖᵀ S tₗ = λₖ δₖₗ`).
+///
+/// σ is `sigma` when given. Otherwise it is estimated from the `m − 3` residual degrees of
+/// freedom with one pseudo-residual of size `prior_sigma` (a scaled-inverse-χ² prior with one
+/// degree of freedom):
+///
+/// ```text
+/// σ² = (λ_min + σ₀²) / (m − 2)
+/// ```
+///
+/// so a plane through exactly three points (no residual left) gets `σ = σ₀`, and exactly planar
+/// data gets a floor `σ₀ / √(m − 2)` that shrinks with the number of points instead of a zero
+/// covariance, while for noisy planes of many points the prior is negligible. With
+/// `prior_sigma = 0` the estimate is the plain `λ_min / (m − 3)` (and needs four points).
+/// [`extract_planes`](super::extract_planes) takes `σ₀ = threshold / √3`, the spread of points
+/// spread evenly over the inlier band `±threshold`: the largest noise RANSAC would have accepted.
+///
+/// `None` when σ is not positive and finite, or when the information matrix is singular (all
+/// points on one line: the plane turns freely about it).
+pub fn plane_covariance(fit: &PlaneFit, sigma: Option<f64>, prior_sigma: f64) -> Option<PlaneCovariance> {
     let m = fit.count as f64;
-    if fit.count < 4 {
+    if fit.count < 3 {
         return None;
     }
+    let lambda_min = fit.eigenvalues[0].max(0.0);
     let sigma = match sigma {
-        Some(s) if s > 0.0 && s.is_finite() => s,
-        Some(_) => return None,
-        None => (fit.eigenvalues[0].max(0.0) / (m - 3.0)).sqrt(),
+        Some(s) => s,
+        None if prior_sigma > 0.0 && prior_sigma.is_finite() => ((lambda_min + prior_sigma * prior_sigma) / (m - 2.0)).sqrt(),
+        None if fit.count > 3 => (lambda_min / (m - 3.0)).sqrt(),
+        None => return None,
     };
+    if !(sigma > 0.0 && sigma.is_finite()) {
+        return None;
+    }
     let c = fit.centroid.coords;
     let [t1, t2] = fit.tangents;
     let (a, b) = (t1.dot(&c), t2.dot(&c));
@@ -83,7 +104,7 @@ mod tests {
         // The design is noise-free; give the true σ and the exact points' moments.
         let mut design_fit = design.clone();
         design_fit.eigenvalues[0] = 0.0;
-        let predicted = plane_covariance(&design_fit, Some(0.005)).unwrap();
+        let predicted = plane_covariance(&design_fit, Some(0.005), 0.0).unwrap();
         let [t1, t2] = predicted.tangents;
         let n0 = design.plane.normal.into_inner();
         let mut samples = Vec::new();
@@ -109,7 +130,7 @@ mod tests {
         }
         // The residual-based σ recovers the noise level.
         let pts: Vec<Point3> = exact.iter().map(|p| Point3::new(p.x, p.y, p.z + noise.sample(&mut rng))).collect();
-        let est = plane_covariance(&fit_plane_pca(&pts, &idx).unwrap(), None).unwrap();
+        let est = plane_covariance(&fit_plane_pca(&pts, &idx).unwrap(), None, 0.0).unwrap();
         assert!((est.sigma / 0.005 - 1.0).abs() < 0.2, "{}", est.sigma);
     }
 }

@@ -188,3 +188,82 @@ fn synthetic_room_has_the_peer_cloud_surfaces() {
     let count = |l: i32| room.labels.iter().filter(|&&x| x == l).count();
     assert_eq!([count(0), count(1), count(2), count(3), count(9)], [169_512, 100_598, 16_316, 4_233, 16_541]);
 }
+
+#[test]
+fn a_plane_of_three_points_has_a_covariance_and_tangents() {
+    let cloud = PointCloud::from_points(vec![[0.0, 0.0, 2.0], [1.0, 0.0, 2.0], [0.0, 1.0, 2.5]]);
+    let params = PlaneExtractionParams { min_fraction: 0.0, ..Default::default() };
+    let found = extract_planes(&cloud, &params).unwrap();
+    assert_eq!(found.planes.len(), 1);
+    let p = &found.planes[0];
+    let cov = p.covariance.expect("a covariance for a 3-point plane");
+    // No residual is left: σ is the prior σ₀ = threshold / √3.
+    assert!((cov.sigma - 0.02 / 3f64.sqrt()).abs() < 1e-12, "{}", cov.sigma);
+    assert!(cov.cov.cholesky().is_some(), "{}", cov.cov);
+    let n = p.plane.normal.into_inner();
+    let [t1, t2] = cov.tangents;
+    for (a, b) in [(t1, t2), (t1, n), (t2, n)] {
+        assert!(a.dot(&b).abs() < 1e-9 && (a.norm() - 1.0).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn exactly_planar_points_get_the_documented_covariance_floor() {
+    let points: Vec<[f32; 3]> = (0..100).map(|k| [(k % 10) as f32 * 0.1, (k / 10) as f32 * 0.1, 2.0]).collect();
+    let found = extract_planes(&PointCloud::from_points(points), &PlaneExtractionParams::default()).unwrap();
+    assert_eq!(found.planes.len(), 1);
+    let cov = found.planes[0].covariance.expect("covariance");
+    // σ² = (λ_min + σ₀²) / (m − 2) with λ_min = 0, σ₀ = threshold / √3, m = 100.
+    let expected = (0.02f64.powi(2) / 3.0 / 98.0).sqrt();
+    assert!((cov.sigma / expected - 1.0).abs() < 1e-6, "{} vs {expected}", cov.sigma);
+    assert!((0..3).all(|k| cov.cov[(k, k)] > 0.0), "{}", cov.cov);
+}
+
+/// A floor in two patches 1.8° and 1 cm apart (as a Kinect sees a real floor), a table 10 cm
+/// above it and a wall: the floor is one plane, the table and the wall stay apart.
+#[test]
+fn a_floor_cut_in_two_by_ransac_comes_back_as_one_plane() {
+    use rand_distr::{Distribution, Normal};
+    let seed = 4;
+    println!("seed {seed}");
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let noise = Normal::new(0.0, 0.003).unwrap();
+    let tilt = 1.8f64.to_radians().tan();
+    let mut points = Vec::new();
+    let mut truth = Vec::new();
+    let grid = |n: usize| (0..n * n).map(move |k| ((k % n) as f64 / n as f64, (k / n) as f64 / n as f64));
+    for (u, v) in grid(40) {
+        let (x, y) = (1.0 + 4.0 * u, -1.0 + 2.0 * v);
+        let z = if x < 3.0 { -1.0 } else { -0.99 + tilt * (x - 3.0) };
+        points.push([x, y, z + noise.sample(&mut rng)]);
+        truth.push(0);
+    }
+    for (u, v) in grid(30) {
+        points.push([6.0 + noise.sample(&mut rng), -1.0 + 2.0 * u, -1.0 + 2.0 * v]);
+        truth.push(1);
+    }
+    for (u, v) in grid(12) {
+        points.push([1.5 + u, -0.5 + 0.5 * v, -0.9 + noise.sample(&mut rng)]);
+        truth.push(2);
+    }
+    let cloud = PointCloud::from_points(points.iter().map(|p| p.map(|c| c as f32)).collect());
+    let params = PlaneExtractionParams { seed, threshold: 0.01, ..Default::default() };
+    let floors = |found: &PlaneExtraction| {
+        found.planes.iter().filter(|p| p.inliers.iter().filter(|&&i| truth[i] == 0).count() > 50).count()
+    };
+    let summary = |found: &PlaneExtraction| {
+        found.planes.iter().map(|p| (p.inliers.len(), p.plane.normal.z, p.plane.d)).collect::<Vec<_>>()
+    };
+    let unmerged = extract_planes(&cloud, &PlaneExtractionParams { merge: None, ..params.clone() }).unwrap();
+    assert!(floors(&unmerged) >= 2, "RANSAC alone keeps the floor whole: {:?}", summary(&unmerged));
+    let found = extract_planes(&cloud, &params).unwrap();
+    assert_eq!(floors(&found), 1, "{:?}", summary(&found));
+    for (label, size) in [(0, 1600), (1, 900), (2, 144)] {
+        let best = found.planes.iter().map(|p| p.inliers.iter().filter(|&&i| truth[i] == label).count()).max();
+        assert!(best.unwrap_or(0) as f64 > 0.9 * size as f64, "surface {label}: {best:?} of {size}");
+    }
+    // The table is not merged into the floor: the floor plane holds almost none of it.
+    let floor = found.planes.iter().max_by_key(|p| p.inliers.iter().filter(|&&i| truth[i] == 0).count()).unwrap();
+    assert!(floor.inliers.iter().filter(|&&i| truth[i] == 2).count() < 20);
+    assert!(floor.covariance.is_some());
+}
