@@ -166,7 +166,12 @@ pub fn extract_planes(cloud: &PointCloud, params: &PlaneExtractionParams) -> Res
 
 /// The PCA plane of `inliers` (indices into `points`) with its covariance; `None` when they are
 /// collinear.
-fn refit(points: &[[f32; 3]], inliers: Vec<usize>, trials: usize, params: &PlaneExtractionParams) -> Option<DetectedPlane> {
+fn refit(
+    points: &[[f32; 3]],
+    inliers: Vec<usize>,
+    trials: usize,
+    params: &PlaneExtractionParams,
+) -> Option<DetectedPlane> {
     let fit = pca_plane(points, &inliers)?;
     let covariance = plane_covariance(&fit, params.sigma, params.threshold / 3f64.sqrt())?;
     Some(DetectedPlane {
@@ -187,12 +192,22 @@ fn connected(points: &[[f32; 3]], a: &DetectedPlane, b: &DetectedPlane, params: 
 }
 
 fn side(p: &DetectedPlane) -> Option<PlaneSide<'_>> {
-    p.covariance.as_ref().map(|cov| PlaneSide { normal: p.plane.normal.into_inner(), d: p.plane.d, cov, centroid: p.centroid })
+    p.covariance.as_ref().map(|cov| PlaneSide {
+        normal: p.plane.normal.into_inner(),
+        d: p.plane.d,
+        cov,
+        centroid: p.centroid,
+    })
 }
 
 /// Merges, greedily from the most similar pair, every two planes whose [`coplanar_chi2`] is
 /// within the gate, refitting the union each time.
-fn merge_coplanar(points: &[[f32; 3]], planes: &mut Vec<DetectedPlane>, merge: &CoplanarMerge, params: &PlaneExtractionParams) {
+fn merge_coplanar(
+    points: &[[f32; 3]],
+    planes: &mut Vec<DetectedPlane>,
+    merge: &CoplanarMerge,
+    params: &PlaneExtractionParams,
+) {
     let Some(gate) = merge.gate() else { return };
     let offset_sigma = merge.offset_sigma.unwrap_or(params.threshold / 4.0);
     loop {
@@ -201,7 +216,10 @@ fn merge_coplanar(points: &[[f32; 3]], planes: &mut Vec<DetectedPlane>, merge: &
             for j in i + 1..planes.len() {
                 let (Some(a), Some(b)) = (side(&planes[i]), side(&planes[j])) else { continue };
                 if let Some(chi2) = coplanar_chi2(&a, &b, merge.tilt_sigma, offset_sigma) {
-                    if chi2 <= gate && best.map_or(true, |(c, _, _)| chi2 < c) && connected(points, &planes[i], &planes[j], params) {
+                    if chi2 <= gate
+                        && best.map_or(true, |(c, _, _)| chi2 < c)
+                        && connected(points, &planes[i], &planes[j], params)
+                    {
                         best = Some((chi2, i, j));
                     }
                 }

@@ -73,15 +73,15 @@ pub fn coplanar_chi2(a: &PlaneSide<'_>, b: &PlaneSide<'_>, tilt_sigma: f64, offs
     let [tb1, tb2] = b.cov.tangents;
     let delta = Vector3::new(ta1.dot(&nb), ta2.dot(&nb), (nb.dot(&m) + db) - (a.normal.dot(&m) + a.d));
     // (δ₁, δ₂, d) → (δ₁, δ₂, e_m); flipping b negates all three, which leaves its covariance as is.
-    let to_mid = |t1: &Vector3<f64>, t2: &Vector3<f64>| {
-        Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, t1.dot(&m), t2.dot(&m), 1.0)
-    };
+    let to_mid =
+        |t1: &Vector3<f64>, t2: &Vector3<f64>| Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, t1.dot(&m), t2.dot(&m), 1.0);
     let ja = to_mid(&ta1, &ta2);
     let rot = Matrix3::new(ta1.dot(&tb1), ta1.dot(&tb2), 0.0, ta2.dot(&tb1), ta2.dot(&tb2), 0.0, 0.0, 0.0, 1.0);
     let jb = rot * to_mid(&tb1, &tb2);
     // The surface model: each patch may tilt by σ_tilt against the surface, which moves its
     // plane by σ_tilt·L/2 at the midpoint (L: the centroids' distance along the plane).
-    let along = (b.centroid.coords - a.centroid.coords) - a.normal * a.normal.dot(&(b.centroid.coords - a.centroid.coords));
+    let along =
+        (b.centroid.coords - a.centroid.coords) - a.normal * a.normal.dot(&(b.centroid.coords - a.centroid.coords));
     let step = offset_sigma.powi(2) + 0.5 * (tilt_sigma * along.norm()).powi(2);
     let model = Matrix3::from_diagonal(&Vector3::new(tilt_sigma.powi(2), tilt_sigma.powi(2), step));
     let total = ja * a.cov.cov * ja.transpose() + jb * b.cov.cov * jb.transpose() + model;

@@ -54,7 +54,9 @@ pub fn plane_covariance(fit: &PlaneFit, sigma: Option<f64>, prior_sigma: f64) ->
     let lambda_min = fit.eigenvalues[0].max(0.0);
     let sigma = match sigma {
         Some(s) => s,
-        None if prior_sigma > 0.0 && prior_sigma.is_finite() => ((lambda_min + prior_sigma * prior_sigma) / (m - 2.0)).sqrt(),
+        None if prior_sigma > 0.0 && prior_sigma.is_finite() => {
+            ((lambda_min + prior_sigma * prior_sigma) / (m - 2.0)).sqrt()
+        }
         None if fit.count > 3 => (lambda_min / (m - 3.0)).sqrt(),
         None => return None,
     };
