@@ -41,7 +41,7 @@ pub fn add_imaging_scans(
     while params.scan_period > 0.0 && t0 + span <= t_last {
         let scan = simulate_scan(world, &pose_at, t0, params, &mut rng)?;
         let t_end = scan.beams.last().map_or(t0, |b| b.t);
-        scans.push(Stamped { t: t_end, record: Record::SonarImage(scan) });
+        scans.push(Stamped::new(t_end, Record::SonarImage(scan)));
         t0 += params.scan_period;
     }
     if scans.is_empty() && !(params.scan_period > 0.0) {
@@ -78,7 +78,7 @@ mod tests {
         (0..=seconds * 10)
             .map(|k| {
                 let t = k as f64 * 0.1;
-                Stamped { t, record: Record::Truth { pose: Pose2::new(0.1 * t, 0.0, 0.0) } }
+                Stamped::new(t, Record::Truth { pose: Pose2::new(0.1 * t, 0.0, 0.0) })
             })
             .collect()
     }
