@@ -99,7 +99,7 @@ mod tests {
     #[test]
     fn a_pfm_whose_byte_count_overflows_is_an_error() {
         let err = decode_pfm(b"Pf\n7 1007555555555555555\n7 1007555555555555554\0").unwrap_err();
-        assert!(err.contains("overflows"), "{err}");
+        assert!(err.to_string().contains("overflows"), "{err}");
     }
 
     #[test]

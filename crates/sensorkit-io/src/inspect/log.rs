@@ -131,10 +131,10 @@ mod tests {
             })
         };
         let records = vec![
-            Stamped { t: 1.0, record: scan(5) },
-            Stamped { t: 0.5, record: scan(5) },
-            Stamped { t: 2.0, record: scan(4) },
-            Stamped { t: 3.0, record: Record::Truth { pose: Pose2::identity() } },
+            Stamped::new(1.0, scan(5)),
+            Stamped::new(0.5, scan(5)),
+            Stamped::new(2.0, scan(4)),
+            Stamped::new(3.0, Record::Truth { pose: Pose2::identity() }),
         ];
         let m = log_fields(&records);
         assert_eq!(m["records"], json!(4));

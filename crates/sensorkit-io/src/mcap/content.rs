@@ -147,9 +147,9 @@ mod tests {
     #[test]
     fn a_log_with_two_scans_and_a_truth_gets_one_message_per_record_and_transforms() {
         let records = vec![
-            Stamped { t: 0.0, record: scan(vec![1.0, f64::INFINITY, f64::NAN, 2.0, 3.0]) },
-            Stamped { t: 0.1, record: Record::Truth { pose: Pose2::new(1.0, 2.0, 0.3) } },
-            Stamped { t: 0.2, record: scan(vec![1.0; 5]) },
+            Stamped::new(0.0, scan(vec![1.0, f64::INFINITY, f64::NAN, 2.0, 3.0])),
+            Stamped::new(0.1, Record::Truth { pose: Pose2::new(1.0, 2.0, 0.3) }),
+            Stamped::new(0.2, scan(vec![1.0; 5])),
         ];
         let dir = std::env::temp_dir().join(format!("sensorkit-mcap-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -162,7 +162,7 @@ mod tests {
         assert_eq!(summary.topics.get("/tf"), Some(&3));
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(&bytes[..8], b"\x89MCAP0\r\n");
-        let bad = [Stamped { t: -1.0, record: scan(vec![1.0]) }];
+        let bad = [Stamped::new(-1.0, scan(vec![1.0]))];
         let content = McapContent { records: &bad, ..content };
         assert!(write_mcap(&dir.join("bad.mcap"), &content).is_err());
     }

@@ -227,7 +227,7 @@ fn radix_sort_bits(words: &mut Vec<u64>, from: u32, count: u32) {
     let mut scratch = vec![0u64; words.len()];
     for (p, h) in hist.iter_mut().enumerate() {
         // A digit that is the same for every word moves nothing.
-        if h.iter().any(|&c| c == words.len()) {
+        if h.contains(&words.len()) {
             continue;
         }
         let mut sum = 0;
