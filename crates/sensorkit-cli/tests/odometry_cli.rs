@@ -139,7 +139,7 @@ fn convert_writes_json_lines_that_read_back() {
     for k in 0..3 {
         assert!((pa[k].as_f64().unwrap() - pb[k].as_f64().unwrap()).abs() < 1e-9);
     }
-    assert_eq!(sensorkit(&["convert", path.to_str().unwrap(), "x.mcap"]).status.code(), Some(2));
+    assert_eq!(sensorkit(&["convert", path.to_str().unwrap(), "x.csv"]).status.code(), Some(2));
 }
 
 #[test]

@@ -86,7 +86,7 @@ pub fn plot_landmark_map(plot: &mut SvgPlot, map: &LandmarkMap, layers: &MapLaye
     if map.of_kind(LandmarkKind::Line).next().is_some() {
         plot.add_legend("estimated walls", Color::BLUE);
     }
-    plot.add_legend_entry("estimated points (2σ)", Style::stroke(Color::RED).with_width(0.8), LegendMark::Ellipse);
+    plot.add_legend_entry("estimated landmarks (2σ)", Style::stroke(Color::RED).with_width(0.8), LegendMark::Ellipse);
 }
 
 #[cfg(test)]
@@ -112,7 +112,7 @@ mod tests {
         assert_eq!(svg.matches("Z\"").count(), 1, "{svg}");
         let segments = svg.lines().filter(|l| l.starts_with("<path d=\"M") && l.matches('L').count() == 1).count();
         assert_eq!(segments, 1, "{svg}");
-        assert!(svg.contains("estimated points (2σ)") && svg.contains("estimated walls"));
+        assert!(svg.contains("estimated landmarks (2σ)") && svg.contains("estimated walls"));
         let (min, max) = plot.bounds();
         assert!(min.y <= -1.0 + 1e-9 && max.y >= 0.9, "{min:?} {max:?}");
     }
