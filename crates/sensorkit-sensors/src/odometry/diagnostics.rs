@@ -200,6 +200,27 @@ pub fn fraction_inside_vs_heading_noise(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sampled_paths_are_seeded_and_centred_on_the_composed_mean_for_small_noise() {
+        let start = UncertainPose2::certain(Pose2::identity());
+        let inc =
+            UncertainPose2::new(Pose2::new(0.1, 0.0, 0.01), Matrix3::from_diagonal(&Vector3::new(1e-6, 1e-6, 1e-6)))
+                .unwrap();
+        let steps = vec![inc; 50];
+        let a = sample_path(&start, &steps, 500, 7).unwrap();
+        assert_eq!(a, sample_path(&start, &steps, 500, 7).unwrap(), "same seed, same samples");
+        assert_ne!(a, sample_path(&start, &steps, 500, 8).unwrap());
+        let mut mean = start;
+        for s in &steps {
+            mean = mean.compose(s).unwrap();
+        }
+        let (mx, my) = (a.iter().map(|p| p.x).sum::<f64>() / 500.0, a.iter().map(|p| p.y).sum::<f64>() / 500.0);
+        // σ of the end position is a few cm; the mean of 500 samples is within a few mm.
+        assert!((mx - mean.mean.x).abs() < 0.01 && (my - mean.mean.y).abs() < 0.01, "{mx} {my} vs {:?}", mean.mean);
+        let bad = UncertainPose2 { mean: Pose2::new(f64::NAN, 0.0, 0.0), cov: Matrix3::identity() };
+        assert!(sample_path(&start, &[bad], 10, 0).is_err());
+    }
     use crate::odometry::{increment_covariance_from_wheels, increment_from_wheels, PoseUpdateForm, WheelDistances};
     use sensorkit_core::log::OdometryNoise;
 
