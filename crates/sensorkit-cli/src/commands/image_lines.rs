@@ -4,6 +4,7 @@
 use super::edges::{load_and_detect, write_canvas, CannyArgs};
 use super::{emit_json, parse_numbers, CliError, CliResult};
 use clap::Args;
+use sensorkit::io::output::{BearingJson, ImageLineJson, ImageSegmentJson};
 use sensorkit::vision::{
     hough_lines, hough_segments, vertical_edges, HoughLinesParams, HoughSegmentsParams, PinholeCamera, RgbCanvas,
     VerticalEdgeParams,
@@ -14,7 +15,7 @@ use std::path::PathBuf;
 /// Arguments of `sensorkit image-lines`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit image-lines ../shared/data/opencv-samples/building.jpg --threshold 150\n  sensorkit image-lines ../shared/data/opencv-samples/building.jpg --probabilistic --threshold 60 --min-length 30 --max-gap 5\n  sensorkit image-lines ../shared/data/euroc-mh01-frames/mh01_frame1.png --vertical --intrinsics 458.654,457.296,367.215,248.375 --distortion=-0.28340811,0.07395907,0.00019359,1.76187114e-05,0 --overlay /tmp/vertical.png\n\nCanny edges (the `edges` options apply), then Hough lines in OpenCV's HoughLines convention\n(x cos(theta) + y sin(theta) = rho, theta in [0, pi), pixels): {\"lines\": [{\"rho\", \"theta\", \"votes\"}]},\nstrongest first. --probabilistic gives {\"segments\": [{\"start\": [x,y], \"end\": [x,y]}]} (HoughLinesP).\n--vertical adds {\"bearings\": [{\"u\", \"bearing\", \"sigma\", \"votes\"}]}: near-vertical lines (found on\nundistorted edge pixels when --distortion is given), bearing = atan2(cx - u, fx) in radians,\npositive to the left, with u the line's column at the principal row."
+    after_help = "Examples:\n  sensorkit image-lines ../shared/data/opencv-samples/building.jpg --threshold 150\n  sensorkit image-lines ../shared/data/opencv-samples/building.jpg --probabilistic --threshold 60 --min-length 30 --max-gap 5\n  sensorkit image-lines ../shared/data/euroc-mh01-frames/mh01_frame1.png --vertical --intrinsics 458.654,457.296,367.215,248.375 --distortion=-0.28340811,0.07395907,0.00019359,1.76187114e-05,0 --overlay vertical.png\n\nCanny edges (the `edges` options apply), then Hough lines in OpenCV's HoughLines convention\n(x cos(theta) + y sin(theta) = rho, theta in [0, pi), pixels): {\"lines\": [{\"rho\", \"theta\", \"votes\"}]},\nstrongest first. --probabilistic gives {\"segments\": [{\"start\": [x,y], \"end\": [x,y]}]} (HoughLinesP).\n--vertical adds {\"bearings\": [{\"u\", \"bearing\", \"sigma\", \"votes\"}]}: near-vertical lines (found on\nundistorted edge pixels when --distortion is given), bearing = atan2(cx - u, fx) in radians,\npositive to the left, with u the line's column at the principal row."
 )]
 pub struct ImageLinesArgs {
     /// The image: PNG, JPEG or PGM.
@@ -129,8 +130,7 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
                 c.line(a, b, [40, 255, 40], 2);
             }
         }
-        output["segments"] =
-            json!(found.segments.iter().map(|s| json!({ "start": s.start, "end": s.end })).collect::<Vec<_>>());
+        output["segments"] = json!(found.segments.iter().map(ImageSegmentJson::from).collect::<Vec<_>>());
     } else {
         let params = HoughLinesParams {
             rho: args.rho,
@@ -148,11 +148,7 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
                 c.line([x0 - reach * st, y0 + reach * ct], [x0 + reach * st, y0 - reach * ct], [40, 255, 40], 1);
             }
         }
-        output["lines"] = json!(found
-            .lines
-            .iter()
-            .map(|l| json!({ "rho": l.rho, "theta": l.theta, "votes": l.votes }))
-            .collect::<Vec<_>>());
+        output["lines"] = json!(found.lines.iter().map(ImageLineJson::from).collect::<Vec<_>>());
     }
     if args.vertical {
         let Some(cam) = camera.as_ref() else {
@@ -166,11 +162,7 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
                 }
             }
         }
-        output["bearings"] = json!(found
-            .edges
-            .iter()
-            .map(|e| json!({ "u": e.u, "bearing": e.bearing, "sigma": e.sigma, "votes": e.votes, "polyline": e.polyline }))
-            .collect::<Vec<_>>());
+        output["bearings"] = json!(found.edges.iter().map(BearingJson::from).collect::<Vec<_>>());
     }
     if let (Some(path), Some(c)) = (&args.overlay, canvas) {
         write_canvas(path, c)?;

@@ -22,7 +22,6 @@ pub mod sonar_image;
 pub mod stereo;
 pub mod triangulate;
 
-use serde_json::Value;
 use std::fmt;
 use std::path::Path;
 
@@ -63,26 +62,38 @@ impl From<sensorkit::Error> for CliError {
 /// The result of a command.
 pub type CliResult = Result<(), CliError>;
 
-/// Parses `n` comma-separated finite numbers, e.g. a pose `x,y,theta`.
+/// A clap value parser into a library enum by its names (`NAMES` and `from_name` of the enum),
+/// so that the command line has no mirror of the library's enums.
+pub fn named<T: Clone + Send + Sync + 'static>(
+    names: &'static [&'static str],
+    from_name: fn(&str) -> Option<T>,
+) -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names)
+        .try_map(move |name: String| from_name(&name).ok_or_else(|| format!("unknown value {name}")))
+}
+
+/// Parses `n` comma-separated finite numbers of a command-line argument, e.g. a pose
+/// `x,y,theta`; anything else is a usage error (exit 2).
 pub fn parse_numbers(text: &str, n: usize, what: &str) -> Result<Vec<f64>, CliError> {
     let values: Vec<f64> = text
         .split(',')
         .map(|s| s.trim().parse::<f64>())
         .collect::<Result<_, _>>()
-        .map_err(|_| CliError::Input(format!("{what} \"{text}\" must be {n} comma-separated numbers")))?;
+        .map_err(|_| CliError::Usage(format!("{what} \"{text}\" must be {n} comma-separated numbers")))?;
     if values.len() != n {
-        return Err(CliError::Input(format!("{what} \"{text}\" has {} numbers, expected {n}", values.len())));
+        return Err(CliError::Usage(format!("{what} \"{text}\" has {} numbers, expected {n}", values.len())));
     }
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-        return Err(CliError::Input(format!("{what} \"{text}\" has a non-finite value {v}")));
+        return Err(CliError::Usage(format!("{what} \"{text}\" has a non-finite value {v}")));
     }
     Ok(values)
 }
 
 /// Prints JSON to stdout, or writes it to `out` when given.
-pub fn emit_json(value: &Value, out: Option<&Path>) -> CliResult {
-    let text =
-        serde_json::to_string_pretty(value).map_err(|e| CliError::Input(format!("cannot serialize output: {e}")))?;
+/// Keys come out in alphabetical order ([`sensorkit::io::json::to_sorted_string_pretty`]).
+pub fn emit_json<T: serde::Serialize>(value: &T, out: Option<&Path>) -> CliResult {
+    let text = sensorkit::io::json::to_sorted_string_pretty(value);
     match out {
         Some(path) => {
             if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
@@ -98,5 +109,85 @@ pub fn emit_json(value: &Value, out: Option<&Path>) -> CliResult {
                 _ => Ok(()),
             }
         }
+    }
+}
+
+/// At most this many warnings are printed one by one; the rest are counted.
+pub const WARNINGS_SHOWN: usize = 5;
+
+/// The lines `print_warnings` writes: the first [`WARNINGS_SHOWN`] warnings, then how many more.
+pub fn warning_lines(warnings: &[String]) -> Vec<String> {
+    let mut lines: Vec<String> = warnings.iter().take(WARNINGS_SHOWN).map(|w| format!("warning: {w}")).collect();
+    if warnings.len() > WARNINGS_SHOWN {
+        lines.push(format!(
+            "warning: … and {} more warnings ({} in all)",
+            warnings.len() - WARNINGS_SHOWN,
+            warnings.len()
+        ));
+    }
+    lines
+}
+
+/// Prints warnings to stderr, summarized past the first few.
+pub fn print_warnings(warnings: &[String]) {
+    for line in warning_lines(warnings) {
+        eprintln!("{line}");
+    }
+}
+
+/// The JSON of a NEES or NIS summary: mean, median, fraction inside the 95 % band, the band of
+/// the mean and the verdict.
+pub fn consistency_json(s: &sensorkit::filters::consistency_summary::ConsistencySummary) -> serde_json::Value {
+    let pct = (100.0 * s.probability).round();
+    serde_json::json!({
+        "count": s.count,
+        "mean": s.mean,
+        "time_averaged": s.mean,
+        "median": s.median,
+        "expected_mean": s.expected_mean,
+        format!("fraction_inside_{pct}"): s.fraction_inside,
+        format!("band_{pct}"): [s.mean_band.0, s.mean_band.1],
+        "inside_band": !s.flagged(),
+        "verdict": s.verdict.name(),
+        "non_finite": s.non_finite,
+        "rank_deficient_covariances": s.rank_deficient,
+        "skipped": s.skipped,
+        "singular_covariances": "rank-deficient covariances: NEES on the supported subspace, dof = rank",
+    })
+}
+
+/// A usage error unless `path` ends in one of `endings` (e.g. `[".svg"]`): a file is written in
+/// the format its name says, or refused, never silently in another one.
+pub fn require_ending(path: &Path, endings: &[&str], option: &str) -> CliResult {
+    let name = path.to_string_lossy().to_lowercase();
+    if endings.iter().any(|e| name.ends_with(e)) {
+        return Ok(());
+    }
+    Err(CliError::Usage(format!("{option} \"{}\" must end in {}", path.display(), endings.join(", "))))
+}
+
+/// File endings of trajectories: JSON Lines or TUM text.
+pub const TRAJECTORY_ENDINGS: [&str; 4] = [".jsonl", ".jsonl.gz", ".tum", ".txt"];
+
+/// The one empty-log rule of every command: a log without a record is bad input (exit 3), never
+/// an empty success.
+pub fn require_records(records: &[sensorkit::log::Stamped], path: &Path) -> CliResult {
+    if records.is_empty() {
+        return Err(CliError::Input(format!("{}: the log has no records", path.display())));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn many_warnings_are_summarized_by_their_count() {
+        let warnings: Vec<String> = (1..=293).map(|i| format!("line {i}: t decreases")).collect();
+        let lines = warning_lines(&warnings);
+        assert_eq!(lines.len(), WARNINGS_SHOWN + 1);
+        assert!(lines[0].contains("line 1:") && lines.last().unwrap().contains("288 more warnings (293 in all)"));
+        assert_eq!(warning_lines(&warnings[..3]).len(), 3);
     }
 }

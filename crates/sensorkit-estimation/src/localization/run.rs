@@ -12,7 +12,7 @@
 
 use super::localizer::{LocalizationParams, LocalizationStats, Localizer};
 use super::motion::OdometryStep;
-use crate::filters::consistency::nees;
+use crate::filters::consistency_summary::nees_on_support;
 use nalgebra::Vector3;
 use sensorkit_core::angle::angle_diff;
 use sensorkit_core::error::{Error, Result};
@@ -32,8 +32,11 @@ pub struct TruthError {
     pub t: f64,
     /// `truth − estimate` over `(x, y, θ)`, heading differenced on the circle.
     pub error: Vector3<f64>,
-    /// NEES of the error, when the covariance is positive definite.
+    /// NEES of the error on the supported subspace of the covariance
+    /// ([`nees_on_support`]), `None` when the covariance supports no direction.
     pub nees: Option<f64>,
+    /// The degrees of freedom of `nees`: the rank of the covariance (3 when it is full).
+    pub nees_dof: usize,
 }
 
 /// The result of [`localize`].
@@ -74,10 +77,10 @@ impl Localization {
 ///
 /// let map = LandmarkMap::new(vec![Landmark::point(7, Point2::new(5.0, 0.0), Matrix2::zeros())])?;
 /// let log = vec![
-///     Stamped { t: 0.0, record: Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 0.01) } },
-///     Stamped { t: 1.0, record: Record::Odometry { delta: Pose2::new(1.0, 0.0, 0.0), cov: None } },
-///     Stamped { t: 1.0, record: Record::Landmarks { observations: vec![
-///         LandmarkObservation { range: 4.0, bearing: 0.0, id: Some(7) }], range_sigma: Some(0.05), bearing_sigma: None } },
+///     Stamped::new(0.0, Record::Start { pose: Pose2::identity(), cov: Some(Matrix3::identity() * 0.01) }),
+///     Stamped::new(1.0, Record::Odometry { delta: Pose2::new(1.0, 0.0, 0.0), cov: None }),
+///     Stamped::new(1.0, Record::Landmarks { observations: vec![
+///         LandmarkObservation { range: 4.0, bearing: 0.0, id: Some(7) }], range_sigma: Some(0.05), bearing_sigma: None }),
 /// ];
 /// let out = localize(&log, &map, &LocalizationParams::default())?;
 /// assert_eq!(out.stats.applied, 1);
@@ -177,7 +180,11 @@ fn finish_step(
     points.push(TrajectoryPoint { t, pose: est, cov: Some(loc.state.cov) });
     if let Some(tp) = truth {
         let error = Vector3::new(tp.x - est.x, tp.y - est.y, angle_diff(tp.theta, est.theta));
-        out.truth_errors.push(TruthError { t, error, nees: nees(&error, &loc.state.cov).ok() });
+        let (nees, nees_dof) = match nees_on_support(&error, &loc.state.cov) {
+            Some((v, d)) => (Some(v), d),
+            None => (None, 0),
+        };
+        out.truth_errors.push(TruthError { t, error, nees, nees_dof });
     }
     Ok(())
 }
