@@ -9,7 +9,7 @@
 use std::process::Command;
 
 /// The commands in the order of the chain.
-const ORDER: [&str; 18] = [
+const ORDER: [&str; 19] = [
     "simulate",
     "pose",
     "triangulate",
@@ -21,6 +21,7 @@ const ORDER: [&str; 18] = [
     "slam",
     "sonar",
     "run",
+    "inspect",
     "planes",
     "edges",
     "image-lines",

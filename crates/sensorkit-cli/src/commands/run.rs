@@ -9,9 +9,11 @@ use super::slam_output::SlamOutput;
 use super::{emit_json, CliError, CliResult};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use sensorkit::io::map::read_map;
 use sensorkit::io::mcap::{write_mcap, McapContent};
 use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
 use sensorkit::io::{read_any_log, ReadOptions};
+use sensorkit::localization::{localize_log, LogLocalizationParams};
 use sensorkit::log::Stamped;
 use sensorkit::report::{run_report, RunFigures};
 use sensorkit::sim::{scenario_with_sensors, simulate, SimParams};
@@ -33,6 +35,10 @@ pub struct RunArgs {
     /// A log in any supported format; default: the simulated scenario.
     #[arg(long)]
     log: Option<PathBuf>,
+    /// Also localize against this map (INTERFACES.md map format), as `sensorkit localize` does:
+    /// DIR/localization.{jsonl,tum} and "localization" in the summary.
+    #[arg(long)]
+    map: Option<PathBuf>,
     /// The simulated scenario (office, corridor, park) when there is no --log.
     #[arg(long, default_value = "office")]
     scenario: String,
@@ -224,6 +230,19 @@ pub fn run(args: RunArgs) -> CliResult {
         let m = write_mcap(&args.out.join("run.mcap"), &content)?;
         summary["mcap"] = json!({"file": "run.mcap", "topics": m.topics});
         stages.push(("MCAP".into(), t.elapsed().as_secs_f64()));
+    }
+    if let Some(path) = &args.map {
+        let t = Instant::now();
+        let result = localize_log(&records, &read_map(path)?, &LogLocalizationParams::default())?;
+        super::print_warnings(&result.warnings);
+        let l = &result.localization;
+        write_trajectory(&args.out.join("localization.jsonl"), &l.trajectory, TrajectoryFormat::JsonLines)?;
+        write_trajectory(&args.out.join("localization.tum"), &l.trajectory, TrajectoryFormat::Tum)?;
+        summary["localization"] = json!({
+            "filter": "ekf", "map": path.display().to_string(), "poses": l.trajectory.len(),
+            "updates_applied": l.stats.applied, "updates_rejected_by_gate": l.stats.rejected, "ate_rmse": l.ate_rmse(),
+        });
+        stages.push(("localization against --map".into(), t.elapsed().as_secs_f64()));
     }
     summary["stages"] = json!(stages.iter().map(|(k, v)| (k.clone(), json!(v))).collect::<serde_json::Map<_, _>>());
     bar.finish_and_clear();
