@@ -11,6 +11,9 @@ mod commands;
 #[derive(Parser)]
 #[command(name = "sensorkit", version, about, long_about = None)]
 struct Cli {
+    /// No progress bar, warnings or notes on stderr (errors are still reported); for every command.
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -60,6 +63,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    commands::set_quiet(cli.quiet);
     let result = match cli.command {
         Command::Run(args) => commands::run::run(args),
         Command::Pose(args) => commands::pose::run(args),

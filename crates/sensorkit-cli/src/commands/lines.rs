@@ -166,13 +166,13 @@ fn evaluate(
         }
         if let Some((_, s)) = rows.last() {
             if s.false_positives > 0 && s.false_positive_rate() > 0.9 {
-                eprintln!(
+                super::note(&format!(
                     "warning: {}: {:.0}% of the {} lines match no wall of --scenario {}: is the log from another world?",
                     m.name(),
                     100.0 * s.false_positive_rate(),
                     s.true_positives + s.false_positives,
                     args.scenario.as_deref().unwrap_or_default()
-                );
+                ));
             }
         }
     }

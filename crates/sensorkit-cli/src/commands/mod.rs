@@ -130,7 +130,29 @@ pub fn warning_lines(warnings: &[String]) -> Vec<String> {
 
 /// Prints warnings to stderr, summarized past the first few.
 pub fn print_warnings(warnings: &[String]) {
+    if quiet() {
+        return;
+    }
     for line in warning_lines(warnings) {
+        eprintln!("{line}");
+    }
+}
+
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Sets the global `--quiet` flag (once, from `main`).
+pub fn set_quiet(quiet: bool) {
+    QUIET.store(quiet, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Whether `--quiet` was given: no progress, warnings or notes on stderr.
+pub fn quiet() -> bool {
+    QUIET.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// A note or warning line on stderr, unless `--quiet`.
+pub fn note(line: &str) {
+    if !quiet() {
         eprintln!("{line}");
     }
 }

@@ -79,7 +79,7 @@ pub fn run(args: OdometryArgs) -> CliResult {
     }
     if let Some(last) = dr.trajectory.points.last() {
         let sd = last.cov.map(|c| [c[(0, 0)].sqrt(), c[(1, 1)].sqrt(), c[(2, 2)].sqrt()]).unwrap_or_default();
-        eprintln!(
+        super::note(&format!(
             "{} {} steps; final pose [{:.3}, {:.3}, {:.4}], σ = [{:.3} m, {:.3} m, {:.4} rad]",
             dr.steps,
             dr.source.name(),
@@ -89,7 +89,7 @@ pub fn run(args: OdometryArgs) -> CliResult {
             sd[0],
             sd[1],
             sd[2]
-        );
+        ));
     }
     Ok(())
 }

@@ -51,9 +51,6 @@ pub struct RunArgs {
     /// Also write the whole run (log, estimate, features, map) as DIR/run.mcap.
     #[arg(long)]
     mcap: bool,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
 }
 
 /// The output folder's sink, the progress bar, the Ctrl-C flag and the NIS of every update.
@@ -114,7 +111,7 @@ pub fn run(args: RunArgs) -> CliResult {
     stages.push((if args.log.is_some() { "reading the log" } else { "simulation" }.into(), t.elapsed().as_secs_f64()));
     std::fs::create_dir_all(&args.out).map_err(io_err(&args.out))?;
 
-    let bar = progress(args.quiet, records.len());
+    let bar = progress(super::quiet(), records.len());
     bar.set_message("EKF-SLAM");
     let params = SlamLogParams::default();
     let mut sink = RunSink { out: SlamOutput::create(&args.out, &records)?, bar, stop: stop.clone(), nis: Vec::new() };

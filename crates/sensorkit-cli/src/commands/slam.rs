@@ -1,35 +1,13 @@
 //! `sensorkit slam LOG [--features points|lines|both] [--association nn|jcbb|known] --out DIR`.
 
 use super::slam_output::SlamOutput;
-use super::{emit_json, CliError, CliResult};
-use clap::{Args, ValueEnum};
+use super::{emit_json, named, CliError, CliResult};
+use clap::Args;
 use sensorkit::io::{read_any_log, ReadOptions};
 use sensorkit::slam::{slam_log_streaming, Association, SlamFeatures, SlamLogParams};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
-
-/// Which observations SLAM uses.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Features {
-    /// Range-bearing points of `landmarks` records.
-    Points,
-    /// Lines of `scan` records and the corners between them (as points).
-    Lines,
-    /// Both.
-    Both,
-}
-
-/// How observations are paired with landmarks.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum AssociationArg {
-    /// Individual compatibility and nearest neighbour (ICNN).
-    Nn,
-    /// Joint compatibility branch and bound.
-    Jcbb,
-    /// The observations' `id` fields (simulated truth, a data set's given association).
-    Known,
-}
 
 /// Arguments of `sensorkit slam`.
 #[derive(Args, Debug)]
@@ -39,12 +17,14 @@ pub enum AssociationArg {
 pub struct SlamArgs {
     /// The log.
     log: PathBuf,
-    /// Which observations to use.
-    #[arg(long, value_enum, default_value_t = Features::Both)]
-    features: Features,
-    /// Data association.
-    #[arg(long, value_enum, default_value_t = AssociationArg::Jcbb)]
-    association: AssociationArg,
+    /// Which observations to use: points (range-bearing points of `landmarks` records), lines (lines of
+    /// `scan` records and the corners between them, as points) or both.
+    #[arg(long, value_parser = named(&SlamFeatures::NAMES, |n| SlamFeatures::from_name(n).ok()), default_value = "both")]
+    features: SlamFeatures,
+    /// Data association: nn (individual compatibility and nearest neighbour), jcbb (joint
+    /// compatibility branch and bound) or known (the observations' `id` fields).
+    #[arg(long, value_parser = named(&Association::NAMES, |n| Association::from_name(n).ok()), default_value = "jcbb")]
+    association: Association,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -61,30 +41,16 @@ pub fn run(args: SlamArgs) -> CliResult {
     let started = Instant::now();
     let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, ..Default::default() })?;
     let read_s = started.elapsed().as_secs_f64();
-    for w in &log.warnings {
-        eprintln!("warning: {w}");
-    }
-    let mut params = SlamLogParams {
-        features: match args.features {
-            Features::Points => SlamFeatures::Points,
-            Features::Lines => SlamFeatures::Lines,
-            Features::Both => SlamFeatures::Both,
-        },
-        ..Default::default()
-    };
-    params.slam.association = match args.association {
-        AssociationArg::Nn => Association::NearestNeighbour,
-        AssociationArg::Jcbb => Association::Jcbb,
-        AssociationArg::Known => Association::Known,
-    };
+    super::print_warnings(&log.warnings);
+    let mut params = SlamLogParams { features: args.features, ..Default::default() };
+    params.slam.association = args.association;
     params.slam.fej = args.fej;
     let mut out = SlamOutput::create(&args.out, &log.records)?;
     let name = args.log.display().to_string();
     let run =
         slam_log_streaming(&log.records, &params, &mut out).map_err(|e| CliError::Input(format!("{name}: {e}")))?;
-    for w in &run.warnings {
-        eprintln!("warning: {name}: {w}");
-    }
+    let named: Vec<String> = run.warnings.iter().map(|w| format!("{name}: {w}")).collect();
+    super::print_warnings(&named);
     let summary = json!({
         "command": "slam",
         "log": name,

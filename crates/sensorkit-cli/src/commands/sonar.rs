@@ -118,7 +118,11 @@ pub fn run(args: SonarArgs) -> CliResult {
         plot_window(path, first, &path_pts, world.as_ref())?;
     }
     let (np, nl): (usize, usize) = windows.iter().fold((0, 0), |a, w| (a.0 + w.points.len(), a.1 + w.lines.len()));
-    eprintln!("{} windows of {} sonar records: {np} corners, {nl} walls", windows.len(), sonar.positions.len());
+    super::note(&format!(
+        "{} windows of {} sonar records: {np} corners, {nl} walls",
+        windows.len(),
+        sonar.positions.len()
+    ));
     Ok(())
 }
 

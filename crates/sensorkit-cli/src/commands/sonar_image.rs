@@ -90,6 +90,6 @@ pub fn run(args: SonarImageArgs) -> CliResult {
         return Err(CliError::Input(format!("{}: the log has no sonar_image records", args.log.display())));
     }
     write_windows(&windows, args.out.as_deref())?;
-    eprintln!("{} scans: {} walls", windows.len(), windows.iter().map(|w| w.lines.len()).sum::<usize>());
+    super::note(&format!("{} scans: {} walls", windows.len(), windows.iter().map(|w| w.lines.len()).sum::<usize>()));
     Ok(())
 }
