@@ -131,7 +131,7 @@ impl Reader<'_> {
 
     fn stamp(&mut self, raw: Option<f64>) -> f64 {
         match (raw, self.last_t) {
-            (Some(t), last) if t.is_finite() && t > 0.0 && last.map_or(true, |l| t >= l) => {
+            (Some(t), last) if t.is_finite() && t > 0.0 && last.is_none_or(|l| t >= l) => {
                 self.last_t = Some(t);
                 t
             }
@@ -188,7 +188,7 @@ impl Reader<'_> {
 
     fn flaser(&mut self, lineno: usize, tokens: &[&str]) -> Result<()> {
         let n = self.count(lineno, tokens, 1, "FLASER")?;
-        if n.checked_add(8).map_or(true, |needed| tokens.len() < needed) {
+        if n.checked_add(8).is_none_or(|needed| tokens.len() < needed) {
             return Err(self.err(
                 lineno,
                 format!("FLASER with {n} beams needs {} fields, has {}", n.saturating_add(8), tokens.len()),
@@ -220,7 +220,7 @@ impl Reader<'_> {
         let n = self.count(lineno, tokens, 8, "ROBOTLASER1")?;
         let m = self.count(lineno, tokens, 9 + n, "ROBOTLASER1 remissions")?;
         let tail = 10 + n + m;
-        if tail.checked_add(6).map_or(true, |needed| tokens.len() < needed) {
+        if tail.checked_add(6).is_none_or(|needed| tokens.len() < needed) {
             return Err(self.err(lineno, "ROBOTLASER1 is truncated".into()));
         }
         let ranges = self.numbers(lineno, &tokens[9..9 + n], "ROBOTLASER1 range")?;

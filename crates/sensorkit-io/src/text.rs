@@ -52,7 +52,7 @@ pub fn read_text_lines(path: &Path) -> Result<Vec<String>> {
 /// is corrupt or truncated.
 pub fn read_bytes(path: &Path) -> Result<Vec<u8>> {
     let raw = std::fs::read(path).map_err(|e| io_err(path, e))?;
-    if !path.extension().is_some_and(|e| e == "gz") {
+    if path.extension().is_none_or(|e| e != "gz") {
         return Ok(raw);
     }
     gunzip(&raw).map_err(|e| Error::Parse { path: path.into(), line: 0, message: format!("unreadable file: {e}") })

@@ -274,7 +274,7 @@ where
             }
             // Every model of the sample competes, in the order the estimator gave them.
             for (model, score) in scored.by_ref().take(count) {
-                if best.as_ref().map_or(true, |(_, b)| better(&score, b, params.scoring)) {
+                if best.as_ref().is_none_or(|(_, b)| better(&score, b, params.scoring)) {
                     best = Some((model, score));
                     if params.adaptive && params.consensus_threshold.is_none() {
                         let w = score.inliers as f64 / points.len() as f64;

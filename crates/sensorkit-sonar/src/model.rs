@@ -96,7 +96,7 @@ impl<'a> SonarModel<'a> {
         let in_cone = |v: &Vector2<f64>| angle_diff(v.y.atan2(v.x), heading).abs() <= half;
         let mut best: Option<Echo> = None;
         let mut offer = |range: f64, point: Point2, reflector: Reflector| {
-            if self.params.is_echo(range) && best.map_or(true, |b| range < b.range) {
+            if self.params.is_echo(range) && best.is_none_or(|b| range < b.range) {
                 best = Some(Echo { range, point, reflector });
             }
         };

@@ -33,7 +33,7 @@ where
         for i in 0..s.count {
             let theta = s.first + i as f64 * s.step;
             if let Some(d) = cell_of(&e.arc, e.arc.frame_from_sonar.theta + theta) {
-                if best.map_or(true, |(bd, _)| d < bd) {
+                if best.is_none_or(|(bd, _)| d < bd) {
                     best = Some((d, theta));
                 }
             }

@@ -143,7 +143,7 @@ impl<'a, T: Copy> ImageView<'a, T> {
     pub fn from_slice(width: usize, height: usize, stride: usize, data: &'a [T]) -> Result<Self> {
         let needed =
             if height == 0 { Some(0) } else { stride.checked_mul(height - 1).and_then(|n| n.checked_add(width)) };
-        if stride < width || !needed.is_some_and(|n| n <= data.len()) {
+        if stride < width || needed.is_none_or(|n| n > data.len()) {
             return Err(Error::invalid(format!(
                 "image view {width} × {height} with stride {stride} does not fit a buffer of {}",
                 data.len()

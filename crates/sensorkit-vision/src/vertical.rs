@@ -239,7 +239,7 @@ mod tests {
         // Without undistortion the curved line is weaker (spread over several cells).
         let ideal = PinholeCamera { distortion: Default::default(), ..cam };
         let plain = vertical_edges(img.view(), &ideal, &VerticalEdgeParams::default()).unwrap();
-        assert!(plain.edges.first().map_or(true, |e| e.votes < r.edges[0].votes));
+        assert!(plain.edges.first().is_none_or(|e| e.votes < r.edges[0].votes));
     }
 
     #[test]

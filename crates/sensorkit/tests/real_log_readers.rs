@@ -36,7 +36,7 @@ fn stats(records: &[Stamped]) -> Stats {
             Record::Control { .. } => s.controls += 1,
             Record::Scan(scan) => {
                 s.scans += 1;
-                assert!(s.beams.map_or(true, |b| b == scan.ranges.len()), "beams per scan vary");
+                assert!(s.beams.is_none_or(|b| b == scan.ranges.len()), "beams per scan vary");
                 s.beams = Some(scan.ranges.len());
                 for &x in &scan.ranges {
                     if x > 0.0 && scan.range_min <= x && x <= scan.range_max {

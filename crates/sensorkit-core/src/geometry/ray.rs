@@ -40,7 +40,7 @@ impl<T> NearestHit<T> {
 
     /// Offers a hit of `target` at distance `r`; kept when it is a return nearer than the best.
     pub fn offer(&mut self, r: f64, target: T) {
-        if self.is_return(r) && self.best.as_ref().map_or(true, |(b, _)| r < *b) {
+        if self.is_return(r) && self.best.as_ref().is_none_or(|(b, _)| r < *b) {
             self.best = Some((r, target));
         }
     }

@@ -217,7 +217,7 @@ impl Localizer {
             let s = h * self.state.cov * h.transpose() + m.noise();
             let nu = m.residual(z, &m.predict(&self.state.mean));
             if let Ok(d) = crate::filters::consistency::nis(&nu, &s) {
-                if best.map_or(true, |(b, _)| d < b) {
+                if best.is_none_or(|(b, _)| d < b) {
                     best = Some((d, *l));
                 }
             }

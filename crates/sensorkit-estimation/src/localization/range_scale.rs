@@ -197,7 +197,7 @@ pub(crate) fn search_scale(
     let mut coarse: Option<(f64, f64)> = None;
     for s in (0..=n).map(|i| p.min + i as f64 * p.coarse_step) {
         let v = score(s)?;
-        if v.is_finite() && coarse.map_or(true, |b| v < b.1) {
+        if v.is_finite() && coarse.is_none_or(|b| v < b.1) {
             coarse = Some((s, v));
         }
     }

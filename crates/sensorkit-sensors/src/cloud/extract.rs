@@ -217,7 +217,7 @@ fn merge_coplanar(
                 let (Some(a), Some(b)) = (side(&planes[i]), side(&planes[j])) else { continue };
                 if let Some(chi2) = coplanar_chi2(&a, &b, merge.tilt_sigma, offset_sigma) {
                     if chi2 <= gate
-                        && best.map_or(true, |(c, _, _)| chi2 < c)
+                        && best.is_none_or(|(c, _, _)| chi2 < c)
                         && connected(points, &planes[i], &planes[j], params)
                     {
                         best = Some((chi2, i, j));

@@ -115,7 +115,7 @@ pub fn score_scan(segments: &[LineSegment], walls: &[VisibleWall], params: &Scor
             if overlap(s, &w.wall) < params.min_overlap * s.length() {
                 continue;
             }
-            if best.map_or(true, |b| dr.abs() < b.1.abs()) {
+            if best.is_none_or(|b| dr.abs() < b.1.abs()) {
                 best = Some((k, dr, da));
             }
         }

@@ -84,7 +84,7 @@ pub(super) fn reversed_row<T: Copy + Default>(row: &[T], pad: usize, out: &mut V
     out.clear();
     out.extend(row.iter().rev().copied());
     let edge = row.first().copied().unwrap_or_default();
-    out.extend(std::iter::repeat(edge).take(pad));
+    out.extend(std::iter::repeat_n(edge, pad));
 }
 
 /// Absolute differences `|L(x) − R(x − d)|` for the whole row: `out[x·dp + d]`, `d < dp`.
