@@ -15,7 +15,7 @@
 //!
 //! The Illinois rule halves the value kept at a bracket end that survives twice, so the bracket
 //! shrinks from both sides; it falls back to bisection while an end's m is +∞ (every range
-//! gated). Each candidate is one filter run over the log prepared once ([`super::range_run`]);
+//! gated). Each candidate is one filter run over the log prepared once (`range_run`);
 //! about 8 runs from the default bracket, fewer from a warm start in later rounds.
 //!
 //! For a consistent filter each NIS is χ²₁, so its mean is 1; the gate removes the tail above
@@ -252,7 +252,7 @@ impl RangeModelEstimate {
 }
 
 /// Estimates the range scale and σ of a log together, without ground truth: the scale search
-/// of [`estimate_range_scale`] with the records' σ, then [`estimate_range_sigma`] on the scaled
+/// of [`estimate_range_scale`](super::estimate_range_scale) with the records' σ, then [`estimate_range_sigma`] on the scaled
 /// ranges, then the scale again with that σ, and so on until the scale repeats to the scale
 /// search's tolerance (at most `max_rounds`). Later rounds search only about the scale and σ
 /// of the round before. `None` when no range is associated with the map.

@@ -18,7 +18,7 @@
 //! makes the innovations systematically large. Capping at the gate gives a rejected range the
 //! same penalty for every `s`, so every candidate is scored on the same observations.
 //!
-//! Each candidate is one run of the filter over a log prepared once ([`super::range_run`]: the
+//! Each candidate is one run of the filter over a log prepared once (`range_run`: the
 //! motion front-end's increments, composed between ranges for the EKF), and the defaults cost
 //! 11 grid runs and about 10 golden-section runs (the former 0.001 grid cost 42).
 //!

@@ -15,7 +15,7 @@
 //! - [`step`]: one SLAM step with association and map management.
 //! - [`run`]: a whole run over plain inputs (motion and observations per step).
 //! - [`log_run`]: a whole run over a sensor log ([`slam_log`]): the motion front-end, points
-//!   from `landmarks` records, lines and corners from scans ([`scan_features`]), streamed to a
+//!   from `landmarks` records, lines and corners from scans ([`scan_features()`]), streamed to a
 //!   sink ([`SlamSink`]), scored against true ids when the log has them ([`association_stats`]).
 //!
 //! The complexity per step with n = 3 + 2N states and m observations: prediction O(n),
