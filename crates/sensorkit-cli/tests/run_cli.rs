@@ -54,8 +54,86 @@ fn run_on_the_built_in_scenario_maps_with_slam_far_better_than_dead_reckoning() 
     for heading in ["Trajectory", "Map", "Line extraction on one scan", "Consistency", "Time per stage"] {
         assert!(html.contains(&format!("<h2>{heading}</h2>")), "{heading}");
     }
-    assert!(!html.contains("class=\"warning\""), "a good run has no warning");
+    // The sonar ring's corners and walls, scored against the office (15 s windows, 10 cm and 5°).
+    // Seeds 1–4 give corners P 0.65–0.79, R 0.44–0.53; walls (specular, harder) P 0.18–0.30,
+    // R 0.22–0.32.
+    let sonar = &s["sonar"];
+    assert!(sonar["positions"].as_u64().unwrap() > 100, "{sonar}");
+    for (kind, precision, recall) in [("corners", 0.5, 0.3), ("walls", 0.1, 0.1)] {
+        let k = &sonar[kind];
+        assert!(k["found"].as_u64().unwrap() > 0 && k["precision"].as_f64().unwrap() > precision, "{kind}: {k}");
+        assert!(k["recall"].as_f64().unwrap() > recall, "{kind}: {k}");
+    }
+    // The camera's vertical edges land on true corners, to well under a degree.
+    let cam = &s["camera"];
+    assert_eq!(cam["frames"], 4);
+    assert!(cam["edges_matched"].as_u64().unwrap() >= 4, "{cam}");
+    assert!(cam["bearing_error_median_deg"].as_f64().unwrap() < 0.3, "{cam}");
+    // The consistency verdicts are in the summary, and every flag is also a warning in the report.
+    for what in ["nees", "nis"] {
+        assert!(["inside", "above", "below"].contains(&s[what]["verdict"].as_str().unwrap()), "{what}");
+    }
+    let flags = s["consistency_flagged"].as_array().unwrap();
+    assert_eq!(
+        flags.len(),
+        usize::from(!s["nees"]["inside_band"].as_bool().unwrap())
+            + usize::from(!s["nis"]["inside_band"].as_bool().unwrap())
+    );
+    for f in flags {
+        let text = f.as_str().unwrap();
+        assert!(html.contains(&text[..40]), "flag {text} in the report");
+    }
+    assert_eq!(html.matches("class=\"warning\"").count(), flags.len(), "no other warning on a good run");
+    for heading in ["Sonar: corners and walls from votes", "Camera: vertical edges as bearings"] {
+        assert!(html.contains(&format!("<h2>{heading}</h2>")), "{heading}");
+    }
+    // Every figure parses as SVG; the sonar figure holds the vote cells, the camera its image
+    // and the edges over it.
+    let svgs = figures(&html);
+    assert!(svgs.len() >= 10, "{} figures", svgs.len());
+    let sonar_svg = svgs.iter().find(|s| s.contains("Sonar votes for corners")).unwrap();
+    let doc = roxmltree::Document::parse(sonar_svg).unwrap();
+    let cells = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("path") && n.attribute("d").is_some_and(|d| d.matches('Z').count() > 20));
+    assert!(cells.count() >= 3, "vote levels drawn as cells");
+    assert!(sonar_svg.contains("corners found") && sonar_svg.contains("walls found"));
+    let frame = svgs.iter().find(|s| s.contains("class=\"image\"")).unwrap();
+    let doc = roxmltree::Document::parse(frame).unwrap();
+    let edges = doc.descendants().filter(|n| n.attribute("stroke") == Some("#d62728")).count();
+    assert!(edges >= 1 && frame.contains("u (px)") && frame.contains("v (px)"));
+    assert!(svgs.iter().any(|s| s.contains("edge bearings against the true corners")));
     std::fs::remove_dir_all(out).ok();
+}
+
+/// The top-level `<svg>…</svg>` blocks of the report, each parsed as XML.
+fn figures(html: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = html;
+    while let Some(start) = rest.find("<svg xmlns") {
+        let block = &rest[start..];
+        // Nested <svg> viewports close before their parent: count the openings.
+        let (mut depth, mut end) = (0usize, 0usize);
+        let bytes = block.as_bytes();
+        let mut i = 0;
+        while i < bytes.len() {
+            if bytes[i..].starts_with(b"<svg") {
+                depth += 1;
+            } else if bytes[i..].starts_with(b"</svg>") {
+                depth -= 1;
+                if depth == 0 {
+                    end = i + "</svg>".len();
+                    break;
+                }
+            }
+            i += 1;
+        }
+        let svg = &block[..end];
+        roxmltree::Document::parse(svg).unwrap_or_else(|e| panic!("figure does not parse: {e}"));
+        out.push(svg.to_string());
+        rest = &block[end.max(1)..];
+    }
+    out
 }
 
 #[test]
@@ -66,7 +144,9 @@ fn run_on_a_short_real_log_makes_the_report_without_truth() {
     let out = out_dir("malaga");
     let log = data.join("localization_demo.txt.gz");
     let (s, html) = run(&["run", "--quiet", "--log", log.to_str().unwrap()], &out);
-    assert!(s.get("ate_rmse").is_none() && s.get("nees").is_none(), "no truth, no ATE: {s}");
+    assert!(s["ate_rmse"].is_null() && s.get("nees").is_none(), "no truth, no ATE: {s}");
+    assert!(s["ate_note"].as_str().unwrap().contains("no truth records"), "{s}");
+    assert!(s.get("sonar").is_none() && s.get("camera").is_none(), "a laser log has neither");
     assert!(s["poses"].as_u64().unwrap() > 10 && s["stages"]["EKF-SLAM"].is_number());
     assert!(html.contains("<h2>Trajectory</h2>") && !html.contains("true path") && !html.contains("NEES of"));
     std::fs::remove_dir_all(out).ok();

@@ -322,3 +322,27 @@ mod tests {
         assert!(!none.contains("descriptors"), "{none}");
     }
 }
+
+/// The JSON of a NEES or NIS summary: mean, median, fraction inside the per-sample band at its
+/// probability (`fraction_inside_95`), the band of the mean (`band_95`), `inside_band`, the
+/// verdict and the counts of left-out and rank-deficient samples.
+pub fn consistency_json(
+    s: &sensorkit_estimation::filters::consistency_summary::ConsistencySummary,
+) -> serde_json::Value {
+    let pct = (100.0 * s.probability).round();
+    serde_json::json!({
+        "count": s.count,
+        "mean": s.mean,
+        "time_averaged": s.mean,
+        "median": s.median,
+        "expected_mean": s.expected_mean,
+        format!("fraction_inside_{pct}"): s.fraction_inside,
+        format!("band_{pct}"): [s.mean_band.0, s.mean_band.1],
+        "inside_band": !s.flagged(),
+        "verdict": s.verdict.name(),
+        "non_finite": s.non_finite,
+        "rank_deficient_covariances": s.rank_deficient,
+        "skipped": s.skipped,
+        "singular_covariances": "rank-deficient covariances: NEES on the supported subspace, dof = rank",
+    })
+}

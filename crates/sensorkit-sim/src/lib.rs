@@ -16,6 +16,9 @@
 //!   ([`umbmark_square`]) and gives the end errors for odometry calibration.
 //! - [`scenario`] gives the built-in scenarios by name ([`SCENARIO_NAMES`]); [`office_room`]
 //!   is the peer line-extraction benchmark's room, with [`office_room_poses`] to scan it from.
+//! - [`render_camera_frame`] renders a grayscale camera frame of the world (walls of their
+//!   height, floor and ceiling) for a pose, and [`visible_corners`] gives the true corners in
+//!   its view with their bearings.
 //! - [`SimSensor`] is the plug point for simulated sensors; each one lives in its own file here.
 //!
 //! - `sensorkit::trajectory::truth_trajectory` collects a log's `truth` records for scoring.
@@ -42,6 +45,7 @@
 // Library code never unwraps data-dependent values (tests, benches and examples may).
 #![warn(clippy::unwrap_used)]
 
+mod camera_render;
 mod controller;
 mod features;
 mod ground_truth_map;
@@ -56,6 +60,7 @@ mod simulate;
 mod umbmark;
 mod world;
 
+pub use camera_render::{render_camera_frame, visible_corners, CameraFrame, CameraRenderParams};
 pub use features::{Corner, CornerKind, PlaneKind, Wall, WorldPlane};
 pub use ground_truth_map::{ground_truth_map, CORNER_ID0, LINE_ID0};
 pub use landmark_sensor::{BeaconRangeSensor, RangeBearingSensor};

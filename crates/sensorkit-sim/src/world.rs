@@ -88,7 +88,7 @@ impl Polygon {
     }
 
     /// The edges without allocating.
-    fn edge_iter(&self) -> impl Iterator<Item = Segment2> + '_ {
+    pub(crate) fn edge_iter(&self) -> impl Iterator<Item = Segment2> + '_ {
         let n = self.vertices.len();
         let count = if self.closed && n >= 3 { n } else { n.saturating_sub(1) };
         (0..count).map(move |i| Segment2::new(self.vertices[i], self.vertices[(i + 1) % n]))

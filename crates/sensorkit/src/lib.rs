@@ -53,6 +53,11 @@ pub use sensorkit_vision as vision;
 #[cfg(feature = "io")]
 pub use sensorkit_io as io;
 
+/// The main job (`sensorkit run`): SLAM, sonar, camera, summary and report in one call
+/// (feature `io`).
+#[cfg(feature = "io")]
+pub mod run;
+
 #[doc = include_str!("../../../README.md")]
 #[cfg(doctest)]
 pub struct ReadmeDoctests;

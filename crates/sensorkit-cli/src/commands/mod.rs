@@ -13,10 +13,9 @@ pub mod odometry;
 pub mod planes;
 pub mod pose;
 pub mod run;
-mod run_data;
+mod run_extras;
 pub mod simulate;
 pub mod slam;
-pub mod slam_output;
 pub mod sonar;
 pub mod sonar_image;
 pub mod stereo;
@@ -157,26 +156,7 @@ pub fn note(line: &str) {
     }
 }
 
-/// The JSON of a NEES or NIS summary: mean, median, fraction inside the 95 % band, the band of
-/// the mean and the verdict.
-pub fn consistency_json(s: &sensorkit::filters::consistency_summary::ConsistencySummary) -> serde_json::Value {
-    let pct = (100.0 * s.probability).round();
-    serde_json::json!({
-        "count": s.count,
-        "mean": s.mean,
-        "time_averaged": s.mean,
-        "median": s.median,
-        "expected_mean": s.expected_mean,
-        format!("fraction_inside_{pct}"): s.fraction_inside,
-        format!("band_{pct}"): [s.mean_band.0, s.mean_band.1],
-        "inside_band": !s.flagged(),
-        "verdict": s.verdict.name(),
-        "non_finite": s.non_finite,
-        "rank_deficient_covariances": s.rank_deficient,
-        "skipped": s.skipped,
-        "singular_covariances": "rank-deficient covariances: NEES on the supported subspace, dof = rank",
-    })
-}
+pub use sensorkit::io::output::consistency_json;
 
 /// A usage error unless `path` ends in one of `endings` (e.g. `[".svg"]`): a file is written in
 /// the format its name says, or refused, never silently in another one.

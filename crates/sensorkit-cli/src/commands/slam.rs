@@ -1,9 +1,9 @@
 //! `sensorkit slam LOG [--features points|lines|both] [--association nn|jcbb|known] --out DIR`.
 
-use super::slam_output::SlamOutput;
 use super::{emit_json, named, CliError, CliResult};
 use clap::Args;
 use sensorkit::io::{read_any_log, ReadOptions};
+use sensorkit::run::SlamOutput;
 use sensorkit::slam::{slam_log_streaming, Association, SlamFeatures, SlamLogParams};
 use serde_json::json;
 use std::path::PathBuf;

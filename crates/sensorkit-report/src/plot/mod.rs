@@ -23,6 +23,7 @@
 //! # Ok::<(), sensorkit::Error>(())
 //! ```
 
+mod image;
 mod landmark_map;
 mod render;
 mod series;
@@ -30,6 +31,7 @@ mod style;
 mod ticks;
 mod world;
 
+pub use image::ImagePlot;
 pub use landmark_map::{plot_landmark_map, MapLayers, TWO_SIGMA_2D};
 pub use series::SeriesPlot;
 pub use style::{Color, LegendMark, Style};
@@ -47,9 +49,23 @@ const ELLIPSE_VERTICES: usize = 72;
 
 #[derive(Debug, Clone)]
 pub(super) enum Shape {
-    Polyline { points: Vec<Point2>, closed: bool },
-    Markers { points: Vec<Point2>, radius_px: f64 },
-    Text { at: Point2, text: String, size_px: f64 },
+    Polyline {
+        points: Vec<Point2>,
+        closed: bool,
+    },
+    Markers {
+        points: Vec<Point2>,
+        radius_px: f64,
+    },
+    Text {
+        at: Point2,
+        text: String,
+        size_px: f64,
+    },
+    /// Many filled quadrilaterals in one style (the cells of a heat map), one SVG path.
+    Quads {
+        quads: Vec<[Point2; 4]>,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -162,6 +178,16 @@ impl SvgPlot {
         }
         let style = Style { fill: style.fill.or(style.stroke), ..style };
         self.push(Shape::Markers { points, radius_px: radius_px.max(0.1) }, style)
+    }
+
+    /// Filled quadrilaterals (the cells of a heat map, corners in order) in one style, written
+    /// as one SVG path; quadrilaterals with a non-finite corner are dropped.
+    pub fn add_quads(&mut self, quads: &[[Point2; 4]], style: Style) -> &mut Self {
+        let quads: Vec<[Point2; 4]> = quads.iter().copied().filter(|q| q.iter().all(finite)).collect();
+        if quads.is_empty() {
+            return self;
+        }
+        self.push(Shape::Quads { quads }, style)
     }
 
     /// One segment.
@@ -295,6 +321,7 @@ impl SvgPlot {
             match &e.shape {
                 Shape::Polyline { points, .. } | Shape::Markers { points, .. } => points.iter().for_each(&mut grow),
                 Shape::Text { at, .. } => grow(at),
+                Shape::Quads { quads } => quads.iter().flatten().for_each(&mut grow),
             }
         }
         if !(min.x <= max.x) {

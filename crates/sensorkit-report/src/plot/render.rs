@@ -139,6 +139,17 @@ impl SvgPlot {
                     }
                     let _ = writeln!(out, "</g>");
                 }
+                Shape::Quads { quads } => {
+                    let mut d = String::new();
+                    for q in quads {
+                        for (i, p) in q.iter().enumerate() {
+                            let (x, y) = c.px(p);
+                            let _ = write!(d, "{}{x:.2},{y:.2}", if i == 0 { "M" } else { "L" });
+                        }
+                        d.push('Z');
+                    }
+                    let _ = writeln!(out, "<path d=\"{d}\"{attrs}/>");
+                }
                 Shape::Text { at, text, size_px } => {
                     let (x, y) = c.px(at);
                     let _ = writeln!(

@@ -12,9 +12,11 @@
 mod figures;
 mod html;
 mod run;
+mod sensors;
 
 pub use html::{escape_html, HtmlReport};
 pub use run::{run_report, BananaFigure, RunFigures, ScanFigure};
+pub use sensors::{CameraFigure, SonarFigure, VoteGrid};
 
 #[cfg(test)]
 mod tests;

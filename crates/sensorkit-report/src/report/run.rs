@@ -5,6 +5,7 @@
 //! reckoning, a NEES far above its band, a log whose only reference is its own odometry.
 
 use super::figures::{banana_plot, map_plot, nees_plot, nis_plot, scan_plots, trajectory_plot};
+use super::sensors::{camera_plots, sonar_plot, CameraFigure, SonarFigure};
 use super::HtmlReport;
 use sensorkit_core::geometry::{Point2, Pose2, Segment2};
 use sensorkit_core::map::LandmarkMap;
@@ -65,6 +66,10 @@ pub struct RunFigures<'a> {
     pub nis: Vec<(f64, f64, usize)>,
     /// The banana of one long stretch of the run's motion.
     pub banana: Option<BananaFigure>,
+    /// One window of sonar votes and its features.
+    pub sonar: Option<SonarFigure>,
+    /// One camera frame with its vertical edges.
+    pub camera: Option<CameraFigure>,
     /// Seconds per stage.
     pub stages: Vec<(String, f64)>,
     /// Accuracy and count rows of the summary table.
@@ -123,6 +128,12 @@ pub fn run_report(f: &RunFigures) -> HtmlReport {
     }
     if let Some((svgs, caption)) = scan_plots(f) {
         r.heading("Line extraction on one scan").figure_row(&svgs, &caption);
+    }
+    if let Some((plot, caption)) = sonar_plot(f) {
+        r.heading("Sonar: corners and walls from votes").figure(&plot, &caption);
+    }
+    if let Some((svgs, caption)) = camera_plots(f) {
+        r.heading("Camera: vertical edges as bearings").figure_row(&svgs, &caption);
     }
     if let Some((svg, caption)) = nees_plot(f) {
         r.heading("Consistency").figure_svg(&svg, &caption);

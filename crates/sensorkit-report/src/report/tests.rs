@@ -117,3 +117,57 @@ fn a_real_log_report_promises_no_truth_and_warns_when_the_estimate_diverges() {
     let html = run_report(&diverged).to_html();
     assert!(html.contains("has diverged"));
 }
+
+#[test]
+fn the_sonar_and_camera_figures_draw_their_votes_frame_and_edges() {
+    use super::{CameraFigure, SonarFigure, VoteGrid};
+    // A 4 × 3 vote grid rotated by 90°: cell (i, j) at (−j, i) in the world.
+    let votes = VoteGrid {
+        world_from_grid: Pose2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2),
+        first: [0.0, 0.0],
+        cell: [1.0, 1.0],
+        nx: 4,
+        ny: 3,
+        values: vec![0.0, 2.0, 3.0, 9.0, 0.0, 0.0, 5.0, 1.0, 0.0, 0.0, 0.0, 12.0],
+    };
+    let sonar = SonarFigure {
+        t: (10.0, 25.0),
+        votes,
+        corners: vec![Point2::new(-2.0, 3.0)],
+        walls: vec![Segment2::new(Point2::new(-3.0, 0.0), Point2::new(-3.0, 3.0))],
+        path: vec![Point2::new(0.0, 0.0), Point2::new(0.5, 0.0)],
+        ring: "test ring".into(),
+    };
+    let camera = CameraFigure {
+        t: 5.0,
+        size: [8, 6],
+        pixels: (0..48).map(|i| if i % 8 < 4 { 60 } else { 180 }).collect(),
+        edges: vec![(vec![[3.5, 0.0], [3.5, 5.0]], 0.01, 0.005)],
+        world_from_camera: Pose2::identity(),
+        corners: vec![Point2::new(3.0, 0.03)],
+        field_of_view: (0.6, -0.6),
+    };
+    let f = RunFigures { source: "test".into(), sonar: Some(sonar), camera: Some(camera), ..Default::default() };
+    let html = run_report(&f).to_html();
+    let docs = svgs(&html);
+    assert_eq!(docs.len(), 3, "sonar, camera frame, top view");
+    // Five vote levels of cells with ≥ 2 returns: 2, 3, 5, 9 and 12 fall in four of them.
+    let doc = roxmltree::Document::parse(&docs[0]).unwrap();
+    let cells: usize = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("path"))
+        .filter_map(|n| n.attribute("d"))
+        .filter(|d| {
+            d.ends_with('Z')
+                && d.matches('M').count() == d.matches('Z').count()
+                && d.matches('L').count() == 3 * d.matches('M').count()
+        })
+        .map(|d| d.matches('Z').count())
+        .sum();
+    assert!(cells >= 5, "{cells} vote cells");
+    assert!(legend(&docs[0]).iter().any(|t| t == "corners found") && html.contains("test ring"));
+    // The frame: one path per gray level, the edge over it, and pixel axes.
+    assert!(docs[1].contains("fill=\"#3c3c3c\"") && docs[1].contains("fill=\"#b4b4b4\""));
+    assert!(docs[1].contains("M4.00,0.50L4.00,5.50") && docs[1].contains("u (px)"));
+    assert!(legend(&docs[2]).iter().any(|t| t == "true corner in view"));
+}

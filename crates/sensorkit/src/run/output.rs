@@ -2,20 +2,20 @@
 //! `trajectory.tum` appended and flushed at every step; `map.json`, `map.svg` and a partial
 //! `summary.json` (`"complete": false`) rewritten every few seconds (each through a temporary
 //! file and a rename, so that an interrupted run leaves whole files); at the end the final
-//! map, figure, summary and `graph.g2o`. Shared by `sensorkit slam` and the main job.
+//! map, figure, summary and `graph.g2o`. Shared by `sensorkit slam` and the main job ([`super::main_job`]).
 
-use super::CliError;
-use sensorkit::filters::consistency::chi2_band;
-use sensorkit::geometry::Point2;
-use sensorkit::io::g2o::{write_g2o, G2oGraph};
-use sensorkit::io::map::write_map;
-use sensorkit::io::trajectory::{write_trajectory_to, TrajectoryFormat};
-use sensorkit::log::{Record, Stamped};
-use sensorkit::map::{LandmarkKind, LandmarkMap};
-use sensorkit::plot::{plot_landmark_map, MapLayers, SvgPlot};
-use sensorkit::slam::{SlamLogRun, SlamLogStep, SlamSink, SlamState};
-use sensorkit::trajectory::{Trajectory, TrajectoryPoint};
-use sensorkit::{Error, Result};
+use crate::filters::consistency_summary::{summarize, ConsistencySummary};
+use crate::geometry::Point2;
+use crate::io::g2o::{write_g2o, G2oGraph};
+use crate::io::map::write_map;
+use crate::io::output::consistency_json;
+use crate::io::trajectory::{write_trajectory_to, TrajectoryFormat};
+use crate::log::{Record, Stamped};
+use crate::map::{LandmarkKind, LandmarkMap};
+use crate::plot::{plot_landmark_map, MapLayers, SvgPlot};
+use crate::slam::{SlamLogRun, SlamLogStep, SlamSink, SlamState};
+use crate::trajectory::{Trajectory, TrajectoryPoint};
+use crate::{Error, Result};
 use serde_json::{json, Value};
 use std::collections::HashSet;
 use std::fs::File;
@@ -59,8 +59,11 @@ fn replace(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
 
 impl<'a> SlamOutput<'a> {
     /// Creates `dir` and the trajectory files; `records` is the log (its scans go into the figure).
-    pub fn create(dir: &Path, records: &'a [Stamped]) -> std::result::Result<Self, CliError> {
-        std::fs::create_dir_all(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
+    ///
+    /// # Errors
+    /// `Io` when the folder or a file cannot be created.
+    pub fn create(dir: &Path, records: &'a [Stamped]) -> Result<Self> {
+        std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
         Ok(SlamOutput {
             dir: dir.to_path_buf(),
             records,
@@ -176,15 +179,20 @@ pub fn summary_json(run: &SlamLogRun, map: &LandmarkMap) -> Value {
         s["ate_rmse"] = json!(ate);
         s["dead_reckoning_ate_rmse"] = json!(run.dead_reckoning_ate_rmse());
         s["truth_poses"] = json!(run.truth_errors.len());
-        let nees: Vec<f64> = run.truth_errors.iter().filter_map(|e| e.nees).collect();
-        if let (false, Ok((lo, hi))) = (nees.is_empty(), chi2_band(3.0, 1, 0.95)) {
-            let mean = nees.iter().sum::<f64>() / nees.len() as f64;
-            let inside = nees.iter().filter(|&&v| lo <= v && v <= hi).count() as f64 / nees.len() as f64;
-            s["nees"] = json!({
-                "count": nees.len(), "mean": mean, "expected_mean": 3.0,
-                "fraction_inside_95": inside, "band_95_per_pose": [lo, hi],
-            });
+        if let Ok(Some(nees)) = nees_summary(run) {
+            s["nees"] = consistency_json(&nees);
         }
     }
     s
+}
+
+/// The NEES of the run's poses against truth at 95 %, on the supported subspace of each
+/// covariance (`None` without a pose with truth).
+///
+/// # Errors
+/// Only for an invalid band probability, which this call does not pass.
+pub fn nees_summary(run: &SlamLogRun) -> Result<Option<ConsistencySummary>> {
+    let samples: Vec<(f64, usize)> = run.truth_errors.iter().filter_map(|e| e.nees.map(|v| (v, e.nees_dof))).collect();
+    let rank_deficient = run.truth_errors.iter().filter(|e| e.nees.is_some() && e.nees_dof < 3).count();
+    summarize(&samples, rank_deficient, run.truth_errors.len() - samples.len(), 0.95)
 }

@@ -1,20 +1,20 @@
 //! What the main job hands to the report: one scan through every line method, the banana of a
 //! long stretch of the run's own motion, laser points placed with the estimate, truth checks.
 
-use sensorkit::geometry::{Point2, Pose2, Segment2};
-use sensorkit::laser::lines::{extract_lines, LineExtractionParams, LineMethod};
-use sensorkit::log::{Record, Stamped};
-use sensorkit::odometry::{
+use crate::geometry::{Point2, Pose2, Segment2};
+use crate::laser::lines::{extract_lines, LineExtractionParams, LineMethod};
+use crate::log::{Record, Stamped};
+use crate::odometry::{
     linearization_check_path, sample_path, DeadReckoningParams, LinearizationCheckParams, MotionFrontEnd,
 };
-use sensorkit::report::{BananaFigure, ScanFigure};
-use sensorkit::trajectory::Trajectory;
-use sensorkit::uncertainty::UncertainPose2;
+use crate::report::{BananaFigure, ScanFigure};
+use crate::trajectory::Trajectory;
+use crate::uncertainty::UncertainPose2;
 use std::collections::HashSet;
 
 /// The scan a third of the way through the log, through each of the five line methods.
 pub fn scan_figure(records: &[Stamped]) -> Option<ScanFigure> {
-    let scans: Vec<(f64, &sensorkit::laser::LaserScan)> = records
+    let scans: Vec<(f64, &crate::laser::LaserScan)> = records
         .iter()
         .filter_map(|s| match &s.record {
             Record::Scan(scan) => Some((s.t, scan)),
@@ -105,6 +105,6 @@ pub fn laser_points(records: &[Stamped], trajectory: &Trajectory) -> Vec<Point2>
 
 /// True when the log's `truth` is its own odometry (a "corrected" log): dead reckoning then
 /// matches it to within `tolerance` metres RMS, and an ATE against it would measure nothing.
-pub fn truth_is_the_odometry(dead_reckoning_ate: Option<f64>, tolerance: f64) -> bool {
+pub(super) fn truth_is_the_odometry(dead_reckoning_ate: Option<f64>, tolerance: f64) -> bool {
     dead_reckoning_ate.is_some_and(|a| a < tolerance)
 }
