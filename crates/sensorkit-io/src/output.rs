@@ -304,25 +304,6 @@ pub fn sonar_window_json(w: &SonarWindow) -> String {
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn keypoints_and_descriptors_have_the_interfaces_fields() {
-        let k = Keypoint::new(1.5, 2.0, 10.0, 7.0);
-        let d = Descriptors::Binary(vec![[3; 32]]);
-        let text = to_sorted_string(&KeypointsJson::new(4, 3, "orb", &[k], Some(&d)));
-        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-        assert_eq!(v["keypoints"][0]["x"], 1.5);
-        assert_eq!(v["keypoints"][0]["angle"], -1.0);
-        assert_eq!(v["descriptors"][0].as_array().unwrap().len(), 32);
-        assert_eq!((v["width"].as_u64(), v["detector"].as_str()), (Some(4), Some("orb")));
-        let none = to_sorted_string(&KeypointsJson::new(4, 3, "fast", &[k], None));
-        assert!(!none.contains("descriptors"), "{none}");
-    }
-}
-
 /// The JSON of a NEES or NIS summary: mean, median, fraction inside the per-sample band at its
 /// probability (`fraction_inside_95`), the band of the mean (`band_95`), `inside_band`, the
 /// verdict and the counts of left-out and rank-deficient samples.
@@ -345,4 +326,23 @@ pub fn consistency_json(
         "skipped": s.skipped,
         "singular_covariances": "rank-deficient covariances: NEES on the supported subspace, dof = rank",
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keypoints_and_descriptors_have_the_interfaces_fields() {
+        let k = Keypoint::new(1.5, 2.0, 10.0, 7.0);
+        let d = Descriptors::Binary(vec![[3; 32]]);
+        let text = to_sorted_string(&KeypointsJson::new(4, 3, "orb", &[k], Some(&d)));
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(v["keypoints"][0]["x"], 1.5);
+        assert_eq!(v["keypoints"][0]["angle"], -1.0);
+        assert_eq!(v["descriptors"][0].as_array().unwrap().len(), 32);
+        assert_eq!((v["width"].as_u64(), v["detector"].as_str()), (Some(4), Some("orb")));
+        let none = to_sorted_string(&KeypointsJson::new(4, 3, "fast", &[k], None));
+        assert!(!none.contains("descriptors"), "{none}");
+    }
 }

@@ -53,7 +53,7 @@ fn the_office_frames_have_vertical_edges_mostly_at_true_corners() {
     let sc = scenario("office").unwrap();
     let p = CameraRenderParams::default();
     let (mut matched, mut total) = (0, 0);
-    for pose in [Pose2::new(4.0, 6.0, 0.0), Pose2::new(28.5, 8.0, 1.5708), Pose2::new(21.0, 16.0, 1.5708)] {
+    for pose in [Pose2::new(4.0, 6.0, 0.0), Pose2::new(28.5, 8.0, 1.5), Pose2::new(21.0, 16.0, 1.5)] {
         let corners = visible_corners(&sc.world, &pose, &p);
         for e in edges(&sc.world, &pose, &p) {
             total += 1;

@@ -76,7 +76,8 @@ pub fn consistency_warning(what: &str, s: &ConsistencySummary) -> Option<String>
     };
     Some(format!(
         "{what} outside its 95 % band: mean {:.2} against [{:.2}, {:.2}] for a consistent estimator (median {:.2}, \
-         {:.0} % of samples inside their own band): {meaning}.",
+         {:.0} % of samples inside their own band): {meaning}. The band assumes independent samples; a \
+         run's samples are correlated in time, so take this as a reason to look.",
         s.mean,
         s.mean_band.0,
         s.mean_band.1,
