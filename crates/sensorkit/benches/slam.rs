@@ -15,6 +15,7 @@ use sensorkit::slam::{
     individual_compatibility, jcbb, slam_step, update::linearize_landmark, Association, JcbbParams, SlamObservation,
     SlamParams, SlamState, StepMotion,
 };
+use std::time::Duration;
 
 fn r() -> Matrix2<f64> {
     Matrix2::new(0.05f64.powi(2), 0.0, 0.0, 1f64.to_radians().powi(2))
@@ -53,23 +54,45 @@ fn observations(s: &SlamState, ids: &[usize], rng: &mut ChaCha8Rng) -> Vec<SlamO
         .collect()
 }
 
+/// The calling thread's CPU time (its run time in `/proc/thread-self/schedstat`), when the
+/// system has it: on a loaded machine the wall time of a long step is mostly preemption.
+fn thread_cpu_time() -> Option<Duration> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    Some(Duration::from_nanos(text.split_whitespace().next()?.parse().ok()?))
+}
+
+/// One step at N = 50, 200, 800: wall time, and the thread's CPU time (`…_cpu`).
 fn bench_step(c: &mut Criterion) {
-    let mut g = c.benchmark_group("slam_step_predict_plus_10_updates");
-    for n in [50usize, 200, 800] {
-        let mut s = mature_map(n, 1);
-        let mut rng = ChaCha8Rng::seed_from_u64(2);
-        let ids: Vec<usize> = (0..10).map(|k| k * n / 10).collect();
-        let obs = observations(&s, &ids, &mut rng);
-        let params = SlamParams { association: Association::Known, ..Default::default() };
-        let motion = StepMotion::Increment { delta: Pose2::new(0.0, 0.0, 0.0), cov: q() };
-        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| {
-                let rep = slam_step(&mut s, &motion, black_box(&obs), &params).unwrap();
-                black_box(rep.nis)
-            })
-        });
+    for cpu in [false, true] {
+        if cpu && thread_cpu_time().is_none() {
+            continue;
+        }
+        let name = if cpu { "slam_step_predict_plus_10_updates_cpu" } else { "slam_step_predict_plus_10_updates" };
+        let mut g = c.benchmark_group(name);
+        for n in [50usize, 200, 800] {
+            let mut s = mature_map(n, 1);
+            let mut rng = ChaCha8Rng::seed_from_u64(2);
+            let ids: Vec<usize> = (0..10).map(|k| k * n / 10).collect();
+            let obs = observations(&s, &ids, &mut rng);
+            let params = SlamParams { association: Association::Known, ..Default::default() };
+            let motion = StepMotion::Increment { delta: Pose2::new(0.0, 0.0, 0.0), cov: q() };
+            let mut step = move || slam_step(&mut s, &motion, black_box(&obs), &params).unwrap().nis;
+            g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+                if cpu {
+                    b.iter_custom(|iters| {
+                        let t0 = thread_cpu_time().unwrap_or_default();
+                        for _ in 0..iters {
+                            black_box(step());
+                        }
+                        thread_cpu_time().unwrap_or_default().saturating_sub(t0)
+                    })
+                } else {
+                    b.iter(|| black_box(step()))
+                }
+            });
+        }
+        g.finish();
     }
-    g.finish();
 }
 
 fn bench_jcbb(c: &mut Criterion) {

@@ -146,55 +146,72 @@ impl PackedSymmetric {
     }
 
     /// `P ← P − Σₖ wₖ wₖᵀ` over the lower triangle, with `w` holding the k vectors one after the
-    /// other (`w[k·n .. (k + 1)·n]`): the one pass over P of a batch update.
+    /// other (`w[k·n .. (k + 1)·n]`): the one pass over P of a batch update (a symmetric
+    /// rank-k update, SYRK).
     ///
-    /// Two rows of P at a time (they are adjacent in the buffer) and four vectors at a time, so
-    /// that each loaded entry of w serves two rows and each loaded entry of P four vectors.
+    /// ```text
+    /// P[i][j] −= Σₐ w[a][i] w[a][j]        for j ≤ i
+    /// ```
+    ///
+    /// Blocked for registers and memory: the indices are cut into blocks of 4, and `w` is first
+    /// repacked so that a block's k × 4 entries are contiguous (`panel[b][a][t] = w[a][4b + t]`).
+    /// Each 4 × 4 tile of P then takes its 16 sums over a in 16 independent accumulators (two
+    /// loads of w per 16 multiply-adds, a loop that LLVM vectorizes), and is read and written
+    /// exactly once: P streams through memory a single time per batch. The tiles on the
+    /// diagonal and the last `n mod 4` rows take the same sums one entry at a time.
+    ///
+    /// # Panics
+    /// When `w.len() != count · n` (a caller bug).
     pub fn subtract_outer_products(&mut self, w: &[f64], count: usize) {
         let n = self.n;
-        debug_assert_eq!(w.len(), count * n);
-        let mut i = 0;
-        while i + 1 < n {
-            let start = row_start(i);
-            let (r0, r1) = self.data[start..start + 2 * i + 3].split_at_mut(i + 1);
-            let (r1, r1_last) = r1.split_at_mut(i + 1);
-            let mut k = 0;
-            while k + 4 <= count {
-                let v = |t: usize| &w[(k + t) * n..(k + t) * n + i + 1];
-                let (w0, w1, w2, w3) = (v(0), v(1), v(2), v(3));
-                let a = |t: usize| w[(k + t) * n + i];
-                let b = |t: usize| w[(k + t) * n + i + 1];
-                let (a0, a1, a2, a3) = (a(0), a(1), a(2), a(3));
-                let (b0, b1, b2, b3) = (b(0), b(1), b(2), b(3));
-                for (((((p, q), &x0), &x1), &x2), &x3) in
-                    r0.iter_mut().zip(r1.iter_mut()).zip(w0).zip(w1).zip(w2).zip(w3)
-                {
-                    *p -= a0 * x0 + a1 * x1 + a2 * x2 + a3 * x3;
-                    *q -= b0 * x0 + b1 * x1 + b2 * x2 + b3 * x3;
-                }
-                r1_last[0] -= b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3;
-                k += 4;
-            }
-            while k < count {
-                let wk = &w[k * n..k * n + i + 1];
-                let (a, b) = (w[k * n + i], w[k * n + i + 1]);
-                for ((p, q), &x) in r0.iter_mut().zip(r1.iter_mut()).zip(wk) {
-                    *p -= a * x;
-                    *q -= b * x;
-                }
-                r1_last[0] -= b * b;
-                k += 1;
-            }
-            i += 2;
+        assert_eq!(w.len(), count * n, "w must hold count vectors of length n");
+        if count == 0 {
+            return;
         }
-        if i < n {
-            let row = &mut self.data[row_start(i)..row_start(i) + i + 1];
-            for k in 0..count {
-                let wk = &w[k * n..k * n + i + 1];
-                let a = wk[i];
-                for (p, &b) in row.iter_mut().zip(wk) {
-                    *p -= a * b;
+        const B: usize = 4;
+        let blocks = n / B;
+        let stride = count * B;
+        let mut panel = vec![0.0; blocks * stride];
+        for (b, dst) in panel.chunks_exact_mut(stride).enumerate() {
+            for (a, d) in dst.chunks_exact_mut(B).enumerate() {
+                d.copy_from_slice(&w[a * n + b * B..a * n + b * B + B]);
+            }
+        }
+        // One entry's sum over the vectors (diagonal tiles and the remainder rows).
+        let dot = |i: usize, j: usize| -> f64 { (0..count).map(|a| w[a * n + i] * w[a * n + j]).sum() };
+        for (ib, pi) in panel.chunks_exact(stride).enumerate() {
+            let i0 = ib * B;
+            let tile_rows = &mut self.data[row_start(i0)..row_start(i0 + B)];
+            let (r0, rest) = tile_rows.split_at_mut(i0 + 1);
+            let (r1, rest) = rest.split_at_mut(i0 + 2);
+            let (r2, r3) = rest.split_at_mut(i0 + 3);
+            let mut rows = [r0, r1, r2, r3];
+            for (jb, pj) in panel.chunks_exact(stride).take(ib).enumerate() {
+                let mut acc = [[0.0f64; B]; B];
+                for (ci, cj) in pi.chunks_exact(B).zip(pj.chunks_exact(B)) {
+                    for (acc_r, &wi) in acc.iter_mut().zip(ci) {
+                        for (s, &wj) in acc_r.iter_mut().zip(cj) {
+                            *s += wi * wj;
+                        }
+                    }
                 }
+                let j0 = jb * B;
+                for (row, acc_r) in rows.iter_mut().zip(&acc) {
+                    for (p, s) in row[j0..j0 + B].iter_mut().zip(acc_r) {
+                        *p -= s;
+                    }
+                }
+            }
+            for (r, row) in rows.iter_mut().enumerate() {
+                for (j, p) in row[i0..].iter_mut().enumerate() {
+                    *p -= dot(i0 + r, i0 + j);
+                }
+            }
+        }
+        for i in blocks * B..n {
+            let row = &mut self.data[row_start(i)..row_start(i) + i + 1];
+            for (j, p) in row.iter_mut().enumerate() {
+                *p -= dot(i, j);
             }
         }
     }
@@ -253,15 +270,19 @@ mod tests {
 
     #[test]
     fn subtracting_outer_products_matches_the_dense_product() {
-        for count in [1, 3, 4, 7] {
-            let n = 9;
-            let mut p = sample(n);
-            let dense = p.to_dense();
-            let w: Vec<f64> = (0..count * n).map(|k| ((k * 37 % 11) as f64 - 5.0) * 0.1).collect();
-            let wm = nalgebra::DMatrix::from_column_slice(n, count, &w);
-            let expected = dense - &wm * wm.transpose();
-            p.subtract_outer_products(&w, count);
-            assert!((p.to_dense() - expected).abs().max() < 1e-12);
+        // Sizes below, at and between the 4 × 4 tiles (diagonal tiles, remainder rows), and
+        // batches of 0 to 20 vectors.
+        for n in [1, 2, 3, 4, 5, 8, 9, 23, 41] {
+            for count in [0, 1, 3, 4, 7, 20] {
+                let mut p = sample(n);
+                let dense = p.to_dense();
+                let w: Vec<f64> = (0..count * n).map(|k| ((k * 37 % 11) as f64 - 5.0) * 0.1).collect();
+                let wm = nalgebra::DMatrix::from_column_slice(n, count, &w);
+                let expected = dense - &wm * wm.transpose();
+                p.subtract_outer_products(&w, count);
+                // Entries are O(10) and sums of ≤ 20 products: a few ulps of 10.
+                assert!((p.to_dense() - expected).abs().max() < 1e-12, "n {n}, count {count}");
+            }
         }
     }
 }

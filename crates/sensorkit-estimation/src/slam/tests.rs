@@ -91,19 +91,14 @@ fn dense_h(s: &SlamState, pairs: &[(usize, usize)]) -> (DMatrix<f64>, Vec<Linear
     (h, lins)
 }
 
-#[test]
-fn the_batch_update_equals_the_dense_stacked_ekf_update() {
-    let mut s = sample_state();
-    let (x0, p0) = dense(&s);
-    let obs = vec![
-        SlamObservation::point(3.7, 0.45, r_point(), None),
-        SlamObservation::line(2.6, 1.85, r_line(), None),
-        SlamObservation::point(6.2, -1.07, r_point(), None),
-    ];
-    let pairs = [(0, 0), (1, 2), (2, 1)];
-    let (h, lins) = dense_h(&s, &pairs);
-    let mut r = DMatrix::<f64>::zeros(6, 6);
-    let mut nu = DVector::<f64>::zeros(6);
+/// The dense stacked EKF update of `pairs` (Joseph form, as the dense filters compute it):
+/// the expected mean, covariance and joint NIS.
+fn dense_update(s: &SlamState, obs: &[SlamObservation], pairs: &[(usize, usize)]) -> (DVector<f64>, DMatrix<f64>, f64) {
+    let (x0, p0) = dense(s);
+    let (h, lins) = dense_h(s, pairs);
+    let m = 2 * pairs.len();
+    let mut r = DMatrix::<f64>::zeros(m, m);
+    let mut nu = DVector::<f64>::zeros(m);
     for (p, &(i, _)) in pairs.iter().enumerate() {
         r.view_mut((2 * p, 2 * p), (2, 2)).copy_from(&obs[i].cov);
         let v = update::innovation(&obs[i].z, &lins[p].predicted);
@@ -113,13 +108,25 @@ fn the_batch_update_equals_the_dense_stacked_ekf_update() {
     let sm = &h * &p0 * h.transpose() + &r;
     let sinv = sm.clone().try_inverse().unwrap();
     let k = &p0 * h.transpose() * &sinv;
-    let x_expected = &x0 + &k * &nu;
-    // The Joseph form, as the dense filters compute it.
     let n = x0.len();
     let a = DMatrix::<f64>::identity(n, n) - &k * &h;
     let p_expected = &a * &p0 * a.transpose() + &k * &r * k.transpose();
+    (&x0 + &k * &nu, p_expected, nu.dot(&(&sinv * &nu)))
+}
+
+#[test]
+fn the_batch_update_equals_the_dense_stacked_ekf_update() {
+    let mut s = sample_state();
+    let obs = vec![
+        SlamObservation::point(3.7, 0.45, r_point(), None),
+        SlamObservation::line(2.6, 1.85, r_line(), None),
+        SlamObservation::point(6.2, -1.07, r_point(), None),
+    ];
+    let pairs = [(0, 0), (1, 2), (2, 1)];
+    let (x_expected, p_expected, nis) = dense_update(&s, &obs, &pairs);
+    let n = s.dim();
     let out = update_batch(&mut s, &obs, &pairs, false).unwrap();
-    assert!((nu.dot(&(&sinv * &nu)) - out.nis).abs() < 1e-9 * out.nis.max(1.0));
+    assert!((nis - out.nis).abs() < 1e-9 * out.nis.max(1.0));
     assert_eq!(out.dof, 6);
     for i in 0..n {
         let e = if i == 2 || i == 8 {
@@ -130,6 +137,60 @@ fn the_batch_update_equals_the_dense_stacked_ekf_update() {
         assert!(e.abs() < 1e-12, "state {i}: {e}");
     }
     assert!((s.cov.to_dense() - p_expected).abs().max() < 1e-12);
+}
+
+/// A mature random map: `count` points added from a moving robot, so that P is full (every
+/// landmark correlated with the robot and every other landmark), as in the benchmarks.
+fn random_map(count: usize, seed: u64) -> SlamState {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let q = Matrix3::from_diagonal(&Vector3::new(4e-4, 1e-4, 3e-4));
+    let mut s = SlamState::new(&Pose2::identity(), &(Matrix3::identity() * 1e-4), count).unwrap();
+    for k in 0..count {
+        if k % 5 == 0 {
+            s.predict(&Pose2::new(0.3, 0.02, 0.05), &q, false).unwrap();
+        }
+        let z = SlamObservation::point(rng.random_range(1.0..20.0), rng.random_range(-3.1..3.1), r_point(), None);
+        s.add_landmark(&z, false, true).unwrap();
+    }
+    s
+}
+
+#[test]
+fn the_one_pass_update_of_a_full_random_map_equals_the_dense_stacked_update() {
+    // n = 3 + 2·61 = 125 (not a multiple of the kernel's 4 × 4 tiles), a batch of 10
+    // observations spread over the map, seeds 1 to 3.
+    for seed in 1..=3 {
+        let mut s = random_map(61, seed);
+        let ids: Vec<usize> = (0..10).map(|k| (k * 61 / 10 + seed as usize) % 61).collect();
+        let obs: Vec<SlamObservation> = ids
+            .iter()
+            .enumerate()
+            .map(|(t, &k)| {
+                let p = update::linearize_landmark(&s, k, false).unwrap().predicted;
+                let off = Vector2::new(0.05 * ((t % 3) as f64 - 1.0), 0.01 * ((t % 4) as f64 - 1.5));
+                SlamObservation::point(p[0] + off[0], p[1] + off[1], r_point(), None)
+            })
+            .collect();
+        let pairs: Vec<(usize, usize)> = ids.iter().enumerate().map(|(i, &k)| (i, k)).collect();
+        let (x_expected, p_expected, nis) = dense_update(&s, &obs, &pairs);
+        let out = update_batch(&mut s, &obs, &pairs, false).unwrap();
+        assert!((nis - out.nis).abs() < 1e-9 * nis, "seed {seed}: {nis} vs {}", out.nis);
+        let dx = s.mean.iter().zip(x_expected.iter()).enumerate().map(|(i, (a, b))| {
+            if i == 2 {
+                sensorkit_core::angle::angle_diff(*a, *b).abs()
+            } else {
+                (a - b).abs()
+            }
+        });
+        let dx = dx.fold(0.0, f64::max);
+        // The two forms agree to rounding: relative 1e-9 of the largest entry.
+        let scale = p_expected.abs().max();
+        let dp = (s.cov.to_dense() - &p_expected).abs().max();
+        println!("seed {seed}: |Δx| {dx:.1e}, |ΔP| {dp:.1e} of {scale:.1e}");
+        assert!(dx < 1e-9, "seed {seed}: mean differs by {dx}");
+        assert!(dp < 1e-9 * scale, "seed {seed}: P differs by {dp} (scale {scale})");
+    }
 }
 
 #[test]

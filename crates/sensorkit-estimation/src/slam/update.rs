@@ -21,6 +21,7 @@
 //! posterior's diagonal is checked before anything is written, so a failed update leaves the
 //! state unchanged.
 
+use super::packed::PackedSymmetric;
 use super::state::{FeatureKind, SlamObservation, SlamState};
 use crate::filters::MeasurementModel;
 use crate::localization::measurements::{RangeBearing, WallLine};
@@ -137,19 +138,20 @@ pub fn update_batch(
     let coeffs = |l: &super::update::Linearization, a: usize| {
         [l.wrt_robot[(a, 0)], l.wrt_robot[(a, 1)], l.wrt_robot[(a, 2)], l.wrt_landmark[(a, 0)], l.wrt_landmark[(a, 1)]]
     };
-    // B = P Hᵀ, column c (of length n) at b[c n ..]. The robot columns are gathered once.
-    let mut column = vec![0.0; n];
-    let mut robot_cols = vec![0.0; 3 * n];
-    for c in 0..3 {
-        gather_column(state, c, &mut robot_cols[c * n..(c + 1) * n]);
-    }
-    let mut b = vec![0.0; m * n];
-    let mut landmark_cols = vec![0.0; 2 * n];
-    for (p, &(_, k, ref l)) in lin.iter().enumerate() {
+    // B = P Hᵀ, column c (of length n) at b[c n ..], from the columns of P that H touches
+    // (the robot's three, then each landmark's two), gathered in one pass over the rows.
+    let mut touched = Vec::with_capacity(3 + m);
+    touched.extend_from_slice(&[0, 1, 2]);
+    for &(_, k, _) in &lin {
         let idx = state.landmarks[k].index;
-        gather_column(state, idx, &mut landmark_cols[..n]);
-        gather_column(state, idx + 1, &mut column);
-        landmark_cols[n..].copy_from_slice(&column);
+        touched.extend_from_slice(&[idx, idx + 1]);
+    }
+    let mut g = vec![0.0; touched.len() * n];
+    gather_columns(&state.cov, &touched, &mut g);
+    let (robot_cols, landmark_cols) = g.split_at(3 * n);
+    let mut b = vec![0.0; m * n];
+    for (p, &(_, _, ref l)) in lin.iter().enumerate() {
+        let lc = &landmark_cols[2 * p * n..(2 * p + 2) * n];
         for a in 0..2 {
             let h = coeffs(l, a);
             let out = &mut b[(2 * p + a) * n..(2 * p + a + 1) * n];
@@ -157,8 +159,8 @@ pub fn update_batch(
                 *o = h[0] * robot_cols[i]
                     + h[1] * robot_cols[n + i]
                     + h[2] * robot_cols[2 * n + i]
-                    + h[3] * landmark_cols[i]
-                    + h[4] * landmark_cols[n + i];
+                    + h[3] * lc[i]
+                    + h[4] * lc[n + i];
             }
         }
     }
@@ -234,13 +236,21 @@ pub fn update_batch(
     Ok(BatchUpdate { nis, dof: m, applied })
 }
 
-/// Column `c` of P into `out` (length n): row c's stored part, then entry c of the rows below.
-fn gather_column(state: &SlamState, c: usize, out: &mut [f64]) {
-    let n = state.dim();
-    out[..=c].copy_from_slice(state.cov.lower_row(c));
-    let packed = state.cov.packed();
-    for (i, o) in out.iter_mut().enumerate().take(n).skip(c + 1) {
-        *o = packed[super::packed::row_start(i) + c];
+/// Columns `cols` of P into `out` (column t at `out[t n .. (t + 1) n]`): the entries on and below
+/// the diagonal in one pass over the stored rows (row i gives `P[i][c]` for every `c ≤ i`), the
+/// entries above it from row c's contiguous prefix (`P[i][c] = P[c][i]` for `i < c`).
+fn gather_columns(cov: &PackedSymmetric, cols: &[usize], out: &mut [f64]) {
+    let n = cov.dim();
+    for i in 0..n {
+        let row = cov.lower_row(i);
+        for (t, &c) in cols.iter().enumerate() {
+            if c <= i {
+                out[t * n + i] = row[c];
+            }
+        }
+    }
+    for (t, &c) in cols.iter().enumerate() {
+        out[t * n..t * n + c].copy_from_slice(&cov.lower_row(c)[..c]);
     }
 }
 
