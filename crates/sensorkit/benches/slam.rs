@@ -120,18 +120,24 @@ fn bench_victoria(c: &mut Criterion) {
     let Some(dir) = sensorkit::testdata::dataset("victoria-park") else { return };
     let g = sensorkit::io::victoria_graph::read_victoria_graph(&dir.join("victoria_park_gtsam_graph.txt.gz")).unwrap();
     let inputs = g.slam_inputs().unwrap();
-    let params = SlamParams { association: Association::Known, ..Default::default() };
-    c.bench_function("victoria_park_whole_graph_known", |b| {
-        b.iter(|| {
+    for (name, association) in [("known", Association::Known), ("jcbb", Association::Jcbb)] {
+        let params = SlamParams { association, ..Default::default() };
+        let run = || {
             sensorkit::slam::slam_run(&Pose2::identity(), &Matrix3::zeros(), &inputs, &params, 160).unwrap().poses.len()
-        })
-    });
-    let jc = SlamParams { association: Association::Jcbb, ..Default::default() };
-    c.bench_function("victoria_park_whole_graph_jcbb", |b| {
-        b.iter(|| {
-            sensorkit::slam::slam_run(&Pose2::identity(), &Matrix3::zeros(), &inputs, &jc, 160).unwrap().poses.len()
-        })
-    });
+        };
+        c.bench_function(&format!("victoria_park_whole_graph_{name}"), |b| b.iter(run));
+        if thread_cpu_time().is_some() {
+            c.bench_function(&format!("victoria_park_whole_graph_{name}_cpu"), |b| {
+                b.iter_custom(|iters| {
+                    let t0 = thread_cpu_time().unwrap_or_default();
+                    for _ in 0..iters {
+                        black_box(run());
+                    }
+                    thread_cpu_time().unwrap_or_default().saturating_sub(t0)
+                })
+            });
+        }
+    }
 }
 
 criterion_group!(benches, bench_step, bench_jcbb, bench_victoria);
