@@ -150,7 +150,7 @@ pub fn update_batch(
     gather_columns(&state.cov, &touched, &mut g);
     let (robot_cols, landmark_cols) = g.split_at(3 * n);
     let mut b = vec![0.0; m * n];
-    for (p, &(_, _, ref l)) in lin.iter().enumerate() {
+    for (p, (_, _, l)) in lin.iter().enumerate() {
         let lc = &landmark_cols[2 * p * n..(2 * p + 2) * n];
         for a in 0..2 {
             let h = coeffs(l, a);
