@@ -272,10 +272,40 @@ impl HoughAccumulator {
         self.n_voted = n;
     }
 
+    /// Adds `weight` to the cells of the flat indices `cells` (`i0 · bins1 + i1`, row-major as
+    /// [`HoughAccumulator::votes`]); indices past the grid are ignored. The same as
+    /// [`HoughAccumulator::add`] on each, without the per-cell index arithmetic and with the
+    /// voted-cell list grown once per call: the scatter of kernels that compute flat indices.
+    pub fn add_flat(&mut self, cells: &[usize], weight: f64) {
+        let need = self.n_voted + cells.len();
+        if need > self.voted.len() {
+            self.grow_voted_to(need);
+        }
+        let nonzero = weight != 0.0;
+        let mut n = self.n_voted;
+        let voted = &mut self.voted[..need];
+        for &k in cells {
+            if let Some(v) = self.votes.get_mut(k) {
+                let old = *v;
+                *v = old + weight;
+                // n < need: at most one slot per cell of `cells`.
+                voted[n] = k;
+                n += usize::from((old == 0.0) & nonzero);
+            }
+        }
+        self.n_voted = n;
+    }
+
     /// Doubles the slots of the voted-cell list.
     #[cold]
     fn grow_voted(&mut self) {
         self.voted.resize((2 * self.voted.len()).max(1024), 0);
+    }
+
+    /// Grows the voted-cell list to at least `slots` slots (doubling, so growth stays amortized).
+    #[cold]
+    fn grow_voted_to(&mut self, slots: usize) {
+        self.voted.resize(slots.max(2 * self.voted.len()).max(1024), 0);
     }
 
     /// Adds `weight` to the cell holding parameters `(v0, v1)`; returns false when outside.
@@ -441,6 +471,28 @@ mod tests {
         let peaks = acc.peaks(&params);
         assert_eq!(peaks, peaks_by_full_scan(&acc, &params));
         assert_eq!((peaks.len(), peaks[0].index, peaks[0].votes), (1, [50, 7], 14.0));
+    }
+
+    #[test]
+    fn flat_votes_equal_cell_votes_and_skip_cells_past_the_grid() {
+        let axes = (HoughAxis::linear(0.0, 1.0, 7).unwrap(), HoughAxis::angle(9).unwrap());
+        let (mut flat, mut cells) = (HoughAccumulator::new(axes.0, axes.1), HoughAccumulator::new(axes.0, axes.1));
+        // More cells than the voted list's first 1024 slots, repeats, and indices past the grid.
+        let ks: Vec<usize> = (0..3000).map(|i| (i * 7919) % 70).collect();
+        flat.add_flat(&ks, 1.0);
+        for &k in &ks {
+            cells.add(k / 9, k % 9, 1.0);
+        }
+        assert_eq!(flat, cells);
+        assert_eq!(flat.votes().iter().sum::<f64>(), ks.iter().filter(|&&k| k < 63).count() as f64);
+        let params = HoughPeakParams { min_votes: 1.0, suppression_radius: [1, 1], max_peaks: 100 };
+        assert_eq!(flat.peaks(&params), peaks_by_full_scan(&flat, &params));
+        // Taking the votes back empties the grid; the reset then clears every listed cell.
+        flat.add_flat(&ks, -1.0);
+        assert!(flat.votes().iter().all(|&v| v == 0.0) && flat.peaks(&params).is_empty());
+        flat.add_flat(&[usize::MAX, 5], 2.0);
+        flat.reset(axes.0, axes.1);
+        assert!(flat.votes().iter().all(|&v| v == 0.0));
     }
 
     #[test]

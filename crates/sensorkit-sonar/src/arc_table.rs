@@ -19,6 +19,8 @@ pub struct ArcTable {
     pub(crate) cos: Vec<f64>,
     /// sin θ_k.
     pub(crate) sin: Vec<f64>,
+    /// k as a float (exact), so that a vectorized loop needs no integer-to-float conversion.
+    pub(crate) index: Vec<f64>,
 }
 
 impl ArcTable {
@@ -26,7 +28,8 @@ impl ArcTable {
     pub fn new(beam_width: f64, arc_step: f64) -> Self {
         let sampling = arc_sampling(beam_width, arc_step);
         let (sin, cos) = (0..sampling.count).map(|k| (sampling.first + k as f64 * sampling.step).sin_cos()).unzip();
-        ArcTable { sampling, key: (beam_width, arc_step), cos, sin }
+        let index = (0..sampling.count).map(|k| k as f64).collect();
+        ArcTable { sampling, key: (beam_width, arc_step), cos, sin, index }
     }
 
     /// Whether the table is the one of `beam_width` and `arc_step` (bit for bit).

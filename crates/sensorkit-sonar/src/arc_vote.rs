@@ -13,8 +13,10 @@
 //! votes count the returns whose arc passes through it, not how finely the arc was sampled:
 //! a close return does not outvote a far one.
 //!
-//! The directions `g_k` are rotated by one step with a 2×2 rotation instead of calling sin and
-//! cos per sample (the error after 100 steps is ~1e-14).
+//! The directions come from a per-beam table of `(cos θ_k, sin θ_k)` ([`ArcTable`]), rotated
+//! by the sensor's heading once per return. A return's samples become flat cell indices in one
+//! branch-free loop (it vectorizes), consecutive repeats are dropped, and the rest are added
+//! with one scatter ([`HoughAccumulator::add_flat`]).
 
 use sensorkit_core::geometry::Pose2;
 use sensorkit_robust::{HoughAccumulator, VotingRule};
@@ -76,27 +78,28 @@ pub struct LineArcVote {
     pub arc_step: f64,
 }
 
-/// An invalid cell: a sample outside the grid (it still breaks a run of repeats).
-const OUTSIDE: u64 = u64::MAX;
+/// An invalid cell: a sample outside the grid (it still breaks a run of repeats, and
+/// [`HoughAccumulator::add_flat`] skips it).
+const OUTSIDE: usize = usize::MAX;
 
-/// The cell `(i0, i1)` packed as `i0 << 32 | i1`, or [`OUTSIDE`]; `inside` comes from the
-/// float offsets, so a NaN or out-of-range sample never reaches the integer conversion's
-/// saturation.
+/// The flat cell `i0 · bins1 + i1`, or [`OUTSIDE`]; `inside` comes from the float offsets, so
+/// a NaN or out-of-range sample never reaches the integer conversion's saturation.
 #[inline(always)]
-fn pack(inside: bool, i0: u32, i1: u32) -> u64 {
-    let packed = (u64::from(i0) << 32) | u64::from(i1);
+fn flat_cell(inside: bool, i0: u32, i1: u32, bins1: usize) -> usize {
+    // Wrapping: an outside sample's saturated indices must not overflow; it is discarded.
+    let flat = (i0 as usize).wrapping_mul(bins1).wrapping_add(i1 as usize);
     if inside {
-        packed
+        flat
     } else {
         OUTSIDE
     }
 }
 
-/// Votes the packed cells of one chunk: consecutive repeats count once (branch-free: the
-/// write always happens, the cursor moves only on a new cell), then one call to
-/// [`HoughAccumulator::add_cells`], which drops the cells outside the grid.
+/// Votes the flat cells of one chunk: consecutive repeats count once (branch-free: the
+/// write always happens, the cursor moves only on a new cell), then one scatter,
+/// [`HoughAccumulator::add_flat`].
 #[inline(always)]
-fn add_chunk(acc: &mut HoughAccumulator, cells: &[u64], last: &mut u64, weight: f64) {
+fn add_chunk(acc: &mut HoughAccumulator, cells: &[usize], last: &mut usize, weight: f64) {
     let mut buf = [OUTSIDE; CHUNK];
     let mut n = 0;
     for (&c, slot) in cells.iter().zip(0..CHUNK) {
@@ -104,10 +107,10 @@ fn add_chunk(acc: &mut HoughAccumulator, cells: &[u64], last: &mut u64, weight: 
         n += usize::from(c != *last);
         *last = c;
     }
-    acc.add_cells(buf[..n].iter().map(|&c| ((c >> 32) as usize, (c & 0xffff_ffff) as usize)), weight);
+    acc.add_flat(&buf[..n], weight);
 }
 
-/// The bins of an axis as a float bound for the packed cells (an axis past `i32::MAX` cells
+/// The bins of an axis as a float bound for the cell offsets (an axis past `i32::MAX` cells
 /// keeps its first `i32::MAX`; such a grid would not fit in memory anyway).
 fn bins_bound(bins: usize) -> f64 {
     bins.min(i32::MAX as usize) as f64
@@ -162,13 +165,15 @@ pub fn vote_point_arc_with(acc: &mut HoughAccumulator, ret: &ArcReturn, table: &
     // x_k = ox + rx (ch c_k − sh s_k), y_k = oy + ry (sh c_k + ch s_k).
     let (xc, xs, yc, ys) = (rx * ch, -(rx * sh), ry * sh, ry * ch);
     let (bx, by) = (bins_bound(ax.bins), bins_bound(ay.bins));
+    let b1 = ay.bins;
     let mut cells = [OUTSIDE; CHUNK];
     let mut last = OUTSIDE;
     for (cos, sin) in table.cos.chunks(CHUNK).zip(table.sin.chunks(CHUNK)) {
         for ((cell, &c), &s) in cells.iter_mut().zip(cos).zip(sin) {
             let x = ox + xc * c + xs * s;
             let y = oy + yc * c + ys * s;
-            *cell = pack((x >= 0.0) & (x < bx) & (y >= 0.0) & (y < by), x as i32 as u32, y as i32 as u32);
+            let inside = (x >= 0.0) & (x < bx) & (y >= 0.0) & (y < by);
+            *cell = flat_cell(inside, x as i32 as u32, y as i32 as u32, b1);
         }
         add_chunk(acc, &cells[..cos.len()], &mut last, weight);
     }
@@ -201,30 +206,32 @@ pub fn vote_line_arc_with(acc: &mut HoughAccumulator, ret: &ArcReturn, table: &m
     let a_step = samples.step * inv_a;
     let half_turn = 0.5 * nbf;
     // Offsets below 3 nb wrap with two subtractions; a beam wider than a turn takes the remainder.
-    let narrow = a0 + (samples.count as f64) * a_step + half_turn < 3.0 * nbf;
+    let narrow = a0 + (samples.count as f64) * a_step + half_turn < 3.0 * nbf && 3.0 * nbf <= i32::MAX as f64;
     let (sh, ch) = s.theta.sin_cos();
     let (ox, oy, r_c, min_c) = (s.x * inv_rho, s.y * inv_rho, ret.range * inv_rho, arho.min * inv_rho);
     let (a, b) = (ox * ch + oy * sh, oy * ch - ox * sh);
     let bins_rho = bins_bound(arho.bins);
+    let nb32 = nb as u32;
     let mut cells = [OUTSIDE; CHUNK];
     let mut last = OUTSIDE;
-    for (chunk, (cos, sin)) in table.cos.chunks(CHUNK).zip(table.sin.chunks(CHUNK)).enumerate() {
-        let k0 = chunk * CHUNK;
-        for (i, ((cell, &c), &s)) in cells.iter_mut().zip(cos).zip(sin).enumerate() {
+    for ((cos, sin), ks) in table.cos.chunks(CHUNK).zip(table.sin.chunks(CHUNK)).zip(table.index.chunks(CHUNK)) {
+        for (((cell, &c), &s), &k) in cells.iter_mut().zip(cos).zip(sin).zip(ks) {
             let rho = a * c + b * s + r_c;
-            let alpha = a0 + (k0 + i) as f64 * a_step;
+            let alpha = a0 + k * a_step;
             // s·u + r < 0 (or NaN): the line is (−ρ, g + π).
             let flip = !(rho >= 0.0);
             let (rho, alpha) = if flip { (-rho, alpha + half_turn) } else { (rho, alpha) };
             let off = rho - min_c;
-            let mut ia = alpha as u32;
-            if narrow {
-                ia -= if ia >= nb as u32 { nb as u32 } else { 0 };
-                ia -= if ia >= nb as u32 { nb as u32 } else { 0 };
+            let ia = if narrow {
+                // 0 ≤ alpha < 3 nb ≤ i32::MAX: the i32 conversion is exact and vectorizes.
+                let mut ia = alpha as i32 as u32;
+                ia -= if ia >= nb32 { nb32 } else { 0 };
+                ia -= if ia >= nb32 { nb32 } else { 0 };
+                ia
             } else {
-                ia %= nb as u32;
-            }
-            *cell = pack((off >= 0.0) & (off < bins_rho), off as i32 as u32, ia);
+                (alpha as u32) % nb32
+            };
+            *cell = flat_cell((off >= 0.0) & (off < bins_rho), off as i32 as u32, ia, aalpha.bins);
         }
         add_chunk(acc, &cells[..cos.len()], &mut last, weight);
     }
