@@ -128,7 +128,7 @@ fn bad_sonar_input_exits_3_with_a_message_and_bad_options_exit_2() {
     assert_eq!(out.status.code(), Some(3));
     let out = sensorkit(&["sonar", p.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(3));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--window 1"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("a window of 1"));
     assert!(sensorkit(&["sonar", p.to_str().unwrap(), "--window", "1"]).status.success());
     assert_eq!(sensorkit(&["sonar", p.to_str().unwrap(), "--window", "0"]).status.code(), Some(2));
     assert_eq!(sensorkit(&["sonar", p.to_str().unwrap(), "--features", "corners"]).status.code(), Some(2));

@@ -47,31 +47,41 @@ pub fn sonar_log(records: &[Stamped], dead_reckoning: &DeadReckoningParams) -> R
             _ => None,
         })
         .unwrap_or((Pose2::identity(), Matrix3::zeros()));
-    let defaults = SonarParams::default();
     let mut positions = Vec::new();
     for s in records {
-        let Record::Sonar { beam_width, range_max, readings, range_min, range_sigma } = &s.record else {
+        if !matches!(s.record, Record::Sonar { .. }) {
             continue;
-        };
+        }
         let (pose, cov) = match &trajectory {
             Some(tr) => pose_and_cov(tr, s.t).unwrap_or(start),
             None => start,
         };
-        positions.push(SonarPosition {
-            t: s.t,
-            world_from_robot: pose,
-            cov,
-            beam_width: *beam_width,
-            range_min: range_min.unwrap_or(defaults.range_min.min(0.5 * range_max.max(0.0))),
-            range_max: *range_max,
-            range_sigma: range_sigma.unwrap_or(defaults.range_sigma),
-            readings: readings.clone(),
-        });
+        positions.extend(position_at(s, pose, cov));
     }
     if trajectory.is_none() && positions.len() > 1 {
         warnings.push("the log has no odometry: every sonar record is placed at the start pose".into());
     }
     Ok(SonarLog { positions, has_odometry: trajectory.is_some(), warnings })
+}
+
+/// The position of a `sonar` record at `pose` with covariance `cov` (`None` for other records):
+/// without `range_min` it takes the Polaroid default (0.15 m, capped below half of
+/// `range_max`), without `range_sigma` the default 0.01 m.
+pub(crate) fn position_at(s: &Stamped, pose: Pose2, cov: Matrix3<f64>) -> Option<SonarPosition> {
+    let Record::Sonar { beam_width, range_max, readings, range_min, range_sigma } = &s.record else {
+        return None;
+    };
+    let defaults = SonarParams::default();
+    Some(SonarPosition {
+        t: s.t,
+        world_from_robot: pose,
+        cov,
+        beam_width: *beam_width,
+        range_min: range_min.unwrap_or(defaults.range_min.min(0.5 * range_max.max(0.0))),
+        range_max: *range_max,
+        range_sigma: range_sigma.unwrap_or(defaults.range_sigma),
+        readings: readings.clone(),
+    })
 }
 
 fn pose_and_cov(tr: &sensorkit_core::trajectory::Trajectory, t: f64) -> Option<(Pose2, Matrix3<f64>)> {
@@ -129,4 +139,38 @@ pub fn vote_windows(
             Ok(w)
         })
         .collect()
+}
+
+/// A log's sonar positions and the windows voted from them ([`vote_log`]).
+#[derive(Debug, Clone)]
+pub struct SonarLogWindows {
+    /// The positions, from [`sonar_log`].
+    pub log: SonarLog,
+    /// The windows, from [`vote_windows`].
+    pub windows: Vec<SonarWindow>,
+}
+
+/// [`sonar_log`] then [`vote_windows`]: what `sensorkit sonar` computes.
+///
+/// # Errors
+/// `InvalidInput` for a log without `sonar` records, or one without odometry whose records
+/// would be voted together (more than one record and a window other than 1: its positions
+/// are unknown), and the errors of [`sonar_log`] and [`vote_windows`].
+pub fn vote_log(
+    records: &[Stamped],
+    window: Option<usize>,
+    dead_reckoning: &DeadReckoningParams,
+    params: &SonarVotingParams,
+) -> Result<SonarLogWindows> {
+    let log = sonar_log(records, dead_reckoning)?;
+    if log.positions.is_empty() {
+        return Err(Error::invalid("the log has no sonar records"));
+    }
+    if !log.has_odometry && log.positions.len() > 1 && window != Some(1) {
+        return Err(Error::invalid(
+            "the log has no odometry, so its sonar records cannot be voted together; use a window of 1",
+        ));
+    }
+    let windows = vote_windows(&log.positions, window, params)?;
+    Ok(SonarLogWindows { log, windows })
 }

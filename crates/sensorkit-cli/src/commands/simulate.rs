@@ -73,7 +73,8 @@ pub struct SimulateArgs {
     list: bool,
 }
 
-fn unknown(name: &str) -> CliError {
+/// The usage error of an unknown scenario name, listing the known ones.
+pub fn unknown(name: &str) -> CliError {
     CliError::Usage(format!("unknown scenario \"{name}\"; the scenarios are: {}", SCENARIO_NAMES.join(", ")))
 }
 

@@ -3,14 +3,13 @@
 
 use super::{named, CliError, CliResult};
 use clap::Args;
-use sensorkit::geometry::{Point2, Segment2};
+use sensorkit::geometry::Point2;
 use sensorkit::io::output::sonar_window_json;
 use sensorkit::io::{read_any_log, ReadOptions};
 use sensorkit::odometry::DeadReckoningParams;
-use sensorkit::plot::plot_world;
-use sensorkit::plot::{Color, Style, SvgPlot};
-use sensorkit::sim::{scenario, SCENARIO_NAMES};
-use sensorkit::sonar::{sonar_log, vote_windows, SonarFeatureKind, SonarVotingParams, SonarWindow};
+use sensorkit::plot::{plot_world, Color, Style, SvgPlot};
+use sensorkit::sim::{scenario, World};
+use sensorkit::sonar::{vote_log, window_figure, SonarFeatureKind, SonarVotingParams, SonarWindow};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -76,97 +75,48 @@ pub fn run(args: SonarArgs) -> CliResult {
         return Err(CliError::Usage("--window must be at least 1".into()));
     }
     let world = match &args.scenario {
-        Some(n) => Some(
-            scenario(n)
-                .ok_or_else(|| {
-                    CliError::Usage(format!(
-                        "unknown scenario \"{n}\"; the scenarios are: {}",
-                        SCENARIO_NAMES.join(", ")
-                    ))
-                })?
-                .world,
-        ),
+        Some(n) => Some(scenario(n).ok_or_else(|| super::simulate::unknown(n))?.world),
         None => None,
     };
     let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, lenient: false })?;
     super::require_records(&log.records, &args.log)?;
     super::print_warnings(&log.warnings);
-    let at = |e: sensorkit::Error| CliError::Input(format!("{}: {e}", args.log.display()));
-    let sonar = sonar_log(&log.records, &DeadReckoningParams::default()).map_err(at)?;
-    super::print_warnings(&sonar.warnings);
-    if sonar.positions.is_empty() {
-        return Err(CliError::Input(format!("{}: the log has no sonar records", args.log.display())));
-    }
-    if !sonar.has_odometry && sonar.positions.len() > 1 && args.window != Some(1) {
-        return Err(CliError::Input(format!(
-            "{}: the log has no odometry, so its sonar records cannot be voted together; use --window 1",
-            args.log.display()
-        )));
-    }
     let params = SonarVotingParams {
         kind: args.features,
         point_cell: args.point_cell,
         min_votes: args.min_votes,
         ..SonarVotingParams::default()
     };
-    let windows = vote_windows(&sonar.positions, args.window, &params).map_err(at)?;
-    write_windows(&windows, args.out.as_deref())?;
+    let voted = vote_log(&log.records, args.window, &DeadReckoningParams::default(), &params)
+        .map_err(|e| CliError::Input(format!("{}: {e}", args.log.display())))?;
+    super::print_warnings(&voted.log.warnings);
+    let (positions, windows) = (&voted.log.positions, &voted.windows);
+    write_windows(windows, args.out.as_deref())?;
     if let (Some(path), Some(first)) = (&args.plot, windows.first()) {
-        let n = args.window.unwrap_or(sonar.positions.len()).min(sonar.positions.len());
-        let path_pts: Vec<Point2> =
-            sonar.positions[..n].iter().map(|p| Point2::new(p.world_from_robot.x, p.world_from_robot.y)).collect();
-        plot_window(path, first, &path_pts, world.as_ref())?;
+        let n = args.window.unwrap_or(positions.len()).min(positions.len());
+        let robot: Vec<Point2> =
+            positions[..n].iter().map(|p| Point2::new(p.world_from_robot.x, p.world_from_robot.y)).collect();
+        plot_window(path, first, &robot, world.as_ref())?;
     }
     let (np, nl): (usize, usize) = windows.iter().fold((0, 0), |a, w| (a.0 + w.points.len(), a.1 + w.lines.len()));
-    super::note(&format!(
-        "{} windows of {} sonar records: {np} corners, {nl} walls",
-        windows.len(),
-        sonar.positions.len()
-    ));
+    super::note(&format!("{} windows of {} sonar records: {np} corners, {nl} walls", windows.len(), positions.len()));
     Ok(())
 }
 
 /// The votes (point grid, darker = more returns) and the features of one window.
-fn plot_window(path: &Path, w: &SonarWindow, robot: &[Point2], world: Option<&sensorkit::sim::World>) -> CliResult {
+fn plot_window(path: &Path, w: &SonarWindow, robot: &[Point2], world: Option<&World>) -> CliResult {
     let mut plot = SvgPlot::new(900.0, 700.0);
     plot.set_title(&format!("sonar votes and features, t = {:.1} … {:.1} s", w.t_start, w.t_end));
     if let Some(world) = world {
         plot_world(&mut plot, world);
     }
-    if let Some(acc) = &w.point_votes {
-        let [ax, ay] = acc.axes;
-        let max = acc.votes().iter().copied().fold(0.0, f64::max).max(1.0);
-        // Cells with at least 2 returns, in 4 shades (one SVG group each keeps the file small).
-        for level in 1..=4 {
-            let lo = 2.0 + (max - 2.0) * (level - 1) as f64 / 4.0;
-            let hi = 2.0 + (max - 2.0) * level as f64 / 4.0;
-            let mut cells = Vec::new();
-            for i in 0..ax.bins {
-                for j in 0..ay.bins {
-                    let v = acc.get(i, j);
-                    if v >= lo && (v < hi || level == 4) && v >= 2.0 {
-                        cells.push(w.world_from_window.transform_point(&Point2::new(ax.center(i), ay.center(j))));
-                    }
-                }
-            }
-            plot.add_points(&cells, 1.5, Style::fill(Color::ORANGE).with_opacity(0.15 + 0.2 * level as f64));
-        }
+    let fig = window_figure(w, robot);
+    for (level, cells) in fig.vote_shades.iter().enumerate() {
+        plot.add_points(cells, 1.5, Style::fill(Color::ORANGE).with_opacity(0.15 + 0.2 * (level + 1) as f64));
     }
     plot.add_polyline(robot, Style::stroke(Color::BLUE).with_width(1.5));
-    let centre = robot.iter().fold(nalgebra::Vector2::zeros(), |a, p| a + p.coords) / robot.len().max(1) as f64;
-    let centre = Point2::from(centre);
-    let segs: Vec<Segment2> = w
-        .lines
-        .iter()
-        .map(|l| {
-            let foot = l.line.project(&centre);
-            let d = nalgebra::Vector2::new(-l.line.alpha.sin(), l.line.alpha.cos()) * 1.5;
-            Segment2::new(foot - d, foot + d)
-        })
-        .collect();
-    plot.add_segments(&segs, Style::stroke(Color::GREEN).with_width(2.5));
-    let pts: Vec<Point2> = w.points.iter().map(|p| p.position).collect();
-    plot.add_points(&pts, 4.0, Style::fill(Color::RED));
+    plot.add_segments(&fig.walls, Style::stroke(Color::GREEN).with_width(2.5));
+    plot.add_points(&fig.corners, 4.0, Style::fill(Color::RED));
     plot.add_legend("votes for corners", Color::ORANGE)
         .add_legend("corners", Color::RED)
         .add_legend("walls", Color::GREEN)
