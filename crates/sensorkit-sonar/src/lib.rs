@@ -19,6 +19,8 @@
 //!   correction from odometry and its walls (Ribas et al., IROS 2006); [`add_imaging_scans`]
 //!   adds scans along the truth of a simulated log.
 //! - [`evaluate_windows`]: precision and recall against a simulated world.
+//! - [`SonarFrontEnd`] and [`window_observations`]: a window's corners and walls as
+//!   range-bearing and line observations from the robot at its last position, for SLAM.
 
 // Library code never unwraps data-dependent values (tests, benches and examples may).
 #![warn(clippy::unwrap_used)]
@@ -26,6 +28,7 @@
 mod arc_table;
 mod arc_vote;
 mod evaluation;
+mod figure;
 mod from_log;
 mod imaging;
 mod imaging_log;
@@ -34,6 +37,7 @@ mod params;
 mod peak_features;
 mod refine;
 mod ring;
+mod slam_front_end;
 mod window;
 
 mod sim_sensor;
@@ -42,7 +46,8 @@ pub use arc_vote::{
     ArcTable, LineArcVote, PointArcVote, MAX_ARC_SAMPLES,
 };
 pub use evaluation::{evaluate_windows, score_window, FeatureTolerances, PrecisionRecall, WindowScore};
-pub use from_log::{sonar_log, vote_windows, SonarLog};
+pub use figure::{window_figure, SonarFigure};
+pub use from_log::{sonar_log, vote_log, vote_windows, SonarLog, SonarLogWindows};
 pub use imaging::{
     lines_agree, scan_walls, simulate_scan, ImagingSonarParams, ScanWall, ScanWallParams, ScanWalls, SonarImage,
     SonarImageBeam,
@@ -52,6 +57,7 @@ pub use model::{Echo, Reflector, SonarModel};
 pub use params::{is_echo, validate_beam, SonarParams};
 pub use ring::{validate_mounts, SonarRing};
 pub use sim_sensor::SonarSensor;
+pub use slam_front_end::{window_observations, SonarFrontEnd, SonarFrontEndCounts, SonarFrontEndParams};
 pub use window::{
     vote_window, ReturnId, SonarFeatureKind, SonarLine, SonarPoint, SonarPosition, SonarVotingParams, SonarWindow,
 };

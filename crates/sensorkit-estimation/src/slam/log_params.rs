@@ -23,18 +23,22 @@ pub enum SlamFeatures {
     /// Both (default).
     #[default]
     Both,
+    /// Neither `landmarks` nor `scan` records: only the observations of the extra front-end given
+    /// to [`super::slam_log_with`] (the sonar's corners and walls, `sensorkit::sonar::SonarFrontEnd`).
+    Sonar,
 }
 
 impl SlamFeatures {
     /// The command-line names.
-    pub const NAMES: [&'static str; 3] = ["points", "lines", "both"];
+    pub const NAMES: [&'static str; 4] = ["points", "lines", "both", "sonar"];
 
-    /// `points`, `lines` or `both`.
+    /// `points`, `lines`, `both` or `sonar`.
     pub fn name(&self) -> &'static str {
         match self {
             SlamFeatures::Points => "points",
             SlamFeatures::Lines => "lines",
             SlamFeatures::Both => "both",
+            SlamFeatures::Sonar => "sonar",
         }
     }
 
@@ -44,7 +48,8 @@ impl SlamFeatures {
             "points" => Ok(SlamFeatures::Points),
             "lines" => Ok(SlamFeatures::Lines),
             "both" => Ok(SlamFeatures::Both),
-            _ => Err(Error::invalid(format!("features must be points, lines or both, got \"{name}\""))),
+            "sonar" => Ok(SlamFeatures::Sonar),
+            _ => Err(Error::invalid(format!("features must be points, lines, both or sonar, got \"{name}\""))),
         }
     }
 
@@ -161,9 +166,9 @@ pub struct SlamLogCounts {
     pub steps: usize,
     /// SLAM updates (steps with observations).
     pub updates: usize,
-    /// Point observations from `landmarks` records.
+    /// Point observations from `landmarks` records and from the extra front-end.
     pub point_observations: usize,
-    /// Line observations from scans.
+    /// Line observations from scans and from the extra front-end.
     pub line_observations: usize,
     /// Corner observations from scans.
     pub corner_observations: usize,

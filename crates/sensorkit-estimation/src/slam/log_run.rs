@@ -204,6 +204,19 @@ impl Driver<'_> {
 /// and the whole state), so that outputs can be written as the run goes. An error of the sink
 /// stops the run.
 pub fn slam_log_streaming(records: &[Stamped], params: &SlamLogParams, sink: &mut dyn SlamSink) -> Result<SlamLogRun> {
+    slam_log_with(records, params, None, sink)
+}
+
+/// [`slam_log_streaming`] with one more sensor: every record also goes, in order, to `extra`,
+/// whose range-bearing observations join the step as points (ids only with `known`
+/// association) and whose lines join as lines; other kinds are not used by SLAM. With
+/// [`SlamFeatures::Sonar`](super::SlamFeatures::Sonar) they are the only observations.
+pub fn slam_log_with(
+    records: &[Stamped],
+    params: &SlamLogParams,
+    mut extra: Option<&mut dyn FeatureFrontEnd>,
+    sink: &mut dyn SlamSink,
+) -> Result<SlamLogRun> {
     let started = Instant::now();
     let mut warnings = Vec::new();
     let known = params.slam.association == Association::Known;
@@ -313,6 +326,23 @@ pub fn slam_log_streaming(records: &[Stamped], params: &SlamLogParams, sink: &mu
                 }
             }
             _ => {}
+        }
+        if let Some(front) = extra.as_deref_mut() {
+            front_obs.clear();
+            front.observe(s, &mut front_obs).map_err(|e| e.at(&place()))?;
+            for o in &front_obs {
+                let (obs, lines) = match *o {
+                    Observation::RangeBearing { range, bearing, cov, id } => {
+                        (SlamObservation::point(range, bearing, cov, id.filter(|_| known)), 0)
+                    }
+                    Observation::Line { line, cov } => (SlamObservation::line(line.rho, line.alpha, cov, None), 1),
+                    _ => continue,
+                };
+                b.observations.push(obs);
+                b.truth_ids.push(None);
+                d.counts.line_observations += lines;
+                d.counts.point_observations += 1 - lines;
+            }
         }
         if b.observations.len() > before && !seen_motion && !warned_before_motion {
             warned_before_motion = true;

@@ -38,7 +38,7 @@ pub use association_stats::AssociationStats;
 pub use log_params::{
     position_rmse, SlamFeatures, SlamLogCounts, SlamLogParams, SlamLogRun, SlamLogStep, SlamSink, SlamTimings,
 };
-pub use log_run::{slam_log, slam_log_streaming};
+pub use log_run::{slam_log, slam_log_streaming, slam_log_with};
 pub use packed::PackedSymmetric;
 pub use run::{slam_run, SlamInput, SlamRun};
 pub use scan_features::{scan_features, ScanFeatures};
