@@ -5,12 +5,16 @@
 //! 3×3 covariance; [`block_matching`] and [`semi_global_matching`] turn a pair into a dense
 //! disparity map (left view, `+inf` = invalid, as Middlebury stores it), and
 //! [`depth_from_disparity`] turns that into metric depth with σ. [`evaluate_disparity`] scores a
-//! map against ground truth with the Middlebury bad-pixel rates.
+//! map against ground truth with the Middlebury bad-pixel rates. [`PlanarStereoRig`] puts a rig on
+//! a planar robot: it simulates matches of 3D points and turns a match into a range-bearing
+//! observation with its covariance, the point landmarks of EKF-SLAM.
 
 mod bm;
 mod cost;
+mod dense;
 mod disparity;
 mod evaluate;
+mod planar;
 mod rig;
 mod select;
 mod sgm;
@@ -19,8 +23,10 @@ mod test_pairs;
 mod triangulate;
 
 pub use bm::{block_matching, BlockMatchingParams};
+pub use dense::{DenseMatcher, StereoMethod};
 pub use disparity::{filter_speckles, gray_for_matching, DisparityMap, MatchingCost};
 pub use evaluate::{evaluate_disparity, DisparityScore};
+pub use planar::{PlanarStereoPoint, PlanarStereoRig};
 pub use rig::StereoRig;
 pub use sgm::{semi_global_matching, SgmParams, SgmPaths};
 pub use triangulate::{
