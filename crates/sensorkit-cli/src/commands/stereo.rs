@@ -2,26 +2,14 @@
 //! [--focal F --baseline B --depth-out Z.pfm --sigma-out S.pfm] [--plot FILE.png]`.
 
 use super::{emit_json, named, CliError, CliResult};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use sensorkit::io::image_file::read_gray_image;
 use sensorkit::io::pfm::write_pfm;
 use sensorkit::io::stereo_files::write_disparity_plot;
-use sensorkit::vision::stereo::{
-    block_matching, depth_from_disparity, semi_global_matching, BlockMatchingParams, MatchingCost, SgmParams, SgmPaths,
-    StereoRig,
-};
+use sensorkit::vision::stereo::{depth_from_disparity, DenseMatcher, MatchingCost, StereoMethod, StereoRig};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
-
-/// The dense matcher.
-#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
-pub enum Method {
-    /// Block matching (window sums, like OpenCV StereoBM).
-    Bm,
-    /// Semi-global matching on census costs.
-    Sgm,
-}
 
 /// Arguments of `sensorkit stereo`.
 #[derive(Args, Debug)]
@@ -36,9 +24,10 @@ pub struct StereoArgs {
     /// Number of disparities searched, 0 <= d < D (OpenCV's numDisparities).
     #[arg(long)]
     max_disparity: usize,
-    /// The matcher (default sgm).
-    #[arg(long, value_enum, default_value_t = Method::Sgm)]
-    method: Method,
+    /// The matcher: bm (window sums, like OpenCV StereoBM) or sgm (semi-global matching on
+    /// census costs, the default).
+    #[arg(long, value_parser = named(&StereoMethod::NAMES, StereoMethod::from_name), default_value = "sgm")]
+    method: StereoMethod,
     /// Block side for bm, odd 3..21 (default 15).
     #[arg(long)]
     block: Option<usize>,
@@ -47,8 +36,8 @@ pub struct StereoArgs {
     #[arg(long, value_parser = named(&MatchingCost::NAMES, MatchingCost::from_name))]
     cost: Option<MatchingCost>,
     /// SGM paths: 5 (one sweep, default) or 8.
-    #[arg(long, default_value_t = 5)]
-    paths: usize,
+    #[arg(long)]
+    paths: Option<usize>,
     /// The disparity PFM to write.
     #[arg(long)]
     out: PathBuf,
@@ -89,33 +78,14 @@ pub fn run(args: StereoArgs) -> CliResult {
     if rig.is_none() && (args.depth_out.is_some() || args.sigma_out.is_some()) {
         return Err(CliError::Usage("--depth-out and --sigma-out need --focal and --baseline".into()));
     }
-    if args.method == Method::Sgm && (args.block.is_some() || args.cost.is_some()) {
-        return Err(CliError::Usage("--block and --cost apply to --method bm (SGM uses 5x5 census)".into()));
-    }
-    let paths = match args.paths {
-        5 => SgmPaths::Five,
-        8 => SgmPaths::Eight,
-        n => return Err(CliError::Usage(format!("--paths {n} must be 5 or 8"))),
-    };
+    let matcher = DenseMatcher::new(args.method, args.max_disparity, args.block, args.cost, args.paths)
+        .map_err(|e| CliError::Usage(e.to_string()))?;
     let left = read_gray_image(&args.left)?;
     let right = read_gray_image(&args.right)?;
     let start = Instant::now();
-    let map = match args.method {
-        Method::Bm => {
-            let params = BlockMatchingParams {
-                max_disparity: args.max_disparity,
-                block_size: args.block.unwrap_or(15),
-                cost: args.cost.unwrap_or(MatchingCost::Sad),
-                ..BlockMatchingParams::default()
-            };
-            block_matching(left.view(), right.view(), &params)
-        }
-        Method::Sgm => {
-            let params = SgmParams { max_disparity: args.max_disparity, paths, ..SgmParams::default() };
-            semi_global_matching(left.view(), right.view(), &params)
-        }
-    }
-    .map_err(|e| CliError::Input(format!("{} / {}: {e}", args.left.display(), args.right.display())))?;
+    let map = matcher
+        .compute(left.view(), right.view())
+        .map_err(|e| CliError::Input(format!("{} / {}: {e}", args.left.display(), args.right.display())))?;
     let time_ms = start.elapsed().as_secs_f64() * 1e3;
     write_pfm(&args.out, &map.disparity)?;
     if let Some(path) = &args.plot {
@@ -133,7 +103,7 @@ pub fn run(args: StereoArgs) -> CliResult {
     let output = json!({
         "width": left.width(),
         "height": left.height(),
-        "method": if args.method == Method::Bm { "bm" } else { "sgm" },
+        "method": args.method.name(),
         "max_disparity": args.max_disparity,
         "valid_pixels": map.valid_pixels,
         "density": map.density(),
