@@ -148,8 +148,19 @@ fn disp_digest(d: &sensorkit::Result<sensorkit::vision::stereo::DisparityMap>) -
 }
 
 fn stereo() {
-    println!("stereo 640x480, 64 disparities");
-    let (l, r) = stereo_pair();
+    // The peer's own pair when `benches/peers/opencv_stereo_cpu_time.py` has written it.
+    let dir = std::env::var("SENSORKIT_VISION_BENCH_DIR").unwrap_or_else(|_| "target/vision-bench".into());
+    let read = |side: &str| read_gray_image(std::path::Path::new(&format!("{dir}/stereo-{side}.pgm"))).ok();
+    let (l, r) = match (read("left"), read("right")) {
+        (Some(l), Some(r)) => {
+            println!("stereo 640x480, 64 disparities: the peer's pair from {dir}");
+            (l, r)
+        }
+        _ => {
+            println!("stereo 640x480, 64 disparities: the bench's pair");
+            stereo_pair()
+        }
+    };
     let bm = BlockMatchingParams { max_disparity: 64, block_size: 15, ..Default::default() };
     time_ms("BM SAD block 15", 21, || block_matching(l.view(), r.view(), &bm), disp_digest);
     let sgm5 = SgmParams { max_disparity: 64, paths: SgmPaths::Five, ..Default::default() };
