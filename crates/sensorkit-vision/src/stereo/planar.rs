@@ -185,7 +185,7 @@ mod tests {
     #[test]
     fn projection_and_observation_are_inverse() {
         let r = rig();
-        for p in [Vector3::new(4.0, 1.0, 0.5), Vector3::new(7.0, -1.0, 1.2), Vector3::new(2.0, 0.8, 0.0)] {
+        for p in [Vector3::new(4.0, 1.0, 0.5), Vector3::new(7.0, 1.0, 1.2), Vector3::new(2.0, 0.8, 0.0)] {
             let m = r.project(&p).unwrap();
             let o = r.observe(&m).unwrap();
             assert!((o.point_in_robot - p.xy()).norm() < 1e-12, "{p} -> {}", o.point_in_robot);

@@ -17,7 +17,8 @@ const LANES: usize = 8;
 /// The first index of the minimum of `costs` (non-empty), and the minimum.
 ///
 /// Each of 8 lanes keeps its own best value and index (compare and blend, no branches); the
-/// lanes are then reduced to the smallest index among those holding the minimum.
+/// lanes are then reduced to the smallest index among those holding the minimum (indices are
+/// below 2^15: at most 1024 disparities).
 #[inline]
 pub(super) fn argmin(costs: &[i16]) -> (usize, i16) {
     let mut best_v = [i16::MAX; LANES];
@@ -32,8 +33,10 @@ pub(super) fn argmin(costs: &[i16]) -> (usize, i16) {
             best_i[l] = if better { base + l as i16 } else { best_i[l] };
         }
     }
-    let mut bv = best_v.iter().copied().fold(i16::MAX, i16::min);
-    let mut bi = (0..LANES).map(|l| if best_v[l] == bv { best_i[l] } else { i16::MAX }).fold(i16::MAX, i16::min);
+    // One key per lane, (value, index) in the high and low halves of an i32: the smallest key
+    // is the minimum with its smallest index, found without a branch per lane.
+    let key = (0..LANES).map(|l| (i32::from(best_v[l]) << 16) | i32::from(best_i[l])).fold(i32::MAX, i32::min);
+    let (mut bv, mut bi) = ((key >> 16) as i16, (key & 0xffff) as i16);
     let base = costs.len() - rest.len();
     for (k, &v) in rest.iter().enumerate() {
         if v < bv {
