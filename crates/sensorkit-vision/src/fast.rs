@@ -13,14 +13,19 @@
 //! is strictly greater than each of its 8 neighbours' (0 for non-corners). Corners are searched
 //! in rows and columns `3 … size − 4`, as OpenCV does; keypoints have `size` 7 and no angle.
 //!
-//! Speed: a row at a time, a branch-free pass over the four compass pixels (0, 4, 8, 12) marks
-//! candidates (an arc of 9 or more always holds two neighbouring compass pixels on the same
-//! side); the loop is written over plain slices so that it auto-vectorizes on 16 `u8` lanes.
-//! Only candidates get the full circle test.
+//! Speed: 16 pixels of a row at a time in `u8` lanes ([`wide::u8x16`]). With the saturating
+//! differences `dark_k = (v − I_k)⁺` and `bright_k = (I_k − v)⁺`, the arc test and the score
+//! are one computation: `S = max_arcs max(min_arc dark, min_arc bright)` (sliding minima over
+//! the circle by doubling windows 2, 4, 8, then the last `n − 8` pixels); the pixel is a corner
+//! exactly when `S > t`, and then its score is `S − 1` (`t ≥ 0` absorbs the clamping at 0).
+//! Before that, a block of 16 is skipped when no pixel has two neighbouring compass pixels
+//! (0, 4, 8, 12) on the same side (an arc of 9 or more always holds two of them). Keypoints
+//! are sorted by a stable counting sort on the integer score.
 
-use super::keypoint::{sort_strongest_first, Keypoint};
+use super::keypoint::Keypoint;
 use super::ImageView;
 use sensorkit_core::error::{Error, Result};
+use wide::u8x16;
 
 /// Parameters of [`fast`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -59,6 +64,9 @@ pub(crate) const CIRCLE: [(isize, isize); 16] = [
     (-1, 3),
 ];
 
+/// Pixels scored together.
+const LANES: usize = 16;
+
 /// FAST corners of an 8-bit image, strongest first (ties in raster order).
 ///
 /// # Errors
@@ -84,66 +92,45 @@ pub fn fast(image: ImageView<'_, u8>, params: &FastParams) -> Result<Vec<Keypoin
     }
     let t = params.threshold as u8;
     let n = params.arc_length;
-    let inner = w - 6;
-    let mut flags = vec![0u8; inner];
-    // Three rows of scores (score + 1 at corners, 0 elsewhere) and each row's corner columns:
-    // row y is suppressed once row y + 1 is known, so nothing image-sized is allocated.
-    let mut ring = [vec![0u16; w], vec![0u16; w], vec![0u16; w]];
+    // Three rows of `S` (score + 1 at corners, 0 elsewhere) and each row's corner columns: row
+    // y is suppressed once row y + 1 is known, so nothing image-sized is allocated.
+    let mut ring = [vec![0u8; w], vec![0u8; w], vec![0u8; w]];
     let mut ring_xs: [Vec<usize>; 3] = [Vec::new(), Vec::new(), Vec::new()];
-    let mut keypoints = Vec::new();
+    let mut corners: Vec<(usize, usize, u8)> = Vec::new();
     for y in 3..=h - 3 {
         let slot = y % 3;
         ring[slot].fill(0);
         ring_xs[slot].clear();
         if y < h - 3 {
-            let up = &image.row(y - 3)[3..w - 3];
-            let down = &image.row(y + 3)[3..w - 3];
-            let row = image.row(y);
-            candidates(&row[3..w - 3], up, down, &row[..inner], &row[6..], t, &mut flags);
             let rows: [&[u8]; 7] = std::array::from_fn(|i| image.row(y + i - 3));
-            for (chunk_index, chunk) in flags.chunks_mut(LANES).enumerate() {
-                if lane_mask(chunk) == 0 {
-                    continue;
-                }
-                let x0 = 3 + chunk_index * LANES;
-                if chunk.len() == LANES {
-                    opposite_pairs(&rows, x0, t, chunk);
-                }
-                // The surviving lanes, lowest first.
-                let mut mask = lane_mask(chunk);
-                while mask != 0 {
-                    let x = x0 + mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    if let Some(score) = corner_score(&rows, x, t, n) {
-                        ring[slot][x] = u16::from(score) + 1;
-                        ring_xs[slot].push(x);
-                    }
-                }
+            let (scores, xs) = (&mut ring[slot], &mut ring_xs[slot]);
+            match n {
+                9 => score_row::<9>(&rows, t, scores, xs),
+                10 => score_row::<10>(&rows, t, scores, xs),
+                11 => score_row::<11>(&rows, t, scores, xs),
+                _ => score_row::<12>(&rows, t, scores, xs),
             }
         }
-        // Emit row y − 1 (rows before 3 have no corners).
+        // Emit row y − 1 (rows before 3 have no corners, and their ring rows are still 0).
         if y > 3 {
             let prev = (y - 1) % 3;
             let (above, here, below) = (&ring[(y - 2) % 3], &ring[prev], &ring[slot]);
-            let top_valid = y - 2 >= 3;
             for &x in &ring_xs[prev] {
                 let s = here[x];
                 if params.nonmax_suppression {
-                    let mut beaten = here[x - 1] >= s || here[x + 1] >= s;
-                    beaten |= below[x - 1] >= s || below[x] >= s || below[x + 1] >= s;
-                    if top_valid {
-                        beaten |= above[x - 1] >= s || above[x] >= s || above[x + 1] >= s;
-                    }
+                    let beaten = here[x - 1] >= s
+                        || here[x + 1] >= s
+                        || above[x - 1..=x + 1].iter().any(|&o| o >= s)
+                        || below[x - 1..=x + 1].iter().any(|&o| o >= s);
                     if beaten {
                         continue;
                     }
                 }
-                keypoints.push(Keypoint::new(x as f32, (y - 1) as f32, f32::from(s - 1), 7.0));
+                corners.push((x, y - 1, s));
             }
         }
     }
-    sort_strongest_first(&mut keypoints);
-    Ok(keypoints)
+    Ok(strongest_first(&corners))
 }
 
 fn check_params(params: &FastParams) -> Result<()> {
@@ -156,144 +143,150 @@ fn check_params(params: &FastParams) -> Result<()> {
     Ok(())
 }
 
-/// Marks pixels where two neighbouring compass pixels are both brighter than `v + t` or both
-/// darker than `v − t`. Branch-free so that it vectorizes.
-fn candidates(center: &[u8], up: &[u8], down: &[u8], left: &[u8], right: &[u8], t: u8, flags: &mut [u8]) {
-    let n = flags.len();
-    let (center, up, down, left, right) = (&center[..n], &up[..n], &down[..n], &left[..n], &right[..n]);
-    for i in 0..n {
-        let v = center[i];
-        let hi = v.saturating_add(t);
-        let lo = v.saturating_sub(t);
-        let (bu, bd, bl, br) = (up[i] > hi, down[i] > hi, left[i] > hi, right[i] > hi);
-        let (du, dd, dl, dr) = (up[i] < lo, down[i] < lo, left[i] < lo, right[i] < lo);
-        let bright = (bu & br) | (br & bd) | (bd & bl) | (bl & bu);
-        let dark = (du & dr) | (dr & dd) | (dd & dl) | (dl & du);
-        flags[i] = u8::from(bright | dark);
-    }
-}
-
-/// Bit j set when flag j of the chunk (at most `LANES` flags) is set; branch-free.
-fn lane_mask(flags: &[u8]) -> u32 {
-    flags.iter().take(LANES).enumerate().fold(0, |m, (j, &f)| m | (u32::from(f != 0) << j))
-}
-
-/// Pixels tested together by [`opposite_pairs`].
-const LANES: usize = 16;
-
-/// Clears the flags of the `LANES` pixels from column `x0` of the middle row of `rows` that
-/// fail the opposite-pairs test: an arc of 9 or more circle pixels holds one pixel of each of
-/// the 8 opposite pairs (k, k + 8), so a corner has, in every pair, a member brighter than
-/// `v + t` (or, in every pair, a member darker than `v − t`). Lane-parallel and branch-free, so
-/// that it compiles to 16-lane vector code; the exact test follows on the few survivors.
-fn opposite_pairs(rows: &[&[u8]; 7], x0: usize, t: u8, flags: &mut [u8]) {
-    let Some(center) = rows[3].get(x0..x0 + LANES) else { return };
-    let mut hi = [0u8; LANES];
-    let mut lo = [0u8; LANES];
-    for i in 0..LANES {
-        hi[i] = center[i].saturating_add(t);
-        lo[i] = center[i].saturating_sub(t);
-    }
-    let mut bright = [true; LANES];
-    let mut dark = [true; LANES];
-    for (&(dxa, dya), &(dxb, dyb)) in CIRCLE[..8].iter().zip(&CIRCLE[8..]) {
-        let (Some(a), Some(b)) = (
-            rows[(3 + dya) as usize].get((x0 as isize + dxa) as usize..(x0 as isize + dxa) as usize + LANES),
-            rows[(3 + dyb) as usize].get((x0 as isize + dxb) as usize..(x0 as isize + dxb) as usize + LANES),
-        ) else {
-            return;
-        };
-        for i in 0..LANES {
-            bright[i] &= (a[i] > hi[i]) | (b[i] > hi[i]);
-            dark[i] &= (a[i] < lo[i]) | (b[i] < lo[i]);
+/// `S` of every pixel of the middle row of `rows` (columns 3 … w − 4) into `scores` (0 where
+/// there is no corner), and the corner columns, in order, into `xs`.
+fn score_row<const N: usize>(rows: &[&[u8]; 7], t: u8, scores: &mut [u8], xs: &mut Vec<usize>) {
+    let end = rows[3].len() - 3;
+    if end - 3 < LANES {
+        for x in 3..end {
+            let s = pixel_score(rows, x, t, N);
+            if s > 0 {
+                scores[x] = s;
+                xs.push(x);
+            }
         }
+        return;
     }
-    for i in 0..LANES {
-        flags[i] &= u8::from(bright[i] | dark[i]);
+    let mut x0 = 3;
+    while x0 < end {
+        // The last block is moved left to end at the row's end; its first lanes were done.
+        let start = x0.min(end - LANES);
+        if let Some(s) = block_scores::<N>(rows, start, t) {
+            let lanes = s.to_array();
+            scores[start..start + LANES].copy_from_slice(&lanes);
+            let mut mask = (!s.cmp_eq(u8x16::ZERO).move_mask() as u32 & 0xffff) >> (x0 - start) << (x0 - start);
+            while mask != 0 {
+                xs.push(start + mask.trailing_zeros() as usize);
+                mask &= mask - 1;
+            }
+        }
+        x0 += LANES;
     }
 }
 
-/// The full test at column `x` of the middle row of `rows`: `Some(score)` for a corner.
-fn corner_score(rows: &[&[u8]; 7], x: usize, t: u8, n: usize) -> Option<u8> {
-    let v = i16::from(rows[3][x]);
-    let ti = i16::from(t);
-    let mut d = [0i16; 32];
-    for (k, &(dx, dy)) in CIRCLE.iter().enumerate() {
-        d[k] = v - i16::from(rows[(3 + dy) as usize][x - 3 + (3 + dx) as usize]);
+/// Columns `x0 − 3 … x0 + 18` of a row: what a block of 16 centres at `x0 …` reads.
+type Window<'a> = &'a [u8; LANES + 6];
+
+/// The 16 pixels at offset `(dx, dy)` from the block's centres.
+#[inline(always)]
+fn at(win: &[Window<'_>; 7], dx: isize, dy: isize) -> u8x16 {
+    let (row, o) = (win[(3 + dy) as usize], (3 + dx) as usize);
+    // o ≤ 6, so the 16 bytes are always there.
+    u8x16::new(row[o..o + LANES].try_into().unwrap_or([0; LANES]))
+}
+
+/// `S` of the 16 pixels from column `x0` of the middle row of `rows`, 0 where there is no
+/// corner; `None` when none of them is a corner.
+#[inline(always)]
+fn block_scores<const N: usize>(rows: &[&[u8]; 7], x0: usize, t: u8) -> Option<u8x16> {
+    let mut win: [Window<'_>; 7] = [&[0; LANES + 6]; 7];
+    for (w, row) in win.iter_mut().zip(rows) {
+        *w = row.get(x0.checked_sub(3)?..x0 + LANES + 3)?.try_into().ok()?;
     }
-    // Opposite pixels k and k + 8: an arc of 9 or more holds one of each pair, so every pair
-    // needs a bright (or every pair a dark) member. Cheap rejection before the arc masks.
-    let (mut any_bright, mut any_dark) = (true, true);
-    for k in 0..8 {
-        any_bright &= d[k] < -ti || d[k + 8] < -ti;
-        any_dark &= d[k] > ti || d[k + 8] > ti;
-    }
-    if !(any_bright || any_dark) {
+    let zero = u8x16::ZERO;
+    let tv = u8x16::splat(t);
+    let c = at(&win, 0, 0);
+    let (hi, lo) = (c.saturating_add(tv), c.saturating_sub(tv));
+    // Compass test: a lane stays when two neighbouring compass pixels are both brighter than
+    // v + t (the largest of the pairs' minima exceeds v + t) or both darker than v − t.
+    let [a, b, c2, d] = [at(&win, 0, 3), at(&win, 3, 0), at(&win, 0, -3), at(&win, -3, 0)];
+    let pair_min = a.min(b).max(b.min(c2)).max(c2.min(d)).max(d.min(a));
+    let pair_max = a.max(b).min(b.max(c2)).min(c2.max(d)).min(d.max(a));
+    if (pair_min.saturating_sub(hi) | lo.saturating_sub(pair_max)).cmp_eq(zero).all() {
         return None;
     }
-    let (mut bright, mut dark) = (0u32, 0u32);
-    for (k, &dk) in d[..16].iter().enumerate() {
-        bright |= u32::from(dk < -ti) << k;
-        dark |= u32::from(dk > ti) << k;
-    }
-    if !has_arc(bright, n) && !has_arc(dark, n) {
-        return None;
-    }
-    let (lo, hi) = d.split_at_mut(16);
-    hi.copy_from_slice(lo);
-    // Sliding minima and maxima over windows of 2, 4, 8 and then n, on the doubled circle.
-    let window = |d: &[i16; 32], f: fn(i16, i16) -> i16| {
-        let mut w2 = [0i16; 31];
-        for k in 0..31 {
-            w2[k] = f(d[k], d[k + 1]);
-        }
-        let mut w4 = [0i16; 29];
-        for k in 0..29 {
-            w4[k] = f(w2[k], w2[k + 2]);
-        }
-        let mut w8 = [0i16; 25];
-        for k in 0..25 {
-            w8[k] = f(w4[k], w4[k + 4]);
-        }
-        // The last n − 8 ∈ 1…4 pixels of each arc: d, w2, w2 ∪ d, or w4 at offset 8.
-        let mut out = [0i16; 16];
-        for k in 0..16 {
-            let tail = match n - 8 {
-                1 => d[k + 8],
-                2 => w2[k + 8],
-                3 => f(w2[k + 8], d[k + 10]),
-                _ => w4[k + 8],
-            };
-            out[k] = f(w8[k], tail);
-        }
-        out
-    };
-    let mins = window(&d, i16::min);
-    let maxs = window(&d, i16::max);
-    let mut best = ti;
+    let (mut dark, mut bright) = ([zero; 16], [zero; 16]);
     for k in 0..16 {
-        best = best.max(mins[k]).max(-maxs[k]);
+        let p = at(&win, CIRCLE[k].0, CIRCLE[k].1);
+        dark[k] = c.saturating_sub(p);
+        bright[k] = p.saturating_sub(c);
     }
-    // best ≤ 255, so best − 1 fits a u8.
-    Some((best - 1).clamp(0, 255) as u8)
+    let s = best_arc::<N>(&dark).max(best_arc::<N>(&bright));
+    let not_corner = s.saturating_sub(tv).cmp_eq(zero);
+    if not_corner.all() {
+        return None;
+    }
+    Some(s & !not_corner)
 }
 
-/// True when the 16-bit cyclic mask has `n` contiguous set bits.
-fn has_arc(mask: u32, n: usize) -> bool {
-    if mask == 0 {
-        return false;
+/// Lane-wise `max_k min(x_k, …, x_{k+N−1})` over the 16 cyclic arcs of `N` (9…12) pixels:
+/// windows of 2, 4 and 8 by doubling, then the last `N − 8` pixels.
+#[inline(always)]
+fn best_arc<const N: usize>(x: &[u8x16; 16]) -> u8x16 {
+    let (mut w2, mut w4, mut w8) = ([u8x16::ZERO; 16], [u8x16::ZERO; 16], [u8x16::ZERO; 16]);
+    for k in 0..16 {
+        w2[k] = x[k].min(x[(k + 1) % 16]);
     }
-    let mut m = mask | (mask << 16);
-    // After the loop, bit i is set when bits i … i+len−1 all were.
-    let mut len = 1;
-    while len < n {
-        let step = (n - len).min(len);
-        m &= m >> step;
-        len += step;
+    for k in 0..16 {
+        w4[k] = w2[k].min(w2[(k + 2) % 16]);
     }
-    m & 0xffff != 0
+    for k in 0..16 {
+        w8[k] = w4[k].min(w4[(k + 4) % 16]);
+    }
+    // The minimum over pixels j … j + N − 9.
+    let tail = |j: usize| match N {
+        9 => x[j % 16],
+        10 => w2[j % 16],
+        11 => w2[j % 16].min(x[(j + 2) % 16]),
+        _ => w4[j % 16],
+    };
+    let mut best = u8x16::ZERO;
+    for k in 0..16 {
+        best = best.max(w8[k].min(tail(k + 8)));
+    }
+    best
 }
 
+/// `S` of one pixel (0 when it is no corner), the same computation one lane at a time.
+fn pixel_score(rows: &[&[u8]; 7], x: usize, t: u8, n: usize) -> u8 {
+    let v = rows[3][x];
+    let mut dark = [0u8; 16];
+    let mut bright = [0u8; 16];
+    for (k, &(dx, dy)) in CIRCLE.iter().enumerate() {
+        let p = rows[(3 + dy) as usize].get((x as isize + dx) as usize).copied().unwrap_or(v);
+        dark[k] = v.saturating_sub(p);
+        bright[k] = p.saturating_sub(v);
+    }
+    let arc_min = |d: &[u8; 16], k: usize| (k..k + n).map(|j| d[j % 16]).min().unwrap_or(0);
+    let s = (0..16).map(|k| arc_min(&dark, k).max(arc_min(&bright, k))).max().unwrap_or(0);
+    if s > t {
+        s
+    } else {
+        0
+    }
+}
+
+/// Keypoints from `(x, y, S)` in raster order, strongest first with ties in raster order
+/// (a stable counting sort on `S`, the same order as `sort_strongest_first`).
+fn strongest_first(corners: &[(usize, usize, u8)]) -> Vec<Keypoint> {
+    let mut next = [0usize; 256];
+    for &(_, _, s) in corners {
+        next[usize::from(s)] += 1;
+    }
+    let mut first = 0;
+    for slot in next.iter_mut().rev() {
+        let count = *slot;
+        *slot = first;
+        first += count;
+    }
+    let mut out = vec![Keypoint::new(0.0, 0.0, 0.0, 7.0); corners.len()];
+    for &(x, y, s) in corners {
+        let i = &mut next[usize::from(s)];
+        out[*i] = Keypoint::new(x as f32, y as f32, f32::from(s.saturating_sub(1)), 7.0);
+        *i += 1;
+    }
+    out
+}
 /// The naive FAST: every pixel, every arc, straight from the definition. For tests.
 #[cfg(test)]
 pub(crate) fn fast_naive(image: ImageView<'_, u8>, params: &FastParams) -> Vec<Keypoint> {
@@ -346,7 +339,7 @@ pub(crate) fn fast_naive(image: ImageView<'_, u8>, params: &FastParams) -> Vec<K
             }
         }
     }
-    sort_strongest_first(&mut out);
+    crate::keypoint::sort_strongest_first(&mut out);
     out
 }
 
@@ -364,14 +357,33 @@ mod tests {
     }
 
     #[test]
-    fn has_arc_finds_wrapping_runs_of_exactly_n() {
-        let nine_wrapping = 0b1111_0000_0001_1111u32;
-        assert!(has_arc(nine_wrapping, 9));
-        assert!(!has_arc(nine_wrapping, 10));
-        assert!(has_arc(0xffff, 12));
-        assert!(!has_arc(0b0101_0101_0101_0101, 2));
-        assert!(has_arc(0b0000_0001_1111_1111, 9));
-        assert!(!has_arc(0b0000_0000_1111_1111, 9));
+    fn every_width_and_threshold_matches_the_naive_definition() {
+        // Widths below 22 take the one-pixel path; wider rows end on an overlapping block.
+        for w in (7..=45).chain([54, 55, 56, 70]) {
+            let img = noise(w, 13, w as u64);
+            for &(n, t) in &[(9, 20), (9, 0), (11, 35), (12, 5), (10, 255)] {
+                let p = FastParams { threshold: t, arc_length: n, nonmax_suppression: true };
+                assert_eq!(fast(img.view(), &p).unwrap(), fast_naive(img.view(), &p), "w {w} n {n} t {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn saturated_pixels_score_like_the_definition() {
+        // Centres near 0 and 255 saturate v ± t; the lane arithmetic must not wrap.
+        let img = GrayImage::from_fn(48, 20, |x, y| match (x * 7 + y * 13) % 5 {
+            0 => 0,
+            1 => 255,
+            2 => 250,
+            3 => 3,
+            _ => 128,
+        });
+        for t in [0, 1, 20, 254, 255] {
+            for nms in [true, false] {
+                let p = FastParams { threshold: t, arc_length: 9, nonmax_suppression: nms };
+                assert_eq!(fast(img.view(), &p).unwrap(), fast_naive(img.view(), &p), "t {t} nms {nms}");
+            }
+        }
     }
 
     #[test]
