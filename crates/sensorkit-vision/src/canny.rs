@@ -21,6 +21,7 @@
 use super::filter::{gaussian_blur, GaussianParams};
 use super::image::{GrayImage, Image, ImageView};
 use sensorkit_core::error::{Error, Result};
+use wide::{i16x8, i32x8, CmpGt, CmpLt};
 
 /// Parameters of [`canny`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -108,16 +109,21 @@ pub fn canny(img: ImageView<'_, u8>, params: &CannyParams) -> Result<CannyResult
     if img.is_empty() {
         return Ok(CannyResult { edges: Image::new(w, h), n_edges: 0 });
     }
-    let mut map = vec![NONE; (w + 2) * (h + 2)];
+    // Two spare bytes after the frame let the hysteresis read 4 bytes at every neighbour row.
+    let mut map = vec![NONE; (w + 2) * (h + 2) + 2];
     let seeds = suppress(img, low, high, l2_gradient, &mut map);
-    hysteresis(&mut map, w + 2, seeds);
-    let mut edges = Vec::with_capacity(w * h);
+    let n_edges = hysteresis(&mut map, w + 2, seeds);
+    // The edge image in the map's own buffer: row y moves from (y + 1)(w + 2) + 1 to y·w,
+    // never past a row still to be moved.
     for y in 0..h {
-        let row = &map[(y + 1) * (w + 2) + 1..(y + 1) * (w + 2) + 1 + w];
-        edges.extend(row.iter().map(|&m| u8::from(m == EDGE).wrapping_neg()));
+        let from = (y + 1) * (w + 2) + 1;
+        map.copy_within(from..from + w, y * w);
+        for m in &mut map[y * w..(y + 1) * w] {
+            *m = u8::from(*m == EDGE).wrapping_neg();
+        }
     }
-    let n_edges = edges.iter().filter(|&&v| v != 0).count();
-    Ok(CannyResult { edges: Image::from_vec(w, h, edges)?, n_edges })
+    map.truncate(w * h);
+    Ok(CannyResult { edges: Image::from_vec(w, h, map)?, n_edges })
 }
 
 /// Gradients of row `y` with `BORDER_REPLICATE`: `dx`, `dy` and the magnitude into `mag[1..=w]`
@@ -190,47 +196,14 @@ fn suppress(img: ImageView<'_, u8>, low: i32, high: i32, l2: bool, map: &mut [u8
         }
         let base = (y + 1) * stride + 1;
         let row_map = &mut map[base..base + w];
-        // Most pixels are below `low`: skip blocks of 16 whose largest magnitude is (a
-        // vectorised max), and test the pixels of the other blocks one by one.
-        let mut block = 0;
-        while block < w {
-            let end = (block + 16).min(w);
-            let peak = mag_cur[block + 1..end + 1].iter().fold(i32::MIN, |a, &b| a.max(b));
-            let start = block;
-            block = end;
-            if peak <= low {
-                continue;
-            }
-            for x in start..end {
-                let m = mag_cur[x + 1];
-                if m <= low {
-                    continue; // already NONE
-                }
-                let (gx, gy) = (dx_cur[x], dy_cur[x]);
-                let ax = i64::from(gx).abs();
-                let ay = i64::from(gy).abs() << 15;
-                let tg22x = ax * TG22;
-                let is_max = if ay < tg22x {
-                    m > mag_cur[x] && m >= mag_cur[x + 2]
-                } else {
-                    let tg67x = tg22x + (ax << 16);
-                    if ay > tg67x {
-                        m > mag_prev[x + 1] && m >= mag_next[x + 1]
-                    } else if (gx ^ gy) < 0 {
-                        m > mag_prev[x + 2] && m > mag_next[x]
-                    } else {
-                        m > mag_prev[x] && m > mag_next[x + 2]
-                    }
-                };
-                if is_max {
-                    if m > high {
-                        row_map[x] = EDGE;
-                        seeds.push((base + x) as u32);
-                    } else {
-                        row_map[x] = CANDIDATE;
-                    }
-                }
-            }
+        let rows = MagRows { prev: &mag_prev, cur: &mag_cur, next: &mag_next };
+        let mut x = 0;
+        while x + NMS_LANES <= w {
+            suppress_block(&rows, &dx_cur, &dy_cur, x, low, high, row_map, base, &mut seeds);
+            x += NMS_LANES;
+        }
+        for x in x..w {
+            suppress_pixel(&rows, dx_cur[x], dy_cur[x], x, low, high, row_map, base, &mut seeds);
         }
         std::mem::swap(&mut mag_prev, &mut mag_cur);
         std::mem::swap(&mut mag_cur, &mut mag_next);
@@ -240,26 +213,227 @@ fn suppress(img: ImageView<'_, u8>, low: i32, high: i32, l2: bool, map: &mut [u8
     seeds
 }
 
-/// Flood fill from the seeds through 8-connected candidates. The map's frame is [`NONE`], so
+/// The magnitudes of rows y − 1, y, y + 1, each framed by one 0 on both sides.
+struct MagRows<'a> {
+    prev: &'a [i32],
+    cur: &'a [i32],
+    next: &'a [i32],
+}
+
+/// Pixels suppressed together by [`suppress_block`].
+const NMS_LANES: usize = 8;
+
+/// The non-maximum suppression of pixels `x … x + 7` of the row, lane-parallel and branch-free
+/// once one of them is above `low`: the direction tests of the module docs in `i32` lanes
+/// (`|dx|·13573` widened from `i16`), the two neighbours across the edge chosen by blends, and
+/// `m ≥ b` written as `m > b − 1` on the horizontal and vertical lanes.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn suppress_block(
+    rows: &MagRows<'_>,
+    dx: &[i16],
+    dy: &[i16],
+    x: usize,
+    low: i32,
+    high: i32,
+    row_map: &mut [u8],
+    base: usize,
+    seeds: &mut Vec<u32>,
+) {
+    let lanes = |s: &[i32], i: usize| s.get(i..i + NMS_LANES).and_then(|s| <[i32; NMS_LANES]>::try_from(s).ok());
+    let grads = |s: &[i16]| s.get(x..x + NMS_LANES).and_then(|s| <[i16; NMS_LANES]>::try_from(s).ok());
+    let Some(m) = lanes(rows.cur, x + 1).map(i32x8::new) else { return };
+    let above_low = m.cmp_gt(i32x8::splat(low));
+    if above_low.none() {
+        return; // already NONE
+    }
+    let (Some(gx), Some(gy)) = (grads(dx).map(i16x8::new), grads(dy).map(i16x8::new)) else { return };
+    let n = |s: &[i32], i: usize| lanes(s, i).map_or(i32x8::ZERO, i32x8::new);
+    let (ax, ay) = (gx.abs(), gy.abs());
+    let tg22x = ax.mul_widen(i16x8::splat(TG22 as i16));
+    // |dy|·2¹⁵ < |dx|·13573, and |dy|·2¹⁵ > |dx|·(13573 + 2¹⁶) as (|dy| − 2|dx|)·2¹⁵ > |dx|·13573.
+    let horizontal = tg22x.cmp_gt(i32x8::from_i16x8(ay) << 15i32);
+    let vertical: i32x8 = (i32x8::from_i16x8(ay - ax - ax) << 15i32).cmp_gt(tg22x);
+    let anti = i32x8::from_i16x8((gx ^ gy).cmp_lt(i16x8::ZERO));
+    let diag_a = anti.blend(n(rows.prev, x + 2), n(rows.prev, x));
+    let diag_b = anti.blend(n(rows.next, x), n(rows.next, x + 2));
+    let a = horizontal.blend(n(rows.cur, x), vertical.blend(n(rows.prev, x + 1), diag_a));
+    let b = horizontal.blend(n(rows.cur, x + 2), vertical.blend(n(rows.next, x + 1), diag_b));
+    // The masks are −1 on their lanes: b + mask is b − 1 there.
+    let is_max = above_low & m.cmp_gt(a) & m.cmp_gt(b + (horizontal | vertical));
+    let seed = is_max & m.cmp_gt(i32x8::splat(high));
+    // NONE (1) + is_max (−1) − 2 · seed (−1): NONE, CANDIDATE (0) or EDGE (2).
+    let state = (i32x8::splat(i32::from(NONE)) + is_max - (seed << 1i32)).to_array();
+    for (o, &s) in row_map[x..x + NMS_LANES].iter_mut().zip(&state) {
+        *o = s as u8;
+    }
+    let mut mask = seed.move_mask() as u32;
+    while mask != 0 {
+        seeds.push((base + x + mask.trailing_zeros() as usize) as u32);
+        mask &= mask - 1;
+    }
+}
+
+/// [`suppress_block`] for one pixel (the row's last `w mod 8`).
+#[allow(clippy::too_many_arguments)]
+fn suppress_pixel(
+    rows: &MagRows<'_>,
+    gx: i16,
+    gy: i16,
+    x: usize,
+    low: i32,
+    high: i32,
+    row_map: &mut [u8],
+    base: usize,
+    seeds: &mut Vec<u32>,
+) {
+    let m = rows.cur[x + 1];
+    if m <= low {
+        return;
+    }
+    let ax = i64::from(gx).abs();
+    let ay = i64::from(gy).abs() << 15;
+    let tg22x = ax * TG22;
+    let is_max = if ay < tg22x {
+        m > rows.cur[x] && m >= rows.cur[x + 2]
+    } else if ay > tg22x + (ax << 16) {
+        m > rows.prev[x + 1] && m >= rows.next[x + 1]
+    } else if (gx ^ gy) < 0 {
+        m > rows.prev[x + 2] && m > rows.next[x]
+    } else {
+        m > rows.prev[x] && m > rows.next[x + 2]
+    };
+    if is_max {
+        if m > high {
+            row_map[x] = EDGE;
+            seeds.push((base + x) as u32);
+        } else {
+            row_map[x] = CANDIDATE;
+        }
+    }
+}
+
+/// Flood fill from the seeds through 8-connected candidates; returns the number of edge
+/// pixels (each seed, and each candidate when it is reached). The map's frame is [`NONE`], so
 /// the eight neighbours of an interior pixel are always in range.
-fn hysteresis(map: &mut [u8], stride: usize, mut stack: Vec<u32>) {
-    let offsets = [stride + 1, stride, stride - 1, 1];
+///
+/// Each of the three neighbour rows is read as one `u32` (columns −1 … 2; the last byte is
+/// ignored): with states 0, 1, 2 a byte is [`CANDIDATE`] exactly when bits 0 and 1 are clear,
+/// so `!(v | v >> 1) & 0x010101` marks the candidates without a branch per neighbour.
+fn hysteresis(map: &mut [u8], stride: usize, mut stack: Vec<u32>) -> usize {
+    let mut edges = stack.len();
     while let Some(i) = stack.pop() {
         let i = i as usize;
-        for &o in &offsets {
-            for j in [i - o, i + o] {
-                if map[j] == CANDIDATE {
-                    map[j] = EDGE;
-                    stack.push(j as u32);
-                }
+        for start in [i - stride - 1, i - 1, i + stride - 1] {
+            let Some(bytes) = map.get(start..start + 4).and_then(|b| <[u8; 4]>::try_from(b).ok()) else {
+                continue;
+            };
+            let v = u32::from_le_bytes(bytes);
+            let mut candidates = !(v | v >> 1) & 0x0001_0101;
+            while candidates != 0 {
+                let j = start + (candidates.trailing_zeros() / 8) as usize;
+                candidates &= candidates - 1;
+                map[j] = EDGE;
+                stack.push(j as u32);
+                edges += 1;
             }
         }
     }
+    edges
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// Canny straight from the module docs on whole images (`i64`, one pixel at a time, a
+    /// breadth-first hysteresis): the reference for the row-wise, lane-parallel kernel.
+    fn canny_naive(img: &GrayImage, low: i64, high: i64, l2: bool) -> Vec<u8> {
+        let (w, h) = (img.width() as isize, img.height() as isize);
+        let px =
+            |x: isize, y: isize| i64::from(img.get(x.clamp(0, w - 1) as usize, y.clamp(0, h - 1) as usize).unwrap());
+        let grad = |x: isize, y: isize| {
+            let gx = px(x + 1, y - 1) + 2 * px(x + 1, y) + px(x + 1, y + 1)
+                - px(x - 1, y - 1)
+                - 2 * px(x - 1, y)
+                - px(x - 1, y + 1);
+            let gy = px(x - 1, y + 1) + 2 * px(x, y + 1) + px(x + 1, y + 1)
+                - px(x - 1, y - 1)
+                - 2 * px(x, y - 1)
+                - px(x + 1, y - 1);
+            (gx, gy)
+        };
+        let mag = |x: isize, y: isize| {
+            if x < 0 || y < 0 || x >= w || y >= h {
+                return 0;
+            }
+            let (gx, gy) = grad(x, y);
+            if l2 {
+                gx * gx + gy * gy
+            } else {
+                gx.abs() + gy.abs()
+            }
+        };
+        let mut state = vec![NONE; (w * h) as usize];
+        let mut queue = std::collections::VecDeque::new();
+        for y in 0..h {
+            for x in 0..w {
+                let m = mag(x, y);
+                if m <= low {
+                    continue;
+                }
+                let (gx, gy) = grad(x, y);
+                let (ax, ay) = (gx.abs(), gy.abs() << 15);
+                let is_max = if ay < ax * TG22 {
+                    m > mag(x - 1, y) && m >= mag(x + 1, y)
+                } else if ay > ax * TG22 + (ax << 16) {
+                    m > mag(x, y - 1) && m >= mag(x, y + 1)
+                } else if (gx < 0) != (gy < 0) {
+                    m > mag(x + 1, y - 1) && m > mag(x - 1, y + 1)
+                } else {
+                    m > mag(x - 1, y - 1) && m > mag(x + 1, y + 1)
+                };
+                if is_max {
+                    let i = (y * w + x) as usize;
+                    state[i] = if m > high { EDGE } else { CANDIDATE };
+                    if m > high {
+                        queue.push_back((x, y));
+                    }
+                }
+            }
+        }
+        while let Some((x, y)) = queue.pop_front() {
+            for (nx, ny) in (-1..=1).flat_map(|dy| (-1..=1).map(move |dx| (x + dx, y + dy))) {
+                if nx >= 0 && ny >= 0 && nx < w && ny < h && state[(ny * w + nx) as usize] == CANDIDATE {
+                    state[(ny * w + nx) as usize] = EDGE;
+                    queue.push_back((nx, ny));
+                }
+            }
+        }
+        state.iter().map(|&s| if s == EDGE { 255 } else { 0 }).collect()
+    }
+
+    #[test]
+    fn every_size_matches_the_definition_in_l1_and_l2() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for (w, h) in [(1, 1), (2, 3), (3, 9), (7, 4), (8, 8), (9, 5), (15, 12), (16, 3), (17, 17), (31, 9), (45, 30)] {
+            // Blocky noise: strong, weak and sub-threshold gradients in every direction.
+            let cells: Vec<u8> = (0..(w / 2 + 1) * (h / 2 + 1)).map(|_| rng.random_range(0..120)).collect();
+            let img = GrayImage::from_fn(w, h, |x, y| cells[(y / 2) * (w / 2 + 1) + x / 2]);
+            for l2 in [false, true] {
+                let p = CannyParams { low: 40.0, high: 160.0, l2_gradient: l2, ..Default::default() };
+                let got = canny(img.view(), &p).unwrap();
+                let (lo, hi) = if l2 { (1600, 25600) } else { (40, 160) };
+                let want = canny_naive(&img, lo, hi, l2);
+                assert_eq!(got.edges.as_slice(), &want[..], "{w}×{h} l2 {l2}");
+                assert_eq!(got.n_edges, want.iter().filter(|&&v| v != 0).count());
+                if w * h > 200 {
+                    assert!(got.n_edges > 0 && got.n_edges < w * h / 2, "{w}×{h}: {} edges", got.n_edges);
+                }
+            }
+        }
+    }
 
     #[test]
     fn a_step_edge_is_one_pixel_wide_and_continuous() {
