@@ -20,7 +20,7 @@
 
 use super::filter::{gaussian_blur_f32, GaussianParams};
 use super::keypoint::Keypoint;
-use super::sift_descriptor::sift_descriptor;
+use super::sift_descriptor::{atan2_deg, sift_descriptor};
 use super::{Image, ImageView};
 use sensorkit_core::error::{Error, Result};
 
@@ -395,10 +395,7 @@ fn orientation_histogram(g: &Image<f32>, r: usize, c: usize, radius: i64, sigma:
             let dx = d[k + 1] - d[k - 1];
             let dy = d[k - w as usize] - d[k + w as usize];
             let wt = (((i * i + j * j) as f32) * expf).exp();
-            let mut ori = dy.atan2(dx).to_degrees();
-            if ori < 0.0 {
-                ori += 360.0;
-            }
+            let ori = atan2_deg(dy, dx);
             let mag = (dx * dx + dy * dy).sqrt();
             let mut bin = ((n as f32 / 360.0) * ori).round() as i64;
             if bin >= n as i64 {

@@ -50,10 +50,7 @@ pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scal
             let k = (r * w + c) as usize;
             let dx = data[k + 1] - data[k - 1];
             let dy = data[k - w as usize] - data[k + w as usize];
-            let mut ori = dy.atan2(dx).to_degrees();
-            if ori < 0.0 {
-                ori += 360.0;
-            }
+            let ori = atan2_deg(dy, dx);
             let mag = (dx * dx + dy * dy).sqrt() * ((c_rot * c_rot + r_rot * r_rot) * exp_scale).exp();
             let obin = (ori - angle_deg) * bins_per_rad;
             let (r0, c0, o0) = (floor_f32(rbin), floor_f32(cbin), floor_f32(obin));
@@ -107,4 +104,55 @@ pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scal
         *v = (*v * f).round().clamp(0.0, 255.0);
     }
     out
+}
+
+/// `atan2(y, x)` in degrees in [0, 360], within 0.005°: an odd polynomial of degree 7 for
+/// `atan c` on `c ∈ [0, 1]` (coefficients fitted to minimise the largest error), and the octant
+/// symmetries `atan(1/c) = 90° − atan c`, `180° − a` for `x < 0`, `360° − a` for `y < 0`. The
+/// gradient orientations of SIFT need no more (its bins are 10° and 45° wide), and the library
+/// call costs several times as much.
+#[inline]
+pub(crate) fn atan2_deg(y: f32, x: f32) -> f32 {
+    const P: [f32; 4] = [57.250_637, -18.400_9, 8.377_687, -2.231_998];
+    let (ax, ay) = (x.abs(), y.abs());
+    let c = ax.min(ay) / (ax.max(ay) + f32::MIN_POSITIVE);
+    let c2 = c * c;
+    let mut a = (((P[3] * c2 + P[2]) * c2 + P[1]) * c2 + P[0]) * c;
+    if ax < ay {
+        a = 90.0 - a;
+    }
+    if x < 0.0 {
+        a = 180.0 - a;
+    }
+    if y < 0.0 {
+        a = 360.0 - a;
+    }
+    a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::atan2_deg;
+
+    #[test]
+    fn the_polynomial_atan2_is_within_0_005_degrees_on_every_octant() {
+        let mut worst = 0.0f64;
+        for i in 0..=400 {
+            for j in 0..=400 {
+                let (x, y) = ((i - 200) as f32 * 0.37, (j - 200) as f32 * 0.53);
+                if x == 0.0 && y == 0.0 {
+                    continue;
+                }
+                let got = f64::from(atan2_deg(y, x));
+                assert!((0.0..=360.0).contains(&got), "{got}");
+                let want = f64::from(y).atan2(f64::from(x)).to_degrees().rem_euclid(360.0);
+                let d = (got - want).abs();
+                worst = worst.max(d.min(360.0 - d));
+            }
+        }
+        assert!(worst < 0.005, "{worst}°");
+        assert_eq!(atan2_deg(0.0, 0.0), 0.0);
+        assert_eq!(atan2_deg(0.0, -2.0), 180.0);
+        assert_eq!(atan2_deg(3.0, 0.0), 90.0);
+    }
 }
