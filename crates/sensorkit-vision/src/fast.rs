@@ -148,10 +148,10 @@ fn check_params(params: &FastParams) -> Result<()> {
 fn score_row<const N: usize>(rows: &[&[u8]; 7], t: u8, scores: &mut [u8], xs: &mut Vec<usize>) {
     let end = rows[3].len() - 3;
     if end - 3 < LANES {
-        for x in 3..end {
+        for (x, score) in scores.iter_mut().enumerate().take(end).skip(3) {
             let s = pixel_score(rows, x, t, N);
             if s > 0 {
-                scores[x] = s;
+                *score = s;
                 xs.push(x);
             }
         }
@@ -241,8 +241,8 @@ fn best_arc<const N: usize>(x: &[u8x16; 16]) -> u8x16 {
         _ => w4[j % 16],
     };
     let mut best = u8x16::ZERO;
-    for k in 0..16 {
-        best = best.max(w8[k].min(tail(k + 8)));
+    for (k, w) in w8.iter().enumerate() {
+        best = best.max(w.min(tail(k + 8)));
     }
     best
 }
