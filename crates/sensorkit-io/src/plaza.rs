@@ -13,8 +13,17 @@
 //!   of travel): a GT heading whose median differs from the direction of travel by more than
 //!   π/2 is turned by π, and [`PlazaLog::truth_heading_flipped`] says so.
 //!
-//! Records are merged in time order (stable: DR before TD at equal times).
+//! Records are merged in time order (stable: DR before TD at equal times). The TD rows come in
+//! batches whose times may step back (Plaza1 has two such steps); the other files' times never
+//! decrease.
+//!
+//! Like every log reader, [`read_plaza`] refuses values no robot or sensor can give
+//! ([`crate::plausible`]), naming the file and the line: a time that decreases in DR, DRp or GT;
+//! a DR step `(d, φ)` faster than [`MAX_SPEED`] or turning faster than [`MAX_TURN_RATE`] over the
+//! time since the previous DR row; a DRp or GT step faster than [`MAX_SPEED`]; a range that is
+//! negative or beyond [`MAX_SENSOR_RANGE`] (a column of another kind, not an outlier).
 
+use super::plausible::{check_physically_possible, MAX_SENSOR_RANGE, MAX_SPEED, MAX_TURN_RATE};
 use super::text::read_text_lines;
 use nalgebra::{Matrix2, Matrix3, Vector2};
 use sensorkit_core::error::{Error, Result};
@@ -34,7 +43,8 @@ pub struct PlazaLog {
     pub truth_heading_flipped: bool,
 }
 
-fn table(path: &Path, columns: usize) -> Result<Vec<Vec<f64>>> {
+/// The numeric rows of a table, each with its 1-based line number.
+fn table(path: &Path, columns: usize) -> Result<Vec<(usize, Vec<f64>)>> {
     let mut rows = Vec::new();
     for (i, line) in read_text_lines(path)?.iter().enumerate() {
         let text = line.trim();
@@ -54,9 +64,40 @@ fn table(path: &Path, columns: usize) -> Result<Vec<Vec<f64>>> {
         if row.len() != columns {
             return Err(perr(format!("expected {columns} columns, found {}", row.len())));
         }
-        rows.push(row);
+        rows.push((i + 1, row));
     }
     Ok(rows)
+}
+
+/// Checks what a robot can do between consecutive rows `(t, x, y, …)` of a path (DRp, GT): time
+/// does not decrease and the speed stays within [`MAX_SPEED`].
+fn check_path(path: &Path, rows: &[(usize, Vec<f64>)]) -> Result<()> {
+    for w in rows.windows(2) {
+        let ((_, a), (line, b)) = (&w[0], &w[1]);
+        let (dt, step) = (b[0] - a[0], (b[1] - a[1]).hypot(b[2] - a[2]));
+        check_step(path, *line, dt, step, 0.0)?;
+    }
+    Ok(())
+}
+
+/// A step of `distance` (m) and `turn` (rad) in `dt` (s) since the previous row, or a named
+/// parse error: time must not decrease, speed and turn rate must be possible.
+fn check_step(path: &Path, line: usize, dt: f64, distance: f64, turn: f64) -> Result<()> {
+    let perr = |message: String| Error::Parse { path: path.into(), line, message };
+    if dt < 0.0 {
+        return Err(perr(format!("time decreases by {} s", -dt)));
+    }
+    if !(distance.abs() <= MAX_SPEED * dt) {
+        return Err(perr(format!(
+            "a step of {distance} m in {dt} s is faster than a vehicle ({MAX_SPEED} m/s); is the file of another kind?"
+        )));
+    }
+    if !(turn.abs() <= MAX_TURN_RATE * dt) {
+        return Err(perr(format!(
+            "a turn of {turn} rad in {dt} s is faster than {MAX_TURN_RATE:.1} rad/s; is the file of another kind?"
+        )));
+    }
+    Ok(())
 }
 
 /// How to read a Plaza log.
@@ -97,25 +138,41 @@ pub fn read_plaza(dir: &Path, name: &str, options: &PlazaOptions) -> Result<Plaz
     let gt = table(&file("GT"), 4)?;
     let td = table(&file("TD"), 4)?;
     let tl = table(&file("TL"), 3)?;
-    let first = drp.first().ok_or_else(|| Error::Parse { path: file("DRp"), line: 0, message: "empty".into() })?;
+    let (_, first) = drp.first().ok_or_else(|| Error::Parse { path: file("DRp"), line: 0, message: "empty".into() })?;
+    check_path(&file("DRp"), &drp)?;
+    check_path(&file("GT"), &gt)?;
+    for w in dr.windows(2) {
+        let ((_, a), (line, b)) = (&w[0], &w[1]);
+        check_step(&file("DR"), *line, b[0] - a[0], b[1], b[2])?;
+    }
     let mut landmarks = Vec::new();
-    for r in &tl {
+    for (_, r) in &tl {
         let id = beacon_id(r[0], &file("TL"))?;
         landmarks.push(Landmark::from_mean(id, LandmarkKind::Beacon, Vector2::new(r[1], r[2]), Matrix2::zeros()));
     }
     let flip = heading_points_backwards(&gt);
     let mut timed: Vec<(f64, u8, Record)> = Vec::with_capacity(dr.len() + gt.len() + td.len() + 1);
     timed.push((first[0], 0, Record::Start { pose: Pose2::new(first[1], first[2], first[3]), cov: Some(*start_cov) }));
-    for r in &dr {
+    for (_, r) in &dr {
         let (d, phi) = (r[1], r[2]);
         let (s, c) = (0.5 * phi).sin_cos();
         timed.push((r[0], 1, Record::Odometry { delta: Pose2::new(d * c, d * s, phi), cov: None }));
     }
-    for r in &td {
+    for (line, r) in &td {
+        if !(r[3] <= MAX_SENSOR_RANGE) {
+            let message = format!("range {} m is beyond any ranging sensor ({MAX_SENSOR_RANGE} m)", r[3]);
+            return Err(Error::Parse { path: file("TD"), line: *line, message });
+        }
         let obs = RangeObservation { range: r[3] / options.range_scale, id: beacon_id(r[2], &file("TD"))? };
-        timed.push((r[0], 2, Record::Ranges { observations: vec![obs], range_sigma: Some(options.range_sigma) }));
+        let record = Record::Ranges { observations: vec![obs], range_sigma: Some(options.range_sigma) };
+        check_physically_possible(&record).map_err(|message| Error::Parse {
+            path: file("TD"),
+            line: *line,
+            message,
+        })?;
+        timed.push((r[0], 2, record));
     }
-    for r in &gt {
+    for (_, r) in &gt {
         let theta = if flip { r[3] + std::f64::consts::PI } else { r[3] };
         timed.push((r[0], 3, Record::Truth { pose: Pose2::new(r[1], r[2], theta) }));
     }
@@ -141,12 +198,13 @@ fn beacon_id(v: f64, path: &Path) -> Result<u64> {
 
 /// True when the median angle between the heading and the direction of travel (over steps
 /// longer than 5 cm) exceeds π/2.
-fn heading_points_backwards(gt: &[Vec<f64>]) -> bool {
+fn heading_points_backwards(gt: &[(usize, Vec<f64>)]) -> bool {
     let mut diffs: Vec<f64> = gt
         .windows(2)
         .filter_map(|w| {
-            let (dx, dy) = (w[1][1] - w[0][1], w[1][2] - w[0][2]);
-            (dx.hypot(dy) > 0.05).then(|| sensorkit_core::angle::angle_diff(dy.atan2(dx), w[1][3]).abs())
+            let (a, b) = (&w[0].1, &w[1].1);
+            let (dx, dy) = (b[1] - a[1], b[2] - a[2]);
+            (dx.hypot(dy) > 0.05).then(|| sensorkit_core::angle::angle_diff(dy.atan2(dx), b[3]).abs())
         })
         .collect();
     if diffs.is_empty() {
@@ -154,4 +212,58 @@ fn heading_points_backwards(gt: &[Vec<f64>]) -> bool {
     }
     diffs.sort_by(f64::total_cmp);
     diffs[diffs.len() / 2] > std::f64::consts::FRAC_PI_2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    /// Writes a small Plaza data set `name` into a fresh folder, with `dr`, `gt` and `td` rows.
+    fn write_set(name: &str, dr: &str, gt: &str, td: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("sensorkit-plaza-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let drp = "0.0 0 0 0\n0.2 0.2 0 0\n0.4 0.4 0 0\n";
+        for (suffix, text) in [("DR", dr), ("DRp", drp), ("GT", gt), ("TD", td), ("TL", "5 10 0\n")] {
+            let mut w = crate::text::create_text(&dir.join(format!("{name}_{suffix}.txt.gz"))).unwrap();
+            w.write_all(text.as_bytes()).unwrap();
+            w.flush().unwrap();
+        }
+        dir
+    }
+
+    const DR: &str = "0.2 0.2 0.0\n0.4 0.2 0.01\n";
+    const GT: &str = "0.0 0 0 0\n0.2 0.2 0 0\n0.4 0.4 0 0\n";
+    const TD: &str = "0.3 2 5 9.8\n0.1 2 5 10.0\n";
+
+    fn message(dir: &Path, name: &str) -> String {
+        read_plaza(dir, name, &PlazaOptions::default()).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_plausible_set_reads_with_its_range_batches_sorted_in_time() {
+        let dir = write_set("ok", DR, GT, TD);
+        let log = read_plaza(&dir, "ok", &PlazaOptions::default()).unwrap();
+        assert!(log.records.windows(2).all(|w| w[0].t <= w[1].t));
+        assert_eq!(log.records.iter().filter(|s| matches!(s.record, Record::Ranges { .. })).count(), 2);
+        std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn impossible_speeds_turns_times_and_ranges_are_refused_with_their_line() {
+        let cases = [
+            ("fast", "0.2 0.2 0.0\n0.4 500.0 0.0\n", GT, TD, "a step of 500 m in 0.2", "fast_DR.txt.gz:2:"),
+            ("spin", "0.2 0.2 0.0\n0.4 0.2 41.7\n", GT, TD, "a turn of 41.7 rad", "spin_DR.txt.gz:2:"),
+            ("back", DR, "0.0 0 0 0\n0.2 0.2 0 0\n0.1 0.2 0 0\n", TD, "time decreases", "back_GT.txt.gz:3:"),
+            ("jump", DR, "0.0 0 0 0\n0.2 0.2 0 0\n0.4 90.0 0 0\n", TD, "faster than a vehicle", "jump_GT.txt.gz:3:"),
+            ("far", DR, GT, "0.3 2 5 9.8\n0.1 2 5 1e6\n", "beyond any ranging sensor", "far_TD.txt.gz:2:"),
+            ("neg", DR, GT, "0.3 2 5 -3.0\n", "negative", "neg_TD.txt.gz:1:"),
+        ];
+        for (name, dr, gt, td, what, place) in cases {
+            let dir = write_set(name, dr, gt, td);
+            let m = message(&dir, name);
+            assert!(m.contains(what) && m.contains(place), "{name}: {m}");
+            std::fs::remove_dir_all(dir).unwrap();
+        }
+    }
 }
