@@ -25,6 +25,7 @@ use super::text::open_text;
 use super::victoria::read_victoria_dead_reckoning;
 use super::victoria_graph::read_victoria_graph;
 use sensorkit_core::error::{Error, Result};
+use sensorkit_core::map::LandmarkMap;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 
@@ -165,6 +166,16 @@ pub fn read_any_log(path: &Path, options: &ReadOptions) -> Result<Log> {
         }
         LogFormat::Carmen => Ok(carmen_to_log(path, read_carmen(path, &CarmenOptions::default())?)),
     }
+}
+
+/// Reads a log of any supported format ([`read_any_log`]) with the map that comes with it: a
+/// CMU Plaza log's surveyed beacons, `None` for every other format.
+pub fn read_any_log_with_map(path: &Path, options: &ReadOptions) -> Result<(Log, Option<LandmarkMap>)> {
+    if let Some((dir, name)) = plaza_parts(path) {
+        let plaza = read_plaza(&dir, &name, &PlazaOptions::default())?;
+        return Ok((Log { records: plaza.records, ..Log::default() }, Some(plaza.map)));
+    }
+    Ok((read_any_log(path, options)?, None))
 }
 
 /// A CARMEN log as a [`Log`]: its bad stamps become a warning; its lines of other message

@@ -49,3 +49,28 @@ pub fn read_cloud(path: &Path) -> Result<PointCloud> {
         }
     }
 }
+
+/// Writes one plane label per line (`-1` for a point on no plane), optionally gzipped: the
+/// `--labels` file of `sensorkit planes`, one line per input point.
+pub fn write_labels(path: &Path, labels: &[i32]) -> Result<()> {
+    use std::io::Write;
+    let mut out = super::text::create_text(path)?;
+    let io = |e| Error::Io { path: path.into(), source: e };
+    for l in labels {
+        writeln!(out, "{l}").map_err(io)?;
+    }
+    out.flush().map_err(io)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_are_written_one_per_line() {
+        let path = std::env::temp_dir().join(format!("sensorkit-labels-{}.txt", std::process::id()));
+        write_labels(&path, &[0, -1, 2]).unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "0\n-1\n2\n");
+        std::fs::remove_file(path).unwrap();
+    }
+}

@@ -35,6 +35,6 @@ pub mod uci_sonar;
 pub mod victoria;
 pub mod victoria_graph;
 
-pub use any::{detect_log_format, plaza_parts, read_any_log, LogFormat};
+pub use any::{detect_log_format, plaza_parts, read_any_log, read_any_log_with_map, LogFormat};
 pub use real_log::ReadOptions;
 pub use text::{create_text, numbered_lines, open_text, read_bytes, read_text_lines};

@@ -6,6 +6,7 @@
 
 use crate::json::{matrix_json, to_sorted_string};
 use sensorkit_core::geometry::Point2;
+use sensorkit_estimation::filters::consistency_summary::ConsistencySummary;
 use sensorkit_sensors::cloud::DetectedPlane;
 use sensorkit_sensors::laser::corners::Corner;
 use sensorkit_sensors::laser::evaluate::EvaluationSummary;
@@ -16,6 +17,39 @@ use serde::{Serialize, Serializer};
 
 fn xy(p: &Point2) -> [f64; 2] {
     [p.x, p.y]
+}
+
+/// A NEES or NIS summary: `{"count", "mean", "time_averaged" (the mean again), "median",
+/// "expected_mean", "fraction_inside_P", "band_P": [lo, hi], "inside_band", "verdict",
+/// "non_finite", "rank_deficient_covariances", "skipped", "singular_covariances"}`, with P the
+/// band's probability in percent (95) and the last a note on how rank-deficient covariances
+/// are handled.
+pub struct ConsistencyJson<'a>(pub &'a ConsistencySummary);
+
+impl Serialize for ConsistencyJson<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let s = self.0;
+        let pct = (100.0 * s.probability).round();
+        let mut m = serializer.serialize_map(Some(13))?;
+        m.serialize_entry("count", &s.count)?;
+        m.serialize_entry("mean", &s.mean)?;
+        m.serialize_entry("time_averaged", &s.mean)?;
+        m.serialize_entry("median", &s.median)?;
+        m.serialize_entry("expected_mean", &s.expected_mean)?;
+        m.serialize_entry(&format!("fraction_inside_{pct}"), &s.fraction_inside)?;
+        m.serialize_entry(&format!("band_{pct}"), &[s.mean_band.0, s.mean_band.1])?;
+        m.serialize_entry("inside_band", &!s.flagged())?;
+        m.serialize_entry("verdict", s.verdict.name())?;
+        m.serialize_entry("non_finite", &s.non_finite)?;
+        m.serialize_entry("rank_deficient_covariances", &s.rank_deficient)?;
+        m.serialize_entry("skipped", &s.skipped)?;
+        m.serialize_entry(
+            "singular_covariances",
+            "rank-deficient covariances: NEES on the supported subspace, dof = rank",
+        )?;
+        m.end()
+    }
 }
 
 /// One segment: `{"rho", "alpha", "cov": 2×2, "start": [x, y], "end": [x, y], "points": n}`.

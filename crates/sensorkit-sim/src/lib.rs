@@ -63,7 +63,9 @@ pub use laser_sensor::LaserSensor;
 pub use office_room::{office_room, office_room_poses};
 pub use robot::{RobotSimParams, MAX_RATE_HZ, MAX_SLIP};
 pub use scenario::Scenario;
-pub use scenarios::{corridor, default_sensors, office, park, scenario, scenario_with_sensors, SCENARIO_NAMES};
+pub use scenarios::{
+    corridor, default_sensors, office, park, scenario, scenario_with_sensors, world_by_name, SCENARIO_NAMES,
+};
 pub use sensor::SimSensor;
 pub use simulate::{simulate, SimParams, Steering, MAX_STEPS};
 pub use umbmark::{umbmark, umbmark_square, UmbmarkParams, UmbmarkRuns};

@@ -26,6 +26,22 @@ pub fn scenario(name: &str) -> Option<Scenario> {
     }
 }
 
+/// The ground-truth world called `name`: `office-room` (the peer line-extraction benchmark's
+/// room, [`office_room`](crate::office_room)) or the world of a built-in scenario
+/// ([`SCENARIO_NAMES`]); `None` for any other name.
+///
+/// ```
+/// assert_eq!(sensorkit::sim::world_by_name("office-room").unwrap().segments().len(), 12);
+/// assert!(sensorkit::sim::world_by_name("corridor").is_some());
+/// assert!(sensorkit::sim::world_by_name("moon").is_none());
+/// ```
+pub fn world_by_name(name: &str) -> Option<crate::World> {
+    if name == "office-room" {
+        return Some(crate::office_room());
+    }
+    scenario(name).map(|sc| sc.world)
+}
+
 /// The built-in scenario called `name` with its default sensors (see [`default_sensors`]).
 pub fn scenario_with_sensors(name: &str) -> Option<Scenario> {
     let mut sc = scenario(name)?;

@@ -1,8 +1,11 @@
 //! Overlays: an RGB canvas over a grayscale image, with pixels, line segments and circles,
 //! for `--overlay FILE.png` and figures.
 
+use super::hough_lines::ImageLine;
+use super::hough_segments::ImageSegment;
 use super::image::ImageView;
 use super::keypoint::Keypoint;
+use super::vertical::VerticalEdge;
 
 /// An 8-bit RGB image, row-major, three bytes per pixel.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,6 +82,35 @@ impl RgbCanvas {
         }
     }
 
+    /// Draws each Hough line `x cos θ + y sin θ = ρ` across the whole canvas, `thickness` px wide
+    /// (the `--overlay` of `sensorkit image-lines`).
+    pub fn mark_lines(&mut self, lines: &[ImageLine], rgb: [u8; 3], thickness: usize) {
+        let reach = 2.0 * (self.width + self.height) as f64;
+        for l in lines {
+            let (ct, st) = (l.theta.cos(), l.theta.sin());
+            let (x0, y0) = (l.rho * ct, l.rho * st);
+            self.line([x0 - reach * st, y0 + reach * ct], [x0 + reach * st, y0 - reach * ct], rgb, thickness);
+        }
+    }
+
+    /// Draws each segment from its start to its end pixel, `thickness` px wide.
+    pub fn mark_segments(&mut self, segments: &[ImageSegment], rgb: [u8; 3], thickness: usize) {
+        for s in segments {
+            let a = [f64::from(s.start[0]), f64::from(s.start[1])];
+            let b = [f64::from(s.end[0]), f64::from(s.end[1])];
+            self.line(a, b, rgb, thickness);
+        }
+    }
+
+    /// Draws the polyline of each vertical edge (in the distorted image), `thickness` px wide.
+    pub fn mark_vertical_edges(&mut self, edges: &[VerticalEdge], rgb: [u8; 3], thickness: usize) {
+        for e in edges {
+            for seg in e.polyline.windows(2) {
+                self.line(seg[0], seg[1], rgb, thickness);
+            }
+        }
+    }
+
     /// A circle outline of radius `r` around `c`.
     pub fn circle(&mut self, c: [f64; 2], r: f64, rgb: [u8; 3]) {
         if !(c[0].is_finite() && c[1].is_finite() && r.is_finite() && r >= 0.0) {
@@ -110,6 +142,19 @@ mod tests {
         c.line([f64::NAN, 0.0], [1.0, 1.0], [0, 255, 0], 3);
         c.circle([5.0, 2.0], 2.0, [0, 0, 255]);
         assert_eq!(&c.data[3 * (2 * 10 + 7)..3 * (2 * 10 + 7) + 3], &[0, 0, 255]);
+    }
+
+    #[test]
+    fn hough_lines_cross_the_canvas_and_segments_stop_at_their_ends() {
+        let img = GrayImage::filled(10, 6, 0);
+        let mut c = RgbCanvas::from_gray(img.view(), 1.0);
+        // x = 3 (θ = 0, ρ = 3): the whole column 3, top to bottom.
+        c.mark_lines(&[ImageLine { rho: 3.0, theta: 0.0, votes: 1 }], [255, 0, 0], 1);
+        assert!((0..6).all(|y| c.data[3 * (y * 10 + 3)] == 255));
+        assert_eq!(c.data.iter().filter(|&&v| v == 255).count(), 6);
+        let mut c = RgbCanvas::from_gray(img.view(), 1.0);
+        c.mark_segments(&[ImageSegment { start: [1, 1], end: [4, 1] }], [0, 255, 0], 1);
+        assert!((1..=4).all(|x| c.data[3 * (10 + x) + 1] == 255) && c.data[3 * (10 + 5) + 1] == 0);
     }
 
     #[test]

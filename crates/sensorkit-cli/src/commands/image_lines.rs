@@ -104,7 +104,6 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
     vertical_params.validate().map_err(usage)?;
     let (img, edges) = load_and_detect(&args.image, &args.canny)?;
     let mut canvas = args.overlay.as_ref().map(|_| RgbCanvas::from_gray(img.view(), 0.6));
-    let (w, h) = (img.width() as f64, img.height() as f64);
     let mut output = json!({
         "image": args.image.display().to_string(),
         "width": img.width(),
@@ -124,11 +123,7 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
         };
         let found = hough_segments(edges.edges.view(), &params).map_err(usage)?;
         if let Some(c) = canvas.as_mut() {
-            for s in &found.segments {
-                let a = [f64::from(s.start[0]), f64::from(s.start[1])];
-                let b = [f64::from(s.end[0]), f64::from(s.end[1])];
-                c.line(a, b, [40, 255, 40], 2);
-            }
+            c.mark_segments(&found.segments, [40, 255, 40], 2);
         }
         output["segments"] = json!(found.segments.iter().map(ImageSegmentJson::from).collect::<Vec<_>>());
     } else {
@@ -141,12 +136,7 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
         };
         let found = hough_lines(edges.edges.view(), &params).map_err(usage)?;
         if let Some(c) = canvas.as_mut() {
-            for l in &found.lines {
-                let (ct, st) = (l.theta.cos(), l.theta.sin());
-                let (x0, y0) = (l.rho * ct, l.rho * st);
-                let reach = 2.0 * (w + h);
-                c.line([x0 - reach * st, y0 + reach * ct], [x0 + reach * st, y0 - reach * ct], [40, 255, 40], 1);
-            }
+            c.mark_lines(&found.lines, [40, 255, 40], 1);
         }
         output["lines"] = json!(found.lines.iter().map(ImageLineJson::from).collect::<Vec<_>>());
     }
@@ -156,11 +146,7 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
         };
         let found = vertical_edges(edges.edges.view(), cam, &vertical_params)?;
         if let Some(c) = canvas.as_mut() {
-            for e in &found.edges {
-                for seg in e.polyline.windows(2) {
-                    c.line(seg[0], seg[1], [255, 60, 200], 2);
-                }
-            }
+            c.mark_vertical_edges(&found.edges, [255, 60, 200], 2);
         }
         output["bearings"] = json!(found.edges.iter().map(BearingJson::from).collect::<Vec<_>>());
     }

@@ -2,14 +2,15 @@
 
 use super::{named, CliError, CliResult};
 use clap::Args;
-use sensorkit::geometry::{Point2, Pose2, Segment2};
+use sensorkit::geometry::{Point2, Segment2};
 use sensorkit::io::output::{scan_lines_json, EvaluationJson};
 use sensorkit::io::{read_any_log, ReadOptions};
 use sensorkit::laser::corners::{corners, Corner, CornerParams};
 use sensorkit::laser::evaluate::{evaluate_logged, markdown_table, scans_with_truth, ScanWithTruth, ScoreParams};
 use sensorkit::laser::lines::{extract_lines, LineExtraction, LineExtractionParams, LineMethod};
 use sensorkit::laser::LaserScan;
-use sensorkit::plot::{Color, Style, SvgPlot};
+use sensorkit::plot::plot_scan_lines;
+use sensorkit::sim::{world_by_name, SCENARIO_NAMES};
 use serde_json::json;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -63,35 +64,32 @@ pub struct LinesArgs {
 
 /// The walls of a named world.
 fn scenario_walls(name: &str) -> Result<Vec<Segment2>, CliError> {
-    if name == "office-room" {
-        return Ok(sensorkit::sim::office_room().segments());
-    }
-    match sensorkit::sim::scenario(name) {
-        Some(sc) => Ok(sc.world.segments()),
-        None => Err(CliError::Usage(format!(
-            "unknown --scenario \"{name}\" (known: office-room, {})",
-            sensorkit::sim::SCENARIO_NAMES.join(", ")
-        ))),
-    }
+    world_by_name(name).map(|w| w.segments()).ok_or_else(|| {
+        CliError::Usage(format!("unknown --scenario \"{name}\" (known: office-room, {})", SCENARIO_NAMES.join(", ")))
+    })
 }
 
-/// The corners of one scan's extraction (across the seam of a 360° scan too), in the sensor frame.
-fn scan_corners(scan: &LaserScan, r: &LineExtraction) -> Vec<Corner> {
-    corners(&r.segments, scan.is_full_circle(), &CornerParams::default())
+/// The lines and corners of one scan (corners across the seam of a 360° scan too), in the sensor frame.
+fn lines_and_corners(scan: &LaserScan, params: &LineExtractionParams) -> (LineExtraction, Vec<Corner>) {
+    let r = extract_lines(scan, params);
+    let found = corners(&r.segments, scan.is_full_circle(), &CornerParams::default());
+    (r, found)
 }
 
-fn plot_scan(dir: &Path, k: usize, scan: &LaserScan, r: &LineExtraction, corners: &[Corner]) -> CliResult {
-    let pts: Vec<Point2> = scan.points_in_sensor().points.iter().map(|p| p.point).collect();
-    let mut plot = SvgPlot::new(640.0, 480.0);
-    plot.set_title(&format!("scan {k}: {} lines, {} corners", r.segments.len(), corners.len()))
-        .add_points(&pts, 1.5, Style::fill(Color::GREY))
-        .add_pose(&Pose2::identity(), 0.3, Style::stroke(Color::BLACK));
-    for (i, s) in r.segments.iter().enumerate() {
-        plot.add_segment(&Segment2::new(s.start, s.end), Style::stroke(Color::palette(i)).with_width(2.0));
+/// Writes `DIR/scan_NNNNN.svg` for each of `scans` (numbered by their place in the log).
+fn plot_scans<'a>(
+    dir: &Path,
+    scans: impl Iterator<Item = &'a (usize, ScanWithTruth<'a>)>,
+    method: LineMethod,
+) -> CliResult {
+    for (k, s) in scans {
+        let (r, found) = lines_and_corners(s.scan, &LineExtractionParams { method, ..Default::default() });
+        let title = format!("scan {k}: {} lines, {} corners", r.segments.len(), found.len());
+        let segments: Vec<Segment2> = r.segments.iter().map(|s| Segment2::new(s.start, s.end)).collect();
+        let points: Vec<Point2> = found.iter().map(|c| c.point).collect();
+        plot_scan_lines(&title, s.scan, &segments, &points).write(&dir.join(format!("scan_{k:05}.svg")))?;
     }
-    let corner_points: Vec<Point2> = corners.iter().map(|c| c.point).collect();
-    plot.add_points(&corner_points, 4.0, Style::fill(Color::BLACK));
-    plot.write(&dir.join(format!("scan_{k:05}.svg"))).map_err(CliError::from)
+    Ok(())
 }
 
 /// Runs the extraction (and the evaluation).
@@ -111,36 +109,41 @@ pub fn run(args: LinesArgs) -> CliResult {
     let log = read_any_log(&args.log, &ReadOptions::default())?;
     super::require_records(&log.records, &args.log)?;
     super::print_warnings(&log.warnings);
-    let all = scans_with_truth(&log.records);
-    let scans: Vec<(usize, ScanWithTruth)> = all.into_iter().enumerate().step_by(args.every).collect();
-    if let Some(dir) = &args.plot {
-        std::fs::create_dir_all(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
-    }
+    let mut scans: Vec<(usize, ScanWithTruth)> =
+        scans_with_truth(&log.records).into_iter().enumerate().step_by(args.every).collect();
     let methods: Vec<LineMethod> = match args.method {
         Some(m) => vec![m],
         None if args.evaluate => LineMethod::all().to_vec(),
         None => LineMethod::all().into_iter().take(1).collect(),
     };
-    if let Some(walls) = walls {
-        return evaluate(&args, &methods, &walls, &scans);
-    }
-    let params = LineExtractionParams { method: methods[0], ..Default::default() };
-    let mut out: Box<dyn Write> = match &args.out {
-        Some(p) => Box::new(std::io::BufWriter::new(
-            std::fs::File::create(p).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?,
-        )),
-        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
-    };
-    let io = |e: std::io::Error| CliError::Input(format!("output: {e}"));
-    for (n, (i, s)) in scans.iter().enumerate() {
-        let r = extract_lines(s.scan, &params);
-        let found = scan_corners(s.scan, &r);
-        writeln!(out, "{}", scan_lines_json(s.t, &r.segments, Some(&found))).map_err(io)?;
-        if let (Some(dir), true) = (&args.plot, n < args.plot_scans) {
-            plot_scan(dir, *i, s.scan, &r, &found)?;
+    if walls.is_some() {
+        scans.retain(|(_, s)| s.truth.is_some());
+        if scans.is_empty() {
+            return Err(CliError::Input(format!(
+                "{}: no scan has a truth pose to evaluate against",
+                args.log.display()
+            )));
         }
     }
-    out.flush().map_err(io)
+    if let Some(dir) = &args.plot {
+        std::fs::create_dir_all(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
+        if let [method] = methods[..] {
+            plot_scans(dir, scans.iter().take(args.plot_scans), method)?;
+        }
+    }
+    match walls {
+        Some(walls) => evaluate(&args, &methods, &walls, &scans),
+        None => {
+            let params = LineExtractionParams { method: methods[0], ..Default::default() };
+            let mut out = super::output_writer(args.out.as_deref())?;
+            let io = |e: std::io::Error| CliError::Input(format!("output: {e}"));
+            for (_, s) in &scans {
+                let (r, found) = lines_and_corners(s.scan, &params);
+                writeln!(out, "{}", scan_lines_json(s.t, &r.segments, Some(&found))).map_err(io)?;
+            }
+            out.flush().map_err(io)
+        }
+    }
 }
 
 fn evaluate(
@@ -149,32 +152,16 @@ fn evaluate(
     walls: &[Segment2],
     scans: &[(usize, ScanWithTruth)],
 ) -> CliResult {
-    let usable: Vec<(usize, ScanWithTruth)> = scans.iter().copied().filter(|(_, s)| s.truth.is_some()).collect();
-    if usable.is_empty() {
-        return Err(CliError::Input(format!("{}: no scan has a truth pose to evaluate against", args.log.display())));
-    }
-    let logged: Vec<ScanWithTruth> = usable.iter().map(|(_, s)| *s).collect();
+    let logged: Vec<ScanWithTruth> = scans.iter().map(|(_, s)| *s).collect();
+    let world = format!("--scenario {}", args.scenario.as_deref().unwrap_or_default());
     let mut rows = Vec::new();
     for &m in methods {
         let params = LineExtractionParams { method: m, ..Default::default() };
-        rows.push((m.name(), evaluate_logged(walls, &logged, &params, &ScoreParams::default())));
-        if let (Some(dir), true) = (&args.plot, methods.len() == 1) {
-            for (i, s) in usable.iter().take(args.plot_scans) {
-                let r = extract_lines(s.scan, &params);
-                plot_scan(dir, *i, s.scan, &r, &scan_corners(s.scan, &r))?;
-            }
+        let summary = evaluate_logged(walls, &logged, &params, &ScoreParams::default());
+        if let Some(w) = summary.other_world_warning(&world) {
+            super::note(&format!("warning: {}: {w}", m.name()));
         }
-        if let Some((_, s)) = rows.last() {
-            if s.false_positives > 0 && s.false_positive_rate() > 0.9 {
-                super::note(&format!(
-                    "warning: {}: {:.0}% of the {} lines match no wall of --scenario {}: is the log from another world?",
-                    m.name(),
-                    100.0 * s.false_positive_rate(),
-                    s.true_positives + s.false_positives,
-                    args.scenario.as_deref().unwrap_or_default()
-                ));
-            }
-        }
+        rows.push((m.name(), summary));
     }
     print!("{}", markdown_table(&rows));
     if let Some(p) = &args.out {

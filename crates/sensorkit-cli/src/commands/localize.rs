@@ -1,25 +1,15 @@
 //! `sensorkit localize LOG --map MAP --out DIR [--filter ekf|ukf]`.
 
 use super::{consistency_json, emit_json, CliError, CliResult};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use sensorkit::io::map::{read_map, write_map};
-use sensorkit::io::plaza::{read_plaza, PlazaOptions};
 use sensorkit::io::trajectory::{write_trajectory, TrajectoryFormat};
-use sensorkit::io::{plaza_parts, read_any_log, ReadOptions};
+use sensorkit::io::{read_any_log_with_map, ReadOptions};
 use sensorkit::localization::{localize_log, FilterKind, LocalizationParams, LogLocalizationParams, RangeSetting};
 use sensorkit::trajectory::truth_trajectory;
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
-
-/// The filter.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Filter {
-    /// Extended Kalman filter.
-    Ekf,
-    /// Unscented Kalman filter.
-    Ukf,
-}
 
 /// Arguments of `sensorkit localize`.
 #[derive(Args, Debug)]
@@ -36,8 +26,8 @@ pub struct LocalizeArgs {
     #[arg(long)]
     out: PathBuf,
     /// The filter.
-    #[arg(long, value_enum, default_value_t = Filter::Ekf)]
-    filter: Filter,
+    #[arg(long, value_parser = super::named(&FilterKind::NAMES, FilterKind::from_name), default_value = "ekf")]
+    filter: FilterKind,
     /// Range scale: auto (estimate from the innovations, range-only logs), none, or a number.
     #[arg(long, default_value = "auto")]
     range_scale: String,
@@ -51,14 +41,8 @@ pub struct LocalizeArgs {
 
 /// `auto`, `none` or a number > 0.
 fn parse_setting(text: &str, option: &str) -> Result<RangeSetting, CliError> {
-    match text {
-        "auto" => Ok(RangeSetting::Auto),
-        "none" => Ok(RangeSetting::Keep),
-        _ => match text.parse::<f64>() {
-            Ok(v) if v.is_finite() && v > 0.0 => Ok(RangeSetting::Given(v)),
-            _ => Err(CliError::Usage(format!("--{option} must be auto, none or a number > 0, got \"{text}\""))),
-        },
-    }
+    RangeSetting::parse(text)
+        .ok_or_else(|| CliError::Usage(format!("--{option} must be auto, none or a number > 0, got \"{text}\"")))
 }
 
 /// Runs the localization.
@@ -66,32 +50,21 @@ pub fn run(args: LocalizeArgs) -> CliResult {
     let range_scale = parse_setting(&args.range_scale, "range-scale")?;
     let range_sigma = parse_setting(&args.range_sigma, "range-sigma")?;
     let started = Instant::now();
-    let (records, map, warnings) = match plaza_parts(&args.log) {
-        Some((dir, name)) => {
-            let plaza = read_plaza(&dir, &name, &PlazaOptions::default())?;
-            let map = match &args.map {
-                Some(m) => read_map(m)?,
-                None => plaza.map,
-            };
-            (plaza.records, map, Vec::new())
-        }
-        None => {
-            let log = read_any_log(&args.log, &ReadOptions { strict: args.strict, ..Default::default() })?;
-            super::require_records(&log.records, &args.log)?;
-            let map_path = args.map.as_ref().ok_or_else(|| {
-                CliError::Usage(format!(
-                    "--map MAP is required for {} (only a Plaza log has its own map)",
-                    args.log.display()
-                ))
-            })?;
-            (log.records, read_map(map_path)?, log.warnings)
+    let (log, own_map) = read_any_log_with_map(&args.log, &ReadOptions { strict: args.strict, ..Default::default() })?;
+    super::require_records(&log.records, &args.log)?;
+    let map = match (&args.map, own_map) {
+        (Some(m), _) => read_map(m)?,
+        (None, Some(own)) => own,
+        (None, None) => {
+            return Err(CliError::Usage(format!(
+                "--map MAP is required for {} (only a Plaza log has its own map)",
+                args.log.display()
+            )))
         }
     };
+    let (records, warnings) = (log.records, log.warnings);
     let read_s = started.elapsed().as_secs_f64();
-    let filter = match args.filter {
-        Filter::Ekf => FilterKind::Ekf,
-        Filter::Ukf => FilterKind::Ukf,
-    };
+    let filter = args.filter;
     let params = LogLocalizationParams {
         localization: LocalizationParams { filter, ..Default::default() },
         range_scale,
@@ -115,7 +88,7 @@ pub fn run(args: LocalizeArgs) -> CliResult {
     let s = &out.stats;
     let mut summary = json!({
         "command": "localize",
-        "filter": match filter { FilterKind::Ekf => "ekf", FilterKind::Ukf => "ukf" },
+        "filter": filter.name(),
         "records": records.len(),
         "landmarks_in_map": map.landmarks().len(),
         "poses": out.trajectory.len(),

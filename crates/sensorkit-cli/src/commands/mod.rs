@@ -112,6 +112,17 @@ pub fn emit_json<T: serde::Serialize>(value: &T, out: Option<&Path>) -> CliResul
     }
 }
 
+/// A buffered writer to `path`, or to stdout when `None`; a file that cannot be created is bad
+/// input naming it.
+pub fn output_writer(path: Option<&Path>) -> Result<Box<dyn std::io::Write>, CliError> {
+    Ok(match path {
+        Some(p) => Box::new(std::io::BufWriter::new(
+            std::fs::File::create(p).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?,
+        )),
+        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    })
+}
+
 /// At most this many warnings are printed one by one; the rest are counted.
 pub const WARNINGS_SHOWN: usize = 5;
 
@@ -157,25 +168,9 @@ pub fn note(line: &str) {
     }
 }
 
-/// The JSON of a NEES or NIS summary: mean, median, fraction inside the 95 % band, the band of
-/// the mean and the verdict.
+/// The JSON of a NEES or NIS summary ([`sensorkit::io::output::ConsistencyJson`]).
 pub fn consistency_json(s: &sensorkit::filters::consistency_summary::ConsistencySummary) -> serde_json::Value {
-    let pct = (100.0 * s.probability).round();
-    serde_json::json!({
-        "count": s.count,
-        "mean": s.mean,
-        "time_averaged": s.mean,
-        "median": s.median,
-        "expected_mean": s.expected_mean,
-        format!("fraction_inside_{pct}"): s.fraction_inside,
-        format!("band_{pct}"): [s.mean_band.0, s.mean_band.1],
-        "inside_band": !s.flagged(),
-        "verdict": s.verdict.name(),
-        "non_finite": s.non_finite,
-        "rank_deficient_covariances": s.rank_deficient,
-        "skipped": s.skipped,
-        "singular_covariances": "rank-deficient covariances: NEES on the supported subspace, dof = rank",
-    })
+    serde_json::json!(sensorkit::io::output::ConsistencyJson(s))
 }
 
 /// A usage error unless `path` ends in one of `endings` (e.g. `[".svg"]`): a file is written in

@@ -2,14 +2,13 @@
 
 use super::{named, CliError, CliResult};
 use clap::Args;
-use sensorkit::geometry::Point2;
 use sensorkit::io::trajectory::{write_trajectory, write_trajectory_to, TrajectoryFormat};
 use sensorkit::io::{read_any_log, ReadOptions};
 use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams, OdometrySource, PoseUpdateForm};
-use sensorkit::plot::{Color, Style, SvgPlot};
+use sensorkit::plot::plot_dead_reckoning;
 use sensorkit::trajectory::Trajectory;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `sensorkit odometry`.
 #[derive(Args, Debug)]
@@ -75,7 +74,8 @@ pub fn run(args: OdometryArgs) -> CliResult {
     }
     if let Some(plot) = &args.plot {
         let every = args.ellipse_every.unwrap_or((dr.trajectory.len() / 20).max(1));
-        write_plot(plot, &dr.trajectory, every, &args.log)?;
+        let name = args.log.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        plot_dead_reckoning(&name, &dr.trajectory, every).write(plot)?;
     }
     if let Some(last) = dr.trajectory.points.last() {
         let sd = last.cov.map(|c| [c[(0, 0)].sqrt(), c[(1, 1)].sqrt(), c[(2, 2)].sqrt()]).unwrap_or_default();
@@ -95,31 +95,8 @@ pub fn run(args: OdometryArgs) -> CliResult {
 }
 
 fn print_trajectory(trajectory: &Trajectory, format: TrajectoryFormat) -> CliResult {
-    let stdout = std::io::stdout();
-    let mut w = std::io::BufWriter::new(stdout.lock());
+    let mut w = super::output_writer(None)?;
     write_trajectory_to(&mut w, trajectory, format)
         .and_then(|_| w.flush())
         .map_err(|e| CliError::Input(format!("stdout: {e}")))
-}
-
-fn write_plot(path: &Path, trajectory: &Trajectory, every: usize, log: &Path) -> CliResult {
-    let mut plot = SvgPlot::new(800.0, 600.0);
-    let name = log.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    plot.set_title(&format!("Dead reckoning: {name}"));
-    let points: Vec<Point2> = trajectory.points.iter().map(|p| Point2::new(p.pose.x, p.pose.y)).collect();
-    plot.add_polyline(&points, Style::stroke(Color::BLUE).with_width(1.5));
-    for p in trajectory.points.iter().step_by(every).skip(1).chain(trajectory.points.last()) {
-        if let Some(c) = &p.cov {
-            let xy = c.fixed_view::<2, 2>(0, 0).into_owned();
-            if xy.trace() > 0.0 {
-                // A degenerate ellipse is skipped rather than failing the plot.
-                let _ =
-                    plot.add_covariance_ellipse(Point2::new(p.pose.x, p.pose.y), &xy, 0.95, Style::stroke(Color::RED));
-            }
-        }
-    }
-    plot.add_legend("dead-reckoned path", Color::BLUE);
-    plot.add_legend(&format!("95 % ellipse of x, y (χ²₂, 2.45σ), every {every} poses"), Color::RED);
-    plot.write(path)?;
-    Ok(())
 }

@@ -4,10 +4,9 @@ use super::{emit_json, parse_numbers, CliError, CliResult};
 use clap::Args;
 use sensorkit::camera::PinholeIntrinsics;
 use sensorkit::cloud::{depth_to_cloud, extract_planes, DepthParams, PlaneExtractionParams, PointCloud};
-use sensorkit::io::cloud_file::{read_cloud, CloudFormat};
+use sensorkit::io::cloud_file::{read_cloud, write_labels, CloudFormat};
 use sensorkit::io::output::PlaneJson;
 use serde_json::json;
-use std::io::Write;
 use std::path::PathBuf;
 
 /// Arguments of `sensorkit planes`.
@@ -95,12 +94,7 @@ pub fn run(args: PlanesArgs) -> CliResult {
     let found = extract_planes(&cloud, &params)?;
     let planes: Vec<PlaneJson> = found.planes.iter().map(PlaneJson::from).collect();
     if let Some(path) = &args.labels {
-        let mut out = sensorkit::io::create_text(path)?;
-        let io = |e: std::io::Error| CliError::Input(format!("{}: {e}", path.display()));
-        for l in &found.labels {
-            writeln!(out, "{l}").map_err(io)?;
-        }
-        out.flush().map_err(io)?;
+        write_labels(path, &found.labels)?;
     }
     if let Some(path) = &args.cloud_out {
         match CloudFormat::of(path) {

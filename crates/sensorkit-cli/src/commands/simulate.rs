@@ -3,11 +3,10 @@
 use super::{emit_json, CliError, CliResult};
 use clap::Args;
 use sensorkit::geometry::Pose2;
-use sensorkit::io::jsonl::{record_to_json, write_log};
+use sensorkit::io::jsonl::{write_log, write_log_to};
 use sensorkit::log::Stamped;
 use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams};
-use sensorkit::plot::plot_world;
-use sensorkit::plot::{Color, Style, SvgPlot};
+use sensorkit::plot::plot_simulated_run;
 use sensorkit::sim::{
     ground_truth_map, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, World, MAX_STEPS,
     SCENARIO_NAMES,
@@ -77,19 +76,13 @@ fn unknown(name: &str) -> CliError {
     CliError::Usage(format!("unknown scenario \"{name}\"; the scenarios are: {}", SCENARIO_NAMES.join(", ")))
 }
 
+/// The figure of `--plot`: the world, the true path and the dead reckoning of `sensorkit odometry`.
 fn draw(path: &Path, name: &str, world: &World, log: &[Stamped]) -> CliResult {
     let truth: Vec<Pose2> = truth_trajectory(log).points.iter().map(|p| p.pose).collect();
-    let mut plot = SvgPlot::new(900.0, 640.0);
-    plot.set_title(&format!("scenario {name}"));
-    plot_world(&mut plot, world);
-    plot.add_path(&truth, Style::stroke(Color::BLUE).with_width(1.5)).add_legend("truth", Color::BLUE);
-    // Dead reckoning exactly as `sensorkit odometry` and the estimators compute it.
-    if let Ok(dr) = dead_reckon_log(log, &DeadReckoningParams::default()) {
-        let odometry: Vec<Pose2> = dr.trajectory.points.iter().map(|p| p.pose).collect();
-        plot.add_path(&odometry, Style::stroke(Color::ORANGE).with_width(1.5).dashed())
-            .add_legend("odometry (dead reckoning)", Color::ORANGE);
-    }
-    plot.write(path)?;
+    let odometry = dead_reckon_log(log, &DeadReckoningParams::default())
+        .ok()
+        .map(|dr| dr.trajectory.points.iter().map(|p| p.pose).collect::<Vec<Pose2>>());
+    plot_simulated_run(name, world, &truth, odometry.as_deref()).write(path)?;
     Ok(())
 }
 
@@ -168,12 +161,8 @@ pub fn run(args: SimulateArgs) -> CliResult {
             )
         }
         None => {
-            let stdout = std::io::stdout();
-            let mut w = std::io::BufWriter::new(stdout.lock());
-            for s in &log {
-                writeln!(w, "{}", record_to_json(s)).map_err(|e| CliError::Input(format!("stdout: {e}")))?;
-            }
-            w.flush().map_err(|e| CliError::Input(format!("stdout: {e}")))
+            let mut w = super::output_writer(None)?;
+            write_log_to(&mut w, &log).and_then(|_| w.flush()).map_err(|e| CliError::Input(format!("stdout: {e}")))
         }
     }
 }

@@ -34,6 +34,35 @@ pub enum FilterKind {
     Ukf,
 }
 
+impl FilterKind {
+    /// The names of the filters, as [`FilterKind::name`] gives them.
+    pub const NAMES: [&'static str; 2] = ["ekf", "ukf"];
+
+    /// `"ekf"` or `"ukf"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FilterKind::Ekf => "ekf",
+            FilterKind::Ukf => "ukf",
+        }
+    }
+
+    /// The filter called `name` (one of [`FilterKind::NAMES`]).
+    ///
+    /// ```
+    /// use sensorkit::localization::FilterKind;
+    /// assert_eq!(FilterKind::from_name("ukf"), Some(FilterKind::Ukf));
+    /// assert!(FilterKind::NAMES.iter().all(|n| FilterKind::from_name(n).map(FilterKind::name) == Some(*n)));
+    /// assert_eq!(FilterKind::from_name("pf"), None);
+    /// ```
+    pub fn from_name(name: &str) -> Option<FilterKind> {
+        match name {
+            "ekf" => Some(FilterKind::Ekf),
+            "ukf" => Some(FilterKind::Ukf),
+            _ => None,
+        }
+    }
+}
+
 /// Parameters of map-based localization.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LocalizationParams {

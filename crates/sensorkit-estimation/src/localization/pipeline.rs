@@ -39,6 +39,26 @@ pub enum RangeSetting {
     Given(f64),
 }
 
+impl RangeSetting {
+    /// `auto`, `none` (keep) or a finite number > 0; `None` for anything else.
+    ///
+    /// ```
+    /// use sensorkit::localization::RangeSetting;
+    /// assert_eq!(RangeSetting::parse("auto"), Some(RangeSetting::Auto));
+    /// assert_eq!(RangeSetting::parse("none"), Some(RangeSetting::Keep));
+    /// assert_eq!(RangeSetting::parse("1.07"), Some(RangeSetting::Given(1.07)));
+    /// assert_eq!(RangeSetting::parse("-1"), None);
+    /// assert_eq!(RangeSetting::parse("inf"), None);
+    /// ```
+    pub fn parse(text: &str) -> Option<RangeSetting> {
+        match text {
+            "auto" => Some(RangeSetting::Auto),
+            "none" => Some(RangeSetting::Keep),
+            _ => text.parse::<f64>().ok().filter(|v| v.is_finite() && *v > 0.0).map(RangeSetting::Given),
+        }
+    }
+}
+
 /// Where a range scale or σ came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SettingSource {

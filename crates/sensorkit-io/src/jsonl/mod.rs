@@ -101,11 +101,15 @@ pub fn record_to_json(s: &Stamped) -> String {
 /// Writes records as JSON Lines (gzipped when the name ends in `.gz`).
 pub fn write_log(path: &Path, records: &[Stamped]) -> Result<()> {
     let mut w = create_text(path)?;
-    let io = |e| Error::Io { path: path.into(), source: e };
+    write_log_to(&mut w, records).and_then(|_| w.flush()).map_err(|e| Error::Io { path: path.into(), source: e })
+}
+
+/// Writes records as JSON Lines to `w`, one line each.
+pub fn write_log_to<W: Write + ?Sized>(w: &mut W, records: &[Stamped]) -> std::io::Result<()> {
     for r in records {
-        writeln!(w, "{}", record_to_json(r)).map_err(io)?;
+        writeln!(w, "{}", record_to_json(r))?;
     }
-    w.flush().map_err(io)
+    Ok(())
 }
 
 #[cfg(test)]

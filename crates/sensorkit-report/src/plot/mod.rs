@@ -23,14 +23,18 @@
 //! # Ok::<(), sensorkit::Error>(())
 //! ```
 
+mod dead_reckoning;
 mod landmark_map;
 mod render;
+mod scan;
 mod series;
 mod style;
 mod ticks;
 mod world;
 
+pub use dead_reckoning::{plot_dead_reckoning, plot_simulated_run};
 pub use landmark_map::{plot_landmark_map, MapLayers, TWO_SIGMA_2D};
+pub use scan::plot_scan_lines;
 pub use series::SeriesPlot;
 pub use style::{Color, LegendMark, Style};
 pub use world::plot_world;

@@ -214,6 +214,18 @@ impl EvaluationSummary {
         }
     }
 
+    /// A warning when more than 90 % of the lines match no wall of `world` (its name, as the
+    /// caller gave it): the log is likely from another world than the one it is scored against.
+    pub fn other_world_warning(&self, world: &str) -> Option<String> {
+        (self.false_positives > 0 && self.false_positive_rate() > 0.9).then(|| {
+            format!(
+                "{:.0}% of the {} lines match no wall of {world}: is the log from another world?",
+                100.0 * self.false_positive_rate(),
+                self.true_positives + self.false_positives,
+            )
+        })
+    }
+
     /// Scans per second of the extraction.
     pub fn scans_per_second(&self) -> f64 {
         if self.seconds > 0.0 {
