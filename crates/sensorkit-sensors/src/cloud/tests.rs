@@ -122,19 +122,14 @@ fn voxel_grid_averages_points_per_cell() {
     assert_eq!(voxel_downsample(&[[-0.001, 0.0, 0.0], [0.001, 0.0, 0.0]], 0.1).unwrap().len(), 2);
 }
 
-#[test]
-fn voxel_grid_equals_a_plain_map_of_cells_in_first_met_order() {
-    use rand::Rng;
-    // Sparse random points: most cells hold one or two points, so the table grows several times.
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let mut points: Vec<[f32; 3]> = (0..5000).map(|_| [0; 3].map(|_: i32| rng.random_range(-1.0f32..1.0))).collect();
-    points.extend_from_within(..2000); // repeated points land in cells met long before
-    points.push([f32::INFINITY, 0.0, 0.0]);
-    let leaf = 0.05;
+/// The voxel grid as a plain hash map of cells in first-met order: cells `⌊x · (1/leaf)⌋` per
+/// axis, f64 sums in input order, points without a cell (non-finite, beyond ±2⁶² cells) skipped.
+fn plain_voxel_grid(points: &[[f32; 3]], leaf: f64) -> Vec<[f32; 3]> {
+    let inv = 1.0 / leaf;
     let mut order: Vec<[i64; 3]> = Vec::new();
     let mut sums: std::collections::HashMap<[i64; 3], [f64; 4]> = std::collections::HashMap::new();
-    for p in points.iter().filter(|p| p.iter().all(|v| v.is_finite())) {
-        let key = p.map(|v| (f64::from(v) / leaf).floor() as i64);
+    for p in points.iter().filter(|p| p.iter().all(|v| v.is_finite() && (f64::from(*v) * inv).abs() < 4.6e18)) {
+        let key = p.map(|v| (f64::from(v) * inv).floor() as i64);
         let acc = sums.entry(key).or_insert_with(|| {
             order.push(key);
             [0.0; 4]
@@ -144,16 +139,47 @@ fn voxel_grid_equals_a_plain_map_of_cells_in_first_met_order() {
         }
         acc[3] += 1.0;
     }
-    let expected: Vec<[f32; 3]> = order
+    order
         .iter()
         .map(|k| {
             let a = sums[k];
             [(a[0] / a[3]) as f32, (a[1] / a[3]) as f32, (a[2] / a[3]) as f32]
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn voxel_grid_equals_a_plain_map_of_cells_in_first_met_order() {
+    use rand::Rng;
+    // Sparse random points: most cells hold one or two points.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut points: Vec<[f32; 3]> = (0..5000).map(|_| [0; 3].map(|_: i32| rng.random_range(-1.0f32..1.0))).collect();
+    points.extend_from_within(..2000); // repeated points land in cells met long before
+    points.push([f32::INFINITY, 0.0, 0.0]);
+    let leaf = 0.05;
+    let expected = plain_voxel_grid(&points, leaf);
     assert!(expected.len() > 4000, "{}", expected.len());
     // The same sums in the same order: equal to the bit.
     assert_eq!(voxel_downsample(&points, leaf).unwrap(), expected);
+    // The Kinect-like room: dense cells of a few points each.
+    let room = synthetic_room_cloud(3);
+    let points = &room.cloud.points[..60_000];
+    assert_eq!(voxel_downsample(points, 0.02).unwrap(), plain_voxel_grid(points, 0.02));
+}
+
+#[test]
+fn voxel_grid_of_a_cloud_kilometres_across_skips_far_points_and_refuses_points_out_of_range() {
+    // ±20 km of 2 cm cells on every axis: a key of 63 bits, too wide to pack with the index.
+    let mut points: Vec<[f32; 3]> = vec![[-2e4, -2e4, -2e4], [2e4, 2e4, 2e4], [1.0, 1.0, 1.0], [-2e4, -2e4, -2e4]];
+    points.extend((0..100).map(|i| [i as f32 * 0.013, -(i as f32) * 0.007, 0.5]));
+    assert_eq!(voxel_downsample(&points, 0.02).unwrap(), plain_voxel_grid(&points, 0.02));
+    // Beyond ±2⁶² cells a point has no cell and is skipped, as a non-finite one.
+    points.push([1e30, 0.0, 0.0]);
+    assert_eq!(voxel_downsample(&points, 0.02).unwrap(), plain_voxel_grid(&points, 0.02));
+    // 30 km of 2 cm cells is more than 2²⁰ cells: an error naming the point.
+    points.push([3e4, 0.0, 0.0]);
+    let e = voxel_downsample(&points, 0.02).unwrap_err().to_string();
+    assert!(e.contains("30000") && e.contains("2^20"), "{e}");
 }
 
 #[test]
