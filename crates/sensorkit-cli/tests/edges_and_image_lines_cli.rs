@@ -1,14 +1,12 @@
 //! `sensorkit edges` and `sensorkit image-lines` through the real binary: outputs, overlays,
 //! vertical bearings, exit codes for bad files (3, naming the file) and bad parameters (2).
 
+mod common;
+use common::sensorkit;
+
 use sensorkit::io::image_file::{read_gray_image, write_gray_png};
 use sensorkit::vision::{GrayImage, Image};
 use std::path::PathBuf;
-use std::process::Command;
-
-fn sensorkit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
-}
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!(

@@ -1,13 +1,11 @@
 //! `sensorkit features` and `sensorkit match` through the real binary: JSON, overlay, exit codes.
 
+mod common;
+use common::sensorkit;
+
 use sensorkit::io::image_file::write_gray_png;
 use sensorkit::vision::GrayImage;
 use std::path::PathBuf;
-use std::process::Command;
-
-fn sensorkit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
-}
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!(

@@ -1,18 +1,10 @@
 //! `sensorkit localize` and `sensorkit eval` through the real binary.
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
+mod common;
+use common::{sensorkit, tmp};
+
 use std::path::PathBuf;
-use std::process::Command;
-
-fn sensorkit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sensorkit-cli-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn eval_data(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../sensorkit/tests/data/eval").join(name).display().to_string()

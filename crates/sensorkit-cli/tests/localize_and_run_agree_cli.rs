@@ -3,18 +3,8 @@
 //! inputs (any log format, a Plaza prefix or file).
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn sensorkit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sensorkit-cli-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{sensorkit, tmp};
 
 fn json_file(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()

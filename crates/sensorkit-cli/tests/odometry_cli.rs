@@ -1,13 +1,13 @@
 //! `sensorkit odometry` and `sensorkit convert` through the real binary.
+
 // Helpers outside the #[test] functions unwrap too: a failure there is a test failure.
 #![allow(clippy::unwrap_used)]
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
+use common::sensorkit;
 
-fn sensorkit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
-}
+use std::path::PathBuf;
+use std::process::Output;
 
 fn data(rel: &str) -> Option<PathBuf> {
     let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data")).join(rel);

@@ -1,12 +1,10 @@
 //! `sensorkit planes` through the real binary: JSON, labels, depth images, exit codes.
 
+mod common;
+use common::sensorkit;
+
 use sensorkit::cloud::{DepthImage, PointCloud};
 use std::path::PathBuf;
-use std::process::Command;
-
-fn sensorkit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
-}
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sensorkit-planes-cli-{}", std::process::id()));

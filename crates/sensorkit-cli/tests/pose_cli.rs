@@ -1,10 +1,7 @@
 //! The pose calculator through the real binary: JSON keys, negative arguments, exit codes.
 
-use std::process::Command;
-
-fn sensorkit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
-}
+mod common;
+use common::sensorkit;
 
 fn json(out: &std::process::Output) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("stdout is JSON")

@@ -2,19 +2,11 @@
 //! `run` with exit 3, keeping the trajectory it has written so far.
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
-use std::path::PathBuf;
+mod common;
+use common::{sensorkit, tmp};
+
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn sensorkit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sensorkit-cli-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 #[test]
 fn quiet_silences_notes_and_warnings_but_not_errors() {

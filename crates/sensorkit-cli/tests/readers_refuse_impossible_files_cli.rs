@@ -1,18 +1,8 @@
 //! A file of another kind is refused with a clear error, not read as if it were right.
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn sensorkit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sensorkit-cli-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{sensorkit, tmp};
 
 #[test]
 fn gps_rows_read_as_speed_and_steering_are_refused_with_the_line_and_the_value() {

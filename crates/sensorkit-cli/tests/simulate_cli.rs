@@ -1,10 +1,7 @@
 //! `sensorkit simulate` through the real binary: files, determinism, listing, exit codes.
 
-use std::process::Command;
-
-fn sensorkit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sensorkit")).args(args).output().expect("binary runs")
-}
+mod common;
+use common::sensorkit;
 
 fn temp(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("sensorkit-simcli-{}-{name}", std::process::id()))
