@@ -111,6 +111,17 @@ pub fn emit_json<T: serde::Serialize>(value: &T, out: Option<&Path>) -> CliResul
     }
 }
 
+/// A buffered writer to `path`, or to stdout when `None`; a file that cannot be created is bad
+/// input naming it.
+pub fn output_writer(path: Option<&Path>) -> Result<Box<dyn std::io::Write>, CliError> {
+    Ok(match path {
+        Some(p) => Box::new(std::io::BufWriter::new(
+            std::fs::File::create(p).map_err(|e| CliError::Input(format!("{}: {e}", p.display())))?,
+        )),
+        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    })
+}
+
 /// At most this many warnings are printed one by one; the rest are counted.
 pub const WARNINGS_SHOWN: usize = 5;
 
