@@ -53,8 +53,7 @@ pub use sensorkit_vision as vision;
 #[cfg(feature = "io")]
 pub use sensorkit_io as io;
 
-/// The main job (`sensorkit run`): SLAM, sonar, camera, summary and report in one call
-/// (feature `io`).
+// The main job (`sensorkit run`), feature `io`; documented in its own module docs.
 #[cfg(feature = "io")]
 pub mod run;
 
