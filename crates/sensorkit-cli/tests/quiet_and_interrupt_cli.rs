@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
 mod common;
-use common::{sensorkit, tmp};
+use common::{sensorkit, simulate_office, tmp};
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -12,18 +12,7 @@ use std::time::{Duration, Instant};
 fn quiet_silences_notes_and_warnings_but_not_errors() {
     let dir = tmp("quiet");
     let log = dir.join("office.jsonl");
-    let o = sensorkit(&[
-        "simulate",
-        "--scenario",
-        "office",
-        "--seed",
-        "1",
-        "--duration",
-        "5",
-        "--out",
-        log.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    simulate_office(&log, "5", &[]);
     // Without --quiet, odometry notes its final pose on stderr.
     let loud = sensorkit(&["odometry", log.to_str().unwrap()]);
     assert!(loud.status.success());

@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used)] // helpers outside #[test] functions unwrap too
 
 mod common;
-use common::{sensorkit, tmp};
+use common::{sensorkit, simulate_office, tmp};
 
 fn stderr(o: &std::process::Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
@@ -53,18 +53,7 @@ fn every_command_refuses_an_empty_log_and_a_wrong_file_ending() {
     }
     // A simulated log, written where each command refuses a name that is not its format.
     let log = dir.join("sim.jsonl");
-    let o = sensorkit(&[
-        "simulate",
-        "--scenario",
-        "office",
-        "--seed",
-        "1",
-        "--duration",
-        "3",
-        "--out",
-        log.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    simulate_office(&log, "3", &[]);
     let l = log.to_str().unwrap();
     for args in [
         vec!["odometry", l, "--out", "x.csv"],
@@ -121,19 +110,7 @@ fn many_time_stamp_warnings_are_summarized_and_odometry_starts_before_its_first_
     // Odometry increments in TUM: the start pose has the start record's stamp, not the first
     // increment's.
     let sim = dir.join("sim.jsonl");
-    let o = sensorkit(&[
-        "simulate",
-        "--scenario",
-        "office",
-        "--seed",
-        "1",
-        "--duration",
-        "2",
-        "--no-sensors",
-        "--out",
-        sim.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    simulate_office(&sim, "2", &["--no-sensors"]);
     let o = sensorkit(&["odometry", sim.to_str().unwrap(), "--source", "odometry", "--format", "tum"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let stamps: Vec<f64> = String::from_utf8_lossy(&o.stdout)

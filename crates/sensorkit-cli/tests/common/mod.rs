@@ -15,3 +15,13 @@ pub fn tmp(name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).expect("temp dir");
     d
 }
+
+/// Simulates `duration` seconds of the office scenario (seed 1) into `out`, with `extra`
+/// arguments (e.g. `--no-sensors`), and asserts that it succeeded.
+pub fn simulate_office(out: &std::path::Path, duration: &str, extra: &[&str]) {
+    let path = out.to_str().expect("utf-8 path");
+    let mut args = vec!["simulate", "--scenario", "office", "--seed", "1", "--duration", duration, "--out", path];
+    args.extend_from_slice(extra);
+    let o = sensorkit(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
