@@ -3,24 +3,15 @@
 //! simulator's truth the trajectory beats dead reckoning and the map lies on the true corners
 //! and walls.
 
-use sensorkit::geometry::{Line2, Point2, Pose2};
+use sensorkit::geometry::{Line2, Point2};
 use sensorkit::observation::FeatureFrontEnd;
-use sensorkit::sim::{simulate, ObstacleKind, Polygon, Scenario, SimParams, World};
+use sensorkit::sim::{simulate, SimParams};
 use sensorkit::slam::{slam_log_with, FeatureKind, SlamFeatures, SlamLogParams, SlamLogStep};
 use sensorkit::sonar::{SonarFrontEnd, SonarFrontEndParams, SonarParams, SonarRing, SonarSensor};
 
-/// A 10 × 6 m room with a pillar and a cabinet, driven around (the sonar evaluation's room).
-fn furnished_room() -> Scenario {
-    let pt = Point2::new;
-    let polygons = vec![
-        Polygon::room(vec![pt(0.0, 0.0), pt(10.0, 0.0), pt(10.0, 6.0), pt(0.0, 6.0)], None),
-        Polygon::rectangle(ObstacleKind::Pillar, pt(4.8, 2.8), pt(5.4, 3.4), None),
-        Polygon::rectangle(ObstacleKind::Furniture, pt(8.6, 4.8), pt(9.6, 5.6), None),
-    ];
-    let world = World { polygons, landmarks: vec![], ceiling_height: None };
-    let route = vec![pt(8.5, 1.5), pt(8.5, 4.0), pt(1.5, 4.5), pt(1.5, 1.5)];
-    Scenario::new("room", "a furnished room", world, Pose2::new(1.5, 1.5, 0.0), route)
-}
+#[path = "common/furnished_room.rs"]
+mod furnished_room;
+use furnished_room::furnished_room;
 
 /// Seed 3 in CI (printed); other seeds by hand with `SONAR_SEED`.
 #[test]

@@ -1,27 +1,17 @@
 //! Sonar Hough voting on simulated logs: redundancy at work. Recall of corners and walls grows
 //! with the number of robot positions in the window, and one position alone finds little.
 
-use sensorkit::geometry::{Point2, Pose2};
 use sensorkit::odometry::DeadReckoningParams;
-use sensorkit::sim::{scenario, simulate, ObstacleKind, Polygon, Scenario, SimParams, World};
+use sensorkit::sim::{scenario, simulate, Scenario, SimParams};
 use sensorkit::sonar::SonarSensor;
 use sensorkit::sonar::{
     evaluate_windows, sonar_log, FeatureTolerances, SonarParams, SonarRing, SonarVotingParams, WindowScore,
 };
 use sensorkit::trajectory::truth_trajectory;
 
-/// A 10 × 6 m room with a pillar and a cabinet, driven around twice.
-fn furnished_room() -> Scenario {
-    let pt = Point2::new;
-    let polygons = vec![
-        Polygon::room(vec![pt(0.0, 0.0), pt(10.0, 0.0), pt(10.0, 6.0), pt(0.0, 6.0)], None),
-        Polygon::rectangle(ObstacleKind::Pillar, pt(4.8, 2.8), pt(5.4, 3.4), None),
-        Polygon::rectangle(ObstacleKind::Furniture, pt(8.6, 4.8), pt(9.6, 5.6), None),
-    ];
-    let world = World { polygons, landmarks: vec![], ceiling_height: None };
-    let route = vec![pt(8.5, 1.5), pt(8.5, 4.0), pt(1.5, 4.5), pt(1.5, 1.5)];
-    Scenario::new("room", "a furnished room", world, Pose2::new(1.5, 1.5, 0.0), route)
-}
+#[path = "common/furnished_room.rs"]
+mod furnished_room;
+use furnished_room::furnished_room;
 
 fn scores(sc: Scenario, ring: SonarRing, seed: u64, duration: f64, sizes: &[usize]) -> Vec<WindowScore> {
     let sc = sc.with_sensor(Box::new(SonarSensor::new(ring, SonarParams::default())));
