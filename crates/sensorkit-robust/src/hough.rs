@@ -283,9 +283,10 @@ impl HoughAccumulator {
         }
         let nonzero = weight != 0.0;
         let mut n = self.n_voted;
-        let voted = &mut self.voted[..need];
+        // Both as local slices: their pointers and lengths stay in registers.
+        let (votes, voted) = (&mut self.votes[..], &mut self.voted[..need]);
         for &k in cells {
-            if let Some(v) = self.votes.get_mut(k) {
+            if let Some(v) = votes.get_mut(k) {
                 let old = *v;
                 *v = old + weight;
                 // n < need: at most one slot per cell of `cells`.

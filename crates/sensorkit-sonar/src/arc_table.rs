@@ -1,5 +1,6 @@
 //! The table of a beam's arc directions, shared by the returns of one beam width and step.
 
+use super::arc_lanes::LANES;
 use super::arc_vote::{arc_sampling, ArcSampling};
 
 /// The unit directions of a beam's arc samples in the sensor frame, `(cos θ_k, sin θ_k)`,
@@ -8,7 +9,9 @@ use super::arc_vote::{arc_sampling, ArcSampling};
 /// A sample's direction in the grid frame is the sensor's heading h rotated by θ_k,
 /// `(cos h cos θ_k − sin h sin θ_k, sin h cos θ_k + cos h sin θ_k)`: one rotation per
 /// return, then two products per sample and no recurrence, so the samples are independent
-/// (the loops vectorize) and the rounding does not grow along the arc.
+/// (the loops vectorize) and the rounding does not grow along the arc. The columns are padded
+/// to a multiple of the vector width with direction (0, 0) (the padding's cells are computed
+/// and never voted).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArcTable {
     /// The sampling the table was built for.
@@ -27,8 +30,16 @@ impl ArcTable {
     /// The table of a beam of width `beam_width` sampled at about `arc_step` ([`arc_sampling`]).
     pub fn new(beam_width: f64, arc_step: f64) -> Self {
         let sampling = arc_sampling(beam_width, arc_step);
-        let (sin, cos) = (0..sampling.count).map(|k| (sampling.first + k as f64 * sampling.step).sin_cos()).unzip();
-        let index = (0..sampling.count).map(|k| k as f64).collect();
+        let padded = sampling.count.div_ceil(LANES) * LANES;
+        let direction = |k: usize| {
+            if k < sampling.count {
+                (sampling.first + k as f64 * sampling.step).sin_cos()
+            } else {
+                (0.0, 0.0)
+            }
+        };
+        let (sin, cos) = (0..padded).map(direction).unzip();
+        let index = (0..padded).map(|k| k as f64).collect();
         ArcTable { sampling, key: (beam_width, arc_step), cos, sin, index }
     }
 

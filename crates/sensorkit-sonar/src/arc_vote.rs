@@ -19,8 +19,11 @@
 //! with one scatter ([`HoughAccumulator::add_flat`]).
 
 use sensorkit_core::geometry::Pose2;
-use sensorkit_robust::{HoughAccumulator, VotingRule};
+use sensorkit_robust::{HoughAccumulator, HoughAxis, VotingRule};
 
+#[cfg(target_arch = "x86_64")]
+use super::arc_lanes::Avx2;
+use super::arc_lanes::{Lanes, LineArc, PointArc, Portable, CHUNK, LANES, OUTSIDE};
 pub use super::arc_table::ArcTable;
 
 /// One echo to be voted: the sensor pose in the voting frame, the range and the beam width.
@@ -44,9 +47,6 @@ pub struct ArcSampling {
     /// The step between samples (0 when `count` is 1).
     pub step: f64,
 }
-
-/// Arc samples are voted in chunks of this many.
-const CHUNK: usize = 64;
 
 /// At most this many samples per arc, whatever the step (a 1e-9 step would hang the vote).
 pub const MAX_ARC_SAMPLES: usize = 10_000;
@@ -78,42 +78,45 @@ pub struct LineArcVote {
     pub arc_step: f64,
 }
 
-/// An invalid cell: a sample outside the grid (it still breaks a run of repeats, and
-/// [`HoughAccumulator::add_flat`] skips it).
-const OUTSIDE: usize = usize::MAX;
+/// Deduplicated cells are collected in blocks of this many before one scatter.
+const BLOCK: usize = 512;
 
-/// The flat cell `i0 · bins1 + i1`, or [`OUTSIDE`]; `inside` comes from the float offsets, so
-/// a NaN or out-of-range sample never reaches the integer conversion's saturation.
-#[inline(always)]
-fn flat_cell(inside: bool, i0: u32, i1: u32, bins1: usize) -> usize {
-    // Wrapping: an outside sample's saturated indices must not overflow; it is discarded.
-    let flat = (i0 as usize).wrapping_mul(bins1).wrapping_add(i1 as usize);
-    if inside {
-        flat
-    } else {
-        OUTSIDE
-    }
+/// The cells of consecutive returns, once per run of repeats, waiting for one scatter.
+struct CellBlock {
+    /// `cells[..n]`; the slots past `n` are scratch for the kernels' whole-vector writes.
+    cells: [usize; BLOCK],
+    n: usize,
 }
 
-/// Votes the flat cells of one chunk: consecutive repeats count once (branch-free: the
-/// write always happens, the cursor moves only on a new cell), then one scatter,
-/// [`HoughAccumulator::add_flat`].
-#[inline(always)]
-fn add_chunk(acc: &mut HoughAccumulator, cells: &[usize], last: &mut usize, weight: f64) {
-    let mut buf = [OUTSIDE; CHUNK];
-    let mut n = 0;
-    for (&c, slot) in cells.iter().zip(0..CHUNK) {
-        buf[n.min(slot)] = c;
-        n += usize::from(c != *last);
-        *last = c;
+impl CellBlock {
+    fn new() -> Self {
+        CellBlock { cells: [OUTSIDE; BLOCK], n: 0 }
     }
-    acc.add_flat(&buf[..n], weight);
+
+    /// Scatters first when `samples` more cells might not fit (with a vector's scratch).
+    #[inline(always)]
+    fn make_room(&mut self, acc: &mut HoughAccumulator, samples: usize, weight: f64) {
+        if BLOCK - self.n < samples + LANES {
+            self.flush(acc, weight);
+        }
+    }
+
+    /// Adds `weight` to every collected cell ([`HoughAccumulator::add_flat`]) and empties the block.
+    fn flush(&mut self, acc: &mut HoughAccumulator, weight: f64) {
+        acc.add_flat(&self.cells[..self.n], weight);
+        self.n = 0;
+    }
 }
 
 /// The bins of an axis as a float bound for the cell offsets (an axis past `i32::MAX` cells
 /// keeps its first `i32::MAX`; such a grid would not fit in memory anyway).
 fn bins_bound(bins: usize) -> f64 {
     bins.min(i32::MAX as usize) as f64
+}
+
+/// Whether every flat index of a `bins0 × bins1` grid is below 2³¹.
+fn small_grid(bins0: usize, bins1: usize) -> bool {
+    bins0.checked_mul(bins1).is_some_and(|n| n <= i32::MAX as usize)
 }
 
 impl VotingRule<ArcReturn> for PointArcVote {
@@ -123,9 +126,7 @@ impl VotingRule<ArcReturn> for PointArcVote {
 
     fn vote_all(&self, rets: &[ArcReturn], acc: &mut HoughAccumulator) {
         let mut table = ArcTable::new(rets.first().map_or(0.0, |r| r.beam_width), self.arc_step);
-        for ret in rets {
-            vote_point_arc_with(acc, ret, &mut table, 1.0);
-        }
+        vote_arcs(acc, rets, &mut table, 1.0, Model::Point);
     }
 }
 
@@ -136,9 +137,7 @@ impl VotingRule<ArcReturn> for LineArcVote {
 
     fn vote_all(&self, rets: &[ArcReturn], acc: &mut HoughAccumulator) {
         let mut table = ArcTable::new(rets.first().map_or(0.0, |r| r.beam_width), self.arc_step);
-        for ret in rets {
-            vote_line_arc_with(acc, ret, &mut table, 1.0);
-        }
+        vote_arcs(acc, rets, &mut table, 1.0, Model::Line);
     }
 }
 
@@ -155,28 +154,7 @@ pub fn vote_point_arc(acc: &mut HoughAccumulator, ret: &ArcReturn, arc_step: f64
 /// In cells, the sample k lands at `(x_k, y_k) = o + r' (cos(h + θ_k), sin(h + θ_k))`, with
 /// `o = (s − min) / width` and `r' = r / width` per axis.
 pub fn vote_point_arc_with(acc: &mut HoughAccumulator, ret: &ArcReturn, table: &mut ArcTable, weight: f64) {
-    table.refit(ret.beam_width, table.key.1);
-    let [ax, ay] = acc.axes;
-    let (inv_x, inv_y) = (1.0 / ax.width(), 1.0 / ay.width());
-    let s = ret.frame_from_sonar;
-    let (ox, oy) = ((s.x - ax.min) * inv_x, (s.y - ay.min) * inv_y);
-    let (rx, ry) = (ret.range * inv_x, ret.range * inv_y);
-    let (sh, ch) = s.theta.sin_cos();
-    // x_k = ox + rx (ch c_k − sh s_k), y_k = oy + ry (sh c_k + ch s_k).
-    let (xc, xs, yc, ys) = (rx * ch, -(rx * sh), ry * sh, ry * ch);
-    let (bx, by) = (bins_bound(ax.bins), bins_bound(ay.bins));
-    let b1 = ay.bins;
-    let mut cells = [OUTSIDE; CHUNK];
-    let mut last = OUTSIDE;
-    for (cos, sin) in table.cos.chunks(CHUNK).zip(table.sin.chunks(CHUNK)) {
-        for ((cell, &c), &s) in cells.iter_mut().zip(cos).zip(sin) {
-            let x = ox + xc * c + xs * s;
-            let y = oy + yc * c + ys * s;
-            let inside = (x >= 0.0) & (x < bx) & (y >= 0.0) & (y < by);
-            *cell = flat_cell(inside, x as i32 as u32, y as i32 as u32, b1);
-        }
-        add_chunk(acc, &cells[..cos.len()], &mut last, weight);
-    }
+    vote_arcs(acc, std::slice::from_ref(ret), table, weight, Model::Point);
 }
 
 /// Adds `weight` to every (ρ, α) cell of the lines tangent to the arc of `ret` (once per
@@ -192,49 +170,117 @@ pub fn vote_line_arc(acc: &mut HoughAccumulator, ret: &ArcReturn, arc_step: f64,
 /// `A = (s_x cos h + s_y sin h) / width`, `B = (s_y cos h − s_x sin h) / width`; its α cell
 /// offset is `a_0 + k δ / width_α`, half a turn on when ρ_k < 0 (the line (−ρ, g + π)).
 pub fn vote_line_arc_with(acc: &mut HoughAccumulator, ret: &ArcReturn, table: &mut ArcTable, weight: f64) {
-    table.refit(ret.beam_width, table.key.1);
-    let samples = table.sampling;
-    let [arho, aalpha] = acc.axes;
+    vote_arcs(acc, std::slice::from_ref(ret), table, weight, Model::Line);
+}
+
+/// Which cells a return votes for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Model {
+    Point,
+    Line,
+}
+
+/// The point model's coefficients of `ret` on the grid `axes` (doc of [`vote_point_arc_with`]).
+fn point_arc(axes: [HoughAxis; 2], ret: &ArcReturn) -> PointArc {
+    let [ax, ay] = axes;
+    let (inv_x, inv_y) = (1.0 / ax.width(), 1.0 / ay.width());
+    let s = ret.frame_from_sonar;
+    let (rx, ry) = (ret.range * inv_x, ret.range * inv_y);
+    let (sh, ch) = s.theta.sin_cos();
+    // x_k = ox + rx (ch c_k − sh s_k), y_k = oy + ry (sh c_k + ch s_k).
+    PointArc {
+        ox: (s.x - ax.min) * inv_x,
+        oy: (s.y - ay.min) * inv_y,
+        xc: rx * ch,
+        xs: -(rx * sh),
+        yc: ry * sh,
+        ys: ry * ch,
+        bx: bins_bound(ax.bins),
+        by: bins_bound(ay.bins),
+        bins1: ay.bins,
+        small_grid: small_grid(ax.bins, ay.bins),
+    }
+}
+
+/// The line model's coefficients of `ret` on the grid `axes` (doc of [`vote_line_arc_with`]).
+fn line_arc(axes: [HoughAxis; 2], ret: &ArcReturn, samples: ArcSampling) -> LineArc {
+    let [arho, aalpha] = axes;
     let inv_rho = 1.0 / arho.width();
     let nb = aalpha.bins.min(i32::MAX as usize);
     let nbf = nb as f64;
     let inv_a = 1.0 / aalpha.width();
     let s = ret.frame_from_sonar;
-    let g0 = s.theta + samples.first;
     // α offset in cells from the axis start, in [0, nb); a flipped line is half a turn on.
-    let a0 = ((g0 - aalpha.min) * inv_a).rem_euclid(nbf);
+    let a0 = ((s.theta + samples.first - aalpha.min) * inv_a).rem_euclid(nbf);
     let a_step = samples.step * inv_a;
     let half_turn = 0.5 * nbf;
     // Offsets below 3 nb wrap with two subtractions; a beam wider than a turn takes the remainder.
     let narrow = a0 + (samples.count as f64) * a_step + half_turn < 3.0 * nbf && 3.0 * nbf <= i32::MAX as f64;
     let (sh, ch) = s.theta.sin_cos();
-    let (ox, oy, r_c, min_c) = (s.x * inv_rho, s.y * inv_rho, ret.range * inv_rho, arho.min * inv_rho);
-    let (a, b) = (ox * ch + oy * sh, oy * ch - ox * sh);
-    let bins_rho = bins_bound(arho.bins);
-    let nb32 = nb as u32;
-    let mut cells = [OUTSIDE; CHUNK];
-    let mut last = OUTSIDE;
-    for ((cos, sin), ks) in table.cos.chunks(CHUNK).zip(table.sin.chunks(CHUNK)).zip(table.index.chunks(CHUNK)) {
-        for (((cell, &c), &s), &k) in cells.iter_mut().zip(cos).zip(sin).zip(ks) {
-            let rho = a * c + b * s + r_c;
-            let alpha = a0 + k * a_step;
-            // s·u + r < 0 (or NaN): the line is (−ρ, g + π).
-            let flip = !(rho >= 0.0);
-            let (rho, alpha) = if flip { (-rho, alpha + half_turn) } else { (rho, alpha) };
-            let off = rho - min_c;
-            let ia = if narrow {
-                // 0 ≤ alpha < 3 nb ≤ i32::MAX: the i32 conversion is exact and vectorizes.
-                let mut ia = alpha as i32 as u32;
-                ia -= if ia >= nb32 { nb32 } else { 0 };
-                ia -= if ia >= nb32 { nb32 } else { 0 };
-                ia
-            } else {
-                (alpha as u32) % nb32
-            };
-            *cell = flat_cell((off >= 0.0) & (off < bins_rho), off as i32 as u32, ia, aalpha.bins);
-        }
-        add_chunk(acc, &cells[..cos.len()], &mut last, weight);
+    let (ox, oy) = (s.x * inv_rho, s.y * inv_rho);
+    LineArc {
+        a: ox * ch + oy * sh,
+        b: oy * ch - ox * sh,
+        r_c: ret.range * inv_rho,
+        min_c: arho.min * inv_rho,
+        a0,
+        a_step,
+        half_turn,
+        bins_rho: bins_bound(arho.bins),
+        nb: nb as u32,
+        bins_alpha: aalpha.bins,
+        // Negative steps (an invalid beam) stay with the plain loop's wrapping.
+        narrow: narrow && a_step >= 0.0,
+        small_grid: small_grid(arho.bins, aalpha.bins),
     }
+}
+
+/// Votes the arcs of `rets` with `weight`, on this CPU's fastest lanes.
+fn vote_arcs(acc: &mut HoughAccumulator, rets: &[ArcReturn], table: &mut ArcTable, weight: f64, model: Model) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(lanes) = Avx2::detect() {
+        return lanes.run(|| vote_arcs_in(lanes, acc, rets, table, weight, model));
+    }
+    vote_arcs_in(Portable, acc, rets, table, weight, model)
+}
+
+/// Votes the arcs of `rets` with `weight` on `lanes`: per return the model's coefficients,
+/// then per chunk of samples the cells ([`Lanes`]), consecutive repeats once, and one scatter
+/// per block of cells.
+#[inline(always)]
+fn vote_arcs_in<L: Lanes>(
+    lanes: L,
+    acc: &mut HoughAccumulator,
+    rets: &[ArcReturn],
+    table: &mut ArcTable,
+    weight: f64,
+    model: Model,
+) {
+    let mut block = CellBlock::new();
+    for ret in rets {
+        table.refit(ret.beam_width, table.key.1);
+        let count = table.sampling.count;
+        let (point, line) = match model {
+            Model::Point => (Some(point_arc(acc.axes, ret)), None),
+            Model::Line => (None, Some(line_arc(acc.axes, ret, table.sampling))),
+        };
+        let mut last = OUTSIDE;
+        for k0 in (0..count).step_by(CHUNK) {
+            let len = CHUNK.min(count - k0);
+            let lanes_end = k0 + len.div_ceil(LANES) * LANES;
+            let (cos, sin) = (&table.cos[k0..lanes_end], &table.sin[k0..lanes_end]);
+            block.make_room(acc, len, weight);
+            let (out, n) = (&mut block.cells[..], block.n);
+            block.n = if let Some(p) = &point {
+                lanes.point_runs(p, cos, sin, len, &mut last, out, n)
+            } else if let Some(l) = &line {
+                lanes.line_runs(l, cos, sin, &table.index[k0..lanes_end], len, &mut last, out, n)
+            } else {
+                n
+            };
+        }
+    }
+    block.flush(acc, weight);
 }
 
 #[cfg(test)]
@@ -350,5 +396,60 @@ mod tests {
         let (i, j) = (a[0].bin(0.2).unwrap(), a[1].bin(0.0).unwrap());
         assert!((0..3).any(|d| fast.get(i - 1 + d, j) > 0.0 || fast.get(i - 1 + d, j - 1) > 0.0));
         assert!(angle_diff(a[1].center(j), 0.0).abs() < 0.02);
+    }
+
+    /// Returns at random poses and ranges (seeded), with long arcs (past one chunk), invalid
+    /// ranges, arcs partly or wholly off the grid and headings far outside (−π, π].
+    fn random_returns(seed: u64, n: usize) -> Vec<ArcReturn> {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let odd = [f64::NAN, f64::INFINITY, -0.5, 0.0, 1e-9, 40.0];
+        (0..n)
+            .map(|i| {
+                let range = if i % 17 == 0 { odd[i / 17 % odd.len()] } else { rng.random_range(0.05..6.0) };
+                let theta = if i % 23 == 0 { rng.random_range(-40.0..40.0) } else { rng.random_range(-3.2..3.2) };
+                ArcReturn {
+                    frame_from_sonar: Pose2::new(rng.random_range(-4.0..5.0), rng.random_range(-3.0..4.0), theta),
+                    range,
+                    beam_width: [0.5, 0.44, 2.2][i % 3],
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn avx2_and_portable_lanes_vote_the_same_cells() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let Some(lanes) = Avx2::detect() else {
+                println!("no AVX2 on this CPU: nothing to compare");
+                return;
+            };
+            let step = 1f64.to_radians();
+            let grids = [
+                (HoughAxis::linear(-2.0, 4.0, 120).unwrap(), HoughAxis::linear(-1.0, 3.0, 80).unwrap(), Model::Point),
+                (HoughAxis::linear(0.0, 6.0, 300).unwrap(), HoughAxis::angle(360).unwrap(), Model::Line),
+                (HoughAxis::linear(0.5, 3.0, 100).unwrap(), HoughAxis::angle(7).unwrap(), Model::Line),
+            ];
+            for seed in 0..4 {
+                let rets = random_returns(seed, 700);
+                for &(a0, a1, model) in &grids {
+                    let mut fast = HoughAccumulator::new(a0, a1);
+                    let mut plain = fast.clone();
+                    let mut table = ArcTable::new(0.5, step);
+                    lanes.run(|| vote_arcs_in(lanes, &mut fast, &rets, &mut table, 1.0, model));
+                    vote_arcs_in(Portable, &mut plain, &rets, &mut table, 1.0, model);
+                    let total: f64 = plain.votes().iter().sum();
+                    assert!(total > 5000.0, "seed {seed}: {total} votes");
+                    assert_eq!(fast, plain, "seed {seed}, {model:?}");
+                    assert_eq!(fast.peaks(&Default::default()), plain.peaks(&Default::default()));
+                    // Taking back every other return leaves the same grid in both.
+                    let half: Vec<_> = rets.iter().copied().step_by(2).collect();
+                    lanes.run(|| vote_arcs_in(lanes, &mut fast, &half, &mut table, -1.0, model));
+                    vote_arcs_in(Portable, &mut plain, &half, &mut table, -1.0, model);
+                    assert_eq!(fast, plain, "seed {seed}, {model:?}, after removal");
+                }
+            }
+        }
     }
 }

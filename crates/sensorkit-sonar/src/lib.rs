@@ -25,6 +25,7 @@
 // Library code never unwraps data-dependent values (tests, benches and examples may).
 #![warn(clippy::unwrap_used)]
 
+mod arc_lanes;
 mod arc_table;
 mod arc_vote;
 mod evaluation;

@@ -10,7 +10,7 @@ use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use sensorkit::geometry::Pose2;
 use sensorkit::io::image_file::read_gray_image;
-use sensorkit::robust::{HoughAccumulator, HoughAxis};
+use sensorkit::robust::{HoughAccumulator, HoughAxis, HoughPeakParams};
 use sensorkit::sonar::{ArcReturn, LineArcVote, PointArcVote, SonarModel, SonarParams, SonarRing};
 use sensorkit::vision::stereo::{block_matching, semi_global_matching, BlockMatchingParams, SgmParams, SgmPaths};
 use sensorkit::vision::Keypoint;
@@ -109,6 +109,9 @@ fn sonar() -> Option<()> {
         |n| *n,
     );
     println!("  voted cells: points {}, lines {}", cells(&points), cells(&lines));
+    let peak_params = HoughPeakParams { min_votes: 15.0, suppression_radius: [2, 2], max_peaks: usize::MAX };
+    time_ms("peaks points 240x240", 2001, || points.peaks(black_box(&peak_params)), |p| p.len());
+    time_ms("peaks lines 1200x360", 2001, || lines.peaks(black_box(&peak_params)), |p| p.len());
     // The digests outside the timed calls (hashing a 3.4 MB grid takes longer than the vote).
     let bits = |a: &HoughAccumulator| digest(&a.votes().iter().map(|v| v.to_bits()).collect::<Vec<_>>());
     println!("  digests: points {:016x}, lines {:016x}", bits(&points), bits(&lines));
