@@ -25,6 +25,7 @@ use sensorkit_robust::{HoughAccumulator, HoughAxis, VotingRule};
 use super::arc_lanes::Avx2;
 use super::arc_lanes::{Lanes, LineArc, PointArc, Portable, CHUNK, LANES, OUTSIDE};
 pub use super::arc_table::ArcTable;
+use super::sin_cos::sin_cos;
 
 /// One echo to be voted: the sensor pose in the voting frame, the range and the beam width.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -181,12 +182,13 @@ enum Model {
 }
 
 /// The point model's coefficients of `ret` on the grid `axes` (doc of [`vote_point_arc_with`]).
+#[inline(always)]
 fn point_arc(axes: [HoughAxis; 2], ret: &ArcReturn) -> PointArc {
     let [ax, ay] = axes;
     let (inv_x, inv_y) = (1.0 / ax.width(), 1.0 / ay.width());
     let s = ret.frame_from_sonar;
     let (rx, ry) = (ret.range * inv_x, ret.range * inv_y);
-    let (sh, ch) = s.theta.sin_cos();
+    let (sh, ch) = sin_cos(s.theta);
     // x_k = ox + rx (ch c_k − sh s_k), y_k = oy + ry (sh c_k + ch s_k).
     PointArc {
         ox: (s.x - ax.min) * inv_x,
@@ -203,6 +205,7 @@ fn point_arc(axes: [HoughAxis; 2], ret: &ArcReturn) -> PointArc {
 }
 
 /// The line model's coefficients of `ret` on the grid `axes` (doc of [`vote_line_arc_with`]).
+#[inline(always)]
 fn line_arc(axes: [HoughAxis; 2], ret: &ArcReturn, samples: ArcSampling) -> LineArc {
     let [arho, aalpha] = axes;
     let inv_rho = 1.0 / arho.width();
@@ -216,7 +219,7 @@ fn line_arc(axes: [HoughAxis; 2], ret: &ArcReturn, samples: ArcSampling) -> Line
     let half_turn = 0.5 * nbf;
     // Offsets below 3 nb wrap with two subtractions; a beam wider than a turn takes the remainder.
     let narrow = a0 + (samples.count as f64) * a_step + half_turn < 3.0 * nbf && 3.0 * nbf <= i32::MAX as f64;
-    let (sh, ch) = s.theta.sin_cos();
+    let (sh, ch) = sin_cos(s.theta);
     let (ox, oy) = (s.x * inv_rho, s.y * inv_rho);
     LineArc {
         a: ox * ch + oy * sh,

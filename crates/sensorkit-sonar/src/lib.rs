@@ -38,6 +38,7 @@ mod params;
 mod peak_features;
 mod refine;
 mod ring;
+mod sin_cos;
 mod slam_front_end;
 mod window;
 

@@ -2,7 +2,7 @@
 //! call of `f64::sin_cos` costs as much as voting a quarter of an arc.
 //!
 //! ```text
-//! x = q π/2 + r,  q = round(2x/π),  |r| ≤ π/4   (Cody–Waite: π/2 in three parts, q π/2 exact)
+//! x = q π/2 + r,  q = nearest integer to 2x/π,  |r| ≤ π/4   (Cody–Waite: π/2 in three parts, q π/2 exact)
 //! sin r = r + r z (S1 + z S2 + … + z⁵ S6),   cos r = 1 − z/2 + z² (C1 + z C2 + … + z⁵ C6),   z = r²
 //! (sin x, cos x) = (sin r, cos r), (cos r, −sin r), (−sin r, −cos r), (−cos r, sin r)   for q mod 4 = 0 … 3
 //! ```
@@ -15,6 +15,9 @@
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
 const PIO2_2: f64 = 6.077_100_506_303_965_976_6e-11;
 const PIO2_3: f64 = 2.022_266_248_711_166_455_8e-21;
+
+/// Adding and subtracting 1.5 · 2⁵² rounds a float below 2⁵¹ to the nearest integer.
+const ROUND: f64 = 6_755_399_441_055_744.0;
 
 const S: [f64; 6] = [
     -1.666_666_666_666_663_243_48e-1,
@@ -36,10 +39,12 @@ const C: [f64; 6] = [
 /// `(sin x, cos x)` (module docs).
 #[inline(always)]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    let q = (x * std::f64::consts::FRAC_2_PI).round();
-    if !(q.abs() < (1 << 19) as f64) {
+    let t = x * std::f64::consts::FRAC_2_PI;
+    if !(t.abs() < (1 << 19) as f64) {
         return x.sin_cos();
     }
+    // Nearest integer by the 1.5 · 2⁵² shift (plain adds: no libm call on any target).
+    let q = (t + ROUND) - ROUND;
     let r = ((x - q * PIO2_1) - q * PIO2_2) - q * PIO2_3;
     let z = r * r;
     let sp = S[0] + z * (S[1] + z * (S[2] + z * (S[3] + z * (S[4] + z * S[5]))));
