@@ -235,11 +235,11 @@ mod avx2 {
         let mut table = [[0i32; 8]; 16];
         let mut mask = 0;
         while mask < 16 {
-            let (mut lane, mut to) = (0, 0);
+            let (mut lane, mut to) = (0usize, 0usize);
             while lane < 4 {
                 if mask & (1 << lane) != 0 {
-                    table[mask][2 * to] = 2 * lane as i32;
-                    table[mask][2 * to + 1] = 2 * lane as i32 + 1;
+                    table[mask][2 * to] = (2 * lane) as i32;
+                    table[mask][2 * to + 1] = (2 * lane + 1) as i32;
                     to += 1;
                 }
                 lane += 1;

@@ -11,6 +11,10 @@
 //! the result is within about one ulp of the true value, as libm's. Beyond |x| = 2¹⁹ π/2, or
 //! for non-finite x, it falls back to `f64::sin_cos`.
 
+// The constants are written with the digits they were published with; each rounds to the
+// intended double.
+#![allow(clippy::excessive_precision)]
+
 /// π/2 in three parts: the first two hold 33 bits each, so `q · part` is exact for |q| < 2²⁰.
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
 const PIO2_2: f64 = 6.077_100_506_303_965_976_6e-11;
