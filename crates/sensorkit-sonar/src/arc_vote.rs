@@ -14,9 +14,10 @@
 //! a close return does not outvote a far one.
 //!
 //! The directions come from a per-beam table of `(cos θ_k, sin θ_k)` ([`ArcTable`]), rotated
-//! by the sensor's heading once per return. A return's samples become flat cell indices in one
-//! branch-free loop (it vectorizes), consecutive repeats are dropped, and the rest are added
-//! with one scatter ([`HoughAccumulator::add_flat`]).
+//! by the sensor's heading once per return (an inlined `sin_cos`, no libm call). A return's
+//! samples become flat cell indices and consecutive repeats are dropped in the lanes of
+//! `arc_lanes` (AVX2 when the CPU has it, plain loops otherwise, the same cells), and the cells
+//! of many returns are added with one scatter ([`HoughAccumulator::add_flat`]).
 
 use sensorkit_core::geometry::Pose2;
 use sensorkit_robust::{HoughAccumulator, HoughAxis, VotingRule};
