@@ -80,25 +80,29 @@ pub struct LineArcVote {
     pub arc_step: f64,
 }
 
-/// Deduplicated cells are collected in blocks of this many before one scatter.
+/// The cells of many returns are collected in blocks of this many before one scatter.
 const BLOCK: usize = 512;
 
+/// The block of a single return: one chunk and a vector's scratch (a small block spares
+/// clearing a large one on every call).
+const SMALL_BLOCK: usize = CHUNK + 2 * LANES;
+
 /// The cells of consecutive returns, once per run of repeats, waiting for one scatter.
-struct CellBlock {
+struct CellBlock<const N: usize> {
     /// `cells[..n]`; the slots past `n` are scratch for the kernels' whole-vector writes.
-    cells: [usize; BLOCK],
+    cells: [usize; N],
     n: usize,
 }
 
-impl CellBlock {
+impl<const N: usize> CellBlock<N> {
     fn new() -> Self {
-        CellBlock { cells: [OUTSIDE; BLOCK], n: 0 }
+        CellBlock { cells: [OUTSIDE; N], n: 0 }
     }
 
     /// Scatters first when `samples` more cells might not fit (with a vector's scratch).
     #[inline(always)]
     fn make_room(&mut self, acc: &mut HoughAccumulator, samples: usize, weight: f64) {
-        if BLOCK - self.n < samples + LANES {
+        if N - self.n < samples + LANES {
             self.flush(acc, weight);
         }
     }
@@ -241,18 +245,33 @@ fn line_arc(axes: [HoughAxis; 2], ret: &ArcReturn, samples: ArcSampling) -> Line
 
 /// Votes the arcs of `rets` with `weight`, on this CPU's fastest lanes.
 fn vote_arcs(acc: &mut HoughAccumulator, rets: &[ArcReturn], table: &mut ArcTable, weight: f64, model: Model) {
+    if rets.len() <= 1 {
+        vote_arcs_blocked::<SMALL_BLOCK>(acc, rets, table, weight, model);
+    } else {
+        vote_arcs_blocked::<BLOCK>(acc, rets, table, weight, model);
+    }
+}
+
+/// [`vote_arcs`] with blocks of `N` cells.
+fn vote_arcs_blocked<const N: usize>(
+    acc: &mut HoughAccumulator,
+    rets: &[ArcReturn],
+    table: &mut ArcTable,
+    weight: f64,
+    model: Model,
+) {
     #[cfg(target_arch = "x86_64")]
     if let Some(lanes) = Avx2::detect() {
-        return lanes.run(|| vote_arcs_in(lanes, acc, rets, table, weight, model));
+        return lanes.run(|| vote_arcs_in::<_, N>(lanes, acc, rets, table, weight, model));
     }
-    vote_arcs_in(Portable, acc, rets, table, weight, model)
+    vote_arcs_in::<_, N>(Portable, acc, rets, table, weight, model)
 }
 
 /// Votes the arcs of `rets` with `weight` on `lanes`: per return the model's coefficients,
 /// then per chunk of samples the cells ([`Lanes`]), consecutive repeats once, and one scatter
 /// per block of cells.
 #[inline(always)]
-fn vote_arcs_in<L: Lanes>(
+fn vote_arcs_in<L: Lanes, const N: usize>(
     lanes: L,
     acc: &mut HoughAccumulator,
     rets: &[ArcReturn],
@@ -260,7 +279,7 @@ fn vote_arcs_in<L: Lanes>(
     weight: f64,
     model: Model,
 ) {
-    let mut block = CellBlock::new();
+    let mut block = CellBlock::<N>::new();
     for ret in rets {
         table.refit(ret.beam_width, table.key.1);
         let count = table.sampling.count;
@@ -441,16 +460,16 @@ mod tests {
                     let mut fast = HoughAccumulator::new(a0, a1);
                     let mut plain = fast.clone();
                     let mut table = ArcTable::new(0.5, step);
-                    lanes.run(|| vote_arcs_in(lanes, &mut fast, &rets, &mut table, 1.0, model));
-                    vote_arcs_in(Portable, &mut plain, &rets, &mut table, 1.0, model);
+                    lanes.run(|| vote_arcs_in::<_, BLOCK>(lanes, &mut fast, &rets, &mut table, 1.0, model));
+                    vote_arcs_in::<_, BLOCK>(Portable, &mut plain, &rets, &mut table, 1.0, model);
                     let total: f64 = plain.votes().iter().sum();
                     assert!(total > 5000.0, "seed {seed}: {total} votes");
                     assert_eq!(fast, plain, "seed {seed}, {model:?}");
                     assert_eq!(fast.peaks(&Default::default()), plain.peaks(&Default::default()));
-                    // Taking back every other return leaves the same grid in both.
+                    // Taking back every other return (through the small block) leaves the same grid in both.
                     let half: Vec<_> = rets.iter().copied().step_by(2).collect();
-                    lanes.run(|| vote_arcs_in(lanes, &mut fast, &half, &mut table, -1.0, model));
-                    vote_arcs_in(Portable, &mut plain, &half, &mut table, -1.0, model);
+                    lanes.run(|| vote_arcs_in::<_, SMALL_BLOCK>(lanes, &mut fast, &half, &mut table, -1.0, model));
+                    vote_arcs_in::<_, SMALL_BLOCK>(Portable, &mut plain, &half, &mut table, -1.0, model);
                     assert_eq!(fast, plain, "seed {seed}, {model:?}, after removal");
                 }
             }
