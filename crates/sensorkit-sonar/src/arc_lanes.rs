@@ -249,6 +249,13 @@ mod avx2 {
         table
     };
 
+    /// The lane of the last of `len` samples in the final vector `v`.
+    #[inline(always)]
+    fn last_lane(v: __m256i, len: usize) -> usize {
+        let lanes: [u64; LANES] = cast(v);
+        lanes[(len + LANES - 1) % LANES] as usize
+    }
+
     #[inline(always)]
     fn load(s: &[f64]) -> __m256d {
         let a: [f64; LANES] = s[..LANES].try_into().unwrap_or_default(); // a slice of length LANES
@@ -293,27 +300,6 @@ mod avx2 {
             }
             n + keep.count_ones() as usize
         }
-
-        /// The appending loop shared by both models: `cell(i)` gives the cells of vector i.
-        #[inline(always)]
-        fn runs(
-            self,
-            len: usize,
-            last: &mut usize,
-            out: &mut [usize],
-            mut n: usize,
-            mut cell: impl FnMut(usize) -> __m256i,
-        ) -> usize {
-            let mut prev = self.0.avx._mm256_set1_epi64x(*last as i64);
-            for i in 0..len.div_ceil(LANES) {
-                let cells = cell(i);
-                n = self.append(cells, prev, (len - i * LANES).min(LANES), out, n);
-                prev = cells;
-            }
-            let lanes: [u64; LANES] = cast(prev);
-            *last = lanes[(len + LANES - 1) % LANES] as usize;
-            n
-        }
     }
 
     impl Lanes for Avx2 {
@@ -337,11 +323,19 @@ mod avx2 {
                 return Portable.point_runs(p, cos, sin, len, last, out, n);
             }
             let (x, a) = (self.0.avx, self.0.sse2);
-            let set = |f: f64| x._mm256_set1_pd(f);
-            let (ox, oy, xc, xs, yc, ys) = (set(p.ox), set(p.oy), set(p.xc), set(p.xs), set(p.yc), set(p.ys));
-            let (zero, bx, by) = (set(0.0), set(p.bx), set(p.by));
+            let (ox, oy, xc, xs, yc, ys) = (
+                x._mm256_set1_pd(p.ox),
+                x._mm256_set1_pd(p.oy),
+                x._mm256_set1_pd(p.xc),
+                x._mm256_set1_pd(p.xs),
+                x._mm256_set1_pd(p.yc),
+                x._mm256_set1_pd(p.ys),
+            );
+            let (zero, bx, by) = (x._mm256_set1_pd(0.0), x._mm256_set1_pd(p.bx), x._mm256_set1_pd(p.by));
             let stride = a._mm_set1_epi32(p.bins1 as i32);
-            self.runs(len, last, out, n, |i| {
+            // A plain loop, no closure: everything inlines into the AVX2 frame.
+            let (mut prev, mut n) = (x._mm256_set1_epi64x(*last as i64), n);
+            for i in 0..len.div_ceil(LANES) {
                 let (c, s) = (load(&cos[i * LANES..]), load(&sin[i * LANES..]));
                 // Same order as the plain loop: (o + xc c) + xs s.
                 let px = x._mm256_add_pd(x._mm256_add_pd(ox, x._mm256_mul_pd(xc, c)), x._mm256_mul_pd(xs, s));
@@ -350,8 +344,12 @@ mod avx2 {
                     x._mm256_and_pd(x._mm256_cmp_pd::<GE_OQ>(px, zero), x._mm256_cmp_pd::<LT_OQ>(px, bx)),
                     x._mm256_and_pd(x._mm256_cmp_pd::<GE_OQ>(py, zero), x._mm256_cmp_pd::<LT_OQ>(py, by)),
                 );
-                self.cells(inside, x._mm256_cvttpd_epi32(px), x._mm256_cvttpd_epi32(py), stride)
-            })
+                let cells = self.cells(inside, x._mm256_cvttpd_epi32(px), x._mm256_cvttpd_epi32(py), stride);
+                n = self.append(cells, prev, (len - i * LANES).min(LANES), out, n);
+                prev = cells;
+            }
+            *last = last_lane(prev, len);
+            n
         }
 
         #[inline(always)]
@@ -370,13 +368,16 @@ mod avx2 {
                 return Portable.line_runs(l, cos, sin, index, len, last, out, n);
             }
             let (x, a) = (self.0.avx, self.0.sse2);
-            let set = |f: f64| x._mm256_set1_pd(f);
-            let (ca, cb, r_c, min_c) = (set(l.a), set(l.b), set(l.r_c), set(l.min_c));
-            let (a0, a_step, half) = (set(l.a0), set(l.a_step), set(l.half_turn));
-            let (zero, bins_rho, sign) = (set(0.0), set(l.bins_rho), set(-0.0));
+            let (ca, cb, r_c, min_c) =
+                (x._mm256_set1_pd(l.a), x._mm256_set1_pd(l.b), x._mm256_set1_pd(l.r_c), x._mm256_set1_pd(l.min_c));
+            let (a0, a_step, half) =
+                (x._mm256_set1_pd(l.a0), x._mm256_set1_pd(l.a_step), x._mm256_set1_pd(l.half_turn));
+            let (zero, bins_rho, sign) = (x._mm256_set1_pd(0.0), x._mm256_set1_pd(l.bins_rho), x._mm256_set1_pd(-0.0));
             let (nb, nb_less) = (a._mm_set1_epi32(l.nb as i32), a._mm_set1_epi32(l.nb as i32 - 1));
             let stride = a._mm_set1_epi32(l.bins_alpha as i32);
-            self.runs(len, last, out, n, |i| {
+            // A plain loop, no closure: everything inlines into the AVX2 frame.
+            let (mut prev, mut n) = (x._mm256_set1_epi64x(*last as i64), n);
+            for i in 0..len.div_ceil(LANES) {
                 let r = i * LANES..;
                 let (c, s, k) = (load(&cos[r.clone()]), load(&sin[r.clone()]), load(&index[r]));
                 let rho = x._mm256_add_pd(x._mm256_add_pd(x._mm256_mul_pd(ca, c), x._mm256_mul_pd(cb, s)), r_c);
@@ -391,8 +392,12 @@ mod avx2 {
                 let mut ia = x._mm256_cvttpd_epi32(alpha);
                 ia = a._mm_sub_epi32(ia, a._mm_and_si128(a._mm_cmpgt_epi32(ia, nb_less), nb));
                 ia = a._mm_sub_epi32(ia, a._mm_and_si128(a._mm_cmpgt_epi32(ia, nb_less), nb));
-                self.cells(inside, x._mm256_cvttpd_epi32(off), ia, stride)
-            })
+                let cells = self.cells(inside, x._mm256_cvttpd_epi32(off), ia, stride);
+                n = self.append(cells, prev, (len - i * LANES).min(LANES), out, n);
+                prev = cells;
+            }
+            *last = last_lane(prev, len);
+            n
         }
     }
 }
