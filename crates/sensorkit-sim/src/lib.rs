@@ -19,6 +19,8 @@
 //! - [`render_camera_frame`] renders a grayscale camera frame of the world (walls of their
 //!   height, floor and ceiling) for a pose, and [`visible_corners`] gives the true corners in
 //!   its view with their bearings.
+//! - [`FeatureIdentifier`] gives a scan's lines and corners their true wall line or corner
+//!   through the true pose (to score the association of SLAM runs without ids).
 //! - [`SimSensor`] is the plug point for simulated sensors; each one lives in its own file here.
 //!
 //! - `sensorkit::trajectory::truth_trajectory` collects a log's `truth` records for scoring.
@@ -47,6 +49,7 @@
 
 mod camera_render;
 mod controller;
+mod feature_identity;
 mod features;
 mod ground_truth_map;
 mod landmark_sensor;
@@ -61,6 +64,7 @@ mod umbmark;
 mod world;
 
 pub use camera_render::{render_camera_frame, visible_corners, CameraFrame, CameraRenderParams};
+pub use feature_identity::{FeatureIdentifier, CORNER_FLOOR, IDENTITY_GATE, LINE_FLOOR};
 pub use features::{Corner, CornerKind, PlaneKind, Wall, WorldPlane};
 pub use ground_truth_map::{ground_truth_map, CORNER_ID0, LINE_ID0};
 pub use landmark_sensor::{BeaconRangeSensor, RangeBearingSensor};

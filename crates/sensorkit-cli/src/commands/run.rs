@@ -22,7 +22,7 @@ use std::time::Instant;
 /// Arguments of `sensorkit run`.
 #[derive(Args, Debug)]
 #[command(
-    after_help = "Examples:\n  sensorkit run\n  sensorkit run --out office-run --seed 7 --mcap\n  sensorkit run --log ../shared/data/intel-lab-mrpt/intel_odom_scans.txt.gz --out intel-run\n\nWithout --log, simulates --scenario (default office: encoders, laser, beacons and a Pioneer 16-sonar\nring) with --seed. Runs EKF-SLAM (split-and-merge lines and their corners, JCBB association), votes the\nsonar returns for corners and walls, and renders camera frames for vertical edges as bearings. Writes,\nas it goes, DIR/trajectory.{jsonl,tum} (flushed every step), DIR/map.json, DIR/map.svg and a partial\nDIR/summary.json; at the end DIR/graph.g2o, DIR/odometry.{jsonl,tum}, DIR/truth.tum (when the log has\nindependent truth), DIR/report.html and DIR/summary.json (ate_rmse, dead_reckoning_ate_rmse, nees, nis\nand their verdicts, association precision and recall, features per scan, sonar and camera scores, stages\nin seconds; without independent truth ate_rmse is null and ate_note says why); with --mcap also\nDIR/run.mcap for Foxglove. Ctrl-C stops the run and keeps what was written. A progress bar shows on\nstderr when it is a terminal (not with --quiet)."
+    after_help = "Examples:\n  sensorkit run\n  sensorkit run --out office-run --seed 7 --mcap\n  sensorkit run --log ../shared/data/intel-lab-mrpt/intel_odom_scans.txt.gz --out intel-run\n\nWithout --log, simulates --scenario (default office: encoders, laser, beacons and a Pioneer 16-sonar\nring) with --seed; with --log, --scenario names the world a simulated log comes from, to score against\nit. Runs EKF-SLAM (split-and-merge lines and their corners, JCBB association), votes the\nsonar returns for corners and walls, and renders camera frames for vertical edges as bearings. Writes,\nas it goes, DIR/trajectory.{jsonl,tum} (flushed every step), DIR/map.json, DIR/map.svg and a partial\nDIR/summary.json; at the end DIR/graph.g2o, DIR/odometry.{jsonl,tum}, DIR/truth.tum (when the log has\nindependent truth), DIR/report.html and DIR/summary.json (ate_rmse, dead_reckoning_ate_rmse, nees, nis\nand their verdicts, association precision and recall, features per scan, sonar and camera scores, stages\nin seconds; without independent truth ate_rmse is null and ate_note says why); with --mcap also\nDIR/run.mcap for Foxglove. Ctrl-C stops the run and keeps what was written. A progress bar shows on\nstderr when it is a terminal (not with --quiet)."
 )]
 pub struct RunArgs {
     /// A log in any supported format; default: the simulated scenario.
@@ -32,9 +32,10 @@ pub struct RunArgs {
     /// DIR/localization.{jsonl,tum} and "localization" in the summary.
     #[arg(long)]
     map: Option<PathBuf>,
-    /// The simulated scenario (office, corridor, park) when there is no --log.
-    #[arg(long, default_value = "office")]
-    scenario: String,
+    /// The simulated scenario (office, corridor, park; default office); with --log, the world the
+    /// log was simulated in, to score its features, sonar and camera against.
+    #[arg(long)]
+    scenario: Option<String>,
     /// Output folder.
     #[arg(long, default_value = "sensorkit-run")]
     out: PathBuf,
@@ -64,26 +65,23 @@ pub fn run(args: RunArgs) -> CliResult {
     // A second handler cannot be installed (tests call run once per process); Ctrl-C then kills.
     let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
     let t = Instant::now();
-    let (source, records, scenario): (String, Vec<Stamped>, _) = match &args.log {
-        Some(path) => (path.display().to_string(), read_any_log(path, &ReadOptions::default())?.records, None),
-        None => {
-            let sc = run_scenario(&args.scenario).ok_or_else(|| {
-                CliError::Usage(format!("no scenario \"{}\" (try office, corridor or park)", args.scenario))
-            })?;
-            let records = simulate(&sc, args.seed, &SimParams::default())?;
-            (format!("the simulated {} scenario, seed {}", args.scenario, args.seed), records, Some(sc))
-        }
+    let name = args.scenario.as_deref().unwrap_or("office");
+    let unknown = || CliError::Usage(format!("no scenario \"{name}\" (try office, corridor or park)"));
+    let sc =
+        (args.log.is_none() || args.scenario.is_some()).then(|| run_scenario(name).ok_or_else(unknown)).transpose()?;
+    let records: Vec<Stamped> = match (&args.log, &sc) {
+        (Some(path), _) => read_any_log(path, &ReadOptions::default())?.records,
+        (None, Some(sc)) => simulate(sc, args.seed, &SimParams::default())?,
+        (None, None) => Vec::new(),
     };
+    let simulated = || format!("the simulated {name} scenario, seed {}", args.seed);
+    let source = args.log.as_ref().map_or_else(simulated, |p| p.display().to_string());
     let first = if args.log.is_some() { "reading the log" } else { "simulation" };
     let stages = vec![(first.to_string(), t.elapsed().as_secs_f64())];
     let bar = progress(super::quiet(), records.len());
     bar.set_message("EKF-SLAM");
-    let input = MainJobInput {
-        source: &source,
-        records: &records,
-        world: scenario.as_ref().map(|s| &s.world),
-        seed: args.seed,
-    };
+    let input =
+        MainJobInput { source: &source, records: &records, world: sc.as_ref().map(|s| &s.world), seed: args.seed };
     let mut on_step = |step: &sensorkit::slam::SlamLogStep<'_>| {
         if stop.load(Ordering::Relaxed) {
             return Err(sensorkit::Error::invalid("interrupted by Ctrl-C"));

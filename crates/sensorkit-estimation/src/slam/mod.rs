@@ -16,13 +16,16 @@
 //! - [`run`]: a whole run over plain inputs (motion and observations per step).
 //! - [`log_run`]: a whole run over a sensor log ([`slam_log`]): the motion front-end, points
 //!   from `landmarks` records, lines and corners from scans ([`scan_features()`]), streamed to a
-//!   sink ([`SlamSink`]), scored against true ids when the log has them ([`association_stats`]).
+//!   sink ([`SlamSink`]), scored against true ids when the log has them ([`association_stats`]), or after the run
+//!   against identities given from outside ([`association_majority`]: each landmark takes its
+//!   features' majority identity).
 //!
 //! The complexity per step with n = 3 + 2N states and m observations: prediction O(n),
 //! association O(N m) (individual) plus the JCBB search, update O(n² m) arithmetic in one pass
 //! over the n²/2 stored numbers.
 
 pub mod association;
+pub mod association_majority;
 pub mod association_stats;
 pub mod log_params;
 pub mod log_run;
@@ -34,6 +37,7 @@ pub mod step;
 pub mod update;
 
 pub use association::{individual_compatibility, jcbb, nearest_neighbour, Candidate, JcbbParams, JcbbResult};
+pub use association_majority::score_by_majority;
 pub use association_stats::AssociationStats;
 pub use log_params::{
     position_rmse, SlamFeatures, SlamLogCounts, SlamLogParams, SlamLogRun, SlamLogStep, SlamSink, SlamTimings,

@@ -8,16 +8,20 @@
 //!
 //! - [`SlamOutput`] writes the SLAM output folder as the run goes (shared with `sensorkit slam`).
 //! - [`sonar_part`] votes windows of sonar positions and scores them against the world.
+//! - [`association_part`] scores the association: a simulated run's scan lines and corners
+//!   against the world's walls and corners, and points by their true ids.
 //! - [`camera_part`] renders a few frames and scores their vertical edges' bearings.
 //! - No ATE without independent truth: the summary then has `ate_rmse: null` and `ate_note`
 //!   saying why (no truth records, truth that is the odometry itself, no matching times).
 
+mod association;
 mod camera;
 mod figures;
 mod output;
 mod pipeline;
 mod sonar;
 
+pub use association::{association_part, feature_association, FeatureAssociation};
 pub use camera::{camera_part, CameraPart, CAMERA_FRAMES, MATCH_DEG};
 pub use figures::{banana, laser_points, scan_figure, scan_segments};
 pub use output::{nees_summary, summary_json, SlamOutput};

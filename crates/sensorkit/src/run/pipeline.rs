@@ -1,5 +1,6 @@
 //! [`main_job`]: SLAM streamed to the output folder, then sonar, camera, summary and report.
 
+use super::association::association_part;
 use super::camera::camera_part;
 use super::figures::{banana, laser_points, scan_figure, truth_is_the_odometry};
 use super::output::{nees_summary, SlamOutput};
@@ -122,13 +123,14 @@ pub fn main_job(
     let scans = c.scans.max(1) as f64;
     summary["features_per_scan"] =
         json!({"lines": c.line_observations as f64 / scans, "corners": c.corner_observations as f64 / scans});
-    if let Some(a) = &run.association {
-        summary["association"] = json!({"precision": a.precision(), "recall": a.recall()});
+    let association = association_part(&run, input.world, independent)?;
+    if let Some(a) = &association {
+        summary["association"] = a.summary();
     }
     let mut summary = output.finish(&run, summary)?;
     let ate = run.ate_rmse().zip(run.dead_reckoning_ate_rmse()).filter(|_| independent.is_some());
     let ate_note = ate_note(truth.len(), own_truth, ate.is_some());
-    let mut warnings = Vec::new();
+    let mut warnings: Vec<String> = association.iter().filter_map(|a| a.warning()).collect();
     if let Some(note) = &ate_note {
         summary["ate_rmse"] = Value::Null;
         summary["dead_reckoning_ate_rmse"] = Value::Null;
@@ -194,11 +196,7 @@ pub fn main_job(
             figures.push((format!("{what} mean"), row));
         }
     }
-    if let Some(a) = &run.association {
-        let pct = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{:.1} %", 100.0 * v));
-        figures
-            .push(("association precision / recall".into(), format!("{} / {}", pct(a.precision()), pct(a.recall()))));
-    }
+    figures.extend(association.iter().flat_map(|a| a.rows()));
     figures.extend(sonar.iter().flat_map(|s| s.rows()));
     figures.extend(camera.iter().flat_map(|c| c.rows()));
     let laser = laser_points(records, &run.trajectory);
