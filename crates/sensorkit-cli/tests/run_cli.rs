@@ -64,11 +64,23 @@ fn run_on_the_built_in_scenario_maps_with_slam_far_better_than_dead_reckoning() 
         assert!(k["found"].as_u64().unwrap() > 0 && k["precision"].as_f64().unwrap() > precision, "{kind}: {k}");
         assert!(k["recall"].as_f64().unwrap() > recall, "{kind}: {k}");
     }
-    // The camera's vertical edges land on true corners, to well under a degree.
+    // The camera's vertical edges land on true corners, to well under a degree, and find most of
+    // the corners in view (seeds 1–3: 6 of 6 each).
     let cam = &s["camera"];
     assert_eq!(cam["frames"], 4);
+    assert_eq!(cam["per_frame"].as_array().unwrap().len(), 4);
     assert!(cam["edges_matched"].as_u64().unwrap() >= 4, "{cam}");
+    assert!(cam["corners_found_fraction"].as_f64().unwrap() >= 0.8, "{cam}");
     assert!(cam["bearing_error_median_deg"].as_f64().unwrap() < 0.3, "{cam}");
+    // The scan lines and corners, scored against the office's walls and corners through the true
+    // poses (seeds 1–3: lines P 1.000, R 0.90–0.93; corners P 0.95, R 0.98–0.99).
+    let a = &s["association"];
+    for (kind, precision, recall) in [("lines", 0.98, 0.8), ("corners", 0.85, 0.85)] {
+        let k = &a[kind];
+        assert!(k["precision"].as_f64().unwrap() > precision && k["recall"].as_f64().unwrap() > recall, "{kind}: {k}");
+        assert!(k["identified"].as_u64().unwrap() as f64 > 0.9 * k["observations"].as_f64().unwrap(), "{kind}: {k}");
+    }
+    assert!(a["precision"].as_f64().unwrap() > 0.95 && a["recall"].as_f64().unwrap() > 0.8, "{a}");
     // The consistency verdicts are in the summary, and every flag is also a warning in the report.
     for what in ["nees", "nis"] {
         assert!(["inside", "above", "below"].contains(&s[what]["verdict"].as_str().unwrap()), "{what}");

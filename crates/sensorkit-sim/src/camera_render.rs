@@ -170,20 +170,26 @@ pub fn render_camera_frame(
 
 /// The true corners of `world` that the camera sees: `(corner, bearing)` for each corner inside
 /// the image's columns and in line of sight (the first thing a ray toward it meets is the corner
-/// itself, within 1 cm).
+/// itself, within 1 cm). A place is one corner, even where [`World::corners`] lists two (the two
+/// sides of a T-junction).
 pub fn visible_corners(world: &World, world_from_camera: &Pose2, params: &CameraRenderParams) -> Vec<(Point2, f64)> {
     let origin = Point2::new(world_from_camera.x, world_from_camera.y);
-    world
-        .corners()
+    let mut places: Vec<Point2> = Vec::new();
+    for c in world.corners() {
+        if !places.iter().any(|p| (p - c.position).norm() < 1e-9) {
+            places.push(c.position);
+        }
+    }
+    places
         .into_iter()
-        .filter_map(|c| {
-            let d = c.position - origin;
+        .filter_map(|position| {
+            let d = position - origin;
             let dist = d.norm();
             let beta = sensorkit_core::angle::angle_diff(d.y.atan2(d.x), world_from_camera.theta);
             let u = params.bearing_column(beta);
             let in_view = beta.abs() < std::f64::consts::FRAC_PI_2 && u >= -0.5 && u <= params.width as f64 - 0.5;
             let seen = world.raycast(&origin, &d, dist + 1.0).is_none_or(|hit| hit.range >= dist - 0.01);
-            (dist > 0.0 && in_view && seen).then_some((c.position, beta))
+            (dist > 0.0 && in_view && seen).then_some((position, beta))
         })
         .collect()
 }

@@ -24,7 +24,8 @@ pub struct VerticalEdgeParams {
     pub theta: f64,
     /// Column resolution of the vote (pixels, > 0). Default 1.
     pub rho: f64,
-    /// A vertical edge needs more than this many edge pixels on its line. Default 60.
+    /// A vertical edge needs more than this many edge pixels on its line. Default 60 (a
+    /// 480-row image; [`VerticalEdgeParams::for_image_height`] scales it).
     pub threshold: usize,
     /// σ of a line's column in pixels, for the bearing σ (> 0). Default 1.
     pub pixel_sigma: f64,
@@ -40,22 +41,40 @@ pub struct VerticalEdgeParams {
 }
 
 impl Default for VerticalEdgeParams {
+    /// The parameters of a 480-row (VGA) image: [`VerticalEdgeParams::for_image_height`]`(480)`.
     fn default() -> Self {
-        VerticalEdgeParams {
-            max_tilt: 3f64.to_radians(),
-            theta: 0.5f64.to_radians(),
-            rho: 1.0,
-            threshold: 60,
-            pixel_sigma: 1.0,
-            min_separation: 6.0,
-            max_edges: 40,
-            min_length: 40.0,
-            max_gap: 8.0,
-        }
+        VerticalEdgeParams::for_image_height(480)
     }
 }
 
 impl VerticalEdgeParams {
+    /// The parameters for an image of `height` rows: the lengths scale with the height, so that an
+    /// edge must span the same fraction of the frame whatever its resolution (a vertical world
+    /// edge of height `H` at depth `z` spans `fy H / z` rows, and `fy` grows with the height for
+    /// one field of view):
+    ///
+    /// ```text
+    /// threshold = round(height / 8)   (votes: 60 at 480 rows, 30 at 240)
+    /// min_length = height / 12        (40 px at 480 rows)
+    /// max_gap = height / 60           (8 px at 480 rows)
+    /// ```
+    ///
+    /// The angles, the 1-px column resolution and σ, and the 6-px separation do not depend on it.
+    pub fn for_image_height(height: usize) -> Self {
+        let h = height as f64;
+        VerticalEdgeParams {
+            max_tilt: 3f64.to_radians(),
+            theta: 0.5f64.to_radians(),
+            rho: 1.0,
+            threshold: (h / 8.0).round() as usize,
+            pixel_sigma: 1.0,
+            min_separation: 6.0,
+            max_edges: 40,
+            min_length: h / 12.0,
+            max_gap: h / 60.0,
+        }
+    }
+
     /// Errors when a parameter is out of range.
     pub fn validate(&self) -> Result<()> {
         let ok = self.max_tilt.is_finite()

@@ -95,14 +95,15 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
     };
     let theta = args.theta_deg.to_radians();
     let max = args.max.unwrap_or(usize::MAX);
+    let (img, edges) = load_and_detect(&args.image, &args.canny)?;
+    let vd = VerticalEdgeParams::for_image_height(img.height());
     let vertical_params = VerticalEdgeParams {
         max_tilt: args.max_tilt_deg.to_radians(),
         pixel_sigma: args.pixel_sigma,
-        threshold: args.threshold.unwrap_or(VerticalEdgeParams::default().threshold),
-        ..VerticalEdgeParams::default()
+        threshold: args.threshold.unwrap_or(vd.threshold),
+        ..vd
     };
     vertical_params.validate().map_err(usage)?;
-    let (img, edges) = load_and_detect(&args.image, &args.canny)?;
     let mut canvas = args.overlay.as_ref().map(|_| RgbCanvas::from_gray(img.view(), 0.6));
     let mut output = json!({
         "image": args.image.display().to_string(),

@@ -4,7 +4,9 @@
 //!
 //! An edge is matched to the true corner of nearest bearing when they differ by less than
 //! [`MATCH_DEG`]; the summary gives the matched edges' bearing errors (RMS, median, and the
-//! median in units of each edge's σ) and the fraction of the corners in view that were found.
+//! median in units of each edge's σ) and the fraction of the corners in view that were found,
+//! over all frames and per frame. The edge detector's lengths scale with the frame's height
+//! (`VerticalEdgeParams::for_image_height`).
 
 use crate::angle::angle_diff;
 use crate::report::CameraFigure;
@@ -36,6 +38,8 @@ pub struct CameraPart {
     pub figure: Option<CameraFigure>,
     /// Image size (px).
     pub size: [usize; 2],
+    /// Per frame: (time, vertical edges, corners in view, corners found).
+    pub per_frame: Vec<(f64, usize, usize, usize)>,
 }
 
 fn median(mut v: Vec<f64>) -> Option<f64> {
@@ -53,6 +57,11 @@ impl CameraPart {
             "vertical_edges": self.edges, "edges_matched": self.errors.len(),
             "corners_in_view": self.corners_in_view, "corners_found": self.corners_found,
             "match_within_deg": MATCH_DEG,
+            "corners_found_fraction": (self.corners_in_view > 0)
+                .then(|| self.corners_found as f64 / self.corners_in_view as f64),
+            "per_frame": self.per_frame.iter().map(|f| json!({
+                "t": f.0, "vertical_edges": f.1, "corners_in_view": f.2, "corners_found": f.3,
+            })).collect::<Vec<_>>(),
             "bearing_error_rms_deg": rms.map(f64::to_degrees),
             "bearing_error_median_deg": median(abs).map(f64::to_degrees),
             "bearing_error_median_sigmas": median(self.errors.iter().map(|e| e.1.abs()).collect()),
@@ -73,6 +82,14 @@ impl CameraPart {
                     self.corners_found,
                     self.corners_in_view
                 ),
+            ),
+            (
+                "camera: corners found / in view, per frame".into(),
+                self.per_frame
+                    .iter()
+                    .map(|f| format!("{}/{} at {:.0} s", f.3, f.2, f.0))
+                    .collect::<Vec<_>>()
+                    .join(", "),
             ),
             (
                 "camera: bearing error RMS / median".into(),
@@ -100,7 +117,8 @@ pub fn camera_part(world: &World, truth: &Trajectory) -> Result<Option<CameraPar
         let frame = render_camera_frame(world, &pose, &params)?;
         let image: GrayImage = Image::from_vec(frame.width, frame.height, frame.pixels.clone())?;
         let edges = canny(image.view(), &CannyParams::default())?;
-        let found = vertical_edges(edges.edges.view(), &camera, &VerticalEdgeParams::default())?.edges;
+        let vertical = VerticalEdgeParams::for_image_height(frame.height);
+        let found = vertical_edges(edges.edges.view(), &camera, &vertical)?.edges;
         let corners = visible_corners(world, &pose, &params);
         part.frames += 1;
         part.edges += found.len();
@@ -118,7 +136,9 @@ pub fn camera_part(world: &World, truth: &Trajectory) -> Result<Option<CameraPar
                 found_corners[i] = true;
             }
         }
-        part.corners_found += found_corners.iter().filter(|&&f| f).count();
+        let n_found = found_corners.iter().filter(|&&f| f).count();
+        part.corners_found += n_found;
+        part.per_frame.push((t, found.len(), corners.len(), n_found));
         if part.figure.is_none() || found.len() > best {
             best = found.len();
             part.figure = Some(CameraFigure {
