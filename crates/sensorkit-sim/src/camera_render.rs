@@ -169,9 +169,10 @@ pub fn render_camera_frame(
 }
 
 /// The true corners of `world` that the camera sees: `(corner, bearing)` for each corner inside
-/// the image's columns and in line of sight (the first thing a ray toward it meets is the corner
-/// itself, within 1 cm). A place is one corner, even where [`World::corners`] lists two (the two
-/// sides of a T-junction).
+/// the image's columns and in line of sight: nothing at least as high as the camera stands
+/// between (within 1 cm of the corner), so that a corner behind a desk, whose edge shows above
+/// it, is in view. A place is one corner, even where [`World::corners`] lists two (the two sides
+/// of a T-junction).
 pub fn visible_corners(world: &World, world_from_camera: &Pose2, params: &CameraRenderParams) -> Vec<(Point2, f64)> {
     let origin = Point2::new(world_from_camera.x, world_from_camera.y);
     let mut places: Vec<Point2> = Vec::new();
@@ -188,7 +189,9 @@ pub fn visible_corners(world: &World, world_from_camera: &Pose2, params: &Camera
             let beta = sensorkit_core::angle::angle_diff(d.y.atan2(d.x), world_from_camera.theta);
             let u = params.bearing_column(beta);
             let in_view = beta.abs() < std::f64::consts::FRAC_PI_2 && u >= -0.5 && u <= params.width as f64 - 0.5;
-            let seen = world.raycast(&origin, &d, dist + 1.0).is_none_or(|hit| hit.range >= dist - 0.01);
+            let dir = d / dist;
+            let blocks = |&(r, height, _): &(f64, f64, f64)| r < dist - 0.01 && height >= params.camera_height;
+            let seen = !hits(world, &origin, &dir, params.default_height).iter().any(blocks);
             (dist > 0.0 && in_view && seen).then_some((position, beta))
         })
         .collect()
