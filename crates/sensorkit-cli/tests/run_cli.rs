@@ -54,18 +54,21 @@ fn run_on_the_built_in_scenario_maps_with_slam_far_better_than_dead_reckoning() 
     for heading in ["Trajectory", "Map", "Line extraction on one scan", "Consistency", "Time per stage"] {
         assert!(html.contains(&format!("<h2>{heading}</h2>")), "{heading}");
     }
-    // The sonar ring's corners and walls, scored against the office (15 s windows, 10 cm and 5°).
-    // Seeds 1–4 give corners P 0.65–0.79, R 0.44–0.53; walls (specular, harder) P 0.18–0.30,
-    // R 0.22–0.32.
+    // The sonar ring's corners and walls, voted at the EKF-SLAM poses and scored against the
+    // office (15 s windows, 10 cm and 5°). Seeds 1–4 give corners P 0.86–0.90, R 0.58–0.61; walls
+    // (specular, harder) P 0.42–0.50, R 0.48–0.54. At the dead-reckoned poses they were corners
+    // P 0.65–0.79, R 0.44–0.53 and walls P 0.18–0.30, R 0.22–0.32.
     let sonar = &s["sonar"];
     assert!(sonar["positions"].as_u64().unwrap() > 100, "{sonar}");
-    for (kind, precision, recall) in [("corners", 0.5, 0.3), ("walls", 0.1, 0.1)] {
+    assert_eq!(sonar["poses"], "EKF-SLAM estimate");
+    for (kind, precision, recall) in [("corners", 0.7, 0.45), ("walls", 0.3, 0.35)] {
         let k = &sonar[kind];
         assert!(k["found"].as_u64().unwrap() > 0 && k["precision"].as_f64().unwrap() > precision, "{kind}: {k}");
         assert!(k["recall"].as_f64().unwrap() > recall, "{kind}: {k}");
     }
     // The camera's vertical edges land on true corners, to well under a degree, and find most of
-    // the corners in view (seeds 1–3: 6 of 6 each).
+    // the corners in view (seeds 1–4: 7 of 8 each; the one missed is a desk corner in the column of
+    // the room corner behind it).
     let cam = &s["camera"];
     assert_eq!(cam["frames"], 4);
     assert_eq!(cam["per_frame"].as_array().unwrap().len(), 4);
@@ -105,10 +108,15 @@ fn run_on_the_built_in_scenario_maps_with_slam_far_better_than_dead_reckoning() 
     assert!(svgs.len() >= 10, "{} figures", svgs.len());
     let sonar_svg = svgs.iter().find(|s| s.contains("Sonar votes for corners")).unwrap();
     let doc = roxmltree::Document::parse(sonar_svg).unwrap();
-    let cells = doc
+    // Each vote level is one path of quads (seed 3: 614, 53, 16, 5 and 3 cells; the votes at the
+    // SLAM poses pile up in few cells, so the top levels are small).
+    let cells: Vec<usize> = doc
         .descendants()
-        .filter(|n| n.has_tag_name("path") && n.attribute("d").is_some_and(|d| d.matches('Z').count() > 20));
-    assert!(cells.count() >= 3, "vote levels drawn as cells");
+        .filter(|n| n.has_tag_name("path"))
+        .filter_map(|n| n.attribute("d").map(|d| d.matches('Z').count()))
+        .filter(|&quads| quads > 2)
+        .collect();
+    assert!(cells.len() >= 3 && cells.iter().sum::<usize>() > 100, "vote levels drawn as cells: {cells:?}");
     assert!(sonar_svg.contains("corners found") && sonar_svg.contains("walls found"));
     let frame = svgs.iter().find(|s| s.contains("class=\"image\"")).unwrap();
     let doc = roxmltree::Document::parse(frame).unwrap();

@@ -17,7 +17,10 @@
 //! passes the χ² gate with probability 0.999. `R` holds the range noise only; the floor `F`
 //! adds what it leaves out: ranges are quantized to the preset's resolution (1 cm), a segment
 //! cut at a corner keeps a point or two of the next wall, and a corner is the intersection of
-//! two such fits. The floors stay far below the spacing of distinct true features (walls whose
+//! two such fits. On the default office run (seed 1) `R` alone identifies 4048 of 4056 lines and
+//! 663 of 704 corners, with the floors 4055 and 668: the extractor's covariance is nearly all of
+//! it, and the floors only catch those few. They stay far below the spacing of distinct true
+//! features (walls whose
 //! ρ differ by less than 0.1 m differ in α by more than 30°; corners are ≥ 0.3 m apart in the
 //! built-in worlds), so a feature is never near two of them at once; when it is, the nearest
 //! in d² wins. A feature that passes no gate is clutter (`None`): a line fitted across a corner

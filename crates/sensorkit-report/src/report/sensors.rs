@@ -35,8 +35,10 @@ pub struct SonarFigure {
     pub corners: Vec<Point2>,
     /// Walls found, drawn as segments near the robot (world frame).
     pub walls: Vec<Segment2>,
-    /// The robot's positions in the window (dead reckoning).
+    /// The robot's positions in the window, at the poses the returns were voted from.
     pub path: Vec<Point2>,
+    /// Where those poses come from, for the legend ("EKF-SLAM estimate", "dead reckoning").
+    pub poses: String,
     /// The sonar ring's name, e.g. "Pioneer 16-sonar ring".
     pub ring: String,
 }
@@ -105,15 +107,15 @@ pub(super) fn sonar_plot(f: &RunFigures) -> Option<(SvgPlot, String)> {
     plot.add_polyline(&s.path, Style::stroke(Color::BLUE).with_width(2.0))
         .add_segments(&s.walls, Style::stroke(Color::GREEN).with_width(3.0))
         .add_points(&s.corners, 4.5, Style::fill(Color::PURPLE))
-        .add_legend("robot (dead reckoning)", Color::BLUE)
+        .add_legend(&format!("robot ({})", s.poses), Color::BLUE)
         .add_legend("walls found", Color::GREEN)
         .add_legend_entry("corners found", Style::fill(Color::PURPLE), LegendMark::Dot)
         .add_legend("true walls", Color::rgb(64, 64, 64));
     let caption = format!(
-        "Every echo of the {} votes for all points on its 25° arc; look for the dark cells where arcs from \
-         many positions cross: the true corners. Purple dots are the corners found, green lines the walls \
-         (each tangent to the arcs of its returns).",
-        s.ring
+        "Every echo of the {} votes for all points on its 25° arc, from the robot's {} pose; look for the \
+         dark cells where arcs from many positions cross: the true corners. Purple dots are the corners found, \
+         green lines the walls (each tangent to the arcs of its returns).",
+        s.ring, s.poses
     );
     Some((plot, caption))
 }

@@ -137,6 +137,7 @@ fn the_sonar_and_camera_figures_draw_their_votes_frame_and_edges() {
         walls: vec![Segment2::new(Point2::new(-3.0, 0.0), Point2::new(-3.0, 3.0))],
         path: vec![Point2::new(0.0, 0.0), Point2::new(0.5, 0.0)],
         ring: "test ring".into(),
+        poses: "dead reckoning".into(),
     };
     let camera = CameraFigure {
         t: 5.0,

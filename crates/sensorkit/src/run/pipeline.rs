@@ -157,7 +157,7 @@ pub fn main_job(
     stages.push(("trajectories and map files".into(), t.elapsed().as_secs_f64()));
 
     let t = Instant::now();
-    let sonar = sonar_part(records, input.world, independent, RUN_SONAR_RING)?;
+    let sonar = sonar_part(records, input.world, independent, Some(&run.trajectory), RUN_SONAR_RING)?;
     if let Some(s) = &sonar {
         summary["sonar"] = s.summary();
         stages.push(("sonar voting and scoring".into(), t.elapsed().as_secs_f64()));
