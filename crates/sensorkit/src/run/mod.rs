@@ -7,7 +7,7 @@
 //! sonar voting, vision and the report. The command only parses, calls and writes.
 //!
 //! - [`SlamOutput`] writes the SLAM output folder as the run goes (shared with `sensorkit slam`).
-//! - [`sonar_part`] votes windows of sonar positions and scores them against the world.
+//! - [`sonar_part`] votes windows of sonar positions (at the SLAM poses) and scores them against the world.
 //! - [`association_part`] scores the association: a simulated run's scan lines and corners
 //!   against the world's walls and corners, and points by their true ids.
 //! - [`camera_part`] renders a few frames and scores their vertical edges' bearings.
