@@ -10,11 +10,12 @@
 //! # Why a specialised kernel and not [`sensorkit_robust::HoughAccumulator`]
 //! The generic accumulator stores f64 votes and calls a closure with `cos`/`sin` per cell: about
 //! 10 ns a vote. A VGA edge map casts 2–10 million votes, so it would take 20–100 ms against
-//! OpenCV's few ms. Here an angle row of i32 counts (9 KB) stays in L1 while every edge pixel
-//! votes into it, the ρ of all pixels for one angle is computed in a vectorised f32 loop, and
-//! the counts are integers as in OpenCV. [`HoughLinesResult::to_accumulator`] hands the votes
+//! OpenCV's few ms. Here the votes are u32 counts as in OpenCV, cast point by point with eight
+//! angles in AVX2 lanes where the CPU has them ([`super::hough_vote`]), and the peak test reads
+//! a framed grid without bounds checks. //! the counts are integers as in OpenCV. [`HoughLinesResult::to_accumulator`] hands the votes
 //! to the generic accumulator for plotting and for its peak finder.
 
+use super::hough_vote::{vote_points, VoteTables};
 use super::image::ImageView;
 use sensorkit_core::error::{Error, Result};
 use sensorkit_robust::{HoughAccumulator, HoughAxis};
@@ -65,8 +66,9 @@ pub struct ImageLine {
 pub struct HoughLinesResult {
     /// Lines, most votes first.
     pub lines: Vec<ImageLine>,
-    /// Votes, `votes[n · numrho + r]` for angle cell n and ρ cell r.
-    pub votes: Vec<u32>,
+    /// Votes, `grid[n · (numrho + 2) + r + 1]` for angle cell n and ρ cell r: each row has a
+    /// frame cell on either side (the votes of points beyond the ρ range), see [`Self::vote_row`].
+    grid: Vec<u32>,
     /// Number of angle cells.
     pub numangle: usize,
     /// Number of ρ cells; cell r has `ρ = (r − (numrho − 1)/2) Δρ`.
@@ -80,6 +82,15 @@ pub struct HoughLinesResult {
 }
 
 impl HoughLinesResult {
+    /// The votes of angle cell `n`, one per ρ cell.
+    ///
+    /// # Panics
+    /// If `n ≥ numangle`.
+    pub fn vote_row(&self, n: usize) -> &[u32] {
+        let start = n * (self.numrho + 2) + 1;
+        &self.grid[start..start + self.numrho]
+    }
+
     /// The votes as a generic [`HoughAccumulator`] over (θ, ρ), for plots and its peak finder.
     /// Cell centres are the (θ, ρ) of the cells (the axes start half a cell below).
     pub fn to_accumulator(&self) -> Result<HoughAccumulator> {
@@ -96,8 +107,7 @@ impl HoughLinesResult {
         )?;
         let mut acc = HoughAccumulator::new(theta_axis, rho_axis);
         for n in 0..self.numangle {
-            for r in 0..self.numrho {
-                let v = self.votes[n * self.numrho + r];
+            for (r, &v) in self.vote_row(n).iter().enumerate() {
                 if v > 0 {
                     acc.add(n, r, f64::from(v));
                 }
@@ -121,22 +131,20 @@ pub(crate) fn trig_table(min_theta: f64, theta: f64, numangle: usize, irho: f64)
     (cos, sin)
 }
 
-/// `round_half_even(v)` for |v| < 2²², exact and branch-free (adding 1.5·2²³ makes the f32
-/// unit in the last place 1, so the hardware's round-to-nearest-even does the rounding).
-#[inline(always)]
-pub(crate) fn round_even(v: f32) -> i32 {
-    const MAGIC: f32 = 12_582_912.0; // 1.5 · 2²³
-    ((v + MAGIC).to_bits() as i32) - 0x4B40_0000
-}
-
 /// The (x, y) of the non-zero pixels, row by row, as f32.
 pub(crate) fn edge_points(edges: ImageView<'_, u8>) -> (Vec<f32>, Vec<f32>) {
     let (mut xs, mut ys) = (Vec::new(), Vec::new());
     for y in 0..edges.height() {
-        for (x, &v) in edges.row(y).iter().enumerate() {
-            if v != 0 {
-                xs.push(x as f32);
-                ys.push(y as f32);
+        // Edges are sparse: 32 pixels at a time are tested for zero (a vectorised OR).
+        for (k, chunk) in edges.row(y).chunks(32).enumerate() {
+            if chunk.iter().fold(0, |a, &v| a | v) == 0 {
+                continue;
+            }
+            for (i, &v) in chunk.iter().enumerate() {
+                if v != 0 {
+                    xs.push((32 * k + i) as f32);
+                    ys.push(y as f32);
+                }
             }
         }
     }
@@ -173,6 +181,42 @@ pub(crate) fn num_rho(w: usize, h: usize, rho: f64) -> Result<usize> {
     Ok((n as usize).max(1))
 }
 
+/// The cells of a ρ-framed grid (`numangle` rows of `stride` cells, the first and last of a
+/// row being frame cells) with more than `threshold` votes that beat their four neighbours,
+/// strictly on the left and top, `≥` on the right and bottom (rows above the first and below
+/// the last count as zero), as (votes, index), in index order.
+fn local_maxima(acc: &[u32], numangle: usize, stride: usize, threshold: u32) -> Vec<(u32, usize)> {
+    const LANES: usize = 16;
+    let mut found = Vec::new();
+    for n in 0..numangle {
+        let row = &acc[n * stride..(n + 1) * stride];
+        let up = n.checked_sub(1).map(|m| &acc[m * stride..(m + 1) * stride]);
+        let down = acc.get((n + 1) * stride..(n + 2) * stride);
+        let mut r = 1;
+        while r + 1 < stride {
+            // Most cells are below the threshold: skip 16 at a time (a vectorised maximum).
+            let end = (r + LANES).min(stride - 1);
+            if row[r..end].iter().fold(0, |m, &v| m.max(v)) <= threshold {
+                r = end;
+                continue;
+            }
+            for c in r..end {
+                let v = row[c];
+                if v > threshold
+                    && v > row[c - 1]
+                    && v >= row[c + 1]
+                    && up.is_none_or(|u| v > u[c])
+                    && down.is_none_or(|d| v >= d[c])
+                {
+                    found.push((v, n * stride + c));
+                }
+            }
+            r = end;
+        }
+    }
+    found
+}
+
 /// Standard Hough lines of a binary edge image (non-zero = edge), OpenCV's `HoughLines`.
 ///
 /// An empty image or one without edges gives no lines; bad resolutions or θ range are
@@ -201,73 +245,33 @@ pub fn hough_lines_points(
     let (cos, sin) = trig_table(min_theta, theta, numangle, 1.0 / rho);
     let (xs, ys): (Vec<f32>, Vec<f32>) =
         xs.iter().zip(ys).filter(|(x, y)| x.abs() < 1.0e6 && y.abs() < 1.0e6).map(|(&x, &y)| (x, y)).unzip();
-    // Votes with a frame of one cell on every side (angle rows −1 and numangle, ρ cells −1 and
-    // numrho), as OpenCV keeps, so that the maximum test needs no bounds checks.
+    // Votes with a frame cell on either side of each angle row (ρ cells −1 and numrho), as
+    // OpenCV keeps: points far outside the image would fall off the grid, so their ρ is clamped
+    // into the frame cells, which are never reported.
     let stride = numrho + 2;
-    let mut acc = vec![0u32; (numangle + 2) * stride];
-    let offset = ((numrho - 1) / 2) as i32 + 1;
-    let mut rs = vec![0u32; xs.len()];
-    let max_r = (numrho + 1) as i32; // framed index range is 1..=numrho, frame cells 0 and numrho + 1
-                                     // Consecutive edge pixels often vote in the same cell; counting into four interleaved
-                                     // sub-rows breaks that store-to-load chain. u16 sub-rows are exact below 2¹⁶ points.
-    let small = xs.len() < usize::from(u16::MAX);
-    let mut sub = vec![0u16; if small { 4 * stride } else { 0 }];
-    for n in 0..numangle {
-        let (c, s) = (cos[n], sin[n]);
-        for ((r, &x), &y) in rs.iter_mut().zip(&xs).zip(&ys) {
-            // Points far outside the image would fall off the grid: clamp into the frame cells,
-            // which are never reported.
-            *r = (round_even(x * c + y * s) + offset).clamp(0, max_r) as u32;
-        }
-        let row = &mut acc[(n + 1) * stride..(n + 2) * stride];
-        if small {
-            sub.iter_mut().for_each(|v| *v = 0);
-            let (s0, rest) = sub.split_at_mut(stride);
-            let (s1, rest) = rest.split_at_mut(stride);
-            let (s2, s3) = rest.split_at_mut(stride);
-            let chunks = rs.chunks_exact(4);
-            for &r in chunks.remainder() {
-                s0[r as usize] += 1;
-            }
-            for q in chunks {
-                s0[q[0] as usize] += 1;
-                s1[q[1] as usize] += 1;
-                s2[q[2] as usize] += 1;
-                s3[q[3] as usize] += 1;
-            }
-            for (i, o) in row.iter_mut().enumerate() {
-                *o = u32::from(s0[i]) + u32::from(s1[i]) + u32::from(s2[i]) + u32::from(s3[i]);
-            }
-        } else {
-            for &r in &rs {
-                row[r as usize] += 1;
-            }
-        }
+    let cells = numangle * stride;
+    if i32::try_from(cells).is_err() {
+        return Err(Error::invalid(format!("Hough grid of {numangle} × {numrho} cells is too large")));
     }
-    let mut found: Vec<(u32, usize)> = Vec::new();
+    let mut acc = vec![0u32; cells];
+    let row_start: Vec<i32> = (0..numangle).map(|n| (n * stride) as i32).collect();
+    let tables = VoteTables {
+        cos: &cos,
+        sin: &sin,
+        row_start: &row_start,
+        offset: ((numrho - 1) / 2) as i32 + 1,
+        max_r: (numrho + 1) as i32,
+    };
+    vote_points(&xs, &ys, &tables, &mut acc);
     let threshold = u32::try_from(threshold).unwrap_or(u32::MAX);
-    for n in 0..numangle {
-        for r in 0..numrho {
-            let base = (n + 1) * stride + r + 1;
-            let v = acc[base];
-            if v > threshold
-                && v > acc[base - 1]
-                && v >= acc[base + 1]
-                && v > acc[base - stride]
-                && v >= acc[base + stride]
-            {
-                found.push((v, base));
-            }
-        }
-    }
+    let mut found = local_maxima(&acc, numangle, stride, threshold);
     found.sort_unstable_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
     found.truncate(max_lines);
     let half = (numrho as f32 - 1.0) * 0.5;
     let lines = found
         .into_iter()
         .map(|(v, base)| {
-            let n = base / stride - 1;
-            let r = base - (n + 1) * stride - 1;
+            let (n, r) = (base / stride, base % stride - 1);
             ImageLine {
                 rho: f64::from((r as f32 - half) * rho as f32),
                 theta: f64::from(min_theta as f32 + n as f32 * theta as f32),
@@ -275,11 +279,7 @@ pub fn hough_lines_points(
             }
         })
         .collect();
-    let mut votes = Vec::with_capacity(numangle * numrho);
-    for n in 0..numangle {
-        votes.extend_from_slice(&acc[(n + 1) * stride + 1..(n + 1) * stride + 1 + numrho]);
-    }
-    Ok(HoughLinesResult { lines, votes, numangle, numrho, theta_min: min_theta, theta_step: theta, rho_step: rho })
+    Ok(HoughLinesResult { lines, grid: acc, numangle, numrho, theta_min: min_theta, theta_step: theta, rho_step: rho })
 }
 
 #[cfg(test)]
@@ -287,14 +287,6 @@ mod tests {
     use super::*;
     use crate::{GrayImage, Image};
     use std::f64::consts::PI;
-
-    #[test]
-    fn round_even_rounds_half_to_even() {
-        for (v, want) in [(0.5f32, 0), (1.5, 2), (2.5, 2), (-0.5, 0), (-1.5, -2), (3.2, 3), (-3.7, -4), (1000.49, 1000)]
-        {
-            assert_eq!(round_even(v), want, "{v}");
-        }
-    }
 
     #[test]
     fn a_vertical_and_a_horizontal_line_are_found_with_their_votes() {

@@ -13,7 +13,8 @@
 //! default seed is OpenCV's (`2⁶⁴ − 1`), which makes the segments those of `cv::HoughLinesP`.
 //! The same seed gives the same segments.
 
-use super::hough_lines::{check_resolution, num_rho, round_even};
+use super::hough_lines::{check_resolution, num_rho};
+use super::hough_vote::round_even;
 use super::image::ImageView;
 use sensorkit_core::error::{Error, Result};
 

@@ -3,7 +3,7 @@
 //! calls after warm-up), which a loaded shared machine inflates far less than batched means.
 //!
 //! Run: `python3 crates/sensorkit/benches/peers/export_vision_images.py target/vision-bench &&
-//! cargo run --release -p sensorkit --example kernel_timing -- [sonar] [fast] [orb] [sift] [canny] [stereo]`
+//! cargo run --release -p sensorkit --example kernel_timing -- [sonar] [fast] [orb] [sift] [canny] [hough] [stereo]`
 //! (no argument: all).
 
 use rand::{Rng, SeedableRng};
@@ -14,7 +14,10 @@ use sensorkit::robust::{HoughAccumulator, HoughAxis};
 use sensorkit::sonar::{ArcReturn, LineArcVote, PointArcVote, SonarModel, SonarParams, SonarRing};
 use sensorkit::vision::stereo::{block_matching, semi_global_matching, BlockMatchingParams, SgmParams, SgmPaths};
 use sensorkit::vision::Keypoint;
-use sensorkit::vision::{canny, fast, orb, sift, CannyParams, FastParams, GrayImage, Image, OrbParams, SiftParams};
+use sensorkit::vision::{
+    canny, fast, hough_lines, hough_segments, orb, sift, CannyParams, FastParams, GrayImage, HoughLinesParams,
+    HoughSegmentsParams, Image, OrbParams, SiftParams,
+};
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
 use std::hint::black_box;
@@ -230,6 +233,32 @@ fn main() {
                 |e| e.as_ref().map_or(0, |e| digest(e.edges.as_slice())),
             );
             time_ms("Canny 50/150 L2", 51, || canny(v, &l2), |e| e.as_ref().map_or(0, |e| digest(e.edges.as_slice())));
+        }
+        if on("hough") {
+            // On Canny 50/150's edges, which are OpenCV's pixel for pixel (the peer's input).
+            let Ok(e) = canny(v, &CannyParams::default()) else { continue };
+            let lines = HoughLinesParams { threshold: 120, ..Default::default() };
+            time_ms(
+                "HoughLines rho 1 theta 1deg thr 120",
+                51,
+                || hough_lines(e.edges.view(), &lines),
+                |r| {
+                    r.as_ref().map_or(0, |r| {
+                        let votes: Vec<u32> = (0..r.numangle).flat_map(|n| r.vote_row(n).to_vec()).collect();
+                        digest(&(
+                            votes,
+                            r.lines.iter().map(|l| (l.rho.to_bits(), l.theta.to_bits(), l.votes)).collect::<Vec<_>>(),
+                        ))
+                    })
+                },
+            );
+            let segs = HoughSegmentsParams { threshold: 60, min_length: 30.0, max_gap: 5.0, ..Default::default() };
+            time_ms(
+                "HoughLinesP thr 60 len 30 gap 5",
+                51,
+                || hough_segments(e.edges.view(), &segs),
+                |r| r.as_ref().map_or(0, |r| digest(&format!("{:?}", r.segments))),
+            );
         }
     }
     if on("stereo") {
