@@ -13,15 +13,17 @@
 //! is strictly greater than each of its 8 neighbours' (0 for non-corners). Corners are searched
 //! in rows and columns `3 … size − 4`, as OpenCV does; keypoints have `size` 7 and no angle.
 //!
-//! Speed: 16 pixels of a row at a time in `u8` lanes ([`wide::u8x16`]). With the saturating
+//! Speed: 32 pixels of a row at a time in AVX2 `u8` lanes where the CPU has them, else 16
+//! ([`super::fast_lanes`]; both give the same scores). With the saturating
 //! differences `dark_k = (v − I_k)⁺` and `bright_k = (I_k − v)⁺`, the arc test and the score
 //! are one computation: `S = max_arcs max(min_arc dark, min_arc bright)` (sliding minima over
 //! the circle by doubling windows 2, 4, 8, then the last `n − 8` pixels); the pixel is a corner
 //! exactly when `S > t`, and then its score is `S − 1` (`t ≥ 0` absorbs the clamping at 0).
-//! Before that, a block of 16 is skipped when no pixel has two neighbouring compass pixels
+//! Before that, a block is skipped when no pixel has two neighbouring compass pixels
 //! (0, 4, 8, 12) on the same side (an arc of 9 or more always holds two of them). Keypoints
 //! are sorted by a stable counting sort on the integer score.
 
+use super::fast_lanes::U8Lanes;
 use super::keypoint::Keypoint;
 use super::ImageView;
 use sensorkit_core::error::{Error, Result};
@@ -64,9 +66,6 @@ pub(crate) const CIRCLE: [(isize, isize); 16] = [
     (-1, 3),
 ];
 
-/// Pixels scored together.
-const LANES: usize = 16;
-
 /// FAST corners of an 8-bit image, strongest first (ties in raster order).
 ///
 /// # Errors
@@ -90,6 +89,35 @@ pub fn fast(image: ImageView<'_, u8>, params: &FastParams) -> Result<Vec<Keypoin
     if w < 7 || h < 7 {
         return Ok(Vec::new());
     }
+    #[cfg(target_arch = "x86_64")]
+    if let Some(simd) = pulp::x86::V3::try_new() {
+        return Ok(simd.vectorize(DetectAvx2 { simd, image, params }));
+    }
+    Ok(detect::<u8x16>((), image, params))
+}
+
+/// [`detect`] in AVX2 lanes, as a call that `pulp` inlines into its AVX2 frame (a closure
+/// would not be inlined, and the intrinsics then run as calls).
+#[cfg(target_arch = "x86_64")]
+struct DetectAvx2<'a> {
+    simd: pulp::x86::V3,
+    image: ImageView<'a, u8>,
+    params: &'a FastParams,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl pulp::NullaryFnOnce for DetectAvx2<'_> {
+    type Output = Vec<Keypoint>;
+    #[inline(always)]
+    fn call(self) -> Vec<Keypoint> {
+        detect::<super::fast_lanes::Avx2U8>(self.simd, self.image, self.params)
+    }
+}
+
+/// [`fast`] on images of at least 7 × 7 pixels and valid parameters, in lanes `L`.
+#[inline(always)]
+fn detect<L: U8Lanes>(token: L::Token, image: ImageView<'_, u8>, params: &FastParams) -> Vec<Keypoint> {
+    let (w, h) = (image.width(), image.height());
     let t = params.threshold as u8;
     let n = params.arc_length;
     // Three rows of `S` (score + 1 at corners, 0 elsewhere) and each row's corner columns: row
@@ -105,10 +133,10 @@ pub fn fast(image: ImageView<'_, u8>, params: &FastParams) -> Result<Vec<Keypoin
             let rows: [&[u8]; 7] = std::array::from_fn(|i| image.row(y + i - 3));
             let (scores, xs) = (&mut ring[slot], &mut ring_xs[slot]);
             match n {
-                9 => score_row::<9>(&rows, t, scores, xs),
-                10 => score_row::<10>(&rows, t, scores, xs),
-                11 => score_row::<11>(&rows, t, scores, xs),
-                _ => score_row::<12>(&rows, t, scores, xs),
+                9 => score_row::<L, 9>(token, &rows, t, scores, xs),
+                10 => score_row::<L, 10>(token, &rows, t, scores, xs),
+                11 => score_row::<L, 11>(token, &rows, t, scores, xs),
+                _ => score_row::<L, 12>(token, &rows, t, scores, xs),
             }
         }
         // Emit row y − 1 (rows before 3 have no corners, and their ring rows are still 0).
@@ -130,7 +158,7 @@ pub fn fast(image: ImageView<'_, u8>, params: &FastParams) -> Result<Vec<Keypoin
             }
         }
     }
-    Ok(strongest_first(&corners))
+    strongest_first(&corners)
 }
 
 fn check_params(params: &FastParams) -> Result<()> {
@@ -145,9 +173,16 @@ fn check_params(params: &FastParams) -> Result<()> {
 
 /// `S` of every pixel of the middle row of `rows` (columns 3 … w − 4) into `scores` (0 where
 /// there is no corner), and the corner columns, in order, into `xs`.
-fn score_row<const N: usize>(rows: &[&[u8]; 7], t: u8, scores: &mut [u8], xs: &mut Vec<usize>) {
+#[inline(always)]
+fn score_row<L: U8Lanes, const N: usize>(
+    token: L::Token,
+    rows: &[&[u8]; 7],
+    t: u8,
+    scores: &mut [u8],
+    xs: &mut Vec<usize>,
+) {
     let end = rows[3].len() - 3;
-    if end - 3 < LANES {
+    if end - 3 < L::LANES {
         for (x, score) in scores.iter_mut().enumerate().take(end).skip(3) {
             let s = pixel_score(rows, x, t, N);
             if s > 0 {
@@ -160,70 +195,66 @@ fn score_row<const N: usize>(rows: &[&[u8]; 7], t: u8, scores: &mut [u8], xs: &m
     let mut x0 = 3;
     while x0 < end {
         // The last block is moved left to end at the row's end; its first lanes were done.
-        let start = x0.min(end - LANES);
-        if let Some(s) = block_scores::<N>(rows, start, t) {
-            let lanes = s.to_array();
-            scores[start..start + LANES].copy_from_slice(&lanes);
-            let mut mask = (!s.cmp_eq(u8x16::ZERO).move_mask() as u32 & 0xffff) >> (x0 - start) << (x0 - start);
+        let start = x0.min(end - L::LANES);
+        if let Some(s) = block_scores::<L, N>(token, rows, start, t) {
+            s.store(&mut scores[start..start + L::LANES]);
+            let mut mask = s.nonzero_mask() >> (x0 - start) << (x0 - start);
             while mask != 0 {
                 xs.push(start + mask.trailing_zeros() as usize);
                 mask &= mask - 1;
             }
         }
-        x0 += LANES;
+        x0 += L::LANES;
     }
 }
 
-/// Columns `x0 − 3 … x0 + 18` of a row: what a block of 16 centres at `x0 …` reads.
-type Window<'a> = &'a [u8; LANES + 6];
-
-/// The 16 pixels at offset `(dx, dy)` from the block's centres.
+/// The `L::LANES` pixels at offset `(dx, dy)` from the block's centres; `win` holds columns
+/// `x0 − 3 … x0 + LANES + 2` of the seven rows.
 #[inline(always)]
-fn at(win: &[Window<'_>; 7], dx: isize, dy: isize) -> u8x16 {
-    let (row, o) = (win[(3 + dy) as usize], (3 + dx) as usize);
-    // o ≤ 6, so the 16 bytes are always there.
-    u8x16::new(row[o..o + LANES].try_into().unwrap_or([0; LANES]))
+fn at<L: U8Lanes>(token: L::Token, win: &[&[u8]; 7], dx: isize, dy: isize) -> L {
+    L::load(token, &win[(3 + dy) as usize][(3 + dx) as usize..])
 }
 
-/// `S` of the 16 pixels from column `x0` of the middle row of `rows`, 0 where there is no
-/// corner; `None` when none of them is a corner.
+/// `S` of the `L::LANES` pixels from column `x0` of the middle row of `rows`, 0 where there
+/// is no corner; `None` when none of them is a corner.
 #[inline(always)]
-fn block_scores<const N: usize>(rows: &[&[u8]; 7], x0: usize, t: u8) -> Option<u8x16> {
-    let mut win: [Window<'_>; 7] = [&[0; LANES + 6]; 7];
+fn block_scores<L: U8Lanes, const N: usize>(token: L::Token, rows: &[&[u8]; 7], x0: usize, t: u8) -> Option<L> {
+    let mut win: [&[u8]; 7] = [&[]; 7];
     for (w, row) in win.iter_mut().zip(rows) {
-        *w = row.get(x0.checked_sub(3)?..x0 + LANES + 3)?.try_into().ok()?;
+        *w = row.get(x0.checked_sub(3)?..x0 + L::LANES + 3)?;
     }
-    let zero = u8x16::ZERO;
-    let tv = u8x16::splat(t);
-    let c = at(&win, 0, 0);
+    let at = |dx, dy| at::<L>(token, &win, dx, dy);
+    let tv = L::splat(token, t);
+    let c = at(0, 0);
     let (hi, lo) = (c.saturating_add(tv), c.saturating_sub(tv));
     // Compass test: a lane stays when two neighbouring compass pixels are both brighter than
     // v + t (the largest of the pairs' minima exceeds v + t) or both darker than v − t.
-    let [a, b, c2, d] = [at(&win, 0, 3), at(&win, 3, 0), at(&win, 0, -3), at(&win, -3, 0)];
+    let [a, b, c2, d] = [at(0, 3), at(3, 0), at(0, -3), at(-3, 0)];
     let pair_min = a.min(b).max(b.min(c2)).max(c2.min(d)).max(d.min(a));
     let pair_max = a.max(b).min(b.max(c2)).min(c2.max(d)).min(d.max(a));
-    if (pair_min.saturating_sub(hi) | lo.saturating_sub(pair_max)).cmp_eq(zero).all() {
+    if (pair_min.saturating_sub(hi).max(lo.saturating_sub(pair_max))).nonzero_mask() == 0 {
         return None;
     }
-    let (mut dark, mut bright) = ([zero; 16], [zero; 16]);
+    let (mut dark, mut bright) = ([c; 16], [c; 16]);
     for k in 0..16 {
-        let p = at(&win, CIRCLE[k].0, CIRCLE[k].1);
+        let p = at(CIRCLE[k].0, CIRCLE[k].1);
         dark[k] = c.saturating_sub(p);
         bright[k] = p.saturating_sub(c);
     }
-    let s = best_arc::<N>(&dark).max(best_arc::<N>(&bright));
-    let not_corner = s.saturating_sub(tv).cmp_eq(zero);
-    if not_corner.all() {
+    let s = best_arc::<L, N>(&dark).max(best_arc::<L, N>(&bright));
+    // A corner has S > t: S − t is non-zero exactly there; elsewhere S becomes 0.
+    let corner = s.saturating_sub(tv);
+    if corner.nonzero_mask() == 0 {
         return None;
     }
-    Some(s & !not_corner)
+    Some(s.zero_where_zero(corner))
 }
 
 /// Lane-wise `max_k min(x_k, …, x_{k+N−1})` over the 16 cyclic arcs of `N` (9…12) pixels:
 /// windows of 2, 4 and 8 by doubling, then the last `N − 8` pixels.
 #[inline(always)]
-fn best_arc<const N: usize>(x: &[u8x16; 16]) -> u8x16 {
-    let (mut w2, mut w4, mut w8) = ([u8x16::ZERO; 16], [u8x16::ZERO; 16], [u8x16::ZERO; 16]);
+fn best_arc<L: U8Lanes, const N: usize>(x: &[L; 16]) -> L {
+    let (mut w2, mut w4, mut w8) = ([x[0]; 16], [x[0]; 16], [x[0]; 16]);
     for k in 0..16 {
         w2[k] = x[k].min(x[(k + 1) % 16]);
     }
@@ -240,8 +271,8 @@ fn best_arc<const N: usize>(x: &[u8x16; 16]) -> u8x16 {
         11 => w2[j % 16].min(x[(j + 2) % 16]),
         _ => w4[j % 16],
     };
-    let mut best = u8x16::ZERO;
-    for (k, w) in w8.iter().enumerate() {
+    let mut best = w8[0].min(tail(8));
+    for (k, w) in w8.iter().enumerate().skip(1) {
         best = best.max(w.min(tail(k + 8)));
     }
     best
@@ -358,12 +389,25 @@ mod tests {
 
     #[test]
     fn every_width_and_threshold_matches_the_naive_definition() {
-        // Widths below 22 take the one-pixel path; wider rows end on an overlapping block.
-        for w in (7..=45).chain([54, 55, 56, 70]) {
+        // Widths below 22 (38 in AVX2 lanes) take the one-pixel path; wider rows end on an
+        // overlapping block.
+        for w in (7..=45).chain([54, 55, 56, 70, 71, 100]) {
             let img = noise(w, 13, w as u64);
             for &(n, t) in &[(9, 20), (9, 0), (11, 35), (12, 5), (10, 255)] {
                 let p = FastParams { threshold: t, arc_length: n, nonmax_suppression: true };
                 assert_eq!(fast(img.view(), &p).unwrap(), fast_naive(img.view(), &p), "w {w} n {n} t {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_portable_lanes_give_the_dispatched_keypoints() {
+        // On a CPU with AVX2 `fast` runs 32 lanes; the portable 16 lanes must agree bit for bit.
+        for w in [7, 21, 22, 37, 38, 39, 64, 100, 131] {
+            let img = noise(w, 17, 100 + w as u64);
+            for &(n, t, nms) in &[(9, 20, true), (9, 3, false), (12, 10, true), (10, 0, false)] {
+                let p = FastParams { threshold: t, arc_length: n, nonmax_suppression: nms };
+                assert_eq!(detect::<u8x16>((), img.view(), &p), fast(img.view(), &p).unwrap(), "w {w} n {n} t {t}");
             }
         }
     }
