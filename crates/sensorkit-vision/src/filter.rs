@@ -247,8 +247,69 @@ const LANES_F32: usize = 32;
 /// so the result is the same to the last bit), `LANES_F32` outputs at a time with the partial
 /// sums in registers: the row is written once instead of once per tap. `lanes(j, x)` gives
 /// `src_j(x … x + LANES_F32)`, `one(j, x)` gives `src_j(x)` for the tail.
+/// Where the CPU has AVX2 the 32 sums are four AVX2 registers (the same multiplications and
+/// additions in the same order, no fused multiply-add, so the same bits).
 #[inline(always)]
 fn convolve_row<'a>(
+    out: &mut [f32],
+    k: &[f32],
+    lanes: impl Fn(usize, usize) -> &'a [f32],
+    one: impl Fn(usize, usize) -> f32,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(simd) = pulp::x86::V3::try_new() {
+        return simd.vectorize(ConvolveAvx2 { simd, out, k, lanes, one });
+    }
+    convolve_row_portable(out, k, lanes, one);
+}
+
+/// [`convolve_row`] in AVX2 registers, as a call that `pulp` inlines into its AVX2 frame.
+#[cfg(target_arch = "x86_64")]
+struct ConvolveAvx2<'o, L, O> {
+    simd: pulp::x86::V3,
+    out: &'o mut [f32],
+    k: &'o [f32],
+    lanes: L,
+    one: O,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<'a, L: Fn(usize, usize) -> &'a [f32], O: Fn(usize, usize) -> f32> pulp::NullaryFnOnce for ConvolveAvx2<'_, L, O> {
+    type Output = ();
+    #[inline(always)]
+    fn call(self) {
+        use pulp::cast;
+        let ConvolveAvx2 { simd, out, k, lanes, one } = self;
+        let avx = simd.avx;
+        let load = |s: &[f32]| -> std::arch::x86_64::__m256 {
+            let mut a = [0f32; 8];
+            a.copy_from_slice(&s[..8]);
+            cast(a)
+        };
+        let mut chunks = out.chunks_exact_mut(LANES_F32);
+        let mut x = 0;
+        for o in &mut chunks {
+            let mut acc = [avx._mm256_setzero_ps(); 4];
+            for (j, &kj) in k.iter().enumerate() {
+                let src = lanes(j, x);
+                let kv = avx._mm256_set1_ps(kj);
+                for (q, a) in acc.iter_mut().enumerate() {
+                    *a = avx._mm256_add_ps(*a, avx._mm256_mul_ps(kv, load(&src[8 * q..])));
+                }
+            }
+            for (q, a) in acc.iter().enumerate() {
+                let v: [f32; 8] = cast(*a);
+                o[8 * q..8 * q + 8].copy_from_slice(&v);
+            }
+            x += LANES_F32;
+        }
+        convolve_tail(chunks.into_remainder(), x, k, one);
+    }
+}
+
+/// [`convolve_row`] one `f32` lane at a time (what any CPU runs).
+#[inline(always)]
+fn convolve_row_portable<'a>(
     out: &mut [f32],
     k: &[f32],
     lanes: impl Fn(usize, usize) -> &'a [f32],
@@ -267,7 +328,13 @@ fn convolve_row<'a>(
         o.copy_from_slice(&acc);
         x += LANES_F32;
     }
-    for (i, o) in chunks.into_remainder().iter_mut().enumerate() {
+    convolve_tail(chunks.into_remainder(), x, k, one);
+}
+
+/// The last `out.len()` (< `LANES_F32`) outputs of a row, from column `x`.
+#[inline(always)]
+fn convolve_tail(out: &mut [f32], x: usize, k: &[f32], one: impl Fn(usize, usize) -> f32) {
+    for (i, o) in out.iter_mut().enumerate() {
         let mut a = 0f32;
         for (j, &kj) in k.iter().enumerate() {
             a += kj * one(j, x + i);
@@ -417,6 +484,25 @@ pub fn gaussian_pyramid(img: ImageView<'_, u8>, levels: usize) -> Vec<GrayImage>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_dispatched_and_the_portable_row_convolution_give_the_same_bits() {
+        // 32-lane blocks and a tail; irrational-ish values so that any change of order shows.
+        let src: Vec<f32> = (0..120).map(|i| ((i * 37 % 101) as f32 * 0.731).sin() * 97.3).collect();
+        let k = [0.0625f32, 0.2431, 0.3887, 0.2431, 0.0625];
+        for w in [5, 31, 32, 33, 64, 100] {
+            let (mut a, mut b) = (vec![0f32; w], vec![0f32; w]);
+            convolve_row(&mut a, &k, |j, x| &src[x + j..x + j + LANES_F32], |j, x| src[x + j]);
+            convolve_row_portable(&mut b, &k, |j, x| &src[x + j..x + j + LANES_F32], |j, x| src[x + j]);
+            assert_eq!(
+                a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                b.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            );
+            let want: Vec<f32> =
+                (0..w).map(|x| k.iter().enumerate().fold(0f32, |s, (j, &kj)| s + kj * src[x + j])).collect();
+            assert_eq!(b, want, "w {w}");
+        }
+    }
 
     fn ramp(w: usize, h: usize) -> GrayImage {
         Image::from_fn(w, h, |x, y| ((x * 7 + y * 13) % 256) as u8)
