@@ -10,10 +10,11 @@
 //! # Why a specialised kernel and not [`sensorkit_robust::HoughAccumulator`]
 //! The generic accumulator stores f64 votes and calls a closure with `cos`/`sin` per cell: about
 //! 10 ns a vote. A VGA edge map casts 2–10 million votes, so it would take 20–100 ms against
-//! OpenCV's few ms. Here the votes are u32 counts as in OpenCV, cast point by point with eight
-//! angles in AVX2 lanes where the CPU has them ([`super::hough_vote`]), and the peak test reads
-//! a framed grid without bounds checks. //! the counts are integers as in OpenCV. [`HoughLinesResult::to_accumulator`] hands the votes
-//! to the generic accumulator for plotting and for its peak finder.
+//! OpenCV's few ms. Here the votes are u32 counts as in OpenCV, cast eight angle rows at a time,
+//! in AVX2 lanes where the CPU has them (the private `hough_vote` module), straight into the result's
+//! grid, and the peak test skips 16 cells below the threshold at a time.
+//! [`HoughLinesResult::to_accumulator`] hands the votes to the generic accumulator for plotting
+//! and for its peak finder.
 
 use super::hough_vote::{vote_points, VoteTables};
 use super::image::ImageView;

@@ -1,17 +1,19 @@
 //! The vote of the standard Hough transform: every point in every angle row of a framed
-//! accumulator, point by point (θ-major: one point's votes across θ are one loop).
+//! accumulator, eight angle rows at a time.
 //!
 //! For a point (x, y) and angle cell n the ρ cell is
 //! `r = clamp(round_half_even(x · cos θ_n/Δρ + y · sin θ_n/Δρ) + offset, 0, max_r)` in f32
-//! (two products, then one sum, no fused multiply-add), and `acc[(n + 1) · stride + r] += 1`.
-//! Eight angles at a time run in AVX2 lanes when the CPU has them (run-time detection); the
-//! portable loop computes the same f32 operations one angle at a time, so both give the same
-//! votes (a test compares them).
+//! (two products, then one sum, no fused multiply-add), and `acc[row_start[n] + r] += 1`.
+//! The eight angles of a group run in AVX2 lanes when the CPU has them (run-time detection);
+//! the portable loop computes the same f32 operations one angle at a time, so both give the
+//! same votes (a test compares them with the definition).
 //!
-//! Why point by point: the eight cells of one step lie in eight different rows, so their
-//! increments never wait on each other, and the cell indices stay in registers. An angle-major
-//! vote (all points for one angle) needs the indices of all points in memory and then
-//! increments one row, where neighbouring pixels hit the same cell one after the other.
+//! Why eight rows at a time, every point inside the group: the eight cells of one point lie in
+//! eight different rows, so their increments never wait on each other and the cell indices stay
+//! in registers, while the eight rows being voted (72 KB for a VGA image) stay in cache. All
+//! angles per point would spread the increments over the whole 1.6 MB grid; all points per
+//! angle would need every point's cell in memory, and neighbouring pixels then hit the same
+//! cell one increment after the other.
 
 /// The tables of one vote: per angle cell `cos θ_n/Δρ`, `sin θ_n/Δρ` (f32) and the index of
 /// the row's first cell.
@@ -50,14 +52,16 @@ pub(crate) fn vote_points(xs: &[f32], ys: &[f32], t: &VoteTables<'_>, acc: &mut 
     vote_points_portable(xs, ys, t, acc, 0);
 }
 
-/// The portable vote for angle cells `first..`, one cell at a time.
+/// The portable vote for angle cells `first..`, one cell at a time, in groups of eight.
 #[inline(always)]
 fn vote_points_portable(xs: &[f32], ys: &[f32], t: &VoteTables<'_>, acc: &mut [u32], first: usize) {
     let (cos, sin, start) = (&t.cos[first..], &t.sin[first..], &t.row_start[first..]);
-    for (&x, &y) in xs.iter().zip(ys) {
-        for ((&c, &s), &row) in cos.iter().zip(sin).zip(start) {
-            let r = (round_even(x * c + y * s) + t.offset).clamp(0, t.max_r);
-            acc[(row + r) as usize] += 1;
+    for ((cos, sin), start) in cos.chunks(8).zip(sin.chunks(8)).zip(start.chunks(8)) {
+        for (&x, &y) in xs.iter().zip(ys) {
+            for ((&c, &s), &row) in cos.iter().zip(sin).zip(start) {
+                let r = (round_even(x * c + y * s) + t.offset).clamp(0, t.max_r);
+                acc[(row + r) as usize] += 1;
+            }
         }
     }
 }
