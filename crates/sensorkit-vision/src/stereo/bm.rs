@@ -7,8 +7,11 @@
 //! row enters, one leaves), and the window sum slides along x in the same way, so the cost of a
 //! pixel does not depend on the block size. All sums are `i16` over a contiguous disparity axis.
 
-use super::cost::{absdiff_row, census_5x5, hamming_row, reversed_row, sobel_prefilter};
+use super::cost::{census_5x5, reversed_row, sobel_prefilter};
 use super::disparity::{check_pair, filter_speckles, DisparityMap, MatchingCost};
+#[cfg(target_arch = "x86_64")]
+use super::lanes::Avx2;
+use super::lanes::{Lanes, Portable};
 use super::select::{left_right_check, pick, Selection};
 use crate::{Image, ImageView};
 use sensorkit_core::error::{Error, Result};
@@ -81,15 +84,16 @@ pub(super) struct RowScratch {
 }
 
 impl Transformed {
-    fn cost_row(&self, y: usize, dp: usize, scratch: &mut RowScratch, out: &mut [i16]) {
+    #[inline(always)]
+    fn cost_row<L: Lanes>(&self, lanes: L, y: usize, dp: usize, scratch: &mut RowScratch, out: &mut [i16]) {
         match self {
             Transformed::Sad { left, right } => {
                 reversed_row(right.row(y), dp, &mut scratch.rev_u8);
-                absdiff_row(left.row(y), &scratch.rev_u8, dp, out);
+                lanes.absdiff_row(left.row(y), &scratch.rev_u8, dp, out);
             }
             Transformed::Census { left, right } => {
                 reversed_row(right.row(y), dp, &mut scratch.rev_u32);
-                hamming_row(left.row(y), &scratch.rev_u32, dp, out);
+                lanes.hamming_row(left.row(y), &scratch.rev_u32, dp, out);
             }
         }
     }
@@ -124,11 +128,27 @@ pub fn block_matching(
         return Ok(DisparityMap::empty(left.width(), left.height()));
     }
     let (w, h) = (left.width(), left.height());
-    let mut out = DisparityMap::empty(w, h);
-    let r = b / 2;
     if w < b || h < b {
-        return Ok(out);
+        return Ok(DisparityMap::empty(w, h));
     }
+    #[cfg(target_arch = "x86_64")]
+    if let Some(lanes) = Avx2::detect() {
+        return Ok(bm_with(lanes, left, right, params));
+    }
+    Ok(bm_with(Portable, left, right, params))
+}
+
+/// Block matching of a checked pair of at least one block with the given kernels (every
+/// [`Lanes`] gives the same map).
+pub(super) fn bm_with<L: Lanes>(
+    lanes: L,
+    left: ImageView<'_, u8>,
+    right: ImageView<'_, u8>,
+    params: &BlockMatchingParams,
+) -> DisparityMap {
+    let (w, h) = (left.width(), left.height());
+    let mut out = DisparityMap::empty(w, h);
+    let r = params.block_size / 2;
     let t = Transformed::new(left, right, params.cost);
     let dp = params.max_disparity.div_ceil(16) * 16;
     let rows = r..h - r;
@@ -138,7 +158,7 @@ pub fn block_matching(
     } else {
         vec![(rows.start, rows.end)]
     };
-    let run = |&(ya, yb): &(usize, usize)| band(&t, params, w, dp, ya, yb);
+    let run = |&(ya, yb): &(usize, usize)| band(lanes, &t, params, w, dp, ya, yb);
     #[cfg(feature = "parallel")]
     let results: Vec<Band> = if params.parallel {
         use rayon::prelude::*;
@@ -158,7 +178,7 @@ pub fn block_matching(
     out.speckle_pixels = filter_speckles(&mut out.disparity, params.speckle_window, params.speckle_range);
     out.recount();
     out.border_pixels = w * h - (w - 2 * r) * (h - 2 * r);
-    Ok(out)
+    out
 }
 
 struct Band {
@@ -168,7 +188,7 @@ struct Band {
 }
 
 /// Rows `ya..yb` (all at least r from the top and bottom).
-fn band(t: &Transformed, params: &BlockMatchingParams, w: usize, dp: usize, ya: usize, yb: usize) -> Band {
+fn band<L: Lanes>(lanes: L, t: &Transformed, params: &BlockMatchingParams, w: usize, dp: usize, ya: usize, yb: usize) -> Band {
     let b = params.block_size;
     let r = b / 2;
     let cells = w * dp;
@@ -184,47 +204,45 @@ fn band(t: &Transformed, params: &BlockMatchingParams, w: usize, dp: usize, ya: 
     let sel = Selection { uniqueness_ratio: params.uniqueness_ratio, subpixel: params.subpixel };
     for yy in ya - r..=ya + r {
         let slot = &mut ring[(yy % b) * cells..(yy % b + 1) * cells];
-        t.cost_row(yy, dp, &mut scratch, slot);
-        for (s, &c) in colsum.iter_mut().zip(slot.iter()) {
-            *s = s.wrapping_add(c);
-        }
+        lanes.run(|| {
+            t.cost_row(lanes, yy, dp, &mut scratch, slot);
+            lanes.add(&mut colsum, slot);
+        });
     }
     for y in ya..yb {
-        if y > ya {
-            let yy = y + r;
-            t.cost_row(yy, dp, &mut scratch, &mut fresh);
-            let slot = &mut ring[(yy % b) * cells..(yy % b + 1) * cells];
-            for ((s, old), new) in colsum.iter_mut().zip(slot.iter_mut()).zip(fresh.iter()) {
-                *s = s.wrapping_add(*new).wrapping_sub(*old);
-            }
-            slot.copy_from_slice(&fresh);
-        }
-        acc.fill(0);
-        for col in colsum.chunks_exact(dp).take(b) {
-            for (a, &c) in acc.iter_mut().zip(col) {
-                *a = a.wrapping_add(c);
-            }
-        }
         let row = &mut disp[(y - ya) * w..(y - ya + 1) * w];
-        win_cost.fill(i16::MAX);
-        for x in r..w - r {
-            if x > r {
-                let add = &colsum[(x + r) * dp..(x + r + 1) * dp];
-                let sub = &colsum[(x - r - 1) * dp..(x - r) * dp];
-                for ((a, &p), &m) in acc.iter_mut().zip(add).zip(sub) {
-                    *a = a.wrapping_add(p).wrapping_sub(m);
+        ambiguous += lanes.run(|| {
+            if y > ya {
+                let yy = y + r;
+                t.cost_row(lanes, yy, dp, &mut scratch, &mut fresh);
+                let slot = &mut ring[(yy % b) * cells..(yy % b + 1) * cells];
+                lanes.add_sub(&mut colsum, &fresh, slot);
+                slot.copy_from_slice(&fresh);
+            }
+            acc.fill(0);
+            for col in colsum.chunks_exact(dp).take(b) {
+                lanes.add(&mut acc, col);
+            }
+            win_cost.fill(i16::MAX);
+            let mut ambiguous = 0;
+            for x in r..w - r {
+                if x > r {
+                    let add = &colsum[(x + r) * dp..(x + r + 1) * dp];
+                    let sub = &colsum[(x - r - 1) * dp..(x - r) * dp];
+                    lanes.add_sub(&mut acc, add, sub);
+                }
+                // The right window [x − d − r, x − d + r] must start inside the image: d ≤ x − r.
+                let n = params.max_disparity.min(x - r + 1);
+                match pick(lanes, &acc[..n], &sel) {
+                    Ok((d, c)) => {
+                        row[x] = d;
+                        win_cost[x] = c;
+                    }
+                    Err(_) => ambiguous += 1,
                 }
             }
-            // The right window [x − d − r, x − d + r] must start inside the image: d ≤ x − r.
-            let n = params.max_disparity.min(x - r + 1);
-            match pick(&acc[..n], &sel) {
-                Ok((d, c)) => {
-                    row[x] = d;
-                    win_cost[x] = c;
-                }
-                Err(_) => ambiguous += 1,
-            }
-        }
+            ambiguous
+        });
         if let Some(tol) = params.left_right_max_diff {
             inconsistent += left_right_check(row, &win_cost, tol, &mut right);
         }

@@ -14,6 +14,7 @@ mod cost;
 mod dense;
 mod disparity;
 mod evaluate;
+mod lanes;
 mod planar;
 mod rig;
 mod select;

@@ -11,6 +11,8 @@
 //! lowest-cost left pixel that lands on it; a left pixel whose right column (either neighbour
 //! of x − d̂) disagrees by more than `max_diff` is an occlusion or a mismatch.
 
+use super::lanes::Lanes;
+
 /// Lanes of the vectorized arg-min: 8 i16 fill one SSE2 register (measured faster than 16).
 const LANES: usize = 8;
 
@@ -72,11 +74,11 @@ pub(super) enum Reject {
 
 /// Picks the disparity of one pixel from its costs `c[0..n]` (n ≥ 1 valid disparities).
 /// Returns (disparity, cost of the winner).
-#[inline]
-pub(super) fn pick(c: &[i16], sel: &Selection) -> Result<(f32, i16), Reject> {
-    let (best, bv) = argmin(c);
+#[inline(always)]
+pub(super) fn pick<L: Lanes>(lanes: L, c: &[i16], sel: &Selection) -> Result<(f32, i16), Reject> {
+    let (best, bv) = lanes.argmin(c);
     if let Some(u) = sel.uniqueness_ratio {
-        let second = second_minimum(c, best);
+        let second = lanes.second_minimum(c, best);
         if second != i16::MAX && 100 * i64::from(second) <= (100 + i64::from(u)) * i64::from(bv) {
             return Err(Reject::Ambiguous);
         }
@@ -152,6 +154,7 @@ pub(super) fn left_right_check(disp: &mut [f32], cost: &[i16], max_diff: f32, ri
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stereo::lanes::Portable;
 
     #[test]
     fn argmin_finds_the_first_minimum_in_every_lane_position() {
@@ -171,19 +174,19 @@ mod tests {
     fn parabola_recovers_a_quadratic_minimum() {
         // C(d) = (d − 3.3)² · 10, sampled: the vertex is at 3.3.
         let c: Vec<i16> = (0..8).map(|d| (10.0 * (d as f64 - 3.3).powi(2)).round() as i16 + 5).collect();
-        let (d, _) = pick(&c, &Selection { uniqueness_ratio: Some(10), subpixel: true }).unwrap();
+        let (d, _) = pick(Portable, &c, &Selection { uniqueness_ratio: Some(10), subpixel: true }).unwrap();
         assert!((d - 3.3).abs() < 0.05, "{d}");
     }
 
     #[test]
     fn uniqueness_rejects_a_second_valley() {
         let c = [50i16, 10, 50, 50, 11, 50];
-        assert_eq!(pick(&c, &Selection { uniqueness_ratio: Some(15), subpixel: false }), Err(Reject::Ambiguous));
+        assert_eq!(pick(Portable, &c, &Selection { uniqueness_ratio: Some(15), subpixel: false }), Err(Reject::Ambiguous));
         let c = [50i16, 10, 50, 50, 40, 50];
-        assert_eq!(pick(&c, &Selection { uniqueness_ratio: Some(15), subpixel: false }), Ok((1.0, 10)));
+        assert_eq!(pick(Portable, &c, &Selection { uniqueness_ratio: Some(15), subpixel: false }), Ok((1.0, 10)));
         // A neighbour of the winner does not count as a second valley.
         let c = [50i16, 10, 10, 50, 50, 50];
-        assert!(pick(&c, &Selection { uniqueness_ratio: Some(15), subpixel: false }).is_ok());
+        assert!(pick(Portable, &c, &Selection { uniqueness_ratio: Some(15), subpixel: false }).is_ok());
     }
 
     #[test]

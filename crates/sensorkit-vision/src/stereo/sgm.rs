@@ -13,8 +13,11 @@
 //! sum is `i16` with a contiguous disparity axis, so each update is a handful of vector
 //! instructions per 8 or 16 disparities. C is the 5×5 census Hamming distance (0…24).
 
-use super::cost::{census_5x5, hamming_row, reversed_row};
+use super::cost::{census_5x5, reversed_row};
 use super::disparity::{check_pair, filter_speckles, DisparityMap};
+#[cfg(target_arch = "x86_64")]
+use super::lanes::Avx2;
+use super::lanes::{Lanes, Portable};
 use super::select::{left_right_check, pick, Selection};
 use crate::{Image, ImageView};
 use sensorkit_core::error::{Error, Result};
@@ -102,21 +105,35 @@ pub fn semi_global_matching(
     if !check_pair(&left, &right, params.max_disparity, params.speckle_range)? {
         return Ok(DisparityMap::empty(left.width(), left.height()));
     }
+    #[cfg(target_arch = "x86_64")]
+    if let Some(lanes) = Avx2::detect() {
+        return Ok(sgm_with(lanes, left, right, params));
+    }
+    Ok(sgm_with(Portable, left, right, params))
+}
+
+/// SGM of a checked pair with the given kernels (every [`Lanes`] gives the same map).
+pub(super) fn sgm_with<L: Lanes>(
+    lanes: L,
+    left: ImageView<'_, u8>,
+    right: ImageView<'_, u8>,
+    params: &SgmParams,
+) -> DisparityMap {
     let (w, h) = (left.width(), left.height());
     let dp = params.max_disparity.div_ceil(16) * 16;
     let codes = census_pair(left, right, params.parallel);
     let ctx = Ctx { cl: &codes.0, cr: &codes.1, w, h, dp, params };
     let mut out = DisparityMap::empty(w, h);
     let (ambiguous, inconsistent) = match params.paths {
-        SgmPaths::Five => five_paths(&ctx, &mut out.disparity),
-        SgmPaths::Eight => eight_paths(&ctx, &mut out.disparity),
+        SgmPaths::Five => five_paths(lanes, &ctx, &mut out.disparity),
+        SgmPaths::Eight => eight_paths(lanes, &ctx, &mut out.disparity),
     };
     out.ambiguous_pixels = ambiguous;
     out.inconsistent_pixels = inconsistent;
     out.border_pixels = 0;
     out.speckle_pixels = filter_speckles(&mut out.disparity, params.speckle_window, params.speckle_range);
     out.recount();
-    Ok(out)
+    out
 }
 
 fn census_pair(left: ImageView<'_, u8>, right: ImageView<'_, u8>, parallel: bool) -> (Image<u32>, Image<u32>) {
@@ -139,9 +156,10 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     /// The census cost row y: `out[x·dp + d]`, with d > x and d ≥ max_disparity set to a constant.
-    fn cost_row(&self, y: usize, rev: &mut Vec<u32>, out: &mut [i16]) {
+    #[inline(always)]
+    fn cost_row<L: Lanes>(&self, lanes: L, y: usize, rev: &mut Vec<u32>, out: &mut [i16]) {
         reversed_row(self.cr.row(y), self.dp, rev);
-        hamming_row(self.cl.row(y), rev, self.dp, out);
+        lanes.hamming_row(self.cl.row(y), rev, self.dp, out);
         let dmax = self.params.max_disparity;
         for (x, c) in out.chunks_exact_mut(self.dp).enumerate() {
             let first_bad = (x + 1).min(dmax);
@@ -154,13 +172,17 @@ impl Ctx<'_> {
     }
 
     /// Winner-takes-all on the summed costs of row y; returns (ambiguous, inconsistent).
-    fn select_row(&self, s: &[i16], row: &mut [f32], win: &mut [i16], right: &mut Vec<(i16, f32)>) -> (usize, usize) {
+    #[inline(always)]
+    fn select_row<L: Lanes>(
+        &self,
+        lanes: L,
+        s: &[i16], row: &mut [f32], win: &mut [i16], right: &mut Vec<(i16, f32)>) -> (usize, usize) {
         let sel = self.selection();
         let mut ambiguous = 0;
         win.fill(i16::MAX);
         for (x, (sx, (d, c))) in s.chunks_exact(self.dp).zip(row.iter_mut().zip(win.iter_mut())).enumerate() {
             let n = self.params.max_disparity.min(x + 1);
-            match pick(&sx[..n], &sel) {
+            match pick(lanes, &sx[..n], &sel) {
                 Ok((dd, cc)) => {
                     *d = dd;
                     *c = cc;
@@ -182,7 +204,7 @@ impl Ctx<'_> {
 /// One path update over all disparities, `out[1..=dp]` from `prev[0..dp+2]` (padded) with
 /// predecessor minimum `m`; adds into `s` and returns the new minimum.
 #[inline(always)]
-fn path_step(c: &[i16], prev: &[i16], m: i16, p1: i16, p2: i16, out: &mut [i16], s: &mut [i16]) -> i16 {
+pub(super) fn path_step(c: &[i16], prev: &[i16], m: i16, p1: i16, p2: i16, out: &mut [i16], s: &mut [i16]) -> i16 {
     let dp = c.len();
     let (lo, mid, hi) = (&prev[..dp], &prev[1..dp + 1], &prev[2..dp + 2]);
     let out = &mut out[1..dp + 1];
@@ -201,7 +223,7 @@ fn path_step(c: &[i16], prev: &[i16], m: i16, p1: i16, p2: i16, out: &mut [i16],
 /// The four path updates of a sweep step, fused so that `s` is written once.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn path_step4(
+pub(super) fn path_step4(
     c: &[i16],
     prev: [&[i16]; 4],
     m: [i16; 4],
@@ -282,7 +304,8 @@ impl Sweep {
 
     /// One row: fills `s` with the sum of the four paths (vertical, the two diagonals, and the
     /// horizontal one along the sweep's x order: left→right, or right→left when `reverse`).
-    fn row(&mut self, c: &[i16], reverse: bool, p1: i16, p2: i16, s: &mut [i16]) {
+    #[inline(always)]
+    fn row<L: Lanes>(&mut self, lanes: L, c: &[i16], reverse: bool, p1: i16, p2: i16, s: &mut [i16]) {
         let (w, q) = (self.w, self.q);
         let dp = q - 2;
         for k in 0..w {
@@ -304,7 +327,7 @@ impl Sweep {
             let [h0, h1] = &mut self.horiz;
             let (ph, mh) = if k == 0 { (&self.zero[..], 0) } else { (&h0[..], self.cur_min_h) };
             let [c0, c1, c2] = &mut self.cur;
-            let mins = path_step4(
+            let mins = lanes.path_step4(
                 &c[x * dp..(x + 1) * dp],
                 [pv, pa, pb, ph],
                 [self.prev_min[0][x], ma, mb, mh],
@@ -325,22 +348,24 @@ impl Sweep {
 }
 
 /// Costs of the rows `y0..y0 + n` into `buf` (in parallel when asked; same values).
-fn cost_rows(ctx: &Ctx<'_>, y0: usize, n: usize, buf: &mut [i16]) {
+fn cost_rows<L: Lanes>(lanes: L, ctx: &Ctx<'_>, y0: usize, n: usize, buf: &mut [i16], rev: &mut Vec<u32>) {
     let cells = ctx.w * ctx.dp;
     #[cfg(feature = "parallel")]
     if ctx.params.parallel {
         use rayon::prelude::*;
-        buf.par_chunks_mut(cells).take(n).enumerate().for_each(|(k, out)| ctx.cost_row(y0 + k, &mut Vec::new(), out));
+        buf.par_chunks_mut(cells)
+            .take(n)
+            .enumerate()
+            .for_each(|(k, out)| lanes.run(|| ctx.cost_row(lanes, y0 + k, &mut Vec::new(), out)));
         return;
     }
-    let mut rev = Vec::new();
     for (k, out) in buf.chunks_mut(cells).take(n).enumerate() {
-        ctx.cost_row(y0 + k, &mut rev, out);
+        lanes.run(|| ctx.cost_row(lanes, y0 + k, rev, out));
     }
 }
 
 /// The one-sweep five-path SGM; returns (ambiguous, inconsistent) counts.
-fn five_paths(ctx: &Ctx<'_>, disp: &mut Image<f32>) -> (usize, usize) {
+fn five_paths<L: Lanes>(lanes: L, ctx: &Ctx<'_>, disp: &mut Image<f32>) -> (usize, usize) {
     let (w, h, dp) = (ctx.w, ctx.h, ctx.dp);
     let (p1, p2) = (ctx.params.p1, ctx.params.p2);
     let q = dp + 2;
@@ -353,20 +378,25 @@ fn five_paths(ctx: &Ctx<'_>, disp: &mut Image<f32>) -> (usize, usize) {
     let mut rl = [padded(1, q), padded(1, q)];
     let mut win = vec![0i16; w];
     let mut right = Vec::new();
+    let mut rev = Vec::new();
     let (mut ambiguous, mut inconsistent) = (0, 0);
     for y0 in (0..h).step_by(block) {
         let n = block.min(h - y0);
-        cost_rows(ctx, y0, n, &mut costs);
+        cost_rows(lanes, ctx, y0, n, &mut costs, &mut rev);
         for (k, c) in costs.chunks_exact(cells).take(n).enumerate() {
-            sweep.row(c, false, p1, p2, &mut s);
-            let mut m = 0;
-            for x in (0..w).rev() {
-                let [r0, r1] = &mut rl;
-                let prev = if x + 1 == w { &zero[..] } else { &r0[..] };
-                m = path_step(&c[x * dp..(x + 1) * dp], prev, m, p1, p2, r1, &mut s[x * dp..(x + 1) * dp]);
-                std::mem::swap(r0, r1);
-            }
-            let (a, i) = ctx.select_row(&s, disp.row_mut(y0 + k), &mut win, &mut right);
+            let row = disp.row_mut(y0 + k);
+            let (a, i) = lanes.run(|| {
+                sweep.row(lanes, c, false, p1, p2, &mut s);
+                let mut m = 0;
+                for x in (0..w).rev() {
+                    let [r0, r1] = &mut rl;
+                    let prev = if x + 1 == w { &zero[..] } else { &r0[..] };
+                    let sx = &mut s[x * dp..(x + 1) * dp];
+                    m = lanes.path_step(&c[x * dp..(x + 1) * dp], prev, m, p1, p2, r1, sx);
+                    std::mem::swap(r0, r1);
+                }
+                ctx.select_row(lanes, &s, row, &mut win, &mut right)
+            });
             ambiguous += a;
             inconsistent += i;
         }
@@ -376,21 +406,24 @@ fn five_paths(ctx: &Ctx<'_>, disp: &mut Image<f32>) -> (usize, usize) {
 
 /// One sweep of four paths over all rows (top to bottom, or bottom to top with x reversed),
 /// writing each row's sum into `vol`.
-fn sweep_into(ctx: &Ctx<'_>, backward: bool, vol: &mut [i16]) {
+fn sweep_into<L: Lanes>(lanes: L, ctx: &Ctx<'_>, backward: bool, vol: &mut [i16]) {
     let cells = ctx.w * ctx.dp;
     let mut sweep = Sweep::new(ctx.w, ctx.dp);
     let mut c = vec![0i16; cells];
     let mut rev = Vec::new();
     for k in 0..ctx.h {
         let y = if backward { ctx.h - 1 - k } else { k };
-        ctx.cost_row(y, &mut rev, &mut c);
-        sweep.row(&c, backward, ctx.params.p1, ctx.params.p2, &mut vol[y * cells..(y + 1) * cells]);
+        let s = &mut vol[y * cells..(y + 1) * cells];
+        lanes.run(|| {
+            ctx.cost_row(lanes, y, &mut rev, &mut c);
+            sweep.row(lanes, &c, backward, ctx.params.p1, ctx.params.p2, s);
+        });
     }
 }
 
 /// Eight-path SGM: a forward sweep into a volume, then the backward sweep; returns
 /// (ambiguous, inconsistent) counts.
-fn eight_paths(ctx: &Ctx<'_>, disp: &mut Image<f32>) -> (usize, usize) {
+fn eight_paths<L: Lanes>(lanes: L, ctx: &Ctx<'_>, disp: &mut Image<f32>) -> (usize, usize) {
     let (w, h, dp) = (ctx.w, ctx.h, ctx.dp);
     let cells = w * dp;
     let mut forward = vec![0i16; h * cells];
@@ -398,21 +431,21 @@ fn eight_paths(ctx: &Ctx<'_>, disp: &mut Image<f32>) -> (usize, usize) {
     if ctx.params.parallel {
         use rayon::prelude::*;
         let mut backward = vec![0i16; h * cells];
-        rayon::join(|| sweep_into(ctx, false, &mut forward), || sweep_into(ctx, true, &mut backward));
+        rayon::join(|| sweep_into(lanes, ctx, false, &mut forward), || sweep_into(lanes, ctx, true, &mut backward));
         let counts: Vec<(usize, usize)> = disp
             .as_mut_slice()
             .par_chunks_mut(w)
             .zip(forward.par_chunks(cells).zip(backward.par_chunks_mut(cells)))
             .map(|(row, (f, b))| {
-                for (bi, &fi) in b.iter_mut().zip(f) {
-                    *bi += fi;
-                }
-                ctx.select_row(b, row, &mut vec![0; w], &mut Vec::new())
+                lanes.run(|| {
+                    lanes.add(b, f);
+                    ctx.select_row(lanes, b, row, &mut vec![0; w], &mut Vec::new())
+                })
             })
             .collect();
         return counts.iter().fold((0, 0), |(a, i), &(da, di)| (a + da, i + di));
     }
-    sweep_into(ctx, false, &mut forward);
+    sweep_into(lanes, ctx, false, &mut forward);
     let mut sweep = Sweep::new(w, dp);
     let mut c = vec![0i16; cells];
     let mut s = vec![0i16; cells];
@@ -421,12 +454,13 @@ fn eight_paths(ctx: &Ctx<'_>, disp: &mut Image<f32>) -> (usize, usize) {
     let mut right = Vec::new();
     let (mut ambiguous, mut inconsistent) = (0, 0);
     for y in (0..h).rev() {
-        ctx.cost_row(y, &mut rev, &mut c);
-        sweep.row(&c, true, ctx.params.p1, ctx.params.p2, &mut s);
-        for (si, &fi) in s.iter_mut().zip(&forward[y * cells..(y + 1) * cells]) {
-            *si += fi;
-        }
-        let (a, i) = ctx.select_row(&s, disp.row_mut(y), &mut win, &mut right);
+        let (f, row) = (&forward[y * cells..(y + 1) * cells], disp.row_mut(y));
+        let (a, i) = lanes.run(|| {
+            ctx.cost_row(lanes, y, &mut rev, &mut c);
+            sweep.row(lanes, &c, true, ctx.params.p1, ctx.params.p2, &mut s);
+            lanes.add(&mut s, f);
+            ctx.select_row(lanes, &s, row, &mut win, &mut right)
+        });
         ambiguous += a;
         inconsistent += i;
     }
@@ -479,7 +513,7 @@ mod tests {
         let mut row = vec![0i16; l.width() * dp];
         let costs: Vec<Vec<Vec<i32>>> = (0..l.height())
             .map(|y| {
-                ctx.cost_row(y, &mut Vec::new(), &mut row);
+                ctx.cost_row(Portable, y, &mut Vec::new(), &mut row);
                 row.chunks_exact(dp).map(|c| c.iter().map(|&v| i32::from(v)).collect()).collect()
             })
             .collect();
