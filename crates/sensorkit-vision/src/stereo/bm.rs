@@ -188,7 +188,15 @@ struct Band {
 }
 
 /// Rows `ya..yb` (all at least r from the top and bottom).
-fn band<L: Lanes>(lanes: L, t: &Transformed, params: &BlockMatchingParams, w: usize, dp: usize, ya: usize, yb: usize) -> Band {
+fn band<L: Lanes>(
+    lanes: L,
+    t: &Transformed,
+    params: &BlockMatchingParams,
+    w: usize,
+    dp: usize,
+    ya: usize,
+    yb: usize,
+) -> Band {
     let b = params.block_size;
     let r = b / 2;
     let cells = w * dp;

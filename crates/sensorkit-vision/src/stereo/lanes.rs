@@ -127,6 +127,11 @@ mod avx2 {
     const N: usize = 16;
 
     #[inline(always)]
+    fn set(a: Avx2, v: i16) -> __m256i {
+        a.0.avx._mm256_set1_epi16(v)
+    }
+
+    #[inline(always)]
     fn load(s: &[i16]) -> __m256i {
         let a: [i16; N] = s[..N].try_into().unwrap_or_default(); // a slice of length N: never the default
         cast(a)
@@ -163,10 +168,29 @@ mod avx2 {
 
         /// `c + min(mid, min(lo, hi) + P1, m + P2) − m` on 16 disparities.
         #[inline(always)]
-        fn step(self, c: __m256i, lo: __m256i, mid: __m256i, hi: __m256i, p1: __m256i, jump: __m256i, m: __m256i) -> __m256i {
+        fn step(
+            self,
+            c: __m256i,
+            lo: __m256i,
+            mid: __m256i,
+            hi: __m256i,
+            p1: __m256i,
+            jump: __m256i,
+            m: __m256i,
+        ) -> __m256i {
             let a = self.0.avx2;
-            let best = a._mm256_min_epi16(a._mm256_min_epi16(mid, a._mm256_add_epi16(a._mm256_min_epi16(lo, hi), p1)), jump);
+            let best =
+                a._mm256_min_epi16(a._mm256_min_epi16(mid, a._mm256_add_epi16(a._mm256_min_epi16(lo, hi), p1)), jump);
             a._mm256_add_epi16(c, a._mm256_sub_epi16(best, m))
+        }
+
+        /// Popcounts of 8 u32 lanes as i32: the bytes' by table lookup, then summed in pairs twice.
+        #[inline(always)]
+        fn popcount32(self, v: __m256i, lut: __m256i, nibble: __m256i, ones8: __m256i, ones16: __m256i) -> __m256i {
+            let a = self.0.avx2;
+            let lo = a._mm256_shuffle_epi8(lut, a._mm256_and_si256(v, nibble));
+            let hi = a._mm256_shuffle_epi8(lut, a._mm256_and_si256(a._mm256_srli_epi16::<4>(v), nibble));
+            a._mm256_madd_epi16(a._mm256_maddubs_epi16(a._mm256_add_epi8(lo, hi), ones8), ones16)
         }
 
         /// The minimum of `c` over 16-lane chunks and a scalar tail.
@@ -196,7 +220,8 @@ mod avx2 {
             let (p1v, jv, mv) = (avx._mm256_set1_epi16(p1), avx._mm256_set1_epi16(m + p2), avx._mm256_set1_epi16(m));
             let mut nm = avx._mm256_set1_epi16(i16::MAX);
             for i in (0..dp).step_by(N) {
-                let v = self.step(load(&c[i..]), load(&prev[i..]), load(&prev[i + 1..]), load(&prev[i + 2..]), p1v, jv, mv);
+                let v =
+                    self.step(load(&c[i..]), load(&prev[i..]), load(&prev[i + 1..]), load(&prev[i + 2..]), p1v, jv, mv);
                 store(&mut out[i + 1..], v);
                 let sum = a._mm256_add_epi16(load(&s[i..]), v);
                 store(&mut s[i..], sum);
@@ -218,28 +243,34 @@ mod avx2 {
         ) -> [i16; 4] {
             let (avx, a) = (self.0.avx, self.0.avx2);
             let dp = c.len();
+            // No closures or array adaptors here: each would be a separate function outside the
+            // AVX2 frame, and the intrinsics inside it would not inline.
             let p1v = avx._mm256_set1_epi16(p1);
-            let mv = m.map(|m| avx._mm256_set1_epi16(m));
-            let jv = m.map(|m| avx._mm256_set1_epi16(m + p2));
-            let mut nm = [avx._mm256_set1_epi16(i16::MAX); 4];
+            let (m0, m1, m2, m3) = (set(self, m[0]), set(self, m[1]), set(self, m[2]), set(self, m[3]));
+            let (j0, j1, j2, j3) =
+                (set(self, m[0] + p2), set(self, m[1] + p2), set(self, m[2] + p2), set(self, m[3] + p2));
+            let max = avx._mm256_set1_epi16(i16::MAX);
+            let (mut n0, mut n1, mut n2, mut n3) = (max, max, max, max);
+            let [q0, q1, q2, q3] = prev;
             let [o0, o1, o2, o3] = out;
             for i in (0..dp).step_by(N) {
                 let ci = load(&c[i..]);
-                let v: [__m256i; 4] = std::array::from_fn(|k| {
-                    let p = prev[k];
-                    self.step(ci, load(&p[i..]), load(&p[i + 1..]), load(&p[i + 2..]), p1v, jv[k], mv[k])
-                });
-                store(&mut o0[i + 1..], v[0]);
-                store(&mut o1[i + 1..], v[1]);
-                store(&mut o2[i + 1..], v[2]);
-                store(&mut o3[i + 1..], v[3]);
-                let sum = a._mm256_add_epi16(a._mm256_add_epi16(v[0], v[1]), a._mm256_add_epi16(v[2], v[3]));
+                let v0 = self.step(ci, load(&q0[i..]), load(&q0[i + 1..]), load(&q0[i + 2..]), p1v, j0, m0);
+                let v1 = self.step(ci, load(&q1[i..]), load(&q1[i + 1..]), load(&q1[i + 2..]), p1v, j1, m1);
+                let v2 = self.step(ci, load(&q2[i..]), load(&q2[i + 1..]), load(&q2[i + 2..]), p1v, j2, m2);
+                let v3 = self.step(ci, load(&q3[i..]), load(&q3[i + 1..]), load(&q3[i + 2..]), p1v, j3, m3);
+                store(&mut o0[i + 1..], v0);
+                store(&mut o1[i + 1..], v1);
+                store(&mut o2[i + 1..], v2);
+                store(&mut o3[i + 1..], v3);
+                let sum = a._mm256_add_epi16(a._mm256_add_epi16(v0, v1), a._mm256_add_epi16(v2, v3));
                 store(&mut s[i..], sum);
-                for k in 0..4 {
-                    nm[k] = a._mm256_min_epi16(nm[k], v[k]);
-                }
+                n0 = a._mm256_min_epi16(n0, v0);
+                n1 = a._mm256_min_epi16(n1, v1);
+                n2 = a._mm256_min_epi16(n2, v2);
+                n3 = a._mm256_min_epi16(n3, v3);
             }
-            nm.map(|v| self.hmin(v))
+            [self.hmin(n0), self.hmin(n1), self.hmin(n2), self.hmin(n3)]
         }
 
         #[inline(always)]
@@ -304,18 +335,12 @@ mod avx2 {
             let nibble = avx._mm256_set1_epi8(0x0f);
             let ones8 = avx._mm256_set1_epi8(1);
             let ones16 = avx._mm256_set1_epi16(1);
-            // Popcounts of 8 u32 lanes as i32: bytes by table, then summed in pairs twice.
-            let count = |v: __m256i| {
-                let lo = a._mm256_shuffle_epi8(lut, a._mm256_and_si256(v, nibble));
-                let hi = a._mm256_shuffle_epi8(lut, a._mm256_and_si256(a._mm256_srli_epi16::<4>(v), nibble));
-                a._mm256_madd_epi16(a._mm256_maddubs_epi16(a._mm256_add_epi8(lo, hi), ones8), ones16)
-            };
             for (x, (&l, o)) in left.iter().zip(out.chunks_exact_mut(dp)).enumerate() {
                 let r = &right_rev[w - 1 - x..w - 1 - x + dp];
                 let lv = avx._mm256_set1_epi32(l as i32);
                 for (rc, oc) in r.chunks_exact(N).zip(o.chunks_exact_mut(N)) {
-                    let c0 = count(a._mm256_xor_si256(lv, load_u32x8(rc)));
-                    let c1 = count(a._mm256_xor_si256(lv, load_u32x8(&rc[8..])));
+                    let c0 = self.popcount32(a._mm256_xor_si256(lv, load_u32x8(rc)), lut, nibble, ones8, ones16);
+                    let c1 = self.popcount32(a._mm256_xor_si256(lv, load_u32x8(&rc[8..])), lut, nibble, ones8, ones16);
                     // packs interleaves the 128-bit halves: (c0 lo, c1 lo, c0 hi, c1 hi).
                     let packed = a._mm256_permute4x64_epi64::<0b11_01_10_00>(a._mm256_packs_epi32(c0, c1));
                     store(oc, packed);
@@ -413,7 +438,8 @@ mod tests {
             });
             let m: [i16; 4] = std::array::from_fn(|k| prev[k][1..=dp].iter().copied().min().unwrap_or(0));
             let run4 = |l: &dyn Fn([&[i16]; 4], [&mut [i16]; 4], &mut [i16]) -> [i16; 4]| {
-                let (mut o, mut s) = ([vec![0; dp + 2], vec![0; dp + 2], vec![0; dp + 2], vec![0; dp + 2]], vec![0; dp]);
+                let (mut o, mut s) =
+                    ([vec![0; dp + 2], vec![0; dp + 2], vec![0; dp + 2], vec![0; dp + 2]], vec![0; dp]);
                 let [o0, o1, o2, o3] = &mut o;
                 let mins = l([&prev[0], &prev[1], &prev[2], &prev[3]], [o0, o1, o2, o3], &mut s);
                 (mins, o, s)
@@ -430,7 +456,8 @@ mod tests {
             assert_eq!(fast, slow, "dp {dp}");
             // Cost rows of a 40-pixel row: census codes and pre-filtered values.
             let w = 40;
-            let (l32, r32): (Vec<u32>, Vec<u32>) = (0..w + dp).map(|_| (rng.random::<u32>() & 0xff_ffff, rng.random::<u32>() & 0xff_ffff)).unzip();
+            let (l32, r32): (Vec<u32>, Vec<u32>) =
+                (0..w + dp).map(|_| (rng.random::<u32>() & 0xff_ffff, rng.random::<u32>() & 0xff_ffff)).unzip();
             let (l8, r8): (Vec<u8>, Vec<u8>) = (0..w + dp).map(|_| (rng.random::<u8>(), rng.random::<u8>())).unzip();
             let (mut f, mut s) = (vec![0i16; w * dp], vec![0i16; w * dp]);
             a.run(|| a.hamming_row(&l32[..w], &r32, dp, &mut f));
@@ -469,7 +496,9 @@ mod tests {
     #[test]
     fn avx2_and_portable_matchers_give_the_same_maps_on_random_pairs() {
         let Some(a) = avx2() else { return };
-        for (w, h, d, max_disparity, seed) in [(37, 23, 4, 20, 5), (90, 40, 9, 24, 1), (120, 50, 30, 64, 2), (71, 33, 12, 33, 3)] {
+        for (w, h, d, max_disparity, seed) in
+            [(37, 23, 4, 20, 5), (90, 40, 9, 24, 1), (120, 50, 30, 64, 2), (71, 33, 12, 33, 3)]
+        {
             let (l, r) = shifted_pair(w, h, d, seed);
             assert_same_maps(a, &l, &r, max_disparity, &format!("{w}x{h} D {max_disparity} seed {seed}"));
         }
@@ -479,7 +508,8 @@ mod tests {
     fn avx2_and_portable_matchers_give_the_same_maps_on_middlebury() {
         let Some(a) = avx2() else { return };
         let Some(mb) = sensorkit_core::testdata::dataset("middlebury-stereo") else { return };
-        for (name, l, r, max_disparity) in [("tsukuba", "im3.png", "im4.png", 16), ("teddy", "im2.png", "im6.png", 64)] {
+        for (name, l, r, max_disparity) in [("tsukuba", "im3.png", "im4.png", 16), ("teddy", "im2.png", "im6.png", 64)]
+        {
             let read = |f: &str| {
                 let img = sensorkit::io::image_file::read_gray_image(&mb.join(name).join(f)).ok()?;
                 Some(Image::from_fn(img.width(), img.height(), |x, y| img.get(x, y).unwrap_or(0)))

@@ -181,7 +181,10 @@ mod tests {
     #[test]
     fn uniqueness_rejects_a_second_valley() {
         let c = [50i16, 10, 50, 50, 11, 50];
-        assert_eq!(pick(Portable, &c, &Selection { uniqueness_ratio: Some(15), subpixel: false }), Err(Reject::Ambiguous));
+        assert_eq!(
+            pick(Portable, &c, &Selection { uniqueness_ratio: Some(15), subpixel: false }),
+            Err(Reject::Ambiguous)
+        );
         let c = [50i16, 10, 50, 50, 40, 50];
         assert_eq!(pick(Portable, &c, &Selection { uniqueness_ratio: Some(15), subpixel: false }), Ok((1.0, 10)));
         // A neighbour of the winner does not count as a second valley.

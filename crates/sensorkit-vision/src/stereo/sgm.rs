@@ -176,7 +176,11 @@ impl Ctx<'_> {
     fn select_row<L: Lanes>(
         &self,
         lanes: L,
-        s: &[i16], row: &mut [f32], win: &mut [i16], right: &mut Vec<(i16, f32)>) -> (usize, usize) {
+        s: &[i16],
+        row: &mut [f32],
+        win: &mut [i16],
+        right: &mut Vec<(i16, f32)>,
+    ) -> (usize, usize) {
         let sel = self.selection();
         let mut ambiguous = 0;
         win.fill(i16::MAX);
