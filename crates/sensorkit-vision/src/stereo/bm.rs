@@ -200,7 +200,7 @@ fn band<L: Lanes>(
     let b = params.block_size;
     let r = b / 2;
     let cells = w * dp;
-    let mut ring = vec![0i16; b * cells];
+    let mut ring = vec![vec![0i16; cells]; b];
     let mut colsum = vec![0i16; cells];
     let mut fresh = vec![0i16; cells];
     let mut scratch = RowScratch::default();
@@ -211,7 +211,7 @@ fn band<L: Lanes>(
     let (mut ambiguous, mut inconsistent) = (0, 0);
     let sel = Selection { uniqueness_ratio: params.uniqueness_ratio, subpixel: params.subpixel };
     for yy in ya - r..=ya + r {
-        let slot = &mut ring[(yy % b) * cells..(yy % b + 1) * cells];
+        let slot = &mut ring[yy % b];
         lanes.run(|| {
             t.cost_row(lanes, yy, dp, &mut scratch, slot);
             lanes.add(&mut colsum, slot);
@@ -223,9 +223,10 @@ fn band<L: Lanes>(
             if y > ya {
                 let yy = y + r;
                 t.cost_row(lanes, yy, dp, &mut scratch, &mut fresh);
-                let slot = &mut ring[(yy % b) * cells..(yy % b + 1) * cells];
+                // The row leaving the window is subtracted, and its buffer takes the new row.
+                let slot = &mut ring[yy % b];
                 lanes.add_sub(&mut colsum, &fresh, slot);
-                slot.copy_from_slice(&fresh);
+                std::mem::swap(slot, &mut fresh);
             }
             acc.fill(0);
             for col in colsum.chunks_exact(dp).take(b) {

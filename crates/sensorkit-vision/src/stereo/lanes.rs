@@ -14,7 +14,7 @@ use super::select::{argmin, second_minimum};
 use super::sgm::{path_step, path_step4};
 
 /// The kernels of the dense matchers (module docs).
-pub(super) trait Lanes: Copy {
+pub(super) trait Lanes: Copy + Send + Sync {
     /// Runs a row loop in the frame these kernels need (AVX2 enabled, or plain).
     fn run<R>(self, f: impl FnOnce() -> R) -> R;
     /// One SGM path update over all disparities (see `sgm::path_step`).

@@ -98,55 +98,43 @@ pub(super) fn pick<L: Lanes>(lanes: L, c: &[i16], sel: &Selection) -> Result<(f3
 #[inline]
 fn floor_small(v: f32) -> i64 {
     let t = v as i64; // truncation toward zero
-    if (t as f32) > v {
-        t - 1
-    } else {
-        t
-    }
+    t - i64::from((t as f32) > v)
 }
 
 /// The left-right check of one row, in place: `disp[x]` (+inf = invalid) with winner costs
 /// `cost[x]`; returns how many pixels it invalidated.
-#[allow(clippy::needless_range_loop)] // x indexes the disparity, the cost and the right row
+///
+/// Written without data-dependent branches (they mispredicted on every other pixel): `right`
+/// holds the right row at `1..=w`, an entry at 0 that is never claimed (the "no right pixel"
+/// answer of reads outside the row) and one at `w + 1` that takes the claims from outside it.
 pub(super) fn left_right_check(disp: &mut [f32], cost: &[i16], max_diff: f32, right: &mut Vec<(i16, f32)>) -> usize {
     let w = disp.len();
     right.clear();
-    right.resize(w, (i16::MAX, f32::INFINITY));
-    for x in 0..w {
-        let d = disp[x];
-        if d.is_finite() {
-            let xr = floor_small(x as f32 - d + 0.5);
-            if xr >= 0 && (xr as usize) < w {
-                let xr = xr as usize;
-                if cost[x] < right[xr].0 {
-                    right[xr] = (cost[x], d);
-                }
-            }
-        }
+    right.resize(w + 2, (i16::MAX, f32::INFINITY));
+    // Slot of right column p in `right`: p + 1 inside the row, `outside` elsewhere.
+    let slot = |p: i64, outside: usize| if p >= 0 && (p as usize) < w { p as usize + 1 } else { outside };
+    for (x, (&d, &c)) in disp.iter().zip(cost).enumerate() {
+        let xr = if d.is_finite() { floor_small(x as f32 - d + 0.5) } else { -1 };
+        let i = slot(xr, w + 1);
+        let (c0, d0) = right[i];
+        let better = c < c0;
+        right[i] = (if better { c } else { c0 }, if better { d } else { d0 });
     }
     let mut removed = 0;
-    for x in 0..w {
-        let d = disp[x];
-        if !d.is_finite() {
-            continue;
-        }
-        let pos = x as f32 - d;
+    for (x, v) in disp.iter_mut().enumerate() {
+        let d = *v;
+        let finite = d.is_finite();
+        let pos = x as f32 - if finite { d } else { 0.0 };
         let a = floor_small(pos);
-        let b = if (a as f32) < pos { a + 1 } else { a };
-        let agrees = |p: i64| {
-            if p < 0 || p as usize >= w {
-                return None;
-            }
-            let (_, dr) = right[p as usize];
-            dr.is_finite().then_some((dr - d).abs() <= max_diff)
-        };
-        match (agrees(a), agrees(b)) {
-            (Some(false), Some(false)) | (Some(false), None) | (None, Some(false)) => {
-                disp[x] = f32::INFINITY;
-                removed += 1;
-            }
-            _ => {}
-        }
+        let b = a + i64::from((a as f32) < pos);
+        let (da, db) = (right[slot(a, 0)].1, right[slot(b, 0)].1);
+        // Some(agrees) for a claimed right pixel, None otherwise: a pixel goes when one of its
+        // right neighbours disagrees and none agrees.
+        let (ta, tb) = (da.is_finite() && (da - d).abs() <= max_diff, db.is_finite() && (db - d).abs() <= max_diff);
+        let (fa, fb) = (da.is_finite() && !ta, db.is_finite() && !tb);
+        let remove = finite && (fa || fb) && !(ta || tb);
+        *v = if remove { f32::INFINITY } else { d };
+        removed += usize::from(remove);
     }
     removed
 }
@@ -190,6 +178,70 @@ mod tests {
         // A neighbour of the winner does not count as a second valley.
         let c = [50i16, 10, 10, 50, 50, 50];
         assert!(pick(Portable, &c, &Selection { uniqueness_ratio: Some(15), subpixel: false }).is_ok());
+    }
+
+    /// The check with plain branches, as the reference of the branch-free one.
+    fn reference_left_right_check(disp: &mut [f32], cost: &[i16], max_diff: f32) -> usize {
+        let w = disp.len() as i64;
+        let mut right = vec![(i16::MAX, f32::INFINITY); disp.len()];
+        for x in 0..disp.len() {
+            if disp[x].is_finite() {
+                let xr = (x as f32 - disp[x] + 0.5).floor() as i64;
+                if (0..w).contains(&xr) && cost[x] < right[xr as usize].0 {
+                    right[xr as usize] = (cost[x], disp[x]);
+                }
+            }
+        }
+        let mut removed = 0;
+        for x in 0..disp.len() {
+            let d = disp[x];
+            if !d.is_finite() {
+                continue;
+            }
+            let pos = x as f32 - d;
+            let agrees = |p: i64| {
+                let dr = if (0..w).contains(&p) { right[p as usize].1 } else { f32::INFINITY };
+                dr.is_finite().then_some((dr - d).abs() <= max_diff)
+            };
+            match (agrees(pos.floor() as i64), agrees(pos.ceil() as i64)) {
+                (Some(false), Some(false)) | (Some(false), None) | (None, Some(false)) => {
+                    disp[x] = f32::INFINITY;
+                    removed += 1;
+                }
+                _ => {}
+            }
+        }
+        removed
+    }
+
+    #[test]
+    fn branch_free_left_right_check_equals_the_plain_one() {
+        use rand::{Rng, SeedableRng};
+        let seed = 7;
+        println!("seed {seed}");
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        for w in [0usize, 1, 2, 5, 17, 64, 200] {
+            for _ in 0..50 {
+                let disp: Vec<f32> = (0..w)
+                    .map(|x| match rng.random_range(0..10) {
+                        0 => f32::INFINITY,
+                        // Integer and half-pixel disparities hit the rounding ties.
+                        1..=3 => rng.random_range(0..=x.min(12)) as f32 + 0.5 * rng.random_range(0..2) as f32,
+                        _ => rng.random_range(0.0..=x.min(12) as f32 + 0.5),
+                    })
+                    .collect();
+                let cost: Vec<i16> = (0..w).map(|_| rng.random_range(0..6)).collect();
+                for tol in [0.0, 0.5, 1.0] {
+                    let (mut fast, mut slow) = (disp.clone(), disp.clone());
+                    let n = left_right_check(&mut fast, &cost, tol, &mut Vec::new());
+                    assert_eq!(n, reference_left_right_check(&mut slow, &cost, tol), "{disp:?} {cost:?}");
+                    assert_eq!(
+                        fast.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                        slow.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                    );
+                }
+            }
+        }
     }
 
     #[test]

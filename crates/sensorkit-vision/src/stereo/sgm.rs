@@ -430,12 +430,28 @@ fn sweep_into<L: Lanes>(lanes: L, ctx: &Ctx<'_>, backward: bool, vol: &mut [i16]
 fn eight_paths<L: Lanes>(lanes: L, ctx: &Ctx<'_>, disp: &mut Image<f32>) -> (usize, usize) {
     let (w, h, dp) = (ctx.w, ctx.h, ctx.dp);
     let cells = w * dp;
-    let mut forward = vec![0i16; h * cells];
+    let mut forward = VOLUME.with_borrow_mut(std::mem::take);
+    // Every cell is written by the forward sweep before it is read: no need to clear it.
+    forward.resize(h * cells, 0);
+    let counts = eight_paths_in(lanes, ctx, disp, &mut forward);
+    VOLUME.set(forward);
+    counts
+}
+
+thread_local! {
+    /// The forward sums of eight-path SGM, kept between calls on a thread: a fresh `W·H·D`
+    /// volume (39 MB at 640×480×64) costs more in page faults than the sweep that fills it.
+    static VOLUME: std::cell::RefCell<Vec<i16>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+fn eight_paths_in<L: Lanes>(lanes: L, ctx: &Ctx<'_>, disp: &mut Image<f32>, forward: &mut [i16]) -> (usize, usize) {
+    let (w, h, dp) = (ctx.w, ctx.h, ctx.dp);
+    let cells = w * dp;
     #[cfg(feature = "parallel")]
     if ctx.params.parallel {
         use rayon::prelude::*;
         let mut backward = vec![0i16; h * cells];
-        rayon::join(|| sweep_into(lanes, ctx, false, &mut forward), || sweep_into(lanes, ctx, true, &mut backward));
+        rayon::join(|| sweep_into(lanes, ctx, false, forward), || sweep_into(lanes, ctx, true, &mut backward));
         let counts: Vec<(usize, usize)> = disp
             .as_mut_slice()
             .par_chunks_mut(w)
@@ -449,7 +465,7 @@ fn eight_paths<L: Lanes>(lanes: L, ctx: &Ctx<'_>, disp: &mut Image<f32>) -> (usi
             .collect();
         return counts.iter().fold((0, 0), |(a, i), &(da, di)| (a + da, i + di));
     }
-    sweep_into(lanes, ctx, false, &mut forward);
+    sweep_into(lanes, ctx, false, forward);
     let mut sweep = Sweep::new(w, dp);
     let mut c = vec![0i16; cells];
     let mut s = vec![0i16; cells];
