@@ -99,6 +99,34 @@ impl Transformed {
     }
 }
 
+impl Transformed {
+    /// Row `y` enters the window in place of the row in `slot`: `colsum += new − old`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn replace_row<L: Lanes>(
+        &self,
+        lanes: L,
+        y: usize,
+        dp: usize,
+        scratch: &mut RowScratch,
+        slot: &mut Vec<i16>,
+        colsum: &mut [i16],
+        fresh: &mut Vec<i16>,
+    ) {
+        match self {
+            Transformed::Sad { left, right } => {
+                reversed_row(right.row(y), dp, &mut scratch.rev_u8);
+                lanes.absdiff_replace_row(left.row(y), &scratch.rev_u8, dp, slot, colsum);
+            }
+            Transformed::Census { .. } => {
+                self.cost_row(lanes, y, dp, scratch, fresh);
+                lanes.add_sub(colsum, fresh, slot);
+                std::mem::swap(slot, fresh);
+            }
+        }
+    }
+}
+
 /// Dense disparity of a rectified pair by block matching.
 ///
 /// Pixels closer than `block_size/2` to the border, and those whose window would leave the
@@ -222,11 +250,7 @@ fn band<L: Lanes>(
         ambiguous += lanes.run(|| {
             if y > ya {
                 let yy = y + r;
-                t.cost_row(lanes, yy, dp, &mut scratch, &mut fresh);
-                // The row leaving the window is subtracted, and its buffer takes the new row.
-                let slot = &mut ring[yy % b];
-                lanes.add_sub(&mut colsum, &fresh, slot);
-                std::mem::swap(slot, &mut fresh);
+                t.replace_row(lanes, yy, dp, &mut scratch, &mut ring[yy % b], &mut colsum, &mut fresh);
             }
             acc.fill(0);
             for col in colsum.chunks_exact(dp).take(b) {

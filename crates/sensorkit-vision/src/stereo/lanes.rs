@@ -40,6 +40,9 @@ pub(super) trait Lanes: Copy + Send + Sync {
     fn hamming_row(self, left: &[u32], right_rev: &[u32], dp: usize, out: &mut [i16]);
     /// Absolute-difference cost row `out[x·dp + d]` (see `cost::absdiff_row`).
     fn absdiff_row(self, left: &[u8], right_rev: &[u8], dp: usize, out: &mut [i16]);
+    /// The absolute-difference cost row replaces `slot` (the row leaving a window), and `colsum`
+    /// takes the difference: `colsum += new − slot; slot = new`, wrapping.
+    fn absdiff_replace_row(self, left: &[u8], right_rev: &[u8], dp: usize, slot: &mut [i16], colsum: &mut [i16]);
     /// `a[i] = a[i] + add[i] − sub[i]`, wrapping, over the common length.
     fn add_sub(self, a: &mut [i16], add: &[i16], sub: &[i16]);
     /// `a[i] = a[i] + b[i]`, wrapping, over the common length.
@@ -87,6 +90,19 @@ impl Lanes for Portable {
     #[inline(always)]
     fn absdiff_row(self, left: &[u8], right_rev: &[u8], dp: usize, out: &mut [i16]) {
         absdiff_row(left, right_rev, dp, out);
+    }
+    #[inline(always)]
+    fn absdiff_replace_row(self, left: &[u8], right_rev: &[u8], dp: usize, slot: &mut [i16], colsum: &mut [i16]) {
+        let w = left.len();
+        for (x, ((&l, o), s)) in left.iter().zip(slot.chunks_exact_mut(dp)).zip(colsum.chunks_exact_mut(dp)).enumerate()
+        {
+            let r = &right_rev[w - 1 - x..w - 1 - x + dp];
+            for ((c, s), &rv) in o.iter_mut().zip(s.iter_mut()).zip(r) {
+                let new = i16::from(l.abs_diff(rv));
+                *s = s.wrapping_add(new).wrapping_sub(*c);
+                *c = new;
+            }
+        }
     }
     #[inline(always)]
     fn add_sub(self, a: &mut [i16], add: &[i16], sub: &[i16]) {
@@ -280,11 +296,16 @@ mod avx2 {
             let target = self.0.avx._mm256_set1_epi16(best);
             let chunks = c.chunks_exact(N);
             let base = c.len() - chunks.remainder().len();
+            // The first chunk holding the minimum, found without an early exit (where the
+            // minimum falls is random, and the branch mispredicted).
+            let mut first = usize::MAX;
             for (k, ch) in chunks.enumerate() {
                 let mask = a._mm256_movemask_epi8(a._mm256_cmpeq_epi16(load(ch), target)) as u32;
-                if mask != 0 {
-                    return (k * N + mask.trailing_zeros() as usize / 2, best);
-                }
+                let here = k * N + mask.trailing_zeros() as usize / 2;
+                first = if first == usize::MAX && mask != 0 { here } else { first };
+            }
+            if first != usize::MAX {
+                return (first, best);
             }
             let i = c[base..].iter().position(|&v| v == best).unwrap_or(0);
             (base + i, best)
@@ -361,6 +382,27 @@ mod avx2 {
                 for (rc, oc) in r.chunks_exact(N).zip(o.chunks_exact_mut(N)) {
                     let rv = a._mm256_cvtepu8_epi16(load_u8x16(rc));
                     store(oc, a._mm256_abs_epi16(a._mm256_sub_epi16(lv, rv)));
+                }
+            }
+        }
+
+        #[inline(always)]
+        fn absdiff_replace_row(self, left: &[u8], right_rev: &[u8], dp: usize, slot: &mut [i16], colsum: &mut [i16]) {
+            if dp % N != 0 {
+                return Portable.absdiff_replace_row(left, right_rev, dp, slot, colsum);
+            }
+            let (avx, a) = (self.0.avx, self.0.avx2);
+            let w = left.len();
+            for (x, ((&l, o), s)) in
+                left.iter().zip(slot.chunks_exact_mut(dp)).zip(colsum.chunks_exact_mut(dp)).enumerate()
+            {
+                let r = &right_rev[w - 1 - x..w - 1 - x + dp];
+                let lv = avx._mm256_set1_epi16(i16::from(l));
+                for ((rc, oc), sc) in r.chunks_exact(N).zip(o.chunks_exact_mut(N)).zip(s.chunks_exact_mut(N)) {
+                    let new = a._mm256_abs_epi16(a._mm256_sub_epi16(lv, a._mm256_cvtepu8_epi16(load_u8x16(rc))));
+                    let sum = a._mm256_sub_epi16(a._mm256_add_epi16(load(sc), new), load(oc));
+                    store(sc, sum);
+                    store(oc, new);
                 }
             }
         }
@@ -466,6 +508,13 @@ mod tests {
             a.run(|| a.absdiff_row(&l8[..w], &r8, dp, &mut f));
             Portable.absdiff_row(&l8[..w], &r8, dp, &mut s);
             assert_eq!(f, s, "absdiff, dp {dp}");
+            let mut fs: Vec<i16> = (0..w * dp).map(|_| rng.random_range(0..256)).collect();
+            let mut ss = fs.clone();
+            let mut fc: Vec<i16> = (0..w * dp).map(|_| rng.random()).collect();
+            let mut sc = fc.clone();
+            a.run(|| a.absdiff_replace_row(&l8[..w], &r8, dp, &mut fs, &mut fc));
+            Portable.absdiff_replace_row(&l8[..w], &r8, dp, &mut ss, &mut sc);
+            assert_eq!((fs, fc), (ss, sc), "absdiff replace, dp {dp}");
             let x: Vec<i16> = (0..w * dp + 7).map(|_| rng.random()).collect();
             let y: Vec<i16> = (0..w * dp + 7).map(|_| rng.random()).collect();
             let (mut f, mut s) = (x.clone(), x.clone());
