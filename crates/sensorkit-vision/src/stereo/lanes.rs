@@ -182,19 +182,12 @@ mod avx2 {
             sse2._mm_cvtsi128_si32(m) as i16
         }
 
-        /// `c + min(mid, min(lo, hi) + P1, m + P2) − m` on 16 disparities.
+        /// `c + min(mid, min(lo, hi) + P1, m + P2) − m` on 16 disparities, with lo, mid, hi the
+        /// padded predecessor `prev` at offsets 0, 1, 2.
         #[inline(always)]
-        fn step(
-            self,
-            c: __m256i,
-            lo: __m256i,
-            mid: __m256i,
-            hi: __m256i,
-            p1: __m256i,
-            jump: __m256i,
-            m: __m256i,
-        ) -> __m256i {
+        fn step(self, c: __m256i, prev: &[i16], p1: __m256i, jump: __m256i, m: __m256i) -> __m256i {
             let a = self.0.avx2;
+            let (lo, mid, hi) = (load(prev), load(&prev[1..]), load(&prev[2..]));
             let best =
                 a._mm256_min_epi16(a._mm256_min_epi16(mid, a._mm256_add_epi16(a._mm256_min_epi16(lo, hi), p1)), jump);
             a._mm256_add_epi16(c, a._mm256_sub_epi16(best, m))
@@ -236,8 +229,7 @@ mod avx2 {
             let (p1v, jv, mv) = (avx._mm256_set1_epi16(p1), avx._mm256_set1_epi16(m + p2), avx._mm256_set1_epi16(m));
             let mut nm = avx._mm256_set1_epi16(i16::MAX);
             for i in (0..dp).step_by(N) {
-                let v =
-                    self.step(load(&c[i..]), load(&prev[i..]), load(&prev[i + 1..]), load(&prev[i + 2..]), p1v, jv, mv);
+                let v = self.step(load(&c[i..]), &prev[i..], p1v, jv, mv);
                 store(&mut out[i + 1..], v);
                 let sum = a._mm256_add_epi16(load(&s[i..]), v);
                 store(&mut s[i..], sum);
@@ -271,10 +263,10 @@ mod avx2 {
             let [o0, o1, o2, o3] = out;
             for i in (0..dp).step_by(N) {
                 let ci = load(&c[i..]);
-                let v0 = self.step(ci, load(&q0[i..]), load(&q0[i + 1..]), load(&q0[i + 2..]), p1v, j0, m0);
-                let v1 = self.step(ci, load(&q1[i..]), load(&q1[i + 1..]), load(&q1[i + 2..]), p1v, j1, m1);
-                let v2 = self.step(ci, load(&q2[i..]), load(&q2[i + 1..]), load(&q2[i + 2..]), p1v, j2, m2);
-                let v3 = self.step(ci, load(&q3[i..]), load(&q3[i + 1..]), load(&q3[i + 2..]), p1v, j3, m3);
+                let v0 = self.step(ci, &q0[i..], p1v, j0, m0);
+                let v1 = self.step(ci, &q1[i..], p1v, j1, m1);
+                let v2 = self.step(ci, &q2[i..], p1v, j2, m2);
+                let v3 = self.step(ci, &q3[i..], p1v, j3, m3);
                 store(&mut o0[i + 1..], v0);
                 store(&mut o1[i + 1..], v1);
                 store(&mut o2[i + 1..], v2);
@@ -445,6 +437,9 @@ mod tests {
     use crate::Image;
     use rand::{Rng, SeedableRng};
 
+    /// A four-path update with everything but the predecessors, outputs and sum bound.
+    type Step4<'a> = dyn Fn([&[i16]; 4], [&mut [i16]; 4], &mut [i16]) -> [i16; 4] + 'a;
+
     fn avx2() -> Option<Avx2> {
         let a = Avx2::detect();
         if a.is_none() {
@@ -479,7 +474,7 @@ mod tests {
                 p
             });
             let m: [i16; 4] = std::array::from_fn(|k| prev[k][1..=dp].iter().copied().min().unwrap_or(0));
-            let run4 = |l: &dyn Fn([&[i16]; 4], [&mut [i16]; 4], &mut [i16]) -> [i16; 4]| {
+            let run4 = |l: &Step4<'_>| {
                 let (mut o, mut s) =
                     ([vec![0; dp + 2], vec![0; dp + 2], vec![0; dp + 2], vec![0; dp + 2]], vec![0; dp]);
                 let [o0, o1, o2, o3] = &mut o;

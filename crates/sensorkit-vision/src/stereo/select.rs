@@ -181,6 +181,7 @@ mod tests {
     }
 
     /// The check with plain branches, as the reference of the branch-free one.
+    #[allow(clippy::needless_range_loop)] // x indexes the disparity, the cost and the right row
     fn reference_left_right_check(disp: &mut [f32], cost: &[i16], max_diff: f32) -> usize {
         let w = disp.len() as i64;
         let mut right = vec![(i16::MAX, f32::INFINITY); disp.len()];
