@@ -28,6 +28,7 @@ pub enum SgmPaths {
     /// Left→right, right→left, top-left, top, top-right: one sweep (OpenCV's `MODE_SGBM`).
     Five,
     /// All eight neighbours' directions: two sweeps and a cost volume (OpenCV's `MODE_HH`).
+    /// The volume (`W·H·D` i16) stays allocated on the calling thread for the next call.
     Eight,
 }
 
