@@ -2,18 +2,17 @@
 
 use super::{named, CliError, CliResult};
 use clap::Args;
-use sensorkit::geometry::{Point2, Segment2};
+use sensorkit::geometry::Segment2;
 use sensorkit::io::output::{scan_lines_json, EvaluationJson};
 use sensorkit::io::{read_any_log, ReadOptions};
-use sensorkit::laser::corners::{corners, Corner, CornerParams};
-use sensorkit::laser::evaluate::{evaluate_logged, markdown_table, scans_with_truth, ScanWithTruth, ScoreParams};
-use sensorkit::laser::lines::{extract_lines, LineExtraction, LineExtractionParams, LineMethod};
-use sensorkit::laser::LaserScan;
+use sensorkit::laser::corners::{CornerParams, ScanLines};
+use sensorkit::laser::evaluate::{evaluate_methods, markdown_table, scans_with_truth, ScanWithTruth, ScoreParams};
+use sensorkit::laser::lines::{LineExtractionParams, LineMethod};
 use sensorkit::plot::plot_scan_lines;
 use sensorkit::sim::{world_by_name, SCENARIO_NAMES};
 use serde_json::json;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `sensorkit lines`.
 #[derive(Args, Debug)]
@@ -69,29 +68,6 @@ fn scenario_walls(name: &str) -> Result<Vec<Segment2>, CliError> {
     })
 }
 
-/// The lines and corners of one scan (corners across the seam of a 360° scan too), in the sensor frame.
-fn lines_and_corners(scan: &LaserScan, params: &LineExtractionParams) -> (LineExtraction, Vec<Corner>) {
-    let r = extract_lines(scan, params);
-    let found = corners(&r.segments, scan.is_full_circle(), &CornerParams::default());
-    (r, found)
-}
-
-/// Writes `DIR/scan_NNNNN.svg` for each of `scans` (numbered by their place in the log).
-fn plot_scans<'a>(
-    dir: &Path,
-    scans: impl Iterator<Item = &'a (usize, ScanWithTruth<'a>)>,
-    method: LineMethod,
-) -> CliResult {
-    for (k, s) in scans {
-        let (r, found) = lines_and_corners(s.scan, &LineExtractionParams { method, ..Default::default() });
-        let title = format!("scan {k}: {} lines, {} corners", r.segments.len(), found.len());
-        let segments: Vec<Segment2> = r.segments.iter().map(|s| Segment2::new(s.start, s.end)).collect();
-        let points: Vec<Point2> = found.iter().map(|c| c.point).collect();
-        plot_scan_lines(&title, s.scan, &segments, &points).write(&dir.join(format!("scan_{k:05}.svg")))?;
-    }
-    Ok(())
-}
-
 /// Runs the extraction (and the evaluation).
 pub fn run(args: LinesArgs) -> CliResult {
     if let Some(p) = &args.out {
@@ -114,54 +90,43 @@ pub fn run(args: LinesArgs) -> CliResult {
     let methods: Vec<LineMethod> = match args.method {
         Some(m) => vec![m],
         None if args.evaluate => LineMethod::all().to_vec(),
-        None => LineMethod::all().into_iter().take(1).collect(),
+        None => vec![LineMethod::default()],
     };
     if walls.is_some() {
         scans.retain(|(_, s)| s.truth.is_some());
         if scans.is_empty() {
-            return Err(CliError::Input(format!(
-                "{}: no scan has a truth pose to evaluate against",
-                args.log.display()
-            )));
+            let log = args.log.display();
+            return Err(CliError::Input(format!("{log}: no scan has a truth pose to evaluate against")));
         }
     }
+    let lines_of = |scan, method| {
+        ScanLines::of_scan(scan, &LineExtractionParams { method, ..Default::default() }, &CornerParams::default())
+    };
     if let Some(dir) = &args.plot {
         std::fs::create_dir_all(dir).map_err(|e| CliError::Input(format!("{}: {e}", dir.display())))?;
-        if let [method] = methods[..] {
-            plot_scans(dir, scans.iter().take(args.plot_scans), method)?;
+        for (k, s) in scans.iter().take(args.plot_scans).filter(|_| methods.len() == 1) {
+            let found = lines_of(s.scan, methods[0]);
+            let title = format!("scan {k}: {} lines, {} corners", found.extraction.segments.len(), found.corners.len());
+            let figure = plot_scan_lines(&title, s.scan, &found.segments(), &found.corner_points());
+            figure.write(&dir.join(format!("scan_{k:05}.svg")))?;
         }
     }
-    match walls {
-        Some(walls) => evaluate(&args, &methods, &walls, &scans),
-        None => {
-            let params = LineExtractionParams { method: methods[0], ..Default::default() };
-            let mut out = super::output_writer(args.out.as_deref())?;
-            let io = |e: std::io::Error| CliError::Input(format!("output: {e}"));
-            for (_, s) in &scans {
-                let (r, found) = lines_and_corners(s.scan, &params);
-                writeln!(out, "{}", scan_lines_json(s.t, &r.segments, Some(&found))).map_err(io)?;
-            }
-            out.flush().map_err(io)
+    let Some(walls) = walls else {
+        let mut out = super::output_writer(args.out.as_deref())?;
+        let io = |e: std::io::Error| CliError::Input(format!("output: {e}"));
+        for (_, s) in &scans {
+            let found = lines_of(s.scan, methods[0]);
+            writeln!(out, "{}", scan_lines_json(s.t, &found.extraction.segments, Some(&found.corners))).map_err(io)?;
         }
-    }
-}
-
-fn evaluate(
-    args: &LinesArgs,
-    methods: &[LineMethod],
-    walls: &[Segment2],
-    scans: &[(usize, ScanWithTruth)],
-) -> CliResult {
+        return out.flush().map_err(io);
+    };
     let logged: Vec<ScanWithTruth> = scans.iter().map(|(_, s)| *s).collect();
+    let rows = evaluate_methods(&walls, &logged, &methods, &ScoreParams::default());
     let world = format!("--scenario {}", args.scenario.as_deref().unwrap_or_default());
-    let mut rows = Vec::new();
-    for &m in methods {
-        let params = LineExtractionParams { method: m, ..Default::default() };
-        let summary = evaluate_logged(walls, &logged, &params, &ScoreParams::default());
+    for (m, summary) in &rows {
         if let Some(w) = summary.other_world_warning(&world) {
-            super::note(&format!("warning: {}: {w}", m.name()));
+            super::note(&format!("warning: {m}: {w}"));
         }
-        rows.push((m.name(), summary));
     }
     print!("{}", markdown_table(&rows));
     if let Some(p) = &args.out {

@@ -5,9 +5,10 @@
 //! ∂p/∂ρₖ = A⁻¹ eₖ,   ∂p/∂αₖ = −(tₖ·p) A⁻¹ eₖ,   C_p = J₁ Σ₁ J₁ᵀ + J₂ Σ₂ J₂ᵀ
 //! ```
 
-use super::lines::LineSegment;
+use super::lines::{extract_lines, LineExtraction, LineExtractionParams, LineSegment};
 use nalgebra::{Matrix2, Vector2};
-use sensorkit_core::geometry::{Line2, Point2};
+use sensorkit_core::geometry::{Line2, Point2, Segment2};
+use sensorkit_core::scan::LaserScan;
 
 /// Corner detection options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -73,6 +74,35 @@ pub fn corners(segments: &[LineSegment], wrap: bool, params: &CornerParams) -> V
     out
 }
 
+/// The lines of one scan and the corners between adjacent ones, in the scan's sensor frame.
+#[derive(Debug, Clone)]
+pub struct ScanLines {
+    /// The extracted lines, in scan order.
+    pub extraction: LineExtraction,
+    /// The corners between adjacent lines ([`corners`]).
+    pub corners: Vec<Corner>,
+}
+
+impl ScanLines {
+    /// Extracts the lines of `scan` with `lines` and the corners between adjacent ones with
+    /// `corner_params`, across the seam too when the scan covers 360° ([`LaserScan::is_full_circle`]).
+    pub fn of_scan(scan: &LaserScan, lines: &LineExtractionParams, corner_params: &CornerParams) -> Self {
+        let extraction = extract_lines(scan, lines);
+        let corners = corners(&extraction.segments, scan.is_full_circle(), corner_params);
+        ScanLines { extraction, corners }
+    }
+
+    /// The segments as plain geometry, from the first supporting point to the last (for figures).
+    pub fn segments(&self) -> Vec<Segment2> {
+        self.extraction.segments.iter().map(|s| Segment2::new(s.start, s.end)).collect()
+    }
+
+    /// The corner points.
+    pub fn corner_points(&self) -> Vec<Point2> {
+        self.corners.iter().map(|c| c.point).collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,7 +133,6 @@ mod tests {
 
     #[test]
     fn the_corners_of_a_room_seen_over_360_degrees_are_found_with_small_covariance() {
-        use crate::laser::lines::{extract_lines, LineExtractionParams};
         use crate::laser::presets::LaserPreset;
         use sensorkit_core::geometry::Pose2;
         let preset = LaserPreset::full_circle(720, 20.0);
@@ -116,7 +145,8 @@ mod tests {
                 tx.min(ty)
             })
             .collect();
-        let lines = extract_lines(&preset.scan(ranges, Pose2::identity()), &LineExtractionParams::default());
+        let scan = preset.scan(ranges, Pose2::identity());
+        let lines = extract_lines(&scan, &LineExtractionParams::default());
         let found = corners(&lines.segments, true, &CornerParams::default());
         assert_eq!(found.len(), 4, "{found:?}");
         for expected in [Point2::new(3.0, 2.5), Point2::new(-2.0, 2.5), Point2::new(-2.0, -1.5), Point2::new(3.0, -1.5)]
@@ -127,5 +157,12 @@ mod tests {
         }
         // Parallel lines make no corner.
         assert!(corners(&lines.segments[..1], true, &CornerParams::default()).is_empty());
+        // The same scan through `ScanLines` wraps over the seam because the scan covers 360°.
+        let both = ScanLines::of_scan(&scan, &LineExtractionParams::default(), &CornerParams::default());
+        assert!(scan.is_full_circle());
+        assert_eq!(both.corner_points(), found.iter().map(|c| c.point).collect::<Vec<_>>());
+        let segments = both.segments();
+        assert_eq!(segments.len(), lines.segments.len());
+        assert!(segments.iter().zip(&lines.segments).all(|(a, b)| a.start == b.start && a.end == b.end));
     }
 }

@@ -282,6 +282,23 @@ pub fn evaluate_logged(
     EvaluationSummary::from_scores(&scores, seconds)
 }
 
+/// [`evaluate_logged`] for each of `methods` with its default parameters: the rows of
+/// [`markdown_table`], in the order of `methods`.
+pub fn evaluate_methods(
+    walls: &[Segment2],
+    scans: &[ScanWithTruth<'_>],
+    methods: &[super::lines::LineMethod],
+    score: &ScoreParams,
+) -> Vec<(&'static str, EvaluationSummary)> {
+    methods
+        .iter()
+        .map(|&method| {
+            let params = super::lines::LineExtractionParams { method, ..Default::default() };
+            (method.name(), evaluate_logged(walls, scans, &params, score))
+        })
+        .collect()
+}
+
 /// The Markdown table of the line-extraction benchmark, one row per method: scans, scans/s,
 /// TP, FP, FP rate, σΔρ (mm), σΔα (°) and missed walls.
 pub fn markdown_table(rows: &[(&str, EvaluationSummary)]) -> String {
@@ -330,4 +347,44 @@ pub fn evaluate_simulated(
         scores.push(score_scan(&lines.segments, &visible_walls(walls, preset, pose), score));
     }
     EvaluationSummary::from_scores(&scores, seconds)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::laser::lines::{LineExtractionParams, LineMethod};
+    use crate::laser::simulate::{simulate_scan, LaserSimParams};
+    use crate::laser::LmsStep;
+    use rand::SeedableRng;
+
+    #[test]
+    fn each_method_is_scored_as_evaluate_logged_scores_it() {
+        let p = |x, y| Point2::new(x, y);
+        let (a, b, c, d) = (p(-2.0, -3.0), p(6.0, -3.0), p(6.0, 4.0), p(-2.0, 4.0));
+        let walls = [Segment2::new(a, b), Segment2::new(b, c), Segment2::new(c, d), Segment2::new(d, a)];
+        let preset = LaserPreset::sick_lms200(LmsStep::HalfDegree);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut log = Vec::new();
+        for k in 0..4 {
+            let pose = Pose2::new(0.5 * k as f64, 0.2, 0.3 * k as f64);
+            let scan = simulate_scan(&walls, &preset, &pose, &Pose2::identity(), &LaserSimParams::default(), &mut rng);
+            log.push(Stamped::new(k as f64, Record::Truth { pose }));
+            log.push(Stamped::new(k as f64 + 0.01, Record::Scan(scan.scan)));
+        }
+        let scans = scans_with_truth(&log);
+        assert!(scans.len() == 4 && scans.iter().all(|s| s.truth.is_some()));
+        let methods = [LineMethod::all()[1], LineMethod::all()[0]];
+        let rows = evaluate_methods(&walls, &scans, &methods, &ScoreParams::default());
+        assert_eq!(rows.iter().map(|r| r.0).collect::<Vec<_>>(), vec![methods[0].name(), methods[1].name()]);
+        for ((_, got), method) in rows.iter().zip(methods) {
+            let params = LineExtractionParams { method, ..Default::default() };
+            let want = evaluate_logged(&walls, &scans, &params, &ScoreParams::default());
+            assert_eq!(
+                (got.scans, got.true_positives, got.false_positives),
+                (4, want.true_positives, want.false_positives)
+            );
+            assert_eq!((got.missed_walls, got.eligible_walls), (want.missed_walls, want.eligible_walls));
+            assert!(got.true_positives >= 4 && got.missed_walls == 0, "{got:?}");
+        }
+    }
 }
