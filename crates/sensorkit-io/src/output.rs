@@ -6,13 +6,15 @@
 
 use crate::json::{matrix_json, to_sorted_string};
 use sensorkit_core::geometry::Point2;
+use sensorkit_core::log::Stamped;
+use sensorkit_core::trajectory::truth_trajectory;
 use sensorkit_estimation::filters::consistency_summary::ConsistencySummary;
 use sensorkit_sensors::cloud::DetectedPlane;
 use sensorkit_sensors::laser::corners::Corner;
 use sensorkit_sensors::laser::evaluate::EvaluationSummary;
 use sensorkit_sensors::laser::lines::LineSegment;
 use sensorkit_sonar::{ReturnId, SonarWindow};
-use sensorkit_vision::{Descriptors, ImageLine, ImageSegment, Keypoint, VerticalEdge};
+use sensorkit_vision::{Descriptors, HoughFound, ImageLine, ImageLines, ImageSegment, Keypoint, VerticalEdge};
 use serde::{Serialize, Serializer};
 
 fn xy(p: &Point2) -> [f64; 2] {
@@ -245,6 +247,36 @@ impl From<&VerticalEdge> for BearingJson {
     }
 }
 
+/// The output of `sensorkit image-lines`: `{"image", "width", "height", "edge_pixels"}` with
+/// `"lines"` ([`ImageLineJson`]) or `"segments"` ([`ImageSegmentJson`]), and `"bearings"`
+/// ([`BearingJson`]) when vertical lines were looked for.
+#[derive(Serialize)]
+pub struct ImageLinesJson {
+    image: String,
+    width: usize,
+    height: usize,
+    edge_pixels: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lines: Option<Vec<ImageLineJson>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    segments: Option<Vec<ImageSegmentJson>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bearings: Option<Vec<BearingJson>>,
+}
+
+impl ImageLinesJson {
+    /// The output for `found` in the image `image` of `width` × `height` pixels with
+    /// `edge_pixels` edge pixels.
+    pub fn new(image: &str, (width, height): (usize, usize), edge_pixels: usize, found: &ImageLines) -> Self {
+        let (lines, segments) = match &found.hough {
+            HoughFound::Lines(l) => (Some(l.iter().map(ImageLineJson::from).collect()), None),
+            HoughFound::Segments(s) => (None, Some(s.iter().map(ImageSegmentJson::from).collect())),
+        };
+        let bearings = found.bearings.as_ref().map(|b| b.iter().map(BearingJson::from).collect());
+        ImageLinesJson { image: image.to_string(), width, height, edge_pixels, lines, segments, bearings }
+    }
+}
+
 /// One plane of the Planes output: `{"normal": [nx, ny, nz], "d", "inliers", "centroid", "rms",
 /// "trials"}`, with `"cov"` (3×3 over tilt₁, tilt₂, d) and `"tangents"` when the plane has a
 /// covariance.
@@ -338,6 +370,32 @@ pub fn sonar_window_json(w: &SonarWindow) -> String {
     })
 }
 
+/// The summary of a written simulated log: `{"scenario", "seed", "records", "duration" (the
+/// last record's time, s), "distance" (the length of the true path, m), "out"}`.
+#[derive(Serialize)]
+pub struct SimulationJson {
+    scenario: String,
+    seed: u64,
+    records: usize,
+    duration: f64,
+    distance: f64,
+    out: String,
+}
+
+impl SimulationJson {
+    /// The summary of `log`, simulated from `scenario` with `seed` and written to `out`.
+    pub fn new(scenario: &str, seed: u64, log: &[Stamped], out: &std::path::Path) -> Self {
+        SimulationJson {
+            scenario: scenario.to_string(),
+            seed,
+            records: log.len(),
+            duration: log.last().map_or(0.0, |s| s.t),
+            distance: truth_trajectory(log).path_length(),
+            out: out.display().to_string(),
+        }
+    }
+}
+
 /// The JSON of a NEES or NIS summary, as a value ([`ConsistencyJson`] gives its fields).
 pub fn consistency_json(
     s: &sensorkit_estimation::filters::consistency_summary::ConsistencySummary,
@@ -361,5 +419,19 @@ mod tests {
         assert_eq!((v["width"].as_u64(), v["detector"].as_str()), (Some(4), Some("orb")));
         let none = to_sorted_string(&KeypointsJson::new(4, 3, "fast", &[k], None));
         assert!(!none.contains("descriptors"), "{none}");
+    }
+
+    #[test]
+    fn a_simulation_summary_has_the_duration_and_the_true_distance() {
+        use sensorkit_core::{geometry::Pose2, log::Record};
+        let truth = |t, x| Stamped::new(t, Record::Truth { pose: Pose2::new(x, 0.0, 0.0) });
+        let log = [truth(0.0, 0.0), truth(1.5, 3.0), truth(2.0, 7.0)];
+        let v = serde_json::to_value(SimulationJson::new("office", 7, &log, std::path::Path::new("a.jsonl"))).unwrap();
+        let want = serde_json::json!({
+            "scenario": "office", "seed": 7, "records": 3, "duration": 2.0, "distance": 7.0, "out": "a.jsonl",
+        });
+        assert_eq!(v, want);
+        let empty = serde_json::to_value(SimulationJson::new("park", 0, &[], std::path::Path::new("b"))).unwrap();
+        assert_eq!((empty["duration"].as_f64(), empty["distance"].as_f64()), (Some(0.0), Some(0.0)));
     }
 }

@@ -122,6 +122,20 @@ impl RobotSimParams {
         }
     }
 
+    /// The defaults, or with `systematic == false` the [`model_matched`](Self::model_matched)
+    /// robot of the default slip; `slip` (m²/m) then replaces both wheels' slip variance, and
+    /// `rate_hz` and `encoder_bits` set the rate and counter width. The result is checked with
+    /// [`validate`](Self::validate).
+    pub fn configured(systematic: bool, slip: Option<f64>, rate_hz: f64, encoder_bits: Option<u32>) -> Result<Self> {
+        let mut robot = if systematic { Self::default() } else { Self::model_matched(Self::default().k_left) };
+        if let Some(k) = slip {
+            (robot.k_left, robot.k_right) = (k, k);
+        }
+        (robot.rate_hz, robot.encoder_bits) = (rate_hz, encoder_bits);
+        robot.validate()?;
+        Ok(robot)
+    }
+
     /// The same parameters without any noise or systematic error (quantization remains).
     pub fn noiseless() -> Self {
         RobotSimParams::model_matched(0.0)
@@ -281,6 +295,21 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn a_configured_robot_takes_each_override_and_is_checked() {
+        let plain = RobotSimParams::configured(true, None, 10.0, None).unwrap();
+        assert_eq!(plain, RobotSimParams::default());
+        let matched = RobotSimParams::configured(false, Some(1e-4), 20.0, Some(16)).unwrap();
+        let want = RobotSimParams { rate_hz: 20.0, encoder_bits: Some(16), ..RobotSimParams::model_matched(1e-4) };
+        assert_eq!(matched, want);
+        assert_eq!(
+            RobotSimParams::configured(false, None, 10.0, None).unwrap().k_right,
+            RobotSimParams::default().k_left
+        );
+        assert!(RobotSimParams::configured(true, Some(-1.0), 10.0, None).is_err());
+        assert!(RobotSimParams::configured(true, None, 0.0, None).is_err());
+    }
 
     #[test]
     fn default_parameters_are_valid_and_bad_ones_are_errors() {

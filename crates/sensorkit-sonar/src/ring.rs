@@ -50,6 +50,19 @@ impl SonarRing {
         SonarRing { robot_from_sonar: poses }
     }
 
+    /// The names [`SonarRing::from_name`] accepts.
+    pub const NAMES: [&'static str; 2] = ["pioneer16", "ring24"];
+
+    /// The preset of a name of [`SonarRing::NAMES`]: `pioneer16` ([`SonarRing::pioneer16`]) or
+    /// `ring24` ([`SonarRing::ring24`] on a circle of 0.25 m).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "pioneer16" => Some(SonarRing::pioneer16()),
+            "ring24" => Some(SonarRing::ring24(0.25)),
+            _ => None,
+        }
+    }
+
     /// Checks that the ring has sensors, finite poses and no two at the same pose.
     pub fn validate(&self) -> Result<()> {
         validate_mounts(&self.robot_from_sonar)
@@ -79,6 +92,16 @@ pub fn validate_mounts(poses: &[Pose2]) -> Result<()> {
 mod tests {
     use super::*;
     use sensorkit_core::angle::angle_diff;
+
+    #[test]
+    fn each_name_gives_its_preset_and_other_names_none() {
+        assert_eq!(SonarRing::from_name("pioneer16"), Some(SonarRing::pioneer16()));
+        assert_eq!(SonarRing::from_name("ring24"), Some(SonarRing::ring24(0.25)));
+        for name in SonarRing::NAMES {
+            assert!(SonarRing::from_name(name).is_some_and(|r| r.validate().is_ok()), "{name}");
+        }
+        assert_eq!(SonarRing::from_name("ring16"), None);
+    }
 
     #[test]
     fn pioneer_ring_has_sixteen_sonars_symmetric_about_the_x_axis() {

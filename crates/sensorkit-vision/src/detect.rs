@@ -7,7 +7,8 @@
 
 use crate::{
     fast, good_features_to_track, match_binary_descriptors, match_float_descriptors, orb, refine_corners, sift,
-    DescriptorMatch, FastParams, GoodFeaturesParams, ImageView, Keypoint, OrbParams, SiftParams, SubPixParams,
+    CornerMeasure, DescriptorMatch, FastParams, GoodFeaturesParams, ImageView, Keypoint, OrbParams, SiftParams,
+    SubPixParams,
 };
 use sensorkit_core::error::{Error, Result};
 
@@ -82,6 +83,64 @@ impl Detector {
             DetectorKind::Orb => Detector::Orb(OrbParams::default()),
             DetectorKind::Sift => Detector::Sift(SiftParams::default()),
         }
+    }
+}
+
+/// Changes to a detector's defaults, as a command line gives them; `None` keeps the default,
+/// and an option the detector does not have is ignored.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DetectorOptions {
+    /// At most this many keypoints (`goodFeaturesToTrack`'s `max_corners`, ORB's and SIFT's
+    /// `max_features`, FAST's `max`).
+    pub max: Option<usize>,
+    /// `goodFeaturesToTrack` quality level.
+    pub quality: Option<f64>,
+    /// `goodFeaturesToTrack` minimum distance (pixels).
+    pub min_distance: Option<f64>,
+    /// Corner window of `goodFeaturesToTrack` (odd).
+    pub block_size: Option<usize>,
+    /// Harris k.
+    pub k: Option<f64>,
+    /// FAST and ORB intensity threshold (an integer), SIFT contrast threshold.
+    pub threshold: Option<f64>,
+    /// FAST arc length.
+    pub arc: Option<usize>,
+    /// Sub-pixel refinement of `goodFeaturesToTrack` corners on a (2W+1)² window.
+    pub subpix: Option<usize>,
+}
+
+impl Detector {
+    /// The detector of `kind` with OpenCV's defaults changed by `options`. Values are not
+    /// checked here; the detectors refuse out-of-range ones when they run.
+    pub fn with_options(kind: DetectorKind, options: &DetectorOptions) -> Self {
+        let o = options;
+        let mut d = Detector::with_defaults(kind);
+        match &mut d {
+            Detector::GoodFeatures { params, subpix } => {
+                params.max_corners = o.max.unwrap_or(params.max_corners);
+                params.quality_level = o.quality.unwrap_or(params.quality_level);
+                params.min_distance = o.min_distance.unwrap_or(params.min_distance);
+                params.response.block_size = o.block_size.unwrap_or(params.response.block_size);
+                if let (CornerMeasure::Harris { k }, Some(new_k)) = (&mut params.response.measure, o.k) {
+                    *k = new_k;
+                }
+                *subpix = o.subpix.map(|half_window| SubPixParams { half_window, ..SubPixParams::default() });
+            }
+            Detector::Fast { params, max } => {
+                params.threshold = o.threshold.map_or(params.threshold, |t| t as i32);
+                params.arc_length = o.arc.unwrap_or(params.arc_length);
+                *max = o.max;
+            }
+            Detector::Orb(p) => {
+                p.max_features = o.max.unwrap_or(p.max_features);
+                p.fast_threshold = o.threshold.map_or(p.fast_threshold, |t| t as i32);
+            }
+            Detector::Sift(p) => {
+                p.max_features = o.max.unwrap_or(p.max_features);
+                p.contrast_threshold = o.threshold.unwrap_or(p.contrast_threshold);
+            }
+        }
+        d
     }
 }
 
@@ -162,6 +221,37 @@ pub fn match_descriptors(a: &Descriptors, b: &Descriptors, ratio: f64) -> Result
 mod tests {
     use super::*;
     use crate::GrayImage;
+
+    #[test]
+    fn options_change_only_what_they_name_and_what_the_detector_has() {
+        for kind in DetectorKind::NAMES.iter().filter_map(|n| DetectorKind::from_name(n)) {
+            assert_eq!(Detector::with_options(kind, &DetectorOptions::default()), Detector::with_defaults(kind));
+        }
+        let o = DetectorOptions {
+            max: Some(7),
+            quality: Some(0.2),
+            k: Some(0.06),
+            threshold: Some(33.0),
+            subpix: Some(2),
+            ..Default::default()
+        };
+        let Detector::GoodFeatures { params, subpix } = Detector::with_options(DetectorKind::Harris, &o) else {
+            panic!("not goodFeaturesToTrack")
+        };
+        assert_eq!((params.max_corners, params.quality_level, params.min_distance), (7, 0.2, 10.0));
+        assert_eq!(params.response.measure, CornerMeasure::Harris { k: 0.06 });
+        assert_eq!(subpix.map(|s| s.half_window), Some(2));
+        let Detector::GoodFeatures { params, .. } = Detector::with_options(DetectorKind::ShiTomasi, &o) else {
+            panic!("not goodFeaturesToTrack")
+        };
+        assert_eq!(params.response.measure, GoodFeaturesParams::default().response.measure, "k is Harris's only");
+        let Detector::Fast { params, max } = Detector::with_options(DetectorKind::Fast, &o) else { panic!("not FAST") };
+        assert_eq!((params.threshold, params.arc_length, max), (33, FastParams::default().arc_length, Some(7)));
+        let Detector::Orb(p) = Detector::with_options(DetectorKind::Orb, &o) else { panic!("not ORB") };
+        assert_eq!((p.max_features, p.fast_threshold), (7, 33));
+        let Detector::Sift(p) = Detector::with_options(DetectorKind::Sift, &o) else { panic!("not SIFT") };
+        assert_eq!((p.max_features, p.contrast_threshold), (7, 33.0));
+    }
 
     #[test]
     fn names_round_trip_and_only_orb_and_sift_have_descriptors() {

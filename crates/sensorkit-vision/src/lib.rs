@@ -17,6 +17,7 @@ mod gftt;
 pub mod hough_lines;
 pub mod hough_segments;
 mod image;
+pub mod image_lines;
 mod keypoint;
 mod matching;
 mod orb;
@@ -29,7 +30,9 @@ pub mod vertical;
 pub use camera::{Distortion, PinholeCamera, Projection};
 pub use canny::{canny, CannyParams, CannyResult};
 pub use corners::{corner_response, CornerMeasure, CornerResponseParams};
-pub use detect::{detect_keypoints, match_descriptors, Descriptors, Detection, Detector, DetectorKind};
+pub use detect::{
+    detect_keypoints, match_descriptors, Descriptors, Detection, Detector, DetectorKind, DetectorOptions,
+};
 pub use draw::RgbCanvas;
 pub use fast::{fast, FastParams};
 pub use filter::{
@@ -40,6 +43,7 @@ pub use gftt::{good_features_to_track, GoodFeaturesParams};
 pub use hough_lines::{hough_lines, hough_lines_points, HoughLinesParams, HoughLinesResult, ImageLine};
 pub use hough_segments::{hough_segments, HoughSegmentsParams, HoughSegmentsResult, ImageSegment};
 pub use image::{rgb_to_gray, GrayImage, GrayImageF32, Image, ImageView};
+pub use image_lines::{find_image_lines, HoughFound, HoughQuery, ImageLines};
 pub use keypoint::{sort_strongest_first, Keypoint};
 pub use matching::{hamming, match_binary_descriptors, match_float_descriptors, DescriptorMatch};
 pub use orb::{orb, OrbFeatures, OrbParams};

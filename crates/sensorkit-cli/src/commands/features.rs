@@ -4,7 +4,7 @@ use super::{emit_json, named, CliError, CliResult};
 use clap::Args;
 use sensorkit::io::image_file::read_gray_image;
 use sensorkit::io::output::KeypointsJson;
-use sensorkit::vision::{detect_keypoints, CornerMeasure, Detector, DetectorKind, GrayImage, RgbCanvas, SubPixParams};
+use sensorkit::vision::{detect_keypoints, Detector, DetectorKind, DetectorOptions, GrayImage, RgbCanvas};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `sensorkit features`.
@@ -97,33 +97,17 @@ fn detector(args: &FeaturesArgs) -> Result<Detector, CliError> {
     }
     bad(args.subpix != Some(0), "--subpix must be at least 1".into())?;
     bad(!args.descriptors || args.detector.has_descriptors(), "--descriptors needs --detector orb or sift".into())?;
-    let mut d = Detector::with_defaults(args.detector);
-    match &mut d {
-        Detector::GoodFeatures { params, subpix } => {
-            params.max_corners = args.max.unwrap_or(params.max_corners);
-            params.quality_level = args.quality.unwrap_or(params.quality_level);
-            params.min_distance = args.min_distance.unwrap_or(params.min_distance);
-            params.response.block_size = args.block_size.unwrap_or(params.response.block_size);
-            if let (CornerMeasure::Harris { k }, Some(new_k)) = (&mut params.response.measure, args.k) {
-                *k = new_k;
-            }
-            *subpix = args.subpix.map(|half_window| SubPixParams { half_window, ..SubPixParams::default() });
-        }
-        Detector::Fast { params, max } => {
-            params.threshold = args.threshold.map_or(params.threshold, |t| t as i32);
-            params.arc_length = args.arc.unwrap_or(params.arc_length);
-            *max = args.max;
-        }
-        Detector::Orb(p) => {
-            p.max_features = args.max.unwrap_or(p.max_features);
-            p.fast_threshold = args.threshold.map_or(p.fast_threshold, |t| t as i32);
-        }
-        Detector::Sift(p) => {
-            p.max_features = args.max.unwrap_or(p.max_features);
-            p.contrast_threshold = args.threshold.unwrap_or(p.contrast_threshold);
-        }
-    }
-    Ok(d)
+    let options = DetectorOptions {
+        max: args.max,
+        quality: args.quality,
+        min_distance: args.min_distance,
+        block_size: args.block_size,
+        k: args.k,
+        threshold: args.threshold,
+        arc: args.arc,
+        subpix: args.subpix,
+    };
+    Ok(Detector::with_options(args.detector, &options))
 }
 
 /// Loads an image as gray; a missing, corrupt or truncated file is a bad-input error naming it.

@@ -4,12 +4,10 @@
 use super::edges::{load_and_detect, write_canvas, CannyArgs};
 use super::{emit_json, parse_numbers, CliError, CliResult};
 use clap::Args;
-use sensorkit::io::output::{BearingJson, ImageLineJson, ImageSegmentJson};
+use sensorkit::io::output::ImageLinesJson;
 use sensorkit::vision::{
-    hough_lines, hough_segments, vertical_edges, HoughLinesParams, HoughSegmentsParams, PinholeCamera, RgbCanvas,
-    VerticalEdgeParams,
+    find_image_lines, HoughLinesParams, HoughQuery, HoughSegmentsParams, PinholeCamera, RgbCanvas, VerticalEdgeParams,
 };
-use serde_json::json;
 use std::path::PathBuf;
 
 /// Arguments of `sensorkit image-lines`.
@@ -93,8 +91,7 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
         (None, true) => return Err(CliError::Usage("--vertical needs --intrinsics fx,fy,cx,cy".into())),
         (None, false) => None,
     };
-    let theta = args.theta_deg.to_radians();
-    let max = args.max.unwrap_or(usize::MAX);
+    let (theta, max) = (args.theta_deg.to_radians(), args.max.unwrap_or(usize::MAX));
     let vertical_params = VerticalEdgeParams {
         max_tilt: args.max_tilt_deg.to_radians(),
         pixel_sigma: args.pixel_sigma,
@@ -102,17 +99,9 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
         ..VerticalEdgeParams::default()
     };
     vertical_params.validate().map_err(usage)?;
-    let (img, edges) = load_and_detect(&args.image, &args.canny)?;
-    let mut canvas = args.overlay.as_ref().map(|_| RgbCanvas::from_gray(img.view(), 0.6));
-    let mut output = json!({
-        "image": args.image.display().to_string(),
-        "width": img.width(),
-        "height": img.height(),
-        "edge_pixels": edges.n_edges,
-    });
-    if args.probabilistic {
+    let query = if args.probabilistic {
         let d = HoughSegmentsParams::default();
-        let params = HoughSegmentsParams {
+        HoughQuery::Segments(HoughSegmentsParams {
             rho: args.rho,
             theta,
             threshold: args.threshold.unwrap_or(d.threshold),
@@ -120,38 +109,20 @@ pub fn run(args: ImageLinesArgs) -> CliResult {
             max_gap: args.max_gap.unwrap_or(d.max_gap),
             max_segments: max,
             ..d
-        };
-        let found = hough_segments(edges.edges.view(), &params).map_err(usage)?;
-        if let Some(c) = canvas.as_mut() {
-            c.mark_segments(&found.segments, [40, 255, 40], 2);
-        }
-        output["segments"] = json!(found.segments.iter().map(ImageSegmentJson::from).collect::<Vec<_>>());
+        })
     } else {
-        let params = HoughLinesParams {
-            rho: args.rho,
-            theta,
-            threshold: args.threshold.unwrap_or(100),
-            max_lines: max,
-            ..Default::default()
-        };
-        let found = hough_lines(edges.edges.view(), &params).map_err(usage)?;
-        if let Some(c) = canvas.as_mut() {
-            c.mark_lines(&found.lines, [40, 255, 40], 1);
-        }
-        output["lines"] = json!(found.lines.iter().map(ImageLineJson::from).collect::<Vec<_>>());
+        let threshold = args.threshold.unwrap_or(100);
+        HoughQuery::Lines(HoughLinesParams { rho: args.rho, theta, threshold, max_lines: max, ..Default::default() })
+    };
+    let (img, edges) = load_and_detect(&args.image, &args.canny)?;
+    let vertical = camera.as_ref().filter(|_| args.vertical).map(|c| (c, &vertical_params));
+    // Every error here is one of the parameters.
+    let found = find_image_lines(edges.edges.view(), &query, vertical).map_err(usage)?;
+    if let Some(path) = &args.overlay {
+        let mut canvas = RgbCanvas::from_gray(img.view(), 0.6);
+        found.draw(&mut canvas);
+        write_canvas(path, canvas)?;
     }
-    if args.vertical {
-        let Some(cam) = camera.as_ref() else {
-            return Err(CliError::Usage("--vertical needs --intrinsics fx,fy,cx,cy".into()));
-        };
-        let found = vertical_edges(edges.edges.view(), cam, &vertical_params)?;
-        if let Some(c) = canvas.as_mut() {
-            c.mark_vertical_edges(&found.edges, [255, 60, 200], 2);
-        }
-        output["bearings"] = json!(found.edges.iter().map(BearingJson::from).collect::<Vec<_>>());
-    }
-    if let (Some(path), Some(c)) = (&args.overlay, canvas) {
-        write_canvas(path, c)?;
-    }
-    emit_json(&output, args.out.as_deref())
+    let size = (img.width(), img.height());
+    emit_json(&ImageLinesJson::new(&args.image.display().to_string(), size, edges.n_edges, &found), args.out.as_deref())
 }

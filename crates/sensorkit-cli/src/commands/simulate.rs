@@ -1,21 +1,19 @@
 //! `sensorkit simulate --scenario NAME --seed N --out LOG [--duration S]`.
 
-use super::{emit_json, CliError, CliResult};
+use super::{emit_json, named, CliError, CliResult};
 use clap::Args;
-use sensorkit::geometry::Pose2;
 use sensorkit::io::jsonl::{write_log, write_log_to};
-use sensorkit::log::Stamped;
+use sensorkit::io::output::SimulationJson;
 use sensorkit::odometry::{dead_reckon_log, DeadReckoningParams};
 use sensorkit::plot::plot_simulated_run;
 use sensorkit::sim::{
-    ground_truth_map, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, World, MAX_STEPS,
-    SCENARIO_NAMES,
+    ground_truth_map, scenario, scenario_with_sensors, simulate, RobotSimParams, SimParams, MAX_STEPS, SCENARIO_NAMES,
 };
 use sensorkit::sonar::{add_imaging_scans, ImagingSonarParams, SonarParams, SonarRing, SonarSensor};
 use sensorkit::trajectory::truth_trajectory;
 use serde_json::json;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `sensorkit simulate`.
 #[derive(Args, Debug)]
@@ -60,8 +58,8 @@ pub struct SimulateArgs {
     no_sensors: bool,
     /// Also fire a sonar ring every 0.5 s (Polaroid cone model): `pioneer16` or `ring24`.
     /// Without it the log has no sonar records (and the same bytes as before the option).
-    #[arg(long, value_parser = ["pioneer16", "ring24"])]
-    sonar: Option<String>,
+    #[arg(long, value_parser = named(&SonarRing::NAMES, SonarRing::from_name))]
+    sonar: Option<SonarRing>,
     /// Also turn a mechanically scanned imaging sonar (200 beams × 200 bins of 10 cm, one 360°
     /// turn every 20 s, speckle) along the true path and write a `sonar_image` record after each
     /// full turn. Without it the log has no scans (and the same bytes as before the option).
@@ -75,16 +73,6 @@ pub struct SimulateArgs {
 /// The usage error of an unknown scenario name, listing the known ones.
 pub fn unknown(name: &str) -> CliError {
     CliError::Usage(format!("unknown scenario \"{name}\"; the scenarios are: {}", SCENARIO_NAMES.join(", ")))
-}
-
-/// The figure of `--plot`: the world, the true path and the dead reckoning of `sensorkit odometry`.
-fn draw(path: &Path, name: &str, world: &World, log: &[Stamped]) -> CliResult {
-    let truth: Vec<Pose2> = truth_trajectory(log).points.iter().map(|p| p.pose).collect();
-    let odometry = dead_reckon_log(log, &DeadReckoningParams::default())
-        .ok()
-        .map(|dr| dr.trajectory.points.iter().map(|p| p.pose).collect::<Vec<Pose2>>());
-    plot_simulated_run(name, world, &truth, odometry.as_deref()).write(path)?;
-    Ok(())
 }
 
 /// Runs the simulator.
@@ -109,23 +97,12 @@ pub fn run(args: SimulateArgs) -> CliResult {
     let name = args.scenario.as_deref().ok_or_else(|| CliError::Usage("--scenario NAME is needed".into()))?;
     let mut sc =
         if args.no_sensors { scenario(name) } else { scenario_with_sensors(name) }.ok_or_else(|| unknown(name))?;
-    if let Some(ring) = args.sonar.as_deref() {
-        let ring = if ring == "ring24" { SonarRing::ring24(0.25) } else { SonarRing::pioneer16() };
+    if let Some(ring) = args.sonar.clone() {
         sc.sensors.push(Box::new(SonarSensor::new(ring, SonarParams::default())));
     }
-    let mut robot = if args.no_systematic {
-        RobotSimParams::model_matched(RobotSimParams::default().k_left)
-    } else {
-        RobotSimParams::default()
-    };
-    if let Some(k) = args.slip {
-        robot.k_left = k;
-        robot.k_right = k;
-    }
-    robot.rate_hz = args.rate;
-    robot.encoder_bits = args.encoder_bits;
+    let robot = RobotSimParams::configured(!args.no_systematic, args.slip, args.rate, args.encoder_bits)
+        .map_err(|e| CliError::Usage(e.to_string()))?;
     let params = SimParams { robot, duration: args.duration, ..SimParams::default() };
-    robot.validate().map_err(|e| CliError::Usage(e.to_string()))?;
     if let Some(d) = args.duration {
         if !(d > 0.0 && d.is_finite()) {
             return Err(CliError::Usage(format!("--duration is {d}, expected a number of seconds > 0")));
@@ -142,10 +119,10 @@ pub fn run(args: SimulateArgs) -> CliResult {
         // Its own random stream, so that the other records keep their bytes.
         log = add_imaging_scans(&sc.world, &log, &ImagingSonarParams::default(), args.seed ^ 0x5ca1_1ab1e)?;
     }
-    let duration = log.last().map_or(0.0, |s| s.t);
-    let distance = truth_trajectory(&log).path_length();
     if let Some(p) = &args.plot {
-        draw(p, name, &sc.world, &log)?;
+        // The world, the true path and the dead reckoning of `sensorkit odometry`.
+        let odometry = dead_reckon_log(&log, &DeadReckoningParams::default()).ok().map(|dr| dr.trajectory);
+        plot_simulated_run(name, &sc.world, &truth_trajectory(&log), odometry.as_ref()).write(p)?;
     }
     if let Some(p) = &args.map {
         sensorkit::io::map::write_map(p, &ground_truth_map(&sc.world)?)?;
@@ -153,13 +130,7 @@ pub fn run(args: SimulateArgs) -> CliResult {
     match &args.out {
         Some(path) => {
             write_log(path, &log)?;
-            emit_json(
-                &json!({
-                    "scenario": name, "seed": args.seed, "records": log.len(), "duration": duration,
-                    "distance": distance, "out": path.display().to_string(),
-                }),
-                None,
-            )
+            emit_json(&SimulationJson::new(name, args.seed, &log, path), None)
         }
         None => {
             let mut w = super::output_writer(None)?;

@@ -34,13 +34,14 @@ pub fn plot_dead_reckoning(name: &str, trajectory: &Trajectory, every: usize) ->
 
 /// A figure of a simulated run titled `scenario {name}`: the world ([`plot_world`]), the true
 /// path, and the dead-reckoned one when given.
-pub fn plot_simulated_run(name: &str, world: &World, truth: &[Pose2], odometry: Option<&[Pose2]>) -> SvgPlot {
+pub fn plot_simulated_run(name: &str, world: &World, truth: &Trajectory, odometry: Option<&Trajectory>) -> SvgPlot {
+    let poses = |t: &Trajectory| t.points.iter().map(|p| p.pose).collect::<Vec<Pose2>>();
     let mut plot = SvgPlot::new(900.0, 640.0);
     plot.set_title(&format!("scenario {name}"));
     plot_world(&mut plot, world);
-    plot.add_path(truth, Style::stroke(Color::BLUE).with_width(1.5)).add_legend("truth", Color::BLUE);
+    plot.add_path(&poses(truth), Style::stroke(Color::BLUE).with_width(1.5)).add_legend("truth", Color::BLUE);
     if let Some(odometry) = odometry {
-        plot.add_path(odometry, Style::stroke(Color::ORANGE).with_width(1.5).dashed())
+        plot.add_path(&poses(odometry), Style::stroke(Color::ORANGE).with_width(1.5).dashed())
             .add_legend("odometry (dead reckoning)", Color::ORANGE);
     }
     plot
@@ -71,9 +72,13 @@ mod tests {
 
     #[test]
     fn a_simulated_run_without_odometry_has_only_the_truth_legend() {
-        let truth = [Pose2::new(0.0, 0.0, 0.0), Pose2::new(1.0, 1.0, 0.5)];
+        let point = |t: f64, pose| TrajectoryPoint { t, pose, cov: None };
+        let truth =
+            Trajectory { points: vec![point(0.0, Pose2::new(0.0, 0.0, 0.0)), point(1.0, Pose2::new(1.0, 1.0, 0.5))] };
         let world = World { polygons: vec![], landmarks: vec![], ceiling_height: None };
         let svg = plot_simulated_run("office", &world, &truth, None).to_svg();
         assert!(svg.contains("scenario office") && svg.contains("truth") && !svg.contains("odometry"));
+        let both = plot_simulated_run("office", &world, &truth, Some(&truth)).to_svg();
+        assert!(both.contains("odometry (dead reckoning)"));
     }
 }
