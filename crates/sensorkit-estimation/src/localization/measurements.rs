@@ -242,21 +242,29 @@ mod tests {
         ]
     }
 
+    /// Checks a model's analytic Jacobians at `x` against central differences: `jacobian` of
+    /// `predict` over the pose, and `wrt_landmark` over the landmark `l`, with `at(l')` the same
+    /// model at another landmark. `angles` are the measurement's angle rows (wrapped).
+    fn assert_jacobians<const M: usize, T: MeasurementModel<3, M>>(
+        m: &T,
+        x: &Vector3<f64>,
+        angles: &[usize],
+        (l, at): (Vector2<f64>, impl Fn(&Vector2<f64>) -> T),
+        wrt_landmark: &nalgebra::SMatrix<f64, M, 2>,
+    ) {
+        let num = numerical_jacobian(|v| m.predict(v), x, 1e-6, angles);
+        assert!(jacobians_agree(&m.jacobian(x), &num, 1e-6, 1e-6), "{}\n{num}", m.jacobian(x));
+        let nl = numerical_jacobian(|p: &Vector2<f64>| at(p).predict(x), &l, 1e-6, angles);
+        assert!(jacobians_agree(wrt_landmark, &nl, 1e-6, 1e-6), "{wrt_landmark}\n{nl}");
+    }
+
     #[test]
     fn range_bearing_jacobians_match_central_differences_and_a_hand_value() {
         for x in poses() {
             for l in [Point2::new(3.0, 4.0), Point2::new(-5.0, 0.5), Point2::new(1e3 + 1.0, -2e3)] {
                 let m = RangeBearing { landmark: l, noise: Matrix2::identity() };
-                let num = numerical_jacobian(|v| m.predict(v), &x, 1e-6, &[1]);
-                assert!(jacobians_agree(&m.jacobian(&x), &num, 1e-6, 1e-6), "{}\n{num}", m.jacobian(&x));
-                let lv = Vector2::new(l.x, l.y);
-                let nl = numerical_jacobian(
-                    |p: &Vector2<f64>| RangeBearing { landmark: Point2::new(p[0], p[1]), ..m }.predict(&x),
-                    &lv,
-                    1e-6,
-                    &[1],
-                );
-                assert!(jacobians_agree(&m.jacobian_wrt_landmark(&x), &nl, 1e-6, 1e-6));
+                let at = |p: &Vector2<f64>| RangeBearing { landmark: Point2::new(p[0], p[1]), ..m };
+                assert_jacobians(&m, &x, &[1], (l.coords, at), &m.jacobian_wrt_landmark(&x));
             }
         }
         // Robot at the origin facing +x, landmark (3, 4): r = 5, q = 25.
@@ -271,26 +279,11 @@ mod tests {
         for x in poses() {
             for l in [Point2::new(3.0, 4.0), Point2::new(-5.0, 0.5)] {
                 let r = RangeOnly { beacon: l, variance: 1.0 };
+                let at = |p: &Vector2<f64>| RangeOnly { beacon: Point2::new(p[0], p[1]), variance: 1.0 };
+                assert_jacobians(&r, &x, &[], (l.coords, at), &r.jacobian_wrt_landmark(&x));
                 let b = BearingOnly { landmark: l, variance: 1.0 };
-                let nr = numerical_jacobian(|v| r.predict(v), &x, 1e-6, &[]);
-                let nb = numerical_jacobian(|v| b.predict(v), &x, 1e-6, &[0]);
-                assert!(jacobians_agree(&r.jacobian(&x), &nr, 1e-6, 1e-6));
-                assert!(jacobians_agree(&b.jacobian(&x), &nb, 1e-6, 1e-6));
-                let lv = Vector2::new(l.x, l.y);
-                let nrl = numerical_jacobian(
-                    |p: &Vector2<f64>| RangeOnly { beacon: Point2::new(p[0], p[1]), variance: 1.0 }.predict(&x),
-                    &lv,
-                    1e-6,
-                    &[],
-                );
-                let nbl = numerical_jacobian(
-                    |p: &Vector2<f64>| BearingOnly { landmark: Point2::new(p[0], p[1]), variance: 1.0 }.predict(&x),
-                    &lv,
-                    1e-6,
-                    &[0],
-                );
-                assert!(jacobians_agree(&r.jacobian_wrt_landmark(&x), &nrl, 1e-6, 1e-6));
-                assert!(jacobians_agree(&b.jacobian_wrt_landmark(&x), &nbl, 1e-6, 1e-6));
+                let at = |p: &Vector2<f64>| BearingOnly { landmark: Point2::new(p[0], p[1]), variance: 1.0 };
+                assert_jacobians(&b, &x, &[0], (l.coords, at), &b.jacobian_wrt_landmark(&x));
             }
         }
         let x = Vector3::zeros();
@@ -305,15 +298,9 @@ mod tests {
         for x in poses().into_iter().take(4) {
             for wall in [Line2::new(4.0, 0.3), Line2::new(2.0, -PI + 1e-9), Line2::new(6.0, PI / 2.0)] {
                 let m = WallLine { line_in_world: wall, noise: Matrix2::identity() };
-                let num = numerical_jacobian(|v| m.predict(v), &x, 1e-6, &[1]);
-                assert!(jacobians_agree(&m.jacobian(&x), &num, 1e-6, 1e-6), "{}\n{num}", m.jacobian(&x));
-                let nl = numerical_jacobian(
-                    |p: &Vector2<f64>| WallLine { line_in_world: Line2 { rho: p[0], alpha: p[1] }, ..m }.predict(&x),
-                    &Vector2::new(wall.rho, wall.alpha),
-                    1e-6,
-                    &[1],
-                );
-                assert!(jacobians_agree(&m.jacobian_wrt_landmark(&x), &nl, 1e-6, 1e-6));
+                let at = |p: &Vector2<f64>| WallLine { line_in_world: Line2 { rho: p[0], alpha: p[1] }, ..m };
+                let l = Vector2::new(wall.rho, wall.alpha);
+                assert_jacobians(&m, &x, &[1], (l, at), &m.jacobian_wrt_landmark(&x));
             }
         }
         // The wall x = 4 (ρ = 4, α = 0) seen from (1, 2, 0): ρ_r = ρ_w − t·n_w = 3, α_r = α_w − θ = 0.

@@ -23,7 +23,6 @@ use sensorkit_core::log::{Record, Stamped};
 use sensorkit_core::map::LandmarkMap;
 use sensorkit_core::observation::{FeatureFrontEnd, LandmarkFrontEnd, Observation};
 use sensorkit_core::uncertainty::Gaussian;
-use sensorkit_sensors::odometry::{default_source, initial_pose, MotionFrontEnd, OdometrySource};
 
 /// One step of a prepared run.
 #[derive(Debug, Clone, Copy)]
@@ -47,14 +46,7 @@ impl RangeRun {
     /// Prepares `records` for runs with `params` (its motion front-end, filter and default σ).
     /// Only motion and `ranges` records matter; the searches run on range-only logs.
     pub(crate) fn new(records: &[Stamped], params: &LocalizationParams) -> Result<Self> {
-        let mut motion = params
-            .motion
-            .source
-            .or_else(|| default_source(records))
-            .map(|source| MotionFrontEnd::with_source(source, &params.motion));
-        let source = motion.as_ref().map(|m| m.source()).unwrap_or(OdometrySource::Odometry);
-        let (start, _) = initial_pose(records, source)?;
-        let start = Gaussian::new(start.mean.checked("start pose")?.to_vector(), start.cov)?;
+        let (mut motion, start) = super::run::motion_and_start(records, params)?;
         let mut front = LandmarkFrontEnd { range_sigma: params.range_sigma, bearing_sigma: params.bearing_sigma };
         let compose = params.filter == FilterKind::Ekf;
         let mut events: Vec<(usize, Event)> = Vec::new();

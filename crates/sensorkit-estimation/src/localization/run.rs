@@ -106,16 +106,9 @@ pub fn localize_with(
     params: &LocalizationParams,
     front_ends: &mut [&mut dyn FeatureFrontEnd],
 ) -> Result<Localization> {
-    // A log without motion records can still be localized from its observations alone.
-    let mut motion = params
-        .motion
-        .source
-        .or_else(|| default_source(records))
-        .map(|source| MotionFrontEnd::with_source(source, &params.motion));
+    let (mut motion, start) = motion_and_start(records, params)?;
     let source = motion.as_ref().map(|m| m.source()).unwrap_or(OdometrySource::Odometry);
-    let (start, _) = initial_pose(records, source)?;
-    let mut loc =
-        Localizer::new(map.clone(), *params, Gaussian::new(start.mean.checked("start pose")?.to_vector(), start.cov)?)?;
+    let mut loc = Localizer::new(map.clone(), *params, start)?;
     let mut out = Localization::default();
     let mut points = Vec::new();
     let mut last_t: Option<f64> = None;
@@ -167,6 +160,23 @@ pub fn localize_with(
     out.trajectory = Trajectory::new(points)?;
     out.stats = loc.stats;
     Ok(out)
+}
+
+/// The motion front-end of `records` (the source `params` names, else the log's default) and
+/// the filter's start state. A log without motion records has no front-end: it can still be
+/// localized from its observations alone.
+pub(crate) fn motion_and_start(
+    records: &[Stamped],
+    params: &LocalizationParams,
+) -> Result<(Option<MotionFrontEnd>, Gaussian<3>)> {
+    let motion = params
+        .motion
+        .source
+        .or_else(|| default_source(records))
+        .map(|source| MotionFrontEnd::with_source(source, &params.motion));
+    let source = motion.as_ref().map(|m| m.source()).unwrap_or(OdometrySource::Odometry);
+    let (start, _) = initial_pose(records, source)?;
+    Ok((motion, Gaussian::new(start.mean.checked("start pose")?.to_vector(), start.cov)?))
 }
 
 fn finish_step(

@@ -301,17 +301,22 @@ mod tests {
         }
     }
 
-    #[test]
-    fn hand_computed_increment_from_ticks() {
-        // D = 0.2 m, C_e = 500, n = 2: c_m = π·0.2/1000 = 6.283185307179586e-4 m/tick.
-        let robot = RobotParams {
+    /// D = 0.2 m, C_e = 500, n = 2, b = 0.4 m, no noise model, counters that do not wrap.
+    fn robot_d20() -> RobotParams {
+        RobotParams {
             wheel_diameter: 0.2,
             encoder_resolution: 500.0,
             gear_ratio: 2.0,
             wheelbase: 0.4,
             odometry_noise: None,
             encoder_bits: None,
-        };
+        }
+    }
+
+    #[test]
+    fn hand_computed_increment_from_ticks() {
+        // D = 0.2 m, C_e = 500, n = 2: c_m = π·0.2/1000 = 6.283185307179586e-4 m/tick.
+        let robot = robot_d20();
         let dd = DifferentialDrive::from_robot(&robot).unwrap();
         // N_L = 100, N_R = 300: ΔU_L = 0.06283185, ΔU_R = 0.18849556, ΔU = 0.12566371,
         // Δθ = 0.12566371/0.4 = 0.31415927 rad.
@@ -323,14 +328,7 @@ mod tests {
 
     #[test]
     fn bad_robot_parameters_are_errors() {
-        let good = RobotParams {
-            wheel_diameter: 0.2,
-            encoder_resolution: 500.0,
-            gear_ratio: 2.0,
-            wheelbase: 0.4,
-            odometry_noise: None,
-            encoder_bits: None,
-        };
+        let good = robot_d20();
         assert!(DifferentialDrive::from_robot(&good).is_ok());
         for bad in [
             RobotParams { wheelbase: 0.0, ..good },
