@@ -5,36 +5,14 @@
 //! (240 × 240), line grid 2 cm × 1° (1200 × 360); peaks with a 5 × 5 window and ≥ 15 votes.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use sensorkit::geometry::{Point2, Pose2};
+use sensorkit::geometry::Point2;
 use sensorkit::robust::{HoughAccumulator, HoughAxis, HoughPeakParams};
-use sensorkit::sim::World;
-use sensorkit::sonar::{ArcReturn, LineArcVote, PointArcVote, SonarModel, SonarParams, SonarRing};
+use sensorkit::sonar::{LineArcVote, PointArcVote};
 use std::hint::black_box;
 
-/// The peer's room: 8 × 5 m with a niche in the east wall, and a box (the simulator's office room).
-fn room() -> World {
-    sensorkit::sim::office_room()
-}
-
-/// 24 × 20 returns; the peer takes the nearest of 7 rays over the cone, here the cone model
-/// (the nearest reflector whose normal or corner is in the cone). No echo: the range at 10 m.
-fn workload() -> Vec<ArcReturn> {
-    let world = room();
-    let params = SonarParams { beam_width: 30f64.to_radians(), range_max: 10.0, ..SonarParams::default() };
-    let model = SonarModel::new(&world, params).expect("params");
-    let ring = SonarRing::uniform(24, 0.0);
-    let mut out = Vec::new();
-    for i in 0..20 {
-        let s = i as f64 / 19.0;
-        let robot = Pose2::new(-2.0 + 5.5 * s, 0.5, 0.3 * s);
-        for m in &ring.robot_from_sonar {
-            let pose = robot.compose(m);
-            let range = model.echo(&pose).map_or(9.99, |e| e.range);
-            out.push(ArcReturn { frame_from_sonar: pose, range, beam_width: params.beam_width });
-        }
-    }
-    out
-}
+#[path = "workloads/sonar_arcs.rs"]
+mod sonar_arcs;
+use sonar_arcs::workload;
 
 fn sonar(c: &mut Criterion) {
     let arcs = workload();

@@ -6,19 +6,21 @@
 //! cargo run --release -p sensorkit --example kernel_timing -- [sonar] [fast] [orb] [sift] [canny] [stereo]`
 //! (no argument: all).
 
-use rand::{Rng, SeedableRng};
-use rand_distr::{Distribution, Normal};
-use sensorkit::geometry::Pose2;
 use sensorkit::io::image_file::read_gray_image;
 use sensorkit::robust::{HoughAccumulator, HoughAxis};
-use sensorkit::sonar::{ArcReturn, LineArcVote, PointArcVote, SonarModel, SonarParams, SonarRing};
+use sensorkit::sonar::{LineArcVote, PointArcVote};
 use sensorkit::vision::stereo::{block_matching, semi_global_matching, BlockMatchingParams, SgmParams, SgmPaths};
 use sensorkit::vision::Keypoint;
-use sensorkit::vision::{canny, fast, orb, sift, CannyParams, FastParams, GrayImage, Image, OrbParams, SiftParams};
+use sensorkit::vision::{canny, fast, orb, sift, CannyParams, FastParams, GrayImage, OrbParams, SiftParams};
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
 use std::hint::black_box;
 use std::time::Instant;
+
+#[path = "../benches/workloads/sonar_arcs.rs"]
+mod sonar_arcs;
+#[path = "../benches/workloads/stereo_pair.rs"]
+mod stereo_pair;
 
 /// A digest of the output, printed beside the times so that two builds can be checked to give
 /// identical results.
@@ -59,28 +61,9 @@ fn time_ms<T>(label: &str, repeats: usize, mut f: impl FnMut() -> T, d: impl Fn(
     println!("  {label:<40} -> {n:016x}: median {:9.4} ms (min {:.4} ms)", times[repeats / 2], times[0]);
 }
 
-/// The sonar bench's workload: 24 sonars × 20 positions in the office room (14 880 samples).
-fn sonar_workload() -> Vec<ArcReturn> {
-    let world = sensorkit::sim::office_room();
-    let params = SonarParams { beam_width: 30f64.to_radians(), range_max: 10.0, ..SonarParams::default() };
-    let Ok(model) = SonarModel::new(&world, params) else { return Vec::new() };
-    let ring = SonarRing::uniform(24, 0.0);
-    let mut out = Vec::new();
-    for i in 0..20 {
-        let s = i as f64 / 19.0;
-        let robot = Pose2::new(-2.0 + 5.5 * s, 0.5, 0.3 * s);
-        for m in &ring.robot_from_sonar {
-            let pose = robot.compose(m);
-            let range = model.echo(&pose).map_or(9.99, |e| e.range);
-            out.push(ArcReturn { frame_from_sonar: pose, range, beam_width: params.beam_width });
-        }
-    }
-    out
-}
-
 fn sonar() -> Option<()> {
     println!("sonar (14 880 arc samples)");
-    let arcs = sonar_workload();
+    let arcs = sonar_arcs::workload();
     let step = 1f64.to_radians();
     let pa = (HoughAxis::linear(-6.0, 6.0, 240).ok()?, HoughAxis::linear(-6.0, 6.0, 240).ok()?);
     let la = (HoughAxis::linear(0.0, 24.0, 1200).ok()?, HoughAxis::angle(360).ok()?);
@@ -115,33 +98,6 @@ fn sonar() -> Option<()> {
     Some(())
 }
 
-/// The stereo bench's random-dot pair (640×480, disparities 12…40, noise σ = 2).
-fn stereo_pair() -> (Image<u8>, Image<u8>) {
-    let (w, h, pad) = (640usize, 480usize, 48usize);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
-    let tw = w + pad + 2;
-    let raw: Vec<f32> = (0..tw * h).map(|_| rng.random::<u8>() as f32).collect();
-    let tex = |x: usize, y: usize| 0.25 * raw[y * tw + x] + 0.5 * raw[y * tw + x + 1] + 0.25 * raw[y * tw + x + 2];
-    let disp = |x: usize, y: usize| -> usize {
-        if (100..250).contains(&y) && (80..260).contains(&x) {
-            30
-        } else if (180..330).contains(&y) && (380..560).contains(&x) {
-            40
-        } else if y as f64 > 0.55 * h as f64 {
-            12 + ((y as f64 - 0.55 * h as f64) / (0.45 * h as f64) * 28.0) as usize
-        } else {
-            12
-        }
-    };
-    let Ok(noise) = Normal::new(0.0f32, 2.0) else {
-        return (Image::from_fn(0, 0, |_, _| 0), Image::from_fn(0, 0, |_, _| 0));
-    };
-    let mut n = |v: f32| (v + noise.sample(&mut rng)).clamp(0.0, 255.0) as u8;
-    let left = Image::from_fn(w, h, |x, y| n(tex(x + pad - disp(x, y), y)));
-    let right = Image::from_fn(w, h, |x, y| n(tex(x + pad, y)));
-    (left, right)
-}
-
 /// The digest of a disparity map's bits.
 fn disp_digest(d: &sensorkit::Result<sensorkit::vision::stereo::DisparityMap>) -> usize {
     d.as_ref().map_or(0, |d| digest(&d.disparity.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>()))
@@ -158,7 +114,7 @@ fn stereo() {
         }
         _ => {
             println!("stereo 640x480, 64 disparities: the bench's pair");
-            stereo_pair()
+            stereo_pair::pair()
         }
     };
     let bm = BlockMatchingParams { max_disparity: 64, block_size: 15, ..Default::default() };
