@@ -3,7 +3,7 @@
 //! The data area is a nested `<svg>` viewport, so that whatever leaves the frame (an ellipse
 //! hundreds of metres wide) is clipped there; the legend is a column right of the frame.
 
-use super::ticks::{escape, legend_width, tick_label, tick_step, ticks, write_legend};
+use super::ticks::{escape, legend_width, tick_label, tick_step, ticks, write_grid_and_titles, write_legend};
 use super::{Color, Shape, SvgPlot};
 use nalgebra::Vector2;
 use sensorkit_core::geometry::Point2;
@@ -67,24 +67,8 @@ impl SvgPlot {
                 tick_label(v, step)
             );
         }
-        let _ = writeln!(
-            out,
-            "<path d=\"{grid}\" stroke=\"{}\" stroke-width=\"0.5\" fill=\"none\"/>",
-            Color::LIGHT_GREY.hex()
-        );
-        let _ = writeln!(out, "<g font-family=\"sans-serif\" font-size=\"11\" fill=\"#333333\">\n{labels}</g>");
-        let _ = writeln!(
-            out,
-            "<text x=\"{:.2}\" y=\"{:.2}\" font-family=\"sans-serif\" font-size=\"12\" text-anchor=\"middle\">x (m)</text>",
-            0.5 * (x0 + x1),
-            y1 + 32.0
-        );
-        let _ = writeln!(
-            out,
-            "<text x=\"14\" y=\"{:.2}\" font-family=\"sans-serif\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 14 {:.2})\">y (m)</text>",
-            0.5 * (y0 + y1),
-            0.5 * (y0 + y1)
-        );
+        let (x_mid, y_mid) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        write_grid_and_titles(out, (&grid, &labels), (x_mid, y1 + 32.0, "x (m)"), (y_mid, "y (m)"));
     }
 
     /// The figure as an SVG document.

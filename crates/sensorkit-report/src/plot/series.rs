@@ -5,7 +5,7 @@
 //! axis keeps a diverged filter's NEES of 10⁶ and a consistent one's of 3 on one figure.
 //! What leaves the frame is clipped; the legend is a column right of the frame.
 
-use super::ticks::{escape, legend_width, tick_label, tick_step, ticks, write_legend};
+use super::ticks::{escape, legend_width, tick_label, tick_step, ticks, write_grid_and_titles, write_legend};
 use super::{Color, LegendMark, Style};
 use std::fmt::Write as _;
 
@@ -213,25 +213,9 @@ impl SeriesPlot {
                 py(*v) + 4.0
             );
         }
-        let _ = writeln!(
-            out,
-            "<path d=\"{grid}\" stroke=\"{}\" stroke-width=\"0.5\" fill=\"none\"/>",
-            Color::LIGHT_GREY.hex()
-        );
-        let _ = writeln!(out, "<g font-family=\"sans-serif\" font-size=\"11\" fill=\"#333333\">\n{labels}</g>");
-        let _ = writeln!(
-            out,
-            "<text x=\"{:.2}\" y=\"{:.2}\" font-family=\"sans-serif\" font-size=\"12\" text-anchor=\"middle\">{}</text>",
-            left + 0.5 * w,
-            top + h + 34.0,
-            escape(&self.x_label)
-        );
-        let yc = top + 0.5 * h;
-        let _ = writeln!(
-            out,
-            "<text x=\"14\" y=\"{yc:.2}\" font-family=\"sans-serif\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 14 {yc:.2})\">{}</text>",
-            escape(&self.y_label)
-        );
+        let (x_title, y_title) =
+            ((left + 0.5 * w, top + h + 34.0, &self.x_label[..]), (top + 0.5 * h, &self.y_label[..]));
+        write_grid_and_titles(&mut out, (&grid, &labels), x_title, y_title);
         let _ = writeln!(
             out,
             "<svg class=\"data\" x=\"{left:.2}\" y=\"{top:.2}\" width=\"{w:.2}\" height=\"{h:.2}\" viewBox=\"{left:.2} {top:.2} {w:.2} {h:.2}\" overflow=\"hidden\">"

@@ -1,7 +1,7 @@
 //! Axis ticks and the legend column, shared by the map-like [`super::SvgPlot`] and the
 //! time-series [`super::SeriesPlot`].
 
-use super::{LegendMark, Style};
+use super::{Color, LegendMark, Style};
 use std::fmt::Write as _;
 
 /// A "nice" tick step (1, 2 or 5 × 10ᵏ) giving about `n` ticks over `span`.
@@ -92,6 +92,30 @@ pub(super) fn write_legend(out: &mut String, entries: &[(String, Style, LegendMa
         let _ = writeln!(out, "<text x=\"{:.1}\" y=\"{:.1}\">{}</text>", x + 28.0, yy + 4.0, escape(label));
     }
     let _ = writeln!(out, "</g>");
+}
+
+/// Writes the grid path `grid` (light grey), the tick `labels` (`<text>` lines) and the two axis
+/// titles: `x_title` centred at (`x_mid`, `x_baseline`), `y_title` rotated −90° about
+/// (14, `y_mid`). Titles are escaped.
+pub(super) fn write_grid_and_titles(
+    out: &mut String,
+    (grid, labels): (&str, &str),
+    (x_mid, x_baseline, x_title): (f64, f64, &str),
+    (y_mid, y_title): (f64, &str),
+) {
+    let _ =
+        writeln!(out, "<path d=\"{grid}\" stroke=\"{}\" stroke-width=\"0.5\" fill=\"none\"/>", Color::LIGHT_GREY.hex());
+    let _ = writeln!(out, "<g font-family=\"sans-serif\" font-size=\"11\" fill=\"#333333\">\n{labels}</g>");
+    let _ = writeln!(
+        out,
+        "<text x=\"{x_mid:.2}\" y=\"{x_baseline:.2}\" font-family=\"sans-serif\" font-size=\"12\" text-anchor=\"middle\">{}</text>",
+        escape(x_title)
+    );
+    let _ = writeln!(
+        out,
+        "<text x=\"14\" y=\"{y_mid:.2}\" font-family=\"sans-serif\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 14 {y_mid:.2})\">{}</text>",
+        escape(y_title)
+    );
 }
 
 #[cfg(test)]
