@@ -70,6 +70,21 @@ pub struct RobotParams {
     pub encoder_bits: Option<u32>,
 }
 
+impl RobotParams {
+    /// A vehicle known only by its wheelbase (m): no wheel encoders and no noise model, as a car
+    /// driven by Ackermann `control` records (speed and steering angle) is described.
+    pub fn wheelbase_only(wheelbase: f64) -> Self {
+        RobotParams {
+            wheel_diameter: 0.0,
+            encoder_resolution: 0.0,
+            gear_ratio: 0.0,
+            wheelbase,
+            odometry_noise: None,
+            encoder_bits: None,
+        }
+    }
+}
+
 /// One sonar reading of a ring.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SonarReading {

@@ -50,15 +50,7 @@ pub fn read_victoria_dead_reckoning(path: &Path, options: &ReadOptions) -> Resul
         };
         let t = v[0] * 1e-3;
         if !robot_written {
-            let robot = RobotParams {
-                wheel_diameter: 0.0,
-                encoder_resolution: 0.0,
-                gear_ratio: 0.0,
-                wheelbase: VICTORIA_WHEELBASE,
-                odometry_noise: None,
-                encoder_bits: None,
-            };
-            b.push(lineno, t, Record::Robot(robot))?;
+            b.push(lineno, t, Record::Robot(RobotParams::wheelbase_only(VICTORIA_WHEELBASE)))?;
             robot_written = true;
         }
         let speed = rear_axle_speed_from_wheel_encoder(v[1], v[2], VICTORIA_WHEELBASE, VICTORIA_ENCODER_OFFSET)

@@ -77,14 +77,7 @@ fn odometry_with_and_without_cov_gives_the_same_trajectory_and_covariance() {
 
 #[test]
 fn ackermann_and_synchro_controls_give_the_same_trajectory_and_covariance() {
-    let robot = RobotParams {
-        wheel_diameter: 0.0,
-        encoder_resolution: 0.0,
-        gear_ratio: 0.0,
-        wheelbase: 2.83,
-        odometry_noise: None,
-        encoder_bits: None,
-    };
+    let robot = RobotParams::wheelbase_only(2.83);
     let start = Record::Start { pose: Pose2::new(1.0, -2.0, 0.3), cov: Some(Matrix3::identity() * 1e-3) };
     let mut ackermann = vec![Stamped::new(0.0, Record::Robot(robot)), Stamped::new(0.0, start.clone())];
     let mut synchro = vec![Stamped::new(0.0, start)];

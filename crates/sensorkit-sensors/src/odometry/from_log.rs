@@ -414,14 +414,7 @@ mod tests {
         let control = stamped(0.0, Record::Control { speed: 2.0, steering: Some(0.1), omega: None });
         let end = stamped(1.0, Record::Control { speed: 0.0, steering: Some(0.1), omega: None });
         assert!(dead_reckon_log(&[control.clone(), end.clone()], &DeadReckoningParams::default()).is_err());
-        let robot = RobotParams {
-            wheel_diameter: 0.0,
-            encoder_resolution: 0.0,
-            gear_ratio: 0.0,
-            wheelbase: 2.83,
-            odometry_noise: None,
-            encoder_bits: None,
-        };
+        let robot = RobotParams::wheelbase_only(2.83);
         let dr = dead_reckon_log(&[stamped(0.0, Record::Robot(robot)), control, end], &DeadReckoningParams::default())
             .unwrap();
         let p = dr.trajectory.points[1].pose;
