@@ -3,7 +3,9 @@
 //! The data area is a nested `<svg>` viewport, so that whatever leaves the frame (an ellipse
 //! hundreds of metres wide) is clipped there; the legend is a column right of the frame.
 
-use super::ticks::{escape, legend_width, tick_label, tick_step, ticks, write_grid_and_titles, write_legend};
+use super::ticks::{
+    escape, legend_width, tick_label, tick_step, ticks, write_grid_and_titles, write_legend, write_svg_head,
+};
 use super::{Color, Shape, SvgPlot};
 use nalgebra::Vector2;
 use sensorkit_core::geometry::Point2;
@@ -75,21 +77,7 @@ impl SvgPlot {
     pub fn to_svg(&self) -> String {
         let c = self.canvas();
         let mut out = String::new();
-        let _ = writeln!(
-            out,
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" viewBox=\"0 0 {w:.0} {h:.0}\">",
-            w = self.width_px,
-            h = self.height_px
-        );
-        let _ = writeln!(out, "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>");
-        if let Some(t) = &self.title {
-            let _ = writeln!(
-                out,
-                "<text x=\"{:.1}\" y=\"24\" font-family=\"sans-serif\" font-size=\"16\" text-anchor=\"middle\">{}</text>",
-                0.5 * self.width_px,
-                escape(t)
-            );
-        }
+        write_svg_head(&mut out, (self.width_px, self.height_px), self.title.as_deref());
         if self.axes {
             self.write_axes(&mut out, &c);
         }

@@ -5,7 +5,7 @@
 //! axis keeps a diverged filter's NEES of 10⁶ and a consistent one's of 3 on one figure.
 //! What leaves the frame is clipped; the legend is a column right of the frame.
 
-use super::ticks::{escape, legend_width, tick_label, tick_step, ticks, write_grid_and_titles, write_legend};
+use super::ticks::{legend_width, tick_label, tick_step, ticks, write_grid_and_titles, write_legend, write_svg_head};
 use super::{Color, LegendMark, Style};
 use std::fmt::Write as _;
 
@@ -156,20 +156,7 @@ impl SeriesPlot {
         let px = |x: f64| left + (x - xa) / (xb - xa) * w;
         let py = |y: f64| top + (yb - y) / (yb - ya) * h;
         let mut out = String::new();
-        let _ = writeln!(
-            out,
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{W:.0}\" height=\"{H:.0}\" viewBox=\"0 0 {W:.0} {H:.0}\">\n<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>",
-            W = self.width_px,
-            H = self.height_px
-        );
-        if let Some(t) = &self.title {
-            let _ = writeln!(
-                out,
-                "<text x=\"{:.1}\" y=\"24\" font-family=\"sans-serif\" font-size=\"16\" text-anchor=\"middle\">{}</text>",
-                0.5 * self.width_px,
-                escape(t)
-            );
-        }
+        write_svg_head(&mut out, (self.width_px, self.height_px), self.title.as_deref());
         // Grid and tick labels.
         let (mut grid, mut labels) = (String::new(), String::new());
         let xs = tick_step(xb - xa, 8.0);

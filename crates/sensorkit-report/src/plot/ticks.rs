@@ -94,6 +94,24 @@ pub(super) fn write_legend(out: &mut String, entries: &[(String, Style, LegendMa
     let _ = writeln!(out, "</g>");
 }
 
+/// Writes the opening `<svg>` tag of a `width` × `height` figure, its white background and
+/// the centred `title` when there is one.
+pub(super) fn write_svg_head(out: &mut String, (width, height): (f64, f64), title: Option<&str>) {
+    let _ = writeln!(
+        out,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width:.0}\" height=\"{height:.0}\" viewBox=\"0 0 {width:.0} {height:.0}\">"
+    );
+    let _ = writeln!(out, "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>");
+    if let Some(t) = title {
+        let _ = writeln!(
+            out,
+            "<text x=\"{:.1}\" y=\"24\" font-family=\"sans-serif\" font-size=\"16\" text-anchor=\"middle\">{}</text>",
+            0.5 * width,
+            escape(t)
+        );
+    }
+}
+
 /// Writes the grid path `grid` (light grey), the tick `labels` (`<text>` lines) and the two axis
 /// titles: `x_title` centred at (`x_mid`, `x_baseline`), `y_title` rotated −90° about
 /// (14, `y_mid`). Titles are escaped.
