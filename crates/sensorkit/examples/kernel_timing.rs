@@ -13,7 +13,7 @@ use sensorkit::vision::stereo::{block_matching, semi_global_matching, BlockMatch
 use sensorkit::vision::Keypoint;
 use sensorkit::vision::{
     canny, fast, hough_lines, hough_segments, orb, sift, CannyParams, FastParams, GrayImage, HoughLinesParams,
-    HoughSegmentsParams, Image, OrbParams, SiftParams,
+    HoughSegmentsParams, OrbParams, SiftParams,
 };
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
