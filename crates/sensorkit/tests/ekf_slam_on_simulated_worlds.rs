@@ -254,11 +254,18 @@ fn robot_anees_over_100_runs_lies_in_its_band_with_and_without_fej() {
 
 /// Clutter (a spurious detection every fourth step on average, uniform in the field of view) and
 /// close pairs (every landmark has a twin 1 m away, a few times the robot's position error at loop
-/// closure with 0.5°/step of heading noise): JCBB keeps precision
-/// ≥ 0.97 and recall ≥ 0.95, and makes no more wrong pairings than ICNN. Five worlds of two
-/// loops each. Seeds by hand (`SLAM_SEED=N`), JCBB vs ICNN precision (wrong pairings):
-/// 7 → 0.977 (49) vs 0.977 (49); 1 → 0.9995 (1) vs 0.9991 (2); 2 → 0.9990 (2) vs 0.985 (31);
-/// 4 → 0.975 (50) vs 0.964 (72). The 0.99 holds for seeds 1 and 2 only.
+/// closure with 0.5°/step of heading noise): JCBB keeps precision ≥ 0.99 and recall ≥ 0.95, and
+/// makes no more wrong pairings than ICNN. Five worlds of two loops each. Seed sweep by hand
+/// (`SLAM_SEED=N`), JCBB precision / recall (wrong pairings) vs ICNN precision (wrong):
+/// 1 → 0.9995 / 0.994 (1) vs 0.9991 (2); 2 → 0.9990 / 0.986 (2) vs 0.985 (31);
+/// 3 → 1.0000 / 0.981 (0) vs 0.991 (18); 4 → 0.9995 / 0.979 (1) vs 0.964 (72);
+/// 5 → 0.9980 / 0.974 (4) vs 0.970 (60); 7 → 0.9995 / 0.980 (1) vs 0.977 (49);
+/// 8 → 0.9932 / 0.968 (14) vs 0.992 (16); 9 → 1.0000 / 0.980 (0) vs 0.978 (46);
+/// 10 → 0.9995 / 0.989 (1) vs 0.979 (43); 11 → 0.9986 / 0.982 (3) vs 0.981 (41);
+/// 12 → 0.9995 / 0.984 (1) vs 0.970 (59); 13 → 0.9995 / 0.977 (1) vs 0.978 (47).
+/// Before ambiguity rejection and the spread rule (see `slam::association`), JCBB had the
+/// wrong pairings of ICNN where a twin seen alone at the loop closure fell into its mapped
+/// twin's gate: 0.977 (49) for seed 7, 0.975 (50) for seed 4, 0.971 (59) for seed 5.
 #[test]
 fn jcbb_is_precise_in_clutter_and_beats_nearest_neighbour() {
     let seed = seed_or(7);
@@ -281,10 +288,7 @@ fn jcbb_is_precise_in_clutter_and_beats_nearest_neighbour() {
     let (jp, jr) = pr(jc);
     let (np, nr) = pr(nn);
     println!("JCBB precision {jp:.4} recall {jr:.4} {jc:?}; ICNN precision {np:.4} recall {nr:.4} {nn:?}");
-    // Measured (seed 7): JCBB precision 0.977, recall 0.986, 49 wrong pairings; ICNN the same
-    // 49. The wrong pairings are of one twin seen alone and paired with the other, mapped twin,
-    // which neither method can tell apart; the 0.99 is not reached in this world.
-    assert!(jp >= 0.97, "JCBB precision {jp}");
+    assert!(jp >= 0.99, "JCBB precision {jp}");
     assert!(jr >= 0.95, "JCBB recall {jr}");
     assert!(jc[1] <= nn[1], "JCBB wrong pairings {} vs ICNN {}", jc[1], nn[1]);
 }

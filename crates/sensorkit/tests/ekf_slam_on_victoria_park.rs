@@ -125,7 +125,8 @@ fn jcbb_on_victoria_park_agrees_with_the_files_association() {
         pairs.len(),
         out.state.landmarks.len()
     );
-    // Measured: 0.787 of the pairings as the file's, 290 landmarks (duplicates of trees removed
+    // Measured: 0.7925 of the pairings as the file's (0.787 before JCBB's ambiguity and spread
+    // rules), 283 landmarks (290 before; duplicates of trees removed
     // while tentative and added again), and a map far from the optimum (RMS > 100 m): with
     // σ_b = 0.2 rad the gates span several trees, and the defaults' tentative window (20 steps)
     // is short for a tree seen every few steps. A regression guard, below the target.
@@ -139,9 +140,9 @@ fn jcbb_on_victoria_park_agrees_with_the_files_association() {
 /// The graph read as a log (`io::read_any_log`) through the log driver (`slam::slam_log`, the
 /// `sensorkit slam` command's library call) gives the state of `slam_run` over the graph's
 /// inputs with known association, and with JCBB the driver's own scoring against the file's ids
-/// (which JCBB never reads) matches the golden run: precision 0.787, recall 0.805, 259
-/// duplicated trees, 288 landmarks in the map (the causes: see the test above and
-/// docs/benchmarks/slam.md).
+/// (which JCBB never reads) matches the golden run: precision 0.792, recall 0.811, 254
+/// duplicated trees, 281 landmarks in the map (the causes: see the test above and
+/// docs/benchmarks/slam.md; before JCBB's ambiguity and spread rules: 0.787, 0.805, 259, 288).
 #[test]
 fn the_graph_read_as_a_log_gives_the_same_run_and_the_golden_jcbb_summary() {
     use sensorkit::io::{read_any_log, ReadOptions};
@@ -167,9 +168,9 @@ fn the_graph_read_as_a_log_gives_the_same_run_and_the_golden_jcbb_summary() {
         a.recall(),
         map.len()
     );
-    assert!((a.precision().unwrap() - 0.787).abs() < 0.03, "{a:?}");
-    assert!((a.recall().unwrap() - 0.805).abs() < 0.03, "{a:?}");
-    assert!((map.len() as f64 - 288.0).abs() < 30.0, "{}", map.len());
+    assert!((a.precision().unwrap() - 0.792).abs() < 0.03, "{a:?}");
+    assert!((a.recall().unwrap() - 0.811).abs() < 0.03, "{a:?}");
+    assert!((map.len() as f64 - 281.0).abs() < 30.0, "{}", map.len());
 }
 
 /// The raw speed-and-steering log, its dead reckoning (motion front-end defaults), and the time

@@ -28,6 +28,41 @@
 //!
 //! so that each node of the search costs O(|H|²). No jointly compatible pairing gives the
 //! empty hypothesis (all observations unpaired), never a forced match.
+//!
+//! **Ambiguity rejection.** Of two hypotheses with the same number of pairings JCBB keeps the
+//! one of smaller D²_H, but a slightly smaller D² is no evidence: an observation whose gate
+//! holds two landmarks closer together than the robot's uncertainty separates (twins, a
+//! landmark and its ghost) would be paired by a coin toss. So, with `reject_ambiguous`, each
+//! pairing (i, j) of the best hypothesis H is tested against every other landmark j′ of
+//! observation i's gate that H leaves free: if H′ = H with (i, j′) in place of (i, j) is still
+//! jointly compatible and nearly as likely,
+//!
+//! ```text
+//! (D²_H′ + ln det C_H′) − (D²_H + ln det C_H) < ambiguity_margin     (= 2 ln of the likelihood ratio)
+//! ```
+//!
+//! the joint hypothesis does not disambiguate i, and i is left unpaired (the map manager does
+//! not create a landmark from it either, since it lies in a landmark's gate). Pairings that the
+//! other observations pin down (a j′ that makes H′ incompatible or much less likely) are kept.
+//!
+//! **A lone loop closure is not accepted.** When the gate holds one landmark only, its pairing
+//! may still be a coin toss: a landmark never mapped (or removed while tentative) that lies
+//! near a mapped one falls into the mapped one's gate whenever the robot's uncertainty relative
+//! to it is wide, as at a loop closure. The evidence for a pairing is how much the hypothesis
+//! narrows it: given the other pairings of H, pairing t's innovation has the conditional
+//! covariance `S_{t|H∖t} = ((C_H⁻¹)_tt)⁻¹` (the robot pinned by the others), and its spread
+//! relative to the sensor's noise,
+//!
+//! ```text
+//! spread_t = √(det S_{t|H∖t} / det R_t)      (the area of the gate in units of the sensor's)
+//! ```
+//!
+//! is the number of sensor-resolution cells in which an unmapped landmark would be mistaken for
+//! landmark j. A pairing with `spread_t > max_spread` is removed (the widest first, until all
+//! pass) and its observation left unpaired, not mapped. Tracking a landmark seen a step ago
+//! (strongly correlated with the robot) gives spreads of a few; the first old landmark seen at
+//! a loop closure gives hundreds, until a second one seen in the same step pins the pose and
+//! both pass.
 
 use super::state::{SlamObservation, SlamState};
 use super::update::{innovation, linearize_landmark, Linearization};
@@ -46,6 +81,8 @@ pub struct Candidate {
     pub innovation: Vector2<f64>,
     /// S of the pairing.
     pub innovation_cov: Matrix2<f64>,
+    /// The observation's noise R (the part of S that the map cannot shrink).
+    pub noise: Matrix2<f64>,
     /// The model's Jacobians at the current estimate.
     pub linearization: Linearization,
 }
@@ -100,7 +137,14 @@ pub fn individual_compatibility(
                 let s = p.hph + obs.cov;
                 let Some(nis) = nis2(&nu, &s) else { continue };
                 if nis <= gate {
-                    out.push(Candidate { landmark: j, nis, innovation: nu, innovation_cov: s, linearization: p.lin });
+                    out.push(Candidate {
+                        landmark: j,
+                        nis,
+                        innovation: nu,
+                        innovation_cov: s,
+                        noise: obs.cov,
+                        linearization: p.lin,
+                    });
                 }
             }
             out.sort_by(|a, b| a.nis.total_cmp(&b.nis));
@@ -133,11 +177,27 @@ pub struct JcbbParams {
     /// A bound on the search's nodes; past it the best hypothesis so far is returned (default
     /// 200 000, far above the few hundred nodes of a typical step).
     pub max_nodes: usize,
+    /// Leave unpaired an observation whose pairing the joint hypothesis does not disambiguate
+    /// (see the module doc; default `true`).
+    pub reject_ambiguous: bool,
+    /// How much more likely the best hypothesis must be than an alternative for its pairing to
+    /// stand, as `2 ln(ratio)` of the Gaussian likelihoods (default 2: a ratio of e).
+    pub ambiguity_margin: f64,
+    /// The largest spread `√(det S_{t|H∖t} / det R_t)` of a pairing's innovation given the
+    /// other pairings of the hypothesis, relative to the sensor's own noise (see the module
+    /// doc; default 50). `f64::INFINITY` keeps every pairing.
+    pub max_spread: f64,
 }
 
 impl Default for JcbbParams {
     fn default() -> Self {
-        JcbbParams { joint_probability: 0.99, max_nodes: 200_000 }
+        JcbbParams {
+            joint_probability: 0.99,
+            max_nodes: 200_000,
+            reject_ambiguous: true,
+            ambiguity_margin: 2.0,
+            max_spread: 50.0,
+        }
     }
 }
 
@@ -152,6 +212,9 @@ pub struct JcbbResult {
     pub nodes: usize,
     /// `true` when the node bound stopped the search.
     pub truncated: bool,
+    /// Observations left unpaired as ambiguous (their pairing in the best hypothesis had a
+    /// jointly compatible alternative).
+    pub ambiguous: Vec<bool>,
 }
 
 struct Search<'a> {
@@ -198,8 +261,8 @@ impl Search<'_> {
     }
 
     /// Tries to extend the factor with candidate `c` of observation `obs`; on success pushes
-    /// the two rows and returns the new D².
-    fn extend(&mut self, obs: usize, c: usize, nis: f64) -> Option<f64> {
+    /// the two rows and returns the new D² (with `gated`, only when it passes the joint gate).
+    fn extend(&mut self, obs: usize, c: usize, nis: f64, gated: bool) -> Option<f64> {
         let cand = *self.candidate(obs, c);
         let k = 2 * self.chosen.len();
         // C₂₁ (2 × k): cross blocks with the chosen pairings.
@@ -245,7 +308,7 @@ impl Search<'_> {
         let y0 = r0 / l00;
         let y1 = (r1 - l10 * y0) / l11;
         let new_nis = nis + y0 * y0 + y1 * y1;
-        if !(new_nis <= self.gates[self.chosen.len() + 1]) {
+        if !new_nis.is_finite() || (gated && !(new_nis <= self.gates[self.chosen.len() + 1])) {
             return None;
         }
         self.l.extend_from_slice(m0);
@@ -288,7 +351,7 @@ impl Search<'_> {
             if self.chosen.len() + (m - obs) < self.best.len() {
                 break;
             }
-            if let Some(new_nis) = self.extend(obs, c, nis) {
+            if let Some(new_nis) = self.extend(obs, c, nis, true) {
                 self.chosen.push((obs, c));
                 self.used[lm] = true;
                 self.recurse(obs + 1, new_nis);
@@ -301,6 +364,96 @@ impl Search<'_> {
         if self.chosen.len() + (m - obs - 1) > self.best.len() {
             self.recurse(obs + 1, nis);
         }
+    }
+
+    /// D²_H and `ln det C_H` of a whole hypothesis (pairs of observation and candidate), `None`
+    /// when C_H is not positive definite. Leaves the search's factor empty.
+    fn joint_nis(&mut self, hypothesis: &[(usize, usize)]) -> Option<(f64, f64)> {
+        self.chosen.clear();
+        self.l.clear();
+        self.y.clear();
+        let mut nis = 0.0;
+        let mut ok = true;
+        for &(o, c) in hypothesis {
+            match self.extend(o, c, nis, false) {
+                Some(v) => {
+                    nis = v;
+                    self.chosen.push((o, c));
+                }
+                None => {
+                    ok = false;
+                    break;
+                }
+            }
+        }
+        let log_det: f64 = (0..2 * self.chosen.len()).map(|a| 2.0 * self.l[a * (a + 1) / 2 + a].ln()).sum();
+        self.chosen.clear();
+        self.l.clear();
+        self.y.clear();
+        ok.then_some((nis, log_det))
+    }
+
+    /// The pairings of `hypothesis` whose innovation, given all the others, is spread wider
+    /// than `max_spread` times the sensor's noise, removed one at a time (widest first, since
+    /// removing one widens the others' conditionals). Returns the observations removed.
+    fn spread_out(&self, hypothesis: &mut Vec<(usize, usize)>, max_spread: f64) -> Vec<usize> {
+        let mut removed = Vec::new();
+        while !hypothesis.is_empty() {
+            let k = hypothesis.len();
+            let mut c = nalgebra::DMatrix::<f64>::zeros(2 * k, 2 * k);
+            for (a, &(oa, ca)) in hypothesis.iter().enumerate() {
+                let pa = self.candidate(oa, ca);
+                c.fixed_view_mut::<2, 2>(2 * a, 2 * a).copy_from(&pa.innovation_cov);
+                for (b, &(ob, cb)) in hypothesis.iter().enumerate().take(a) {
+                    let blk = self.cross(pa, self.candidate(ob, cb));
+                    c.fixed_view_mut::<2, 2>(2 * a, 2 * b).copy_from(&blk);
+                    c.fixed_view_mut::<2, 2>(2 * b, 2 * a).copy_from(&blk.transpose());
+                }
+            }
+            // Block t of C⁻¹ is the inverse of S_{t|rest}: det S_{t|rest} = 1 / det (C⁻¹)_tt.
+            let Some(inv) = c.cholesky().map(|ch| ch.inverse()) else { break };
+            let mut worst: Option<(usize, f64)> = None;
+            for (t, &(o, cc)) in hypothesis.iter().enumerate() {
+                let blk = inv.fixed_view::<2, 2>(2 * t, 2 * t);
+                let det_inv = blk[(0, 0)] * blk[(1, 1)] - blk[(0, 1)] * blk[(1, 0)];
+                let r = self.candidate(o, cc).noise;
+                let det_r = r[(0, 0)] * r[(1, 1)] - r[(0, 1)] * r[(1, 0)];
+                let spread = (1.0 / (det_inv * det_r)).sqrt();
+                if !(spread <= max_spread) && worst.is_none_or(|(_, w)| spread > w) {
+                    worst = Some((t, spread));
+                }
+            }
+            let Some((t, _)) = worst else { break };
+            removed.push(hypothesis.remove(t).0);
+        }
+        removed
+    }
+
+    /// The observations of the best hypothesis whose pairing has a jointly compatible
+    /// alternative among the landmarks that the hypothesis leaves free (see the module doc).
+    fn ambiguous(&mut self, margin: f64) -> Vec<usize> {
+        let best = self.best.clone();
+        let gate = self.gates[best.len()];
+        let Some((d0, ld0)) = self.joint_nis(&best) else { return Vec::new() };
+        let score0 = d0 + ld0;
+        let mut used = vec![false; self.state.landmarks.len()];
+        for &(o, c) in &best {
+            used[self.candidates[o][c].landmark] = true;
+        }
+        let mut out = Vec::new();
+        for (t, &(o, c)) in best.iter().enumerate() {
+            let alternatives =
+                (0..self.candidates[o].len()).filter(|&a| a != c && !used[self.candidates[o][a].landmark]);
+            for a in alternatives.collect::<Vec<_>>() {
+                let mut h = best.clone();
+                h[t] = (o, a);
+                if self.joint_nis(&h).is_some_and(|(d, ld)| d <= gate && d + ld - score0 < margin) {
+                    out.push(o);
+                    break;
+                }
+            }
+        }
+        out
     }
 }
 
@@ -329,5 +482,23 @@ pub fn jcbb(state: &SlamState, candidates: &[Vec<Candidate>], params: &JcbbParam
     for &(o, c) in &s.best {
         pairing[o] = Some(candidates[o][c].landmark);
     }
-    Ok(JcbbResult { pairing, joint_nis: s.best_nis, nodes: s.nodes, truncated: s.nodes > s.max_nodes })
+    let (nodes, truncated) = (s.nodes, s.nodes > s.max_nodes);
+    let mut ambiguous = vec![false; m];
+    let mut joint_nis = s.best_nis;
+    let mut rejected = if params.reject_ambiguous { s.ambiguous(params.ambiguity_margin) } else { Vec::new() };
+    if params.max_spread.is_finite() {
+        let mut kept: Vec<(usize, usize)> = s.best.iter().copied().filter(|(o, _)| !rejected.contains(o)).collect();
+        rejected.extend(s.spread_out(&mut kept, params.max_spread));
+    }
+    {
+        if !rejected.is_empty() {
+            for &o in &rejected {
+                pairing[o] = None;
+                ambiguous[o] = true;
+            }
+            let kept: Vec<(usize, usize)> = s.best.iter().copied().filter(|(o, _)| !ambiguous[*o]).collect();
+            joint_nis = s.joint_nis(&kept).map_or(f64::NAN, |(d, _)| d);
+        }
+    }
+    Ok(JcbbResult { pairing, joint_nis, nodes, truncated, ambiguous })
 }

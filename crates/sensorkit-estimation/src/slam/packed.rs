@@ -163,12 +163,21 @@ impl PackedSymmetric {
     /// # Panics
     /// When `w.len() != count · n` (a caller bug).
     pub fn subtract_outer_products(&mut self, w: &[f64], count: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(v3) = pulp::x86::V3::try_new() {
+            return v3.vectorize(|| self.subtract_outer_products_with(w, count, Kernel::Avx(v3)));
+        }
+        self.subtract_outer_products_with(w, count, Kernel::Portable);
+    }
+
+    /// [`PackedSymmetric::subtract_outer_products`] with the off-diagonal tiles of `kernel`
+    /// (the portable one, or AVX on x86-64: same sums in the same order, the same bits).
+    fn subtract_outer_products_with(&mut self, w: &[f64], count: usize, kernel: Kernel) {
         let n = self.n;
         assert_eq!(w.len(), count * n, "w must hold count vectors of length n");
         if count == 0 {
             return;
         }
-        const B: usize = 4;
         let blocks = n / B;
         let stride = count * B;
         let mut panel = vec![0.0; blocks * stride];
@@ -186,21 +195,22 @@ impl PackedSymmetric {
             let (r1, rest) = rest.split_at_mut(i0 + 2);
             let (r2, r3) = rest.split_at_mut(i0 + 3);
             let mut rows = [r0, r1, r2, r3];
-            for (jb, pj) in panel.chunks_exact(stride).take(ib).enumerate() {
-                let mut acc = [[0.0f64; B]; B];
-                for (ci, cj) in pi.chunks_exact(B).zip(pj.chunks_exact(B)) {
-                    for (acc_r, &wi) in acc.iter_mut().zip(ci) {
-                        for (s, &wj) in acc_r.iter_mut().zip(cj) {
-                            *s += wi * wj;
-                        }
-                    }
-                }
-                let j0 = jb * B;
-                for (row, acc_r) in rows.iter_mut().zip(&acc) {
-                    for (p, s) in row[j0..j0 + B].iter_mut().zip(acc_r) {
-                        *p -= s;
-                    }
-                }
+            let mut jb = 0;
+            // Two tiles side by side share the loads of the rows' vectors.
+            while jb + 2 <= ib {
+                let (pj0, pj1) = (&panel[jb * stride..(jb + 1) * stride], &panel[(jb + 1) * stride..(jb + 2) * stride]);
+                let (a0, a1) = match kernel {
+                    Kernel::Portable => (tile(pi, pj0), tile(pi, pj1)),
+                    #[cfg(target_arch = "x86_64")]
+                    Kernel::Avx(v3) => tile_pair_avx(v3, pi, pj0, pj1),
+                };
+                subtract_tile(&mut rows, jb * B, &a0);
+                subtract_tile(&mut rows, (jb + 1) * B, &a1);
+                jb += 2;
+            }
+            if jb < ib {
+                let a0 = tile(pi, &panel[jb * stride..(jb + 1) * stride]);
+                subtract_tile(&mut rows, jb * B, &a0);
             }
             for (r, row) in rows.iter_mut().enumerate() {
                 for (j, p) in row[i0..].iter_mut().enumerate() {
@@ -213,6 +223,68 @@ impl PackedSymmetric {
             for (j, p) in row.iter_mut().enumerate() {
                 *p -= dot(i, j);
             }
+        }
+    }
+}
+
+/// The tile width of [`PackedSymmetric::subtract_outer_products`].
+const B: usize = 4;
+
+/// Which code takes the off-diagonal tiles.
+#[derive(Clone, Copy)]
+enum Kernel {
+    /// Plain Rust (LLVM vectorizes it for the default target, SSE2 on x86-64).
+    Portable,
+    /// 256-bit AVX lanes (run-time detected): separate multiplies and adds, no FMA, so that the
+    /// sums are those of the portable kernel bit for bit.
+    #[cfg(target_arch = "x86_64")]
+    Avx(pulp::x86::V3),
+}
+
+/// The 16 sums `Σₐ panel_i[a][r] panel_j[a][t]` of one 4 × 4 tile, a in order.
+#[inline(always)]
+fn tile(pi: &[f64], pj: &[f64]) -> [[f64; B]; B] {
+    let mut acc = [[0.0f64; B]; B];
+    for (ci, cj) in pi.chunks_exact(B).zip(pj.chunks_exact(B)) {
+        for (acc_r, &wi) in acc.iter_mut().zip(ci) {
+            for (s, &wj) in acc_r.iter_mut().zip(cj) {
+                *s += wi * wj;
+            }
+        }
+    }
+    acc
+}
+
+/// Two tiles of the same rows (`tile(pi, pj0)`, `tile(pi, pj1)`) in AVX registers: per vector
+/// a, four broadcasts of row entries and two loads give 8 multiplies and 8 adds, each lane
+/// summing over a in the order of [`tile`].
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn tile_pair_avx(v3: pulp::x86::V3, pi: &[f64], pj0: &[f64], pj1: &[f64]) -> ([[f64; B]; B], [[f64; B]; B]) {
+    use core::arch::x86_64::__m256d;
+    let avx = v3.avx;
+    let zero = avx._mm256_setzero_pd();
+    let (mut acc0, mut acc1) = ([zero; B], [zero; B]);
+    let (ci, _) = pulp::as_arrays::<B, f64>(pi);
+    let (cj0, _) = pulp::as_arrays::<B, f64>(pj0);
+    let (cj1, _) = pulp::as_arrays::<B, f64>(pj1);
+    for ((wi, wj0), wj1) in ci.iter().zip(cj0).zip(cj1) {
+        let (b0, b1): (__m256d, __m256d) = (pulp::cast(*wj0), pulp::cast(*wj1));
+        for r in 0..B {
+            let a = avx._mm256_set1_pd(wi[r]);
+            acc0[r] = avx._mm256_add_pd(acc0[r], avx._mm256_mul_pd(a, b0));
+            acc1[r] = avx._mm256_add_pd(acc1[r], avx._mm256_mul_pd(a, b1));
+        }
+    }
+    (acc0.map(pulp::cast), acc1.map(pulp::cast))
+}
+
+/// `P[i0 + r][j0 + t] −= acc[r][t]` over the rows of a tile.
+#[inline(always)]
+fn subtract_tile(rows: &mut [&mut [f64]; B], j0: usize, acc: &[[f64; B]; B]) {
+    for (row, acc_r) in rows.iter_mut().zip(acc) {
+        for (p, s) in row[j0..j0 + B].iter_mut().zip(acc_r) {
+            *p -= s;
         }
     }
 }
@@ -264,6 +336,19 @@ mod tests {
         for (a, &i) in kept.iter().enumerate() {
             for (b, &j) in kept.iter().enumerate() {
                 assert_eq!(p.get(a, b), p0.get(i, j));
+            }
+        }
+    }
+
+    #[test]
+    fn the_portable_and_the_dispatched_kernels_give_the_same_bits() {
+        for n in [4, 9, 23, 41, 130] {
+            for count in [1, 7, 20] {
+                let w: Vec<f64> = (0..count * n).map(|k| ((k * 7919 % 1013) as f64 - 506.0) * 1.37e-3).collect();
+                let (mut a, mut b) = (sample(n), sample(n));
+                a.subtract_outer_products(&w, count);
+                b.subtract_outer_products_with(&w, count, Kernel::Portable);
+                assert!(a.packed().iter().zip(b.packed()).all(|(x, y)| x.to_bits() == y.to_bits()), "n {n}");
             }
         }
     }

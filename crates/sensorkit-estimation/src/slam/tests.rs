@@ -388,3 +388,60 @@ fn bad_observations_are_errors_not_panics() {
     let l = SlamObservation::line(-2.0, 0.5, r_line(), None).checked().unwrap();
     assert!(l.z[0] == 2.0 && (l.z[1] - (0.5 - std::f64::consts::PI)).abs() < 1e-12 && l.cov[(0, 1)] < 0.0);
 }
+
+/// Point landmarks known to 1 mm at `points` (world), and then the robot at the origin with a
+/// wide covariance that none of them shares (the map was built before the robot got lost).
+fn lost_robot_among(points: &[(f64, f64)], robot_var: f64) -> SlamState {
+    let r = Matrix2::new(1e-6, 0.0, 0.0, 1e-8);
+    let mut s = SlamState::new(&Pose2::identity(), &Matrix3::zeros(), points.len()).unwrap();
+    for &(x, y) in points {
+        s.add_landmark(&SlamObservation::point(x.hypot(y), y.atan2(x), r, None), false, true).unwrap();
+    }
+    let q = Matrix3::from_diagonal(&Vector3::new(robot_var, robot_var, 1e-4));
+    s.predict(&Pose2::identity(), &q, false).unwrap();
+    s
+}
+
+/// Observations of the landmarks `ids` exactly where they are predicted.
+fn exact_observations(s: &SlamState, ids: &[usize]) -> Vec<SlamObservation> {
+    ids.iter()
+        .map(|&k| {
+            let z = update::linearize_landmark(s, k, false).unwrap().predicted;
+            SlamObservation::point(z[0], z[1], r_point(), None)
+        })
+        .collect()
+}
+
+#[test]
+fn jcbb_leaves_an_observation_between_two_close_landmarks_unpaired() {
+    // Two landmarks 0.3 m apart, the robot's position σ = 0.5 m: both are in the gate of an
+    // observation of either, with nearly the same likelihood.
+    let s = lost_robot_among(&[(5.0, 0.0), (5.0, 0.3)], 0.25);
+    let obs = exact_observations(&s, &[0]);
+    let c = individual_compatibility(&s, &obs, 9.21, false);
+    assert_eq!(c[0].len(), 2, "{c:?}");
+    let keep_all = JcbbParams { max_spread: f64::INFINITY, ..Default::default() };
+    let r = jcbb(&s, &c, &keep_all).unwrap();
+    assert_eq!((r.pairing.clone(), r.ambiguous.clone()), (vec![None], vec![true]), "{r:?}");
+    let r = jcbb(&s, &c, &JcbbParams { reject_ambiguous: false, ..keep_all }).unwrap();
+    assert_eq!((r.pairing, r.ambiguous), (vec![Some(0)], vec![false]));
+}
+
+#[test]
+fn jcbb_accepts_a_loop_closure_only_when_two_landmarks_pin_the_pose() {
+    // One old landmark seen by a lost robot (σ = 1 m, R's σ 0.1 m and 1°): the gate's area is
+    // hundreds of sensor cells, so the lone pairing is left unpaired.
+    let s = lost_robot_among(&[(5.0, 0.0), (0.0, 6.0)], 1.0);
+    let one = exact_observations(&s, &[0]);
+    let c = individual_compatibility(&s, &one, 9.21, false);
+    assert_eq!(c[0].len(), 1);
+    let r = jcbb(&s, &c, &JcbbParams::default()).unwrap();
+    assert_eq!((r.pairing.clone(), r.ambiguous.clone()), (vec![None], vec![true]), "{r:?}");
+    let r = jcbb(&s, &c, &JcbbParams { max_spread: f64::INFINITY, ..Default::default() }).unwrap();
+    assert_eq!(r.pairing, vec![Some(0)]);
+    // Two of them seen together: each pins the pose for the other, and both are paired.
+    let two = exact_observations(&s, &[0, 1]);
+    let c = individual_compatibility(&s, &two, 9.21, false);
+    let r = jcbb(&s, &c, &JcbbParams::default()).unwrap();
+    assert_eq!((r.pairing, r.ambiguous), (vec![Some(0), Some(1)], vec![false, false]));
+}
