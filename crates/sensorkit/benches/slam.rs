@@ -56,13 +56,14 @@ fn observations(s: &SlamState, ids: &[usize], rng: &mut ChaCha8Rng) -> Vec<SlamO
 
 /// The calling thread's CPU time (its run time in `/proc/thread-self/schedstat`), when the
 /// system has it: on a loaded machine the wall time of a long step is mostly preemption. The
-/// count advances at scheduler ticks, so it serves samples of several milliseconds (N ≥ 200).
+/// count advances at scheduler ticks, so it serves samples of several milliseconds: run the `…_cpu`
+/// groups with few, long samples (`--sample-size 10 --measurement-time 5`).
 fn thread_cpu_time() -> Option<Duration> {
     let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     Some(Duration::from_nanos(text.split_whitespace().next()?.parse().ok()?))
 }
 
-/// One step at N = 50, 200, 800: wall time, and the thread's CPU time (`…_cpu`, N = 200, 800).
+/// One step at N = 50, 200, 800: wall time, and the thread's CPU time (`…_cpu`).
 fn bench_step(c: &mut Criterion) {
     for cpu in [false, true] {
         if cpu && thread_cpu_time().is_none() {
@@ -71,9 +72,6 @@ fn bench_step(c: &mut Criterion) {
         let name = if cpu { "slam_step_predict_plus_10_updates_cpu" } else { "slam_step_predict_plus_10_updates" };
         let mut g = c.benchmark_group(name);
         for n in [50usize, 200, 800] {
-            if cpu && n < 200 {
-                continue;
-            }
             let mut s = mature_map(n, 1);
             let mut rng = ChaCha8Rng::seed_from_u64(2);
             let ids: Vec<usize> = (0..10).map(|k| k * n / 10).collect();

@@ -172,6 +172,9 @@ impl PackedSymmetric {
 
     /// [`PackedSymmetric::subtract_outer_products`] with the off-diagonal tiles of `kernel`
     /// (the portable one, or AVX on x86-64: same sums in the same order, the same bits).
+    /// Inlined, so that inside `vectorize` the whole pass is compiled for AVX and the
+    /// intrinsics' wrappers inline.
+    #[inline(always)]
     fn subtract_outer_products_with(&mut self, w: &[f64], count: usize, kernel: Kernel) {
         let n = self.n;
         assert_eq!(w.len(), count * n, "w must hold count vectors of length n");

@@ -158,8 +158,6 @@ pub fn slam_step(
     let mut report = StepReport { pairing: vec![None; m], created: vec![false; m], ..Default::default() };
     report.invalid = observations.len() - m;
     // Association.
-    let gate = chi2_quantile(params.gate_probability, 2.0)?;
-    let new_gate = chi2_quantile(params.new_landmark_probability, 2.0)?;
     let (pairing, ambiguous): (Vec<Option<usize>>, Vec<bool>) = match params.association {
         Association::Known => {
             let mut p = Vec::with_capacity(m);
@@ -180,6 +178,8 @@ pub fn slam_step(
             (p, vec![false; m])
         }
         Association::NearestNeighbour | Association::Jcbb => {
+            let gate = chi2_quantile(params.gate_probability, 2.0)?;
+            let new_gate = chi2_quantile(params.new_landmark_probability, 2.0)?;
             let wide = individual_compatibility(state, &obs, new_gate, params.fej);
             let gated: Vec<Vec<_>> =
                 wide.iter().map(|c| c.iter().filter(|c| c.nis <= gate).copied().collect()).collect();

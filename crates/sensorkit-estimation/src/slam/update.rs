@@ -216,9 +216,17 @@ pub fn update_batch(
     if !nis.is_finite() || !w.iter().all(|v| v.is_finite()) {
         return Err(Error::not_pd("SLAM innovation covariance S is numerically singular"));
     }
-    // The posterior diagonal, checked before anything is written.
-    for i in 0..n {
-        let reduction: f64 = (0..m).map(|a| w[a * n + i] * w[a * n + i]).sum();
+    // The posterior diagonal, checked before anything is written. The sums over the vectors
+    // run a = 0, 1, … for every entry, streaming each row of Wᵀ once.
+    let mut reduction = vec![0.0; n];
+    let mut dx = vec![0.0; n];
+    for (a, wa) in w.chunks_exact(n).enumerate() {
+        for ((r, d), &v) in reduction.iter_mut().zip(dx.iter_mut()).zip(wa) {
+            *r += v * v;
+            *d += v * y[a];
+        }
+    }
+    for (i, &reduction) in reduction.iter().enumerate() {
         let before = state.cov.get(i, i);
         let d = before - reduction;
         // A zero variance stays zero (a known pose); anything else must stay positive.
@@ -226,9 +234,8 @@ pub fn update_batch(
             return Err(Error::not_pd(format!("SLAM update would make P[{i}][{i}] = {d:e} ≤ 0")));
         }
     }
-    for i in 0..n {
-        let dx: f64 = (0..m).map(|a| w[a * n + i] * y[a]).sum();
-        state.mean[i] += dx;
+    for (x, d) in state.mean.iter_mut().zip(&dx) {
+        *x += d;
     }
     state.cov.subtract_outer_products(&w, m);
     normalize(state);
