@@ -206,7 +206,7 @@ impl Default for JcbbParams {
 pub struct JcbbResult {
     /// For each observation, its landmark or `None`.
     pub pairing: Vec<Option<usize>>,
-    /// D² of the hypothesis (0 for the empty one).
+    /// D² of the hypothesis returned, after the rejections (0 for the empty one).
     pub joint_nis: f64,
     /// Nodes visited.
     pub nodes: usize,
