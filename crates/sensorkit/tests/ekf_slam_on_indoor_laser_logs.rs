@@ -76,11 +76,12 @@ fn intel_lab_lines_beat_dead_reckoning_against_the_corrected_poses() {
         "Intel: ATE (SE(2)-aligned, {} corrected poses) SLAM {:.3} m, dead reckoning {:.3} m; occupied 5 cm cells SLAM {cs}, dead reckoning {cd}",
         slam.matched, slam.translation.rmse, dr.translation.rmse
     );
-    // Golden run (default parameters): SLAM 7.07 m, dead reckoning 23.7 m; 119 425 vs 154 917
-    // cells. SLAM must stay well below dead reckoning and near its golden value.
+    // Golden run (default parameters): SLAM 3.53 m, dead reckoning 23.7 m; 118 244 vs 154 917
+    // cells (7.07 m and 119 425 cells before JCBB's ambiguity rejection). SLAM must stay well
+    // below dead reckoning and near its golden value.
     assert_eq!(slam.matched, 174);
     assert!(slam.translation.rmse < 0.4 * dr.translation.rmse, "{} vs {}", slam.translation.rmse, dr.translation.rmse);
-    assert!((slam.translation.rmse - 7.07).abs() < 1.5, "{}", slam.translation.rmse);
+    assert!((slam.translation.rmse - 3.53).abs() < 1.5, "{}", slam.translation.rmse);
     assert!((cs as f64) < 0.85 * cd as f64, "{cs} vs {cd}");
 }
 

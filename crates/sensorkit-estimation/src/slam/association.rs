@@ -58,13 +58,16 @@
 //! ```
 //!
 //! is the number of sensor-resolution cells in which an unmapped landmark would be mistaken for
-//! landmark j. A pairing with `spread_t > max_spread` is removed (the widest first, until all
+//! landmark j. The rule is for point landmarks: a line fitted to hundreds of laser returns has an
+//! R so small that every line pairing, even one tracked from the step before, spans thousands of
+//! its cells (on the Intel lab the rule applied to lines lost the map). A point pairing with
+//! `spread_t > max_spread` is removed (the widest first, until all
 //! pass) and its observation left unpaired, not mapped. Tracking a landmark seen a step ago
 //! (strongly correlated with the robot) gives spreads of a few; the first old landmark seen at
 //! a loop closure gives hundreds, until a second one seen in the same step pins the pose and
 //! both pass.
 
-use super::state::{SlamObservation, SlamState};
+use super::state::{FeatureKind, SlamObservation, SlamState};
 use super::update::{innovation, linearize_landmark, Linearization};
 use nalgebra::{Matrix2, Matrix2x3, Vector2};
 use sensorkit_core::error::Result;
@@ -416,7 +419,11 @@ impl Search<'_> {
             for (t, &(o, cc)) in hypothesis.iter().enumerate() {
                 let blk = inv.fixed_view::<2, 2>(2 * t, 2 * t);
                 let det_inv = blk[(0, 0)] * blk[(1, 1)] - blk[(0, 1)] * blk[(1, 0)];
-                let r = self.candidate(o, cc).noise;
+                let cand = self.candidate(o, cc);
+                if self.state.landmarks[cand.landmark].kind != FeatureKind::Point {
+                    continue;
+                }
+                let r = cand.noise;
                 let det_r = r[(0, 0)] * r[(1, 1)] - r[(0, 1)] * r[(1, 0)];
                 let spread = (1.0 / (det_inv * det_r)).sqrt();
                 if !(spread <= max_spread) && worst.is_none_or(|(_, w)| spread > w) {

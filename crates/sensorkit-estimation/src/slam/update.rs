@@ -195,23 +195,14 @@ pub fn update_batch(
     let lmat = chol.l();
     // y = L⁻¹ ν and Wᵀ = L⁻¹ Bᵀ (rows of Wᵀ are contiguous vectors of length n).
     let mut y = nu.clone();
-    let mut w = b;
     for a in 0..m {
         for c in 0..a {
-            let f = lmat[(a, c)];
-            y[a] -= f * y[c];
-            let (done, rest) = w.split_at_mut(a * n);
-            let wc = &done[c * n..(c + 1) * n];
-            for (o, &v) in rest[..n].iter_mut().zip(wc) {
-                *o -= f * v;
-            }
+            y[a] -= lmat[(a, c)] * y[c];
         }
-        let d = lmat[(a, a)];
-        y[a] /= d;
-        for o in &mut w[a * n..(a + 1) * n] {
-            *o /= d;
-        }
+        y[a] /= lmat[(a, a)];
     }
+    let mut w = b;
+    forward_substitute(&lmat, &mut w, n);
     let nis = y.norm_squared();
     if !nis.is_finite() || !w.iter().all(|v| v.is_finite()) {
         return Err(Error::not_pd("SLAM innovation covariance S is numerically singular"));
@@ -241,6 +232,35 @@ pub fn update_batch(
     normalize(state);
     state.check()?;
     Ok(BatchUpdate { nis, dof: m, applied })
+}
+
+/// `Wᵀ ← L⁻¹ Wᵀ` in place (the m rows of length n one after the other), by forward
+/// substitution. On x86-64 with AVX the loop is compiled in 256-bit lanes (run-time dispatch);
+/// it is elementwise, so both paths give the same bits.
+fn forward_substitute(lmat: &DMatrix<f64>, w: &mut [f64], n: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v3) = pulp::x86::V3::try_new() {
+        return v3.vectorize(|| forward_substitute_rows(lmat, w, n));
+    }
+    forward_substitute_rows(lmat, w, n)
+}
+
+#[inline(always)]
+fn forward_substitute_rows(lmat: &DMatrix<f64>, w: &mut [f64], n: usize) {
+    for a in 0..lmat.nrows() {
+        let (done, rest) = w.split_at_mut(a * n);
+        let row = &mut rest[..n];
+        for (c, wc) in done.chunks_exact(n).enumerate() {
+            let f = lmat[(a, c)];
+            for (o, &v) in row.iter_mut().zip(wc) {
+                *o -= f * v;
+            }
+        }
+        let d = lmat[(a, a)];
+        for o in row.iter_mut() {
+            *o /= d;
+        }
+    }
 }
 
 /// Columns `cols` of P into `out` (column t at `out[t n .. (t + 1) n]`): the entries on and below
