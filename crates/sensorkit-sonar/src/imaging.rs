@@ -19,7 +19,7 @@ use rand_chacha::ChaCha8Rng;
 use sensorkit_core::angle::{angle_diff, wrap_angle};
 use sensorkit_core::error::{Error, Result};
 use sensorkit_core::geometry::{Line2, Point2, Pose2};
-use sensorkit_robust::{HoughAccumulator, HoughAxis, HoughPeakParams};
+use sensorkit_robust::{tls_from_central, HoughAccumulator, HoughAxis, HoughPeakParams, LineMoments};
 use sensorkit_sim::World;
 
 pub use sensorkit_core::log::{SonarImage, SonarImageBeam};
@@ -228,18 +228,18 @@ pub fn scan_walls(
     Ok(ScanWalls { walls, points, votes: Some(acc) })
 }
 
-/// Total least squares line through points, with a first-order covariance; `None` for fewer
-/// than 3 points.
+/// The total-least-squares line through points (the library's one TLS fit,
+/// [`LineMoments`]), with a first-order covariance from the residual variance (the returns
+/// carry no covariance of their own); `None` for fewer than 3 points or no direction.
 fn fit_line(points: &[Point2]) -> Option<(Line2, Matrix2<f64>)> {
+    let first = *points.first()?;
     if points.len() < 3 {
         return None;
     }
     let n = points.len() as f64;
-    let mean = points.iter().map(|p| p.coords).sum::<Vector2<f64>>() / n;
-    let s = points.iter().map(|p| (p.coords - mean) * (p.coords - mean).transpose()).sum::<Matrix2<f64>>();
-    // Normal angle: the direction of least spread.
-    let alpha = 0.5 * (-2.0 * s[(0, 1)]).atan2(s[(1, 1)] - s[(0, 0)]);
-    let line = Line2::new(mean.x * alpha.cos() + mean.y * alpha.sin(), alpha);
+    let (ox, oy, cxx, cyy, cxy) = LineMoments::about(first, points).central();
+    let mean = Vector2::new(first.x + ox, first.y + oy);
+    let line = tls_from_central((mean.x, mean.y), (cxx, cyy, cxy))?.line();
     let u = Vector2::new(-line.alpha.sin(), line.alpha.cos());
     let res: f64 = points.iter().map(|p| line.signed_distance(p).powi(2)).sum();
     let var = res / (n - 2.0).max(1.0);
