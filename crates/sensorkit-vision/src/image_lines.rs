@@ -11,9 +11,9 @@ use sensorkit_core::error::Result;
 /// Which Hough transform [`find_image_lines`] runs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum HoughQuery {
-    /// Infinite lines `x cos θ + y sin θ = ρ` ([`hough_lines`]).
+    /// Infinite lines `x cos θ + y sin θ = ρ` ([`hough_lines()`]).
     Lines(HoughLinesParams),
-    /// Segments ([`hough_segments`]).
+    /// Segments ([`hough_segments()`]).
     Segments(HoughSegmentsParams),
 }
 
