@@ -18,6 +18,11 @@ fn stereo(c: &mut Criterion) {
     group.sample_size(10);
     let bm = BlockMatchingParams { max_disparity: 64, block_size: 15, ..Default::default() };
     group.bench_function("bm_sad_15", |b| b.iter(|| block_matching(black_box(l.view()), r.view(), &bm).unwrap()));
+    // StereoBM's own defaults have no left-right check (disp12MaxDiff = -1): the same work.
+    let bm_plain = BlockMatchingParams { left_right_max_diff: None, ..bm };
+    group.bench_function("bm_sad_15_no_left_right_check", |b| {
+        b.iter(|| block_matching(black_box(l.view()), r.view(), &bm_plain).unwrap())
+    });
     let sgm5 = SgmParams { max_disparity: 64, paths: SgmPaths::Five, ..Default::default() };
     group.bench_function("sgm_5_paths", |b| {
         b.iter(|| semi_global_matching(black_box(l.view()), r.view(), &sgm5).unwrap())

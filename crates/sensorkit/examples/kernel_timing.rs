@@ -125,6 +125,9 @@ fn stereo() {
     };
     let bm = BlockMatchingParams { max_disparity: 64, block_size: 15, ..Default::default() };
     time_ms("BM SAD block 15", 21, || block_matching(l.view(), r.view(), &bm), disp_digest);
+    // StereoBM's defaults (the peer's settings) have no left-right check: the same work.
+    let bm_plain = BlockMatchingParams { left_right_max_diff: None, ..bm };
+    time_ms("BM SAD block 15, no left-right check", 21, || block_matching(l.view(), r.view(), &bm_plain), disp_digest);
     let sgm5 = SgmParams { max_disparity: 64, paths: SgmPaths::Five, ..Default::default() };
     time_ms("SGM 5 paths", 11, || semi_global_matching(l.view(), r.view(), &sgm5), disp_digest);
     let sgm8 = SgmParams { paths: SgmPaths::Eight, ..sgm5 };
