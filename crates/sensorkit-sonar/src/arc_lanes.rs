@@ -1,11 +1,12 @@
 //! The flat cell indices of a chunk of arc samples, in two implementations with bit-identical
 //! results: [`Portable`] (plain loops for every target) and, on x86-64 CPUs with AVX2,
-//! [`Avx2`] (explicit lanes of 4 × f64 through `pulp`'s safe intrinsics, chosen at run time).
+//! [`Avx2`] (explicit lanes through `pulp`'s safe intrinsics, chosen at run time: two vectors
+//! of 4 × f64 per step, whose 8 cells are one vector of 8 × i32).
 //!
 //! Both evaluate the same f64 expressions in the same order (multiplies and adds, no fused
 //! multiply-add), and a truncating conversion of an offset in `[0, bins)` is exact in both, so
 //! every sample lands in the same cell. The AVX2 lanes convert 4 offsets at once
-//! (`vcvttpd2dq`), where the plain loop converts one at a time with the saturation fix-ups of
+//! (`vcvttpd2dq`) and do the index arithmetic, run de-duplication and left-pack on 8 × i32, where the plain loop converts one at a time with the saturation fix-ups of
 //! Rust's `as`; offsets outside the grid or NaN are masked by the float comparisons before the
 //! conversion matters. The AVX2 lanes need flat indices below 2³¹ (and, for lines, α offsets
 //! below 3 turns, the "narrow" case); other grids take the plain loop.
@@ -99,8 +100,8 @@ fn line_cell(l: &LineArc, c: f64, s: f64, k: f64) -> usize {
     flat_cell((off >= 0.0) & (off < l.bins_rho), off as i32 as u32, ia, l.bins_alpha)
 }
 
-/// Samples per vector; table slices come in multiples of it.
-pub(crate) const LANES: usize = 4;
+/// Samples per step of the vector kernels; table slices come in multiples of it.
+pub(crate) const LANES: usize = 8;
 
 /// Arc samples are voted in chunks of at most this many (a multiple of [`LANES`]).
 pub(crate) const CHUNK: usize = 64;
@@ -211,7 +212,10 @@ mod avx2 {
     use pulp::x86::V3;
     use std::arch::x86_64::{__m128i, __m256d, __m256i};
 
-    /// Explicit 4 × f64 AVX2 lanes; only constructed when the CPU has AVX2 (and FMA, BMI, …).
+    /// f64 values per vector (half a step).
+    const F64_LANES: usize = 4;
+
+    /// Explicit AVX2 lanes; only constructed when the CPU has AVX2 (and FMA, BMI, …).
     #[derive(Debug, Clone, Copy)]
     pub(crate) struct Avx2(V3);
 
@@ -229,17 +233,16 @@ mod avx2 {
     /// `!(x ≥ y)`, unordered (true on NaN).
     const NGE_UQ: i32 = 0x19;
 
-    /// For each 4-bit mask of kept 64-bit lanes, the 32-bit lane permutation that moves the kept
-    /// lanes, in order, to the front (a left-pack).
-    const PACK: [[i32; 8]; 16] = {
-        let mut table = [[0i32; 8]; 16];
+    /// For each 8-bit mask of kept 32-bit lanes, the lane permutation that moves the kept lanes,
+    /// in order, to the front (a left-pack).
+    static PACK: [[i32; 8]; 256] = {
+        let mut table = [[0i32; 8]; 256];
         let mut mask = 0;
-        while mask < 16 {
+        while mask < 256 {
             let (mut lane, mut to) = (0usize, 0usize);
-            while lane < 4 {
+            while lane < 8 {
                 if mask & (1 << lane) != 0 {
-                    table[mask][2 * to] = (2 * lane) as i32;
-                    table[mask][2 * to + 1] = (2 * lane + 1) as i32;
+                    table[mask][to] = lane as i32;
                     to += 1;
                 }
                 lane += 1;
@@ -249,16 +252,16 @@ mod avx2 {
         table
     };
 
-    /// The lane of the last of `len` samples in the final vector `v`.
+    /// The cell of the last of `len` samples in the final vector `v` (−1 is [`super::OUTSIDE`]).
     #[inline(always)]
     fn last_lane(v: __m256i, len: usize) -> usize {
-        let lanes: [u64; LANES] = cast(v);
-        lanes[(len + LANES - 1) % LANES] as usize
+        let lanes: [i32; LANES] = cast(v);
+        lanes[(len + LANES - 1) % LANES] as isize as usize
     }
 
     #[inline(always)]
     fn load(s: &[f64]) -> __m256d {
-        let a: [f64; LANES] = s[..LANES].try_into().unwrap_or_default(); // a slice of length LANES
+        let a: [f64; F64_LANES] = s[..F64_LANES].try_into().unwrap_or_default(); // a slice of length 4
         cast(a)
     }
 
@@ -271,31 +274,41 @@ mod avx2 {
             v.sse2._mm_castps_si128(v.sse._mm_shuffle_ps::<0x88>(v.sse2._mm_castpd_ps(lo), v.sse2._mm_castpd_ps(hi)))
         }
 
-        /// `i0 · stride + i1` where `inside`, `OUTSIDE` (−1) elsewhere, as 4 × 64 bits.
+        /// Two halves of 4 × i32 as one vector of 8.
         #[inline(always)]
-        fn cells(self, inside: __m256d, i0: __m128i, i1: __m128i, stride: __m128i) -> __m256i {
-            let v = self.0;
-            let flat = v.sse2._mm_add_epi32(v.sse4_1._mm_mullo_epi32(i0, stride), i1);
-            let cell =
-                v.sse2._mm_or_si128(flat, v.sse2._mm_andnot_si128(self.narrow_mask(inside), v.sse2._mm_set1_epi32(-1)));
-            v.avx2._mm256_cvtepi32_epi64(cell)
+        fn join(self, lo: __m128i, hi: __m128i) -> __m256i {
+            let a = self.0.avx2;
+            a._mm256_inserti128_si256::<1>(self.0.avx._mm256_castsi128_si256(lo), hi)
+        }
+
+        /// `i0 · stride + i1` where `inside`, `OUTSIDE` (−1) elsewhere, as 8 × 32 bits (two
+        /// halves of 4 for the indices, whole masks of 4 × 64 bits for each half).
+        #[inline(always)]
+        fn cells(self, inside: [__m256d; 2], i0: __m256i, i1: __m256i, stride: __m256i) -> __m256i {
+            let a = self.0.avx2;
+            let flat = a._mm256_add_epi32(a._mm256_mullo_epi32(i0, stride), i1);
+            let inside = self.join(self.narrow_mask(inside[0]), self.narrow_mask(inside[1]));
+            a._mm256_or_si256(flat, a._mm256_andnot_si256(inside, self.0.avx._mm256_set1_epi32(-1)))
         }
 
         /// Appends the lanes of `cells` that are not `OUTSIDE` and differ from the lane before
-        /// (lane 3 of `prev` before lane 0) to `out[n..]`, the first `valid` lanes only, and
-        /// returns the new length; writes 4 slots.
+        /// (lane 7 of `prev` before lane 0) to `out[n..]`, the first `valid` lanes only, and
+        /// returns the new length; writes 8 slots.
         #[inline(always)]
         fn append(self, cells: __m256i, prev: __m256i, valid: usize, out: &mut [usize], n: usize) -> usize {
             let (x, a) = (self.0.avx, self.0.avx2);
-            // [prev₃, c₀, c₁, c₂]: the lane before each lane.
-            let before = a._mm256_alignr_epi8::<8>(cells, a._mm256_permute2x128_si256::<0x21>(prev, cells));
+            // [prev₇, c₀, …, c₆]: the lane before each lane.
+            let before = a._mm256_alignr_epi8::<12>(cells, a._mm256_permute2x128_si256::<0x21>(prev, cells));
             let drop = a._mm256_or_si256(
-                a._mm256_cmpeq_epi64(cells, before),
-                a._mm256_cmpeq_epi64(cells, x._mm256_set1_epi64x(-1)),
+                a._mm256_cmpeq_epi32(cells, before),
+                a._mm256_cmpeq_epi32(cells, self.0.avx._mm256_set1_epi32(-1)),
             );
-            let keep = (!x._mm256_movemask_pd(x._mm256_castsi256_pd(drop)) & ((1 << valid) - 1)) as usize & 15;
-            let packed: [u64; LANES] = cast(a._mm256_permutevar8x32_epi32(cells, cast(PACK[keep])));
-            for (o, w) in out[n..n + LANES].iter_mut().zip(packed) {
+            let keep = (!x._mm256_movemask_ps(x._mm256_castsi256_ps(drop)) & ((1 << valid) - 1)) as usize & 255;
+            let packed = a._mm256_permutevar8x32_epi32(cells, cast(PACK[keep]));
+            // Kept cells are below 2³¹: sign extension is their value.
+            let lo: [u64; 4] = cast(a._mm256_cvtepi32_epi64(x._mm256_castsi256_si128(packed)));
+            let hi: [u64; 4] = cast(a._mm256_cvtepi32_epi64(a._mm256_extracti128_si256::<1>(packed)));
+            for (o, w) in out[n..n + LANES].iter_mut().zip(lo.into_iter().chain(hi)) {
                 *o = w as usize;
             }
             n + keep.count_ones() as usize
@@ -322,7 +335,7 @@ mod avx2 {
             if !p.small_grid || len == 0 {
                 return Portable.point_runs(p, cos, sin, len, last, out, n);
             }
-            let (x, a) = (self.0.avx, self.0.sse2);
+            let x = self.0.avx;
             let (ox, oy, xc, xs, yc, ys) = (
                 x._mm256_set1_pd(p.ox),
                 x._mm256_set1_pd(p.oy),
@@ -332,19 +345,29 @@ mod avx2 {
                 x._mm256_set1_pd(p.ys),
             );
             let (zero, bx, by) = (x._mm256_set1_pd(0.0), x._mm256_set1_pd(p.bx), x._mm256_set1_pd(p.by));
-            let stride = a._mm_set1_epi32(p.bins1 as i32);
-            // A plain loop, no closure: everything inlines into the AVX2 frame.
-            let (mut prev, mut n) = (x._mm256_set1_epi64x(*last as i64), n);
+            let stride = self.0.avx._mm256_set1_epi32(p.bins1 as i32);
+            // One half of a step: the inside mask and the two truncated offsets.
+            // A macro, not a closure: a closure's body would leave the AVX2 frame.
+            macro_rules! half {
+                ($k:expr) => {{
+                    let k: usize = $k;
+                    let (c, s) = (load(&cos[k..]), load(&sin[k..]));
+                    // Same order as the plain loop: (o + xc c) + xs s.
+                    let px = x._mm256_add_pd(x._mm256_add_pd(ox, x._mm256_mul_pd(xc, c)), x._mm256_mul_pd(xs, s));
+                    let py = x._mm256_add_pd(x._mm256_add_pd(oy, x._mm256_mul_pd(yc, c)), x._mm256_mul_pd(ys, s));
+                    let inside = x._mm256_and_pd(
+                        x._mm256_and_pd(x._mm256_cmp_pd::<GE_OQ>(px, zero), x._mm256_cmp_pd::<LT_OQ>(px, bx)),
+                        x._mm256_and_pd(x._mm256_cmp_pd::<GE_OQ>(py, zero), x._mm256_cmp_pd::<LT_OQ>(py, by)),
+                    );
+                    (inside, x._mm256_cvttpd_epi32(px), x._mm256_cvttpd_epi32(py))
+                }};
+            }
+            // A plain loop: everything inlines into the AVX2 frame.
+            let (mut prev, mut n) = (self.0.avx._mm256_set1_epi32(*last as i32), n);
             for i in 0..len.div_ceil(LANES) {
-                let (c, s) = (load(&cos[i * LANES..]), load(&sin[i * LANES..]));
-                // Same order as the plain loop: (o + xc c) + xs s.
-                let px = x._mm256_add_pd(x._mm256_add_pd(ox, x._mm256_mul_pd(xc, c)), x._mm256_mul_pd(xs, s));
-                let py = x._mm256_add_pd(x._mm256_add_pd(oy, x._mm256_mul_pd(yc, c)), x._mm256_mul_pd(ys, s));
-                let inside = x._mm256_and_pd(
-                    x._mm256_and_pd(x._mm256_cmp_pd::<GE_OQ>(px, zero), x._mm256_cmp_pd::<LT_OQ>(px, bx)),
-                    x._mm256_and_pd(x._mm256_cmp_pd::<GE_OQ>(py, zero), x._mm256_cmp_pd::<LT_OQ>(py, by)),
-                );
-                let cells = self.cells(inside, x._mm256_cvttpd_epi32(px), x._mm256_cvttpd_epi32(py), stride);
+                let (m0, x0, y0) = half!(i * LANES);
+                let (m1, x1, y1) = half!(i * LANES + F64_LANES);
+                let cells = self.cells([m0, m1], self.join(x0, x1), self.join(y0, y1), stride);
                 n = self.append(cells, prev, (len - i * LANES).min(LANES), out, n);
                 prev = cells;
             }
@@ -367,32 +390,43 @@ mod avx2 {
             if !(l.small_grid && l.narrow) || len == 0 {
                 return Portable.line_runs(l, cos, sin, index, len, last, out, n);
             }
-            let (x, a) = (self.0.avx, self.0.sse2);
+            let x = self.0.avx;
             let (ca, cb, r_c, min_c) =
                 (x._mm256_set1_pd(l.a), x._mm256_set1_pd(l.b), x._mm256_set1_pd(l.r_c), x._mm256_set1_pd(l.min_c));
             let (a0, a_step, half) =
                 (x._mm256_set1_pd(l.a0), x._mm256_set1_pd(l.a_step), x._mm256_set1_pd(l.half_turn));
             let (zero, bins_rho, sign) = (x._mm256_set1_pd(0.0), x._mm256_set1_pd(l.bins_rho), x._mm256_set1_pd(-0.0));
-            let (nb, nb_less) = (a._mm_set1_epi32(l.nb as i32), a._mm_set1_epi32(l.nb as i32 - 1));
-            let stride = a._mm_set1_epi32(l.bins_alpha as i32);
-            // A plain loop, no closure: everything inlines into the AVX2 frame.
-            let (mut prev, mut n) = (x._mm256_set1_epi64x(*last as i64), n);
+            let a2 = self.0.avx2;
+            let (nb, nb_less) = (x._mm256_set1_epi32(l.nb as i32), x._mm256_set1_epi32(l.nb as i32 - 1));
+            let stride = x._mm256_set1_epi32(l.bins_alpha as i32);
+            // One half of a step: the inside mask and the truncated ρ and α offsets.
+            // A macro, not a closure: a closure's body would leave the AVX2 frame.
+            macro_rules! half {
+                ($k:expr) => {{
+                    let r: usize = $k;
+                    let (c, s, k) = (load(&cos[r..]), load(&sin[r..]), load(&index[r..]));
+                    let rho = x._mm256_add_pd(x._mm256_add_pd(x._mm256_mul_pd(ca, c), x._mm256_mul_pd(cb, s)), r_c);
+                    let alpha = x._mm256_add_pd(a0, x._mm256_mul_pd(k, a_step));
+                    let flip = x._mm256_cmp_pd::<NGE_UQ>(rho, zero);
+                    let rho = x._mm256_blendv_pd(rho, x._mm256_xor_pd(rho, sign), flip);
+                    let alpha = x._mm256_blendv_pd(alpha, x._mm256_add_pd(alpha, half), flip);
+                    let off = x._mm256_sub_pd(rho, min_c);
+                    let inside =
+                        x._mm256_and_pd(x._mm256_cmp_pd::<GE_OQ>(off, zero), x._mm256_cmp_pd::<LT_OQ>(off, bins_rho));
+                    // 0 ≤ alpha < 3 nb: exact conversion.
+                    (inside, x._mm256_cvttpd_epi32(off), x._mm256_cvttpd_epi32(alpha))
+                }};
+            }
+            // A plain loop: everything inlines into the AVX2 frame.
+            let (mut prev, mut n) = (x._mm256_set1_epi32(*last as i32), n);
             for i in 0..len.div_ceil(LANES) {
-                let r = i * LANES..;
-                let (c, s, k) = (load(&cos[r.clone()]), load(&sin[r.clone()]), load(&index[r]));
-                let rho = x._mm256_add_pd(x._mm256_add_pd(x._mm256_mul_pd(ca, c), x._mm256_mul_pd(cb, s)), r_c);
-                let alpha = x._mm256_add_pd(a0, x._mm256_mul_pd(k, a_step));
-                let flip = x._mm256_cmp_pd::<NGE_UQ>(rho, zero);
-                let rho = x._mm256_blendv_pd(rho, x._mm256_xor_pd(rho, sign), flip);
-                let alpha = x._mm256_blendv_pd(alpha, x._mm256_add_pd(alpha, half), flip);
-                let off = x._mm256_sub_pd(rho, min_c);
-                let inside =
-                    x._mm256_and_pd(x._mm256_cmp_pd::<GE_OQ>(off, zero), x._mm256_cmp_pd::<LT_OQ>(off, bins_rho));
-                // 0 ≤ alpha < 3 nb: exact conversion, then at most two turns off.
-                let mut ia = x._mm256_cvttpd_epi32(alpha);
-                ia = a._mm_sub_epi32(ia, a._mm_and_si128(a._mm_cmpgt_epi32(ia, nb_less), nb));
-                ia = a._mm_sub_epi32(ia, a._mm_and_si128(a._mm_cmpgt_epi32(ia, nb_less), nb));
-                let cells = self.cells(inside, x._mm256_cvttpd_epi32(off), ia, stride);
+                let (m0, r0, t0) = half!(i * LANES);
+                let (m1, r1, t1) = half!(i * LANES + F64_LANES);
+                // At most two turns off, on 8 lanes.
+                let mut ia = self.join(t0, t1);
+                ia = a2._mm256_sub_epi32(ia, a2._mm256_and_si256(a2._mm256_cmpgt_epi32(ia, nb_less), nb));
+                ia = a2._mm256_sub_epi32(ia, a2._mm256_and_si256(a2._mm256_cmpgt_epi32(ia, nb_less), nb));
+                let cells = self.cells([m0, m1], self.join(r0, r1), ia, stride);
                 n = self.append(cells, prev, (len - i * LANES).min(LANES), out, n);
                 prev = cells;
             }
