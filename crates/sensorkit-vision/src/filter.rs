@@ -207,14 +207,36 @@ pub fn gaussian_blur(img: ImageView<'_, u8>, params: &GaussianParams) -> Result<
 /// Gaussian blur of a floating-point image (OpenCV's `GaussianBlur` on `CV_32F`, whose default
 /// size is `round(8σ + 1) | 1`), separable, `BORDER_REFLECT_101`.
 pub fn gaussian_blur_f32(img: ImageView<'_, f32>, params: &GaussianParams) -> Result<GrayImageF32> {
+    let (w, h) = (img.width(), img.height());
+    let mut out = vec![0f32; w * h];
+    gaussian_blur_f32_into(img, params, &mut Vec::new(), &mut out)?;
+    Image::from_vec(w, h, out)
+}
+
+/// [`gaussian_blur_f32`] written into `out` (`width · height` values, row-major, every value
+/// overwritten), with `rows` as the row pass's scratch image: resized to `width · height` and
+/// overwritten, so that a caller blurring many images (a scale space) allocates it once.
+///
+/// # Errors
+/// Bad σ or size, or an `out` of the wrong length, is [`Error::InvalidInput`].
+pub fn gaussian_blur_f32_into(
+    img: ImageView<'_, f32>,
+    params: &GaussianParams,
+    rows: &mut Vec<f32>,
+    out: &mut [f32],
+) -> Result<()> {
     let k: Vec<f32> = resolve_kernel(params, 4.0)?.into_iter().map(|v| v as f32).collect();
     let (w, h) = (img.width(), img.height());
+    if out.len() != w * h {
+        return Err(Error::invalid(format!("blur output holds {} values, not {w} x {h}", out.len())));
+    }
     if img.is_empty() {
-        return Ok(Image::new(w, h));
+        return Ok(());
     }
     let r = k.len() / 2;
     let cols = padded_indices(w, r);
-    let mut rows = vec![0f32; w * h];
+    // Only grows (zero-filling the new part); every value is overwritten below.
+    rows.resize(w * h, 0.0);
     let mut padded = vec![0f32; w + 2 * r];
     for y in 0..h {
         let src = img.row(y);
@@ -223,7 +245,7 @@ pub fn gaussian_blur_f32(img: ImageView<'_, f32>, params: &GaussianParams) -> Re
         }
         convolve_row(&mut rows[y * w..(y + 1) * w], &k, |j, x| &padded[x + j..x + j + LANES_F32], |j, x| padded[x + j]);
     }
-    let mut out = vec![0f32; w * h];
+    let rows = &rows[..];
     let mut taps = vec![0usize; k.len()];
     for y in 0..h {
         for (j, t) in taps.iter_mut().enumerate() {
@@ -236,7 +258,7 @@ pub fn gaussian_blur_f32(img: ImageView<'_, f32>, params: &GaussianParams) -> Re
             |j, x| rows[taps[j] + x],
         );
     }
-    Image::from_vec(w, h, out)
+    Ok(())
 }
 
 /// Output pixels computed together by [`convolve_row`]: 8 SSE registers of partial sums, enough
@@ -543,6 +565,22 @@ mod tests {
         assert!(gaussian_blur(img.view(), &GaussianParams { sigma: 1.0, ksize: 4 }).is_err());
         let empty = GrayImage::new(0, 0);
         assert!(gaussian_blur(empty.view(), &GaussianParams::default()).unwrap().is_empty());
+    }
+
+    #[test]
+    fn blurring_into_a_reused_scratch_gives_the_same_bits_and_checks_the_output_size() {
+        let big = ramp(70, 50).map(f32::from);
+        let small = Image::from_fn(33, 21, |x, y| ((x * 7 + y * 13) % 29) as f32 * 0.5);
+        let p = GaussianParams { sigma: 1.3, ksize: 0 };
+        let mut rows = Vec::new();
+        let mut out = vec![f32::NAN; 70 * 50];
+        gaussian_blur_f32_into(big.view(), &p, &mut rows, &mut out).unwrap();
+        assert_eq!(out, gaussian_blur_f32(big.view(), &p).unwrap().into_vec());
+        // The scratch now holds the larger image's rows; the smaller blur must not read them.
+        let mut out = vec![f32::NAN; 33 * 21];
+        gaussian_blur_f32_into(small.view(), &p, &mut rows, &mut out).unwrap();
+        assert_eq!(out, gaussian_blur_f32(small.view(), &p).unwrap().into_vec());
+        assert!(gaussian_blur_f32_into(small.view(), &p, &mut rows, &mut [0.0; 10]).is_err());
     }
 
     #[test]

@@ -18,7 +18,7 @@
 //! Positions, sizes, angles (degrees, OpenCV's `360 − θ` convention) and octaves follow OpenCV's
 //! `KeyPoint`, so that keypoints compare directly; `score` is `|D(x̂)|` (OpenCV's `response`).
 
-use super::filter::{gaussian_blur_f32, GaussianParams};
+use super::filter::{gaussian_blur_f32_into, GaussianParams};
 use super::keypoint::Keypoint;
 use super::sift_descriptor::{atan2_deg, sift_descriptor};
 use super::{Image, ImageView};
@@ -75,13 +75,17 @@ pub fn sift(image: ImageView<'_, u8>, params: &SiftParams) -> Result<SiftFeature
         return Ok(SiftFeatures::default());
     }
     let layers = params.octave_layers;
-    let base = base_image(image, params.sigma)?;
+    // The DoG images of one octave, reused by every octave (each uses the first `w · h` values
+    // of each buffer); until the pyramid is built, the first holds the doubled image. `rows` is
+    // the blurs' scratch. Each buffer is allocated (and its pages touched) once per call.
+    let mut dog: Vec<Vec<f32>> = (0..layers + 2).map(|_| vec![0f32; 4 * w * h]).collect();
+    let mut rows = Vec::new();
+    let base = base_image(image, params.sigma, &mut dog[0], &mut rows)?;
     // OpenCV: round(log2(min side of the doubled image) − 2) − first octave.
     let min_side = (2 * w.min(h)) as f64;
     let octaves = (((min_side.log2() - 2.0).round() as i32) - FIRST_OCTAVE).max(1) as usize;
-    let gauss = gaussian_pyramid(base, octaves, layers, params.sigma)?;
-    let dog = dog_pyramid(&gauss, octaves, layers);
-    let mut found = find_extrema(&gauss, &dog, octaves, params);
+    let gauss = gaussian_pyramid(base, octaves, layers, params.sigma, &mut rows)?;
+    let mut found = find_extrema(&gauss, &mut dog, octaves, params);
     // Strongest first; OpenCV's retainBest keeps the n best.
     found.sort_by(|a, b| b.0.score.total_cmp(&a.0.score));
     if params.max_features > 0 && found.len() > params.max_features {
@@ -121,10 +125,13 @@ fn check_params(p: &SiftParams) -> Result<()> {
 }
 
 /// The doubled image (bilinear, pixel centres aligned), blurred from σ = 2 · 0.5 to σ₀.
-fn base_image(image: ImageView<'_, u8>, sigma: f64) -> Result<Image<f32>> {
+/// `up` (at least `4 · width · height` values) receives the unblurred doubled image and `rows`
+/// serves first for the doubled rows, then as the blur's scratch.
+fn base_image(image: ImageView<'_, u8>, sigma: f64, up: &mut [f32], rows: &mut Vec<f32>) -> Result<Image<f32>> {
     let (w, h) = (image.width(), image.height());
     // Each output pixel 2i or 2i + 1 sits at i ∓ 0.25 in the source: weights 3/4 and 1/4.
-    let mut rows_up = vec![0f32; 2 * w * h];
+    rows.resize(2 * w * h, 0.0);
+    let rows_up = &mut rows[..2 * w * h];
     for y in 0..h {
         let src = image.row(y);
         let dst = &mut rows_up[y * 2 * w..(y + 1) * 2 * w];
@@ -137,7 +144,7 @@ fn base_image(image: ImageView<'_, u8>, sigma: f64) -> Result<Image<f32>> {
         }
     }
     let w2 = 2 * w;
-    let mut up = vec![0f32; w2 * 2 * h];
+    let up = up.get_mut(..w2 * 2 * h).ok_or_else(|| Error::invalid("SIFT: doubled-image buffer too small"))?;
     for y in 0..h {
         let c = &rows_up[y * w2..(y + 1) * w2];
         let above = &rows_up[y.saturating_sub(1) * w2..(y.saturating_sub(1) + 1) * w2];
@@ -148,13 +155,21 @@ fn base_image(image: ImageView<'_, u8>, sigma: f64) -> Result<Image<f32>> {
             bottom[x] = 0.75 * c[x] + 0.25 * below[x];
         }
     }
-    let up = Image::from_vec(w2, 2 * h, up)?;
+    let up = ImageView::from_slice(w2, 2 * h, w2, up)?;
     let diff = (sigma * sigma - 4.0 * INIT_SIGMA * INIT_SIGMA).max(0.01).sqrt();
-    gaussian_blur_f32(up.view(), &GaussianParams { sigma: diff, ksize: 0 })
+    let mut base = Image::new(w2, 2 * h);
+    gaussian_blur_f32_into(up, &GaussianParams { sigma: diff, ksize: 0 }, rows, base.as_mut_slice())?;
+    Ok(base)
 }
 
-/// `octaves × (layers + 3)` Gaussian images, octave-major.
-fn gaussian_pyramid(base: Image<f32>, octaves: usize, layers: usize, sigma: f64) -> Result<Vec<Image<f32>>> {
+/// `octaves × (layers + 3)` Gaussian images, octave-major; `rows` is the blurs' scratch.
+fn gaussian_pyramid(
+    base: Image<f32>,
+    octaves: usize,
+    layers: usize,
+    sigma: f64,
+    rows: &mut Vec<f32>,
+) -> Result<Vec<Image<f32>>> {
     let per = layers + 3;
     let k = 2f64.powf(1.0 / layers as f64);
     let mut sig = vec![sigma; per];
@@ -164,16 +179,23 @@ fn gaussian_pyramid(base: Image<f32>, octaves: usize, layers: usize, sigma: f64)
         *s = (total * total - prev * prev).sqrt();
     }
     let mut pyr: Vec<Image<f32>> = Vec::with_capacity(octaves * per);
+    let mut base = Some(base);
     for o in 0..octaves {
         for (i, &s) in sig.iter().enumerate() {
-            let img = if o == 0 && i == 0 {
-                base.clone()
-            } else if i == 0 {
-                let src = &pyr[(o - 1) * per + layers];
-                let (w, h) = (src.width() / 2, src.height() / 2);
-                Image::from_fn(w, h, |x, y| src.as_slice()[2 * y * src.width() + 2 * x])
+            let img = if i == 0 {
+                match base.take() {
+                    Some(b) => b,
+                    None => {
+                        let src = &pyr[(o - 1) * per + layers];
+                        let (w, h) = (src.width() / 2, src.height() / 2);
+                        Image::from_fn(w, h, |x, y| src.as_slice()[2 * y * src.width() + 2 * x])
+                    }
+                }
             } else {
-                gaussian_blur_f32(pyr[o * per + i - 1].view(), &GaussianParams { sigma: s, ksize: 0 })?
+                let src = &pyr[o * per + i - 1];
+                let mut img = Image::new(src.width(), src.height());
+                gaussian_blur_f32_into(src.view(), &GaussianParams { sigma: s, ksize: 0 }, rows, img.as_mut_slice())?;
+                img
             };
             pyr.push(img);
         }
@@ -181,39 +203,39 @@ fn gaussian_pyramid(base: Image<f32>, octaves: usize, layers: usize, sigma: f64)
     Ok(pyr)
 }
 
-fn dog_pyramid(gauss: &[Image<f32>], octaves: usize, layers: usize) -> Vec<Image<f32>> {
+/// The `layers + 2` DoG images of octave `o` (each `gauss[i + 1] − gauss[i]`) into the first
+/// `w · h` values of each `dog` buffer.
+fn dog_octave(gauss: &[Image<f32>], o: usize, layers: usize, dog: &mut [Vec<f32>]) {
     let per = layers + 3;
-    let mut dog = Vec::with_capacity(octaves * (layers + 2));
-    for o in 0..octaves {
-        for i in 0..layers + 2 {
-            let (a, b) = (&gauss[o * per + i], &gauss[o * per + i + 1]);
-            let data: Vec<f32> = b.as_slice().iter().zip(a.as_slice()).map(|(&q, &p)| q - p).collect();
-            // `data` has the size of `a` by construction.
-            dog.push(
-                Image::from_vec(a.width(), a.height(), data).unwrap_or_else(|_| Image::new(a.width(), a.height())),
-            );
+    for (i, d) in dog.iter_mut().enumerate().take(layers + 2) {
+        let (a, b) = (gauss[o * per + i].as_slice(), gauss[o * per + i + 1].as_slice());
+        d.resize(d.len().max(a.len()), 0.0);
+        for ((v, &q), &p) in d.iter_mut().zip(b).zip(a) {
+            *v = q - p;
         }
     }
-    dog
 }
 
 /// A keypoint in original-image terms, the index of its Gaussian image, its position in that
 /// octave and its scale there.
 type Found = (Keypoint, usize, [f32; 2], f32);
 
-fn find_extrema(gauss: &[Image<f32>], dog: &[Image<f32>], octaves: usize, p: &SiftParams) -> Vec<Found> {
+/// Extrema of every octave's DoG stack, computed octave by octave into the `dog` buffers.
+fn find_extrema(gauss: &[Image<f32>], dog: &mut [Vec<f32>], octaves: usize, p: &SiftParams) -> Vec<Found> {
     let layers = p.octave_layers;
     let threshold = (0.5 * p.contrast_threshold / layers as f64 * 255.0).floor() as f32;
     let mut out = Vec::new();
     for o in 0..octaves {
+        let g = &gauss[o * (layers + 3)];
+        let (w, h) = (g.width(), g.height());
+        if w <= 2 * IMG_BORDER || h <= 2 * IMG_BORDER {
+            continue;
+        }
+        dog_octave(gauss, o, layers, dog);
+        let stack: Vec<&[f32]> = dog.iter().map(|d| &d[..w * h]).collect();
+        let oct = DogOctave { dog: &stack, w, h };
         for layer in 1..=layers {
-            let idx = o * (layers + 2) + layer;
-            let (prev, cur, next) = (&dog[idx - 1], &dog[idx], &dog[idx + 1]);
-            let (w, h) = (cur.width(), cur.height());
-            if w <= 2 * IMG_BORDER || h <= 2 * IMG_BORDER {
-                continue;
-            }
-            let (pd, cd, nd) = (prev.as_slice(), cur.as_slice(), next.as_slice());
+            let (pd, cd, nd) = (stack[layer - 1], stack[layer], stack[layer + 1]);
             for r in IMG_BORDER..h - IMG_BORDER {
                 for c in IMG_BORDER..w - IMG_BORDER {
                     let i = r * w + c;
@@ -224,7 +246,7 @@ fn find_extrema(gauss: &[Image<f32>], dog: &[Image<f32>], octaves: usize, p: &Si
                     if !is_extremum(pd, cd, nd, i, w, v) {
                         continue;
                     }
-                    let Some(loc) = localize(dog, o, layer, r, c, p) else { continue };
+                    let Some(loc) = localize(&oct, layer, r, c, p) else { continue };
                     orientations(gauss, o, loc, p, &mut out);
                 }
             }
@@ -253,22 +275,19 @@ struct Located {
     contrast: f32,
 }
 
-fn localize(
-    dog: &[Image<f32>],
-    o: usize,
-    mut layer: usize,
-    mut r: usize,
-    mut c: usize,
-    p: &SiftParams,
-) -> Option<Located> {
+/// The DoG images of one octave, each `w × h`, row-major.
+struct DogOctave<'a> {
+    dog: &'a [&'a [f32]],
+    w: usize,
+    h: usize,
+}
+
+fn localize(oct: &DogOctave<'_>, mut layer: usize, mut r: usize, mut c: usize, p: &SiftParams) -> Option<Located> {
     let layers = p.octave_layers;
     let img_scale = 1.0 / 255.0f32;
     let (ds, d2s, dxs) = (img_scale * 0.5, img_scale, img_scale * 0.25);
-    let at = |l: usize, r: usize, c: usize| {
-        let d = &dog[o * (layers + 2) + l];
-        d.as_slice()[r * d.width() + c]
-    };
-    let (w, h) = (dog[o * (layers + 2)].width(), dog[o * (layers + 2)].height());
+    let (w, h) = (oct.w, oct.h);
+    let at = |l: usize, r: usize, c: usize| oct.dog[l][r * w + c];
     let (mut xi, mut xr, mut xc) = (0.0f32, 0.0f32, 0.0f32);
     let mut converged = false;
     let mut grad = [0.0f32; 3];
