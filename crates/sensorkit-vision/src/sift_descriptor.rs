@@ -27,7 +27,9 @@ pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scal
     let radius = ((hist_width * std::f32::consts::SQRT_2 * (D as f32 + 1.0) * 0.5).round() as i64)
         .min(((w * w + h * h) as f64).sqrt() as i64);
     let (cos_t, sin_t) = (cos_t / hist_width, sin_t / hist_width);
-    let mut hist = [0.0f32; (D + 2) * (D + 2) * (N + 2)];
+    // First the window's samples inside the grid, then their orientations, magnitudes and
+    // weights in straight loops over arrays (vectorizable), then the trilinear votes.
+    let mut s = Samples::default();
     for i in -radius..=radius {
         for j in -radius..=radius {
             let (jf, if_) = (j as f32, i as f32);
@@ -48,10 +50,25 @@ pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scal
                 continue;
             }
             let k = (r * w + c) as usize;
-            let dx = data[k + 1] - data[k - 1];
-            let dy = data[k - w as usize] - data[k + w as usize];
-            let ori = atan2_deg(dy, dx);
-            let mag = (dx * dx + dy * dy).sqrt() * ((c_rot * c_rot + r_rot * r_rot) * exp_scale).exp();
+            s.dx.push(data[k + 1] - data[k - 1]);
+            s.dy.push(data[k - w as usize] - data[k + w as usize]);
+            s.rbin.push(rbin);
+            s.cbin.push(cbin);
+            s.arg.push((c_rot * c_rot + r_rot * r_rot) * exp_scale);
+        }
+    }
+    let n = s.dx.len();
+    let (mut ori, mut mag) = (vec![0f32; n], vec![0f32; n]);
+    for (((o, m), &dx), &dy) in ori.iter_mut().zip(mag.iter_mut()).zip(&s.dx).zip(&s.dy) {
+        *o = atan2_deg(dy, dx);
+        *m = (dx * dx + dy * dy).sqrt();
+    }
+    for (m, &a) in mag.iter_mut().zip(&s.arg) {
+        *m *= a.exp();
+    }
+    let mut hist = [0.0f32; (D + 2) * (D + 2) * (N + 2)];
+    for (((&ori, &mag), &rbin), &cbin) in ori.iter().zip(&mag).zip(&s.rbin).zip(&s.cbin) {
+        {
             let obin = (ori - angle_deg) * bins_per_rad;
             let (r0, c0, o0) = (floor_f32(rbin), floor_f32(cbin), floor_f32(obin));
             let (fr, fc, fo) = (rbin - r0, cbin - c0, obin - o0);
@@ -104,6 +121,17 @@ pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scal
         *v = (*v * f).round().clamp(0.0, 255.0);
     }
     out
+}
+
+/// The gradient samples of a descriptor window: differences, grid coordinates and the
+/// exponent of the Gaussian weight.
+#[derive(Default)]
+struct Samples {
+    dx: Vec<f32>,
+    dy: Vec<f32>,
+    rbin: Vec<f32>,
+    cbin: Vec<f32>,
+    arg: Vec<f32>,
 }
 
 /// `atan2(y, x)` in degrees in [0, 360], within 0.005°: an odd polynomial of degree 7 for
