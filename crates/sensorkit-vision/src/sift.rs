@@ -399,7 +399,9 @@ fn orientation_histogram(g: &Image<f32>, r: usize, c: usize, radius: i64, sigma:
     let d = g.as_slice();
     let n = ORI_HIST_BINS;
     let expf = -1.0 / (2.0 * sigma * sigma);
-    let mut raw = [0.0f32; ORI_HIST_BINS];
+    // The window's gradients first, then their orientations, magnitudes and weights in straight
+    // loops over arrays (vectorizable), then the votes.
+    let (mut gx, mut gy, mut arg) = (Vec::new(), Vec::new(), Vec::new());
     for i in -radius..=radius {
         let y = r as i64 + i;
         if y <= 0 || y >= h - 1 {
@@ -411,20 +413,27 @@ fn orientation_histogram(g: &Image<f32>, r: usize, c: usize, radius: i64, sigma:
                 continue;
             }
             let k = (y * w + x) as usize;
-            let dx = d[k + 1] - d[k - 1];
-            let dy = d[k - w as usize] - d[k + w as usize];
-            let wt = (((i * i + j * j) as f32) * expf).exp();
-            let ori = atan2_deg(dy, dx);
-            let mag = (dx * dx + dy * dy).sqrt();
-            let mut bin = ((n as f32 / 360.0) * ori).round() as i64;
-            if bin >= n as i64 {
-                bin -= n as i64;
-            }
-            if bin < 0 {
-                bin += n as i64;
-            }
-            raw[bin as usize] += wt * mag;
+            gx.push(d[k + 1] - d[k - 1]);
+            gy.push(d[k - w as usize] - d[k + w as usize]);
+            arg.push(((i * i + j * j) as f32) * expf);
         }
+    }
+    let (mut ori, mut mag) = (vec![0f32; gx.len()], vec![0f32; gx.len()]);
+    for (((o, m), &dx), &dy) in ori.iter_mut().zip(mag.iter_mut()).zip(&gx).zip(&gy) {
+        *o = atan2_deg(dy, dx);
+        *m = (dx * dx + dy * dy).sqrt();
+    }
+    let mut raw = [0.0f32; ORI_HIST_BINS];
+    for ((&ori, &mag), &a) in ori.iter().zip(&mag).zip(&arg) {
+        let wt = a.exp();
+        let mut bin = ((n as f32 / 360.0) * ori).round() as i64;
+        if bin >= n as i64 {
+            bin -= n as i64;
+        }
+        if bin < 0 {
+            bin += n as i64;
+        }
+        raw[bin as usize] += wt * mag;
     }
     let mut hist = [0.0f32; ORI_HIST_BINS];
     for i in 0..n {
