@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer targets built by fuzz/build.sh, each for SECONDS, from the seed corpus
 # (written from SENSORKIT_DATA by the seed_corpus binary) into fuzz/corpus/<target>.
-# Limits: 1 s per input (-timeout), 1 GB of memory (-rss_limit_mb, -malloc_limit_mb).
+# Limits: 1 s per input (-timeout; with --cpu, 1 s of CPU, see below), 1 GB of memory
+# (-rss_limit_mb, -malloc_limit_mb).
 # Crashes land in fuzz/artifacts/<target>/, logs with the final stats in fuzz/logs/<target>.log.
 # Usage: fuzz/run.sh [--cpu] SECONDS [TARGET…] (default: all). Exit 1 when any target found a crash.
 # SECONDS is wall time, or with --cpu the CPU time of the fuzzing process (user + system, read
@@ -22,6 +23,13 @@ mkdir -p corpus logs
 # The seed writer is a plain build: it shares the repository's target folder.
 cargo run --quiet --target-dir ../target --bin seed_corpus -- corpus "${targets[@]}" >/dev/null
 status=0
+# The CPU time (ms) of one run of the target on one input.
+cpu_ms_of() {
+  python3 -c 'import resource, subprocess, sys
+subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=60)
+r = resource.getrusage(resource.RUSAGE_CHILDREN)
+print(int((r.ru_utime + r.ru_stime) * 1000))' "$@" 2>/dev/null || echo 99999
+}
 for t in "${targets[@]}"; do
   mkdir -p "artifacts/$t"
   wall=$seconds
@@ -32,7 +40,12 @@ for t in "${targets[@]}"; do
     segment=$((segment + 1))
     log="logs/$t.log"
     [ $segment -gt 1 ] && log="logs/$t.$segment.log"
-    "$bin/$t" "corpus/$t" -max_total_time="$wall" -timeout=1 -rss_limit_mb=1024 -malloc_limit_mb=1024 \
+    # With --cpu the wall-time limits are lenient (a low-priority fuzzer on a busy machine is
+    # starved at times); every input slower than 1 s of wall time is saved and judged below by
+    # its CPU time.
+    limits=(-timeout=1)
+    [ $cpu_mode -eq 1 ] && limits=(-timeout=10 -report_slow_units=1)
+    "$bin/$t" "corpus/$t" -max_total_time="$wall" "${limits[@]}" -rss_limit_mb=1024 -malloc_limit_mb=1024 \
       -max_len=65536 -print_final_stats=1 -artifact_prefix="artifacts/$t/" >"$log" 2>&1 &
     pid=$!
     ticks=0
@@ -50,19 +63,24 @@ for t in "${targets[@]}"; do
     n=$(sed -n "s/^stat::number_of_executed_units: *//p" "$log" | head -1)
     execs=$((execs + ${n:-0}))
     [ $cpu_mode -eq 1 ] || break
+    # Slow inputs (over 1 s of wall time): a hang only when the input alone takes 1 s of CPU.
+    slow=0
+    for art in "artifacts/$t"/slow-unit-* "artifacts/$t"/timeout-*; do
+      [ -e "$art" ] || continue
+      cpu_ms=$(cpu_ms_of "$bin/$t" "$art")
+      if [ "$cpu_ms" -ge 1000 ]; then
+        echo "$t: $art takes $cpu_ms ms of CPU alone: a hang"
+        slow=1
+      else
+        echo "$t: $(basename "$art") replays in $cpu_ms ms of CPU (a starved process, not a hang)"
+        mv "$art" "logs/$t.slow-$(basename "$art")"
+      fi
+    done
+    [ $slow -eq 0 ] || { rc=1; break; }
     # 72 is libFuzzer's exit code after SIGINT: the CPU budget was used up.
     if [ $rc -eq 72 ]; then rc=0; break; fi
-    # 70 is a timeout. libFuzzer's timeout is wall time, which a fuzzer at low priority on a busy
-    # machine can exceed without any hang: replay the input alone and judge it by its CPU time.
-    art=$(ls -t "artifacts/$t"/timeout-* 2>/dev/null | head -1)
-    [ $rc -eq 70 ] && [ -n "$art" ] || break
-    cpu_ms=$(python3 -c 'import resource, subprocess, sys
-subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=30)
-r = resource.getrusage(resource.RUSAGE_CHILDREN)
-print(int((r.ru_utime + r.ru_stime) * 1000))' "$bin/$t" "$art" 2>/dev/null || echo 99999)
-    [ "$cpu_ms" -lt 1000 ] || break
-    echo "$t: the timeout input replays in $cpu_ms ms of CPU (a starved process, not a hang): fuzzing on"
-    mv "$art" "logs/$t.starved-$segment"
+    # 70, a timeout whose input turned out not to hang: go on with the rest of the budget.
+    [ $rc -eq 70 ] || break
   done
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1)
   note=""
