@@ -168,6 +168,50 @@ fn voxel_grid_equals_a_plain_map_of_cells_in_first_met_order() {
 }
 
 #[test]
+fn voxel_lane_pass_floors_as_the_scalar_key() {
+    use super::voxel::{cell_coords, voxel_key};
+    use rand::Rng;
+    // Exact integers, ±0, ties, values just below and above cell borders, the range limits and
+    // non-finite values: the branch-free floor gives the cells of `voxel_key`.
+    let limit = (1u32 << 20) as f32;
+    let mut values = vec![0.0f32, -0.0, 1e-30, -1e-30, 0.5, -0.5, 2.5, -2.5, 3.0, -3.0, 1.0, -1.0];
+    values.extend([limit, -limit, limit * (1.0 - f32::EPSILON), -limit * (1.0 + f32::EPSILON), 1e30, -1e30]);
+    values.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY, f32::MIN_POSITIVE, -f32::MIN_POSITIVE]);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    values.extend((0..20_000).map(|_| {
+        let v: f32 = rng.random_range(-50.0..50.0);
+        // Round some to a multiple of the leaf so that they sit on a cell border.
+        if rng.random_bool(0.3) {
+            (v / 0.02).round() * 0.02
+        } else {
+            v
+        }
+    }));
+    for leaf in [1.0, 0.02, 0.1, 3.0] {
+        let inv = 1.0 / leaf;
+        let mut lanes = vec![0u32; values.len()];
+        cell_coords(&values, inv, &mut lanes);
+        for (&v, &c) in values.iter().zip(&lanes) {
+            let scalar = voxel_key(&[v, 0.0, 0.0], inv).map(|k| k[0]).filter(|k| (-(1 << 20)..1 << 20).contains(k));
+            assert_eq!(scalar.map(|k| (k + (1 << 20)) as u32).unwrap_or(u32::MAX), c, "{v} at leaf {leaf}");
+        }
+    }
+}
+
+#[test]
+fn voxel_grid_of_a_regular_lattice_and_of_the_whole_room_equals_the_plain_map() {
+    // Points every 8 cm in 2 cm cells: every cell has the same place in its 4 × 4 × 4 block.
+    let points: Vec<[f32; 3]> = (0..40_000)
+        .map(|i| [(i % 40) as f32 * 0.08 + 0.01, (i / 40 % 40) as f32 * 0.08 + 0.01, (i / 1600) as f32 * 0.08 + 0.01])
+        .collect();
+    let down = voxel_downsample(&points, 0.02).unwrap();
+    assert_eq!(down.len(), 40_000);
+    assert_eq!(down, plain_voxel_grid(&points, 0.02));
+    let room = synthetic_room_cloud(0);
+    assert_eq!(voxel_downsample(&room.cloud.points, 0.02).unwrap(), plain_voxel_grid(&room.cloud.points, 0.02));
+}
+
+#[test]
 fn voxel_grid_of_a_cloud_kilometres_across_skips_far_points_and_refuses_points_out_of_range() {
     // ±20 km of 2 cm cells on every axis: a key of 63 bits, too wide to pack with the index.
     let mut points: Vec<[f32; 3]> = vec![[-2e4, -2e4, -2e4], [2e4, 2e4, 2e4], [1.0, 1.0, 1.0], [-2e4, -2e4, -2e4]];

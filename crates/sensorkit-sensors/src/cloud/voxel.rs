@@ -103,6 +103,48 @@ pub(crate) fn voxel_key(p: &[f32; 3], inv_leaf: f64) -> Option<[i64; 3]> {
     Some(key)
 }
 
+/// Cells are packed in 21 bits per axis around this bias.
+const BIAS: i64 = 1 << 20;
+
+/// `⌊v · inv⌋ + 2²⁰` of every coordinate in `flat`, or `u32::MAX` where `v · inv` is not in
+/// `[-2²⁰, 2²⁰)` (non-finite values included); the same cells as [`voxel_key`].
+///
+/// Branch-free so that it runs in vector lanes: with `M = 1.5·2⁵²`, `m = v + M` lies in `[2⁵², 2⁵³)`
+/// for `|v| < 2⁵¹`, where the spacing of doubles is 1, so `m` is `M + round(v)` exactly,
+/// `round(v) = bits(m) − bits(M)` and `r = m − M` is `round(v)` as a double; then
+/// `⌊v⌋ = round(v) − [r > v]`.
+pub(super) fn cell_coords(flat: &[f32], inv: f64, out: &mut [u32]) {
+    const M: f64 = 6_755_399_441_055_744.0;
+    let lim = BIAS as f64;
+    for (x, o) in flat.iter().zip(out.iter_mut()) {
+        let v = f64::from(*x) * inv;
+        let inside = v >= -lim && v < lim;
+        let m = v + M;
+        let rounded = (m.to_bits() as i64).wrapping_sub(M.to_bits() as i64);
+        let floor = rounded - i64::from((m - M) > v);
+        *o = if inside { (floor + BIAS) as u32 } else { u32::MAX };
+    }
+}
+
+/// The table index of a packed cell: a hash of its 4 × 4 × 4 block, whose low 6 bits are
+/// XOR-ed with the cell's place in the block (bits of x, y, z interleaved). The 64 cells of a
+/// block thus share 256 bytes of the table, so the neighbours of the last cells, which a scan
+/// meets next, are mostly in cache.
+fn block_index(key: u64, bits: u32) -> usize {
+    const M21: u64 = (1 << 21) - 1;
+    let (x, y, z) = (key >> 42, (key >> 21) & M21, key & M21);
+    let block = ((x >> 2) << 42) | ((y >> 2) << 21) | (z >> 2);
+    let mut local = 0u64;
+    for b in 0..2 {
+        local |= (((x >> b) & 1) << (3 * b + 2)) | (((y >> b) & 1) << (3 * b + 1)) | (((z >> b) & 1) << (3 * b));
+    }
+    ((block.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - bits)) ^ local) as usize
+}
+
+/// Probe step of the open addressing: odd, so that a probe sequence visits every slot of the
+/// power-of-two table, and past the 64 slots of a block.
+const PROBE_STEP: usize = 65;
+
 /// Voxel-grid downsampling: one point per occupied cube of side `leaf` (m), the centroid of
 /// the points in it (as PCL's `VoxelGrid`).
 ///
@@ -122,61 +164,68 @@ pub(crate) fn voxel_key(p: &[f32; 3], inv_leaf: f64) -> Option<[i64; 3]> {
 pub fn voxel_downsample(points: &[[f32; 3]], leaf: f64) -> Result<Vec<[f32; 3]>> {
     ensure_positive(leaf, "voxel leaf size")?;
     let inv = 1.0 / leaf;
-    // Cells are packed in 21 bits per axis. The table holds only slot numbers (4 bytes each, so it
-    // stays in cache); the packed key sits beside the cell's sums, which a hit reads anyway.
-    const BIAS: i64 = 1 << 20;
-    let mut size = (points.len() / 2).max(16).next_power_of_two();
-    let mut table: Vec<u32> = vec![EMPTY; size];
+    // The table holds slot numbers (4 bytes each); a slot's packed key and its sums
+    // (x, y, z, count, in f64 and point order) sit in dense arrays in first-met order.
+    let mut size = (points.len() / 2).max(64).next_power_of_two();
     let mut bits = size.trailing_zeros();
-    let hash = |k: u64, bits: u32| (k.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - bits)) as usize;
-    let mut cells: Vec<(u64, [f64; 4])> = Vec::with_capacity(points.len() / 4);
-    let mut last = (u64::MAX, 0usize);
-    for p in points {
-        let Some(key) = voxel_key(p, inv) else { continue };
-        if key.iter().any(|&k| !(-BIAS..BIAS).contains(&k)) {
-            return Err(sensorkit_core::Error::invalid(format!(
-                "point {p:?} is more than 2^20 voxels of {leaf} m from the origin; use a larger leaf"
-            )));
-        }
-        let packed = (((key[0] + BIAS) as u64) << 42) | (((key[1] + BIAS) as u64) << 21) | ((key[2] + BIAS) as u64);
-        let s = if packed == last.0 {
-            last.1
-        } else {
-            let mut i = hash(packed, bits);
-            let mask = size - 1;
-            let s = loop {
-                let s = table[i];
-                if s == EMPTY {
-                    let s = cells.len();
-                    table[i] = s as u32;
-                    cells.push((packed, [0.0; 4]));
-                    break s;
+    let mut table: Vec<u32> = vec![EMPTY; size];
+    let mut keys: Vec<u64> = Vec::with_capacity(points.len() / 4);
+    let mut sums: Vec<[f64; 4]> = Vec::with_capacity(points.len() / 4);
+    // Coordinates go through the lane pass in chunks that stay in the L1 cache.
+    const CHUNK: usize = 512;
+    let mut coords = [0u32; 3 * CHUNK];
+    let (mut last, mut last_slot) = (u64::MAX, 0usize);
+    for chunk in points.chunks(CHUNK) {
+        let flat = chunk.as_flattened();
+        cell_coords(flat, inv, &mut coords[..flat.len()]);
+        for (p, c) in chunk.iter().zip(coords.chunks_exact(3)) {
+            if c.contains(&u32::MAX) {
+                // Non-finite or beyond ±2⁶² cells: skipped; otherwise out of the packed range.
+                if voxel_key(p, inv).is_none() {
+                    continue;
                 }
-                if cells[s as usize].0 == packed {
-                    break s as usize;
-                }
-                i = (i + 1) & mask;
-            };
-            if cells.len() * 2 > size {
-                size *= 2;
-                bits += 1;
-                table = vec![EMPTY; size];
-                for (slot, cell) in cells.iter().enumerate() {
-                    let mut i = hash(cell.0, bits);
-                    while table[i] != EMPTY {
-                        i = (i + 1) & (size - 1);
+                return Err(sensorkit_core::Error::invalid(format!(
+                    "point {p:?} is more than 2^20 voxels of {leaf} m from the origin; use a larger leaf"
+                )));
+            }
+            let key = (u64::from(c[0]) << 42) | (u64::from(c[1]) << 21) | u64::from(c[2]);
+            if key != last {
+                // Consecutive points of a scan often share a cell: look up once per run.
+                let mask = size - 1;
+                let mut i = block_index(key, bits);
+                last_slot = loop {
+                    let s = table[i];
+                    if s == EMPTY {
+                        table[i] = keys.len() as u32;
+                        keys.push(key);
+                        sums.push([0.0; 4]);
+                        break keys.len() - 1;
                     }
-                    table[i] = slot as u32;
+                    if keys[s as usize] == key {
+                        break s as usize;
+                    }
+                    i = (i + PROBE_STEP) & mask;
+                };
+                last = key;
+                if keys.len() * 2 > size {
+                    size *= 2;
+                    bits += 1;
+                    table = vec![EMPTY; size];
+                    for (slot, &k) in keys.iter().enumerate() {
+                        let mut i = block_index(k, bits);
+                        while table[i] != EMPTY {
+                            i = (i + PROBE_STEP) & (size - 1);
+                        }
+                        table[i] = slot as u32;
+                    }
                 }
             }
-            s
-        };
-        last = (packed, s);
-        let acc = &mut cells[s].1;
-        acc[0] += f64::from(p[0]);
-        acc[1] += f64::from(p[1]);
-        acc[2] += f64::from(p[2]);
-        acc[3] += 1.0;
+            let acc = &mut sums[last_slot];
+            acc[0] += f64::from(p[0]);
+            acc[1] += f64::from(p[1]);
+            acc[2] += f64::from(p[2]);
+            acc[3] += 1.0;
+        }
     }
-    Ok(cells.iter().map(|(_, a)| [(a[0] / a[3]) as f32, (a[1] / a[3]) as f32, (a[2] / a[3]) as f32]).collect())
+    Ok(sums.iter().map(|a| [(a[0] / a[3]) as f32, (a[1] / a[3]) as f32, (a[2] / a[3]) as f32]).collect())
 }
