@@ -166,11 +166,13 @@ pub fn voxel_downsample(points: &[[f32; 3]], leaf: f64) -> Result<Vec<[f32; 3]>>
     let inv = 1.0 / leaf;
     // The table holds slot numbers (4 bytes each); a slot's packed key and its sums
     // (x, y, z, count, in f64 and point order) sit in dense arrays in first-met order.
-    let mut size = (points.len() / 2).max(64).next_power_of_two();
+    // One table slot per point or more (at most half are ever filled), so probes seldom collide;
+    // the dense arrays reserve for a cell per two points, which dense scans do not exceed.
+    let mut size = points.len().max(64).next_power_of_two();
     let mut bits = size.trailing_zeros();
     let mut table: Vec<u32> = vec![EMPTY; size];
-    let mut keys: Vec<u64> = Vec::with_capacity(points.len() / 4);
-    let mut sums: Vec<[f64; 4]> = Vec::with_capacity(points.len() / 4);
+    let mut keys: Vec<u64> = Vec::with_capacity(points.len() / 2);
+    let mut sums: Vec<[f64; 4]> = Vec::with_capacity(points.len() / 2);
     // Coordinates go through the lane pass in chunks that stay in the L1 cache.
     const CHUNK: usize = 512;
     let mut coords = [0u32; 3 * CHUNK];
