@@ -180,3 +180,46 @@ fn rgbd_depth_frames_give_planes_in_the_optical_frame() {
         assert!(twice.is_empty(), "{name}: one surface in several planes (i, j, angle °, step m): {twice:?}");
     }
 }
+
+/// The voxel grid as a plain map of cells in first-met order (cells `⌊x · (1/leaf)⌋`, f64 sums in
+/// input order, non-finite points skipped): the output of `voxel_downsample` to the bit.
+fn plain_voxel_grid(points: &[[f32; 3]], leaf: f64) -> Vec<[f32; 3]> {
+    let inv = 1.0 / leaf;
+    let mut order = Vec::new();
+    let mut sums: std::collections::HashMap<[i64; 3], [f64; 4]> = std::collections::HashMap::new();
+    for p in points.iter().filter(|p| p.iter().all(|v| v.is_finite())) {
+        let key = p.map(|v| (f64::from(v) * inv).floor() as i64);
+        let acc = sums.entry(key).or_insert_with(|| {
+            order.push(key);
+            [0.0; 4]
+        });
+        for k in 0..3 {
+            acc[k] += f64::from(p[k]);
+        }
+        acc[3] += 1.0;
+    }
+    order.iter().map(|k| sums[k]).map(|a| [(a[0] / a[3]) as f32, (a[1] / a[3]) as f32, (a[2] / a[3]) as f32]).collect()
+}
+
+#[test]
+fn voxel_grid_of_real_clouds_equals_a_plain_map_of_cells() {
+    let mut clouds = Vec::new();
+    if let Some(dir) = dataset("rgbd-frames") {
+        let depth = read_depth_png(&dir.join("tum/depth.png")).unwrap();
+        let params = DepthParams { intrinsics: PinholeIntrinsics::KINECT_V1, scale: 5000.0, ..Default::default() };
+        clouds.push(("tum/depth.png", depth_to_cloud(&depth, &params).unwrap()));
+    }
+    if let Some(dir) = dataset("kitti-samples") {
+        for name in ["odometry_seq00_velodyne_000000.bin.gz", "raw_2011_09_26_drive_0079_velodyne_0000000000.bin.gz"] {
+            clouds.push((name, read_cloud(&dir.join(name)).unwrap()));
+        }
+    }
+    for (name, cloud) in &clouds {
+        for leaf in [0.02, 0.1] {
+            let down = sensorkit::cloud::voxel_downsample(&cloud.points, leaf).unwrap();
+            println!("{name}: {} points, {} cells of {leaf} m", cloud.points.len(), down.len());
+            assert!(down.len() > 1000, "{name}: {}", down.len());
+            assert!(down == plain_voxel_grid(&cloud.points, leaf), "{name} at {leaf} m");
+        }
+    }
+}

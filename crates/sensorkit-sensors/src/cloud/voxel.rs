@@ -167,7 +167,8 @@ pub fn voxel_downsample(points: &[[f32; 3]], leaf: f64) -> Result<Vec<[f32; 3]>>
     // The table holds slot numbers (4 bytes each); a slot's packed key and its sums
     // (x, y, z, count, in f64 and point order) sit in dense arrays in first-met order.
     // One table slot per point or more (at most half are ever filled), so probes seldom collide;
-    // the dense arrays reserve for a cell per two points, which dense scans do not exceed.
+    // the dense arrays reserve for a cell per two points (a dense scan has fewer; the sparse
+    // rings of a Velodyne at 2 cm have about one per point, and then they grow).
     let mut size = points.len().max(64).next_power_of_two();
     let mut bits = size.trailing_zeros();
     let mut table: Vec<u32> = vec![EMPTY; size];
