@@ -25,6 +25,7 @@ mod matching;
 mod orb;
 mod sift;
 mod sift_descriptor;
+mod sift_extrema;
 pub mod stereo;
 mod subpix;
 pub mod vertical;

@@ -21,6 +21,7 @@
 use super::filter::{gaussian_blur_f32_into, GaussianParams};
 use super::keypoint::Keypoint;
 use super::sift_descriptor::{atan2_deg, sift_descriptor};
+use super::sift_extrema::row_extrema;
 use super::{Image, ImageView};
 use sensorkit_core::error::{Error, Result};
 
@@ -234,18 +235,13 @@ fn find_extrema(gauss: &[Image<f32>], dog: &mut [Vec<f32>], octaves: usize, p: &
         dog_octave(gauss, o, layers, dog);
         let stack: Vec<&[f32]> = dog.iter().map(|d| &d[..w * h]).collect();
         let oct = DogOctave { dog: &stack, w, h };
+        let mut cols = Vec::new();
         for layer in 1..=layers {
-            let (pd, cd, nd) = (stack[layer - 1], stack[layer], stack[layer + 1]);
+            let three = [stack[layer - 1], stack[layer], stack[layer + 1]];
             for r in IMG_BORDER..h - IMG_BORDER {
-                for c in IMG_BORDER..w - IMG_BORDER {
-                    let i = r * w + c;
-                    let v = cd[i];
-                    if !(v.abs() > threshold) {
-                        continue;
-                    }
-                    if !is_extremum(pd, cd, nd, i, w, v) {
-                        continue;
-                    }
+                cols.clear();
+                row_extrema(three, w, r, IMG_BORDER..w - IMG_BORDER, threshold, &mut cols);
+                for &c in &cols {
                     let Some(loc) = localize(&oct, layer, r, c, p) else { continue };
                     orientations(gauss, o, loc, p, &mut out);
                 }
@@ -253,15 +249,6 @@ fn find_extrema(gauss: &[Image<f32>], dog: &mut [Vec<f32>], octaves: usize, p: &
         }
     }
     out
-}
-
-fn is_extremum(pd: &[f32], cd: &[f32], nd: &[f32], i: usize, w: usize, v: f32) -> bool {
-    let offsets = [i - w - 1, i - w, i - w + 1, i - 1, i, i + 1, i + w - 1, i + w, i + w + 1];
-    if v > 0.0 {
-        offsets.iter().all(|&j| v >= pd[j] && v >= nd[j] && v >= cd[j])
-    } else {
-        offsets.iter().all(|&j| v <= pd[j] && v <= nd[j] && v <= cd[j])
-    }
 }
 
 /// A localized extremum: position in its octave, layer, layer offset and contrast.
