@@ -50,6 +50,6 @@ pub use image_lines::{find_image_lines, HoughFound, HoughQuery, ImageLines};
 pub use keypoint::{sort_strongest_first, Keypoint};
 pub use matching::{hamming, match_binary_descriptors, match_float_descriptors, DescriptorMatch};
 pub use orb::{orb, OrbFeatures, OrbParams};
-pub use sift::{sift, SiftFeatures, SiftParams};
+pub use sift::{sift, sift_with, SiftFeatures, SiftParams, SiftWorkspace};
 pub use subpix::{refine_corners, SubPixParams};
 pub use vertical::{vertical_edges, VerticalEdge, VerticalEdgeParams, VerticalEdgesResult};

@@ -19,8 +19,9 @@
 //! `KeyPoint`, so that keypoints compare directly; `score` is `|D(x̂)|` (OpenCV's `response`).
 
 use super::filter::{gaussian_blur_f32_into, GaussianParams};
+use super::image::round_f32;
 use super::keypoint::Keypoint;
-use super::sift_descriptor::{atan2_deg, sift_descriptor};
+use super::sift_descriptor::{atan2_deg, exp_f32, sift_descriptor, Samples};
 use super::sift_extrema::row_extrema;
 use super::{Image, ImageView};
 use sensorkit_core::error::{Error, Result};
@@ -70,29 +71,55 @@ const FIRST_OCTAVE: i32 = -1;
 /// # Errors
 /// `InvalidInput` for zero layers, a non-positive σ, or a negative / non-finite threshold.
 pub fn sift(image: ImageView<'_, u8>, params: &SiftParams) -> Result<SiftFeatures> {
+    sift_with(image, params, &mut SiftWorkspace::default())
+}
+
+/// The buffers of [`sift_with`]: the Gaussian pyramid, one octave's DoG stack and the scratch
+/// of the blurs and descriptors. Kept across calls (a video stream, images of one size), they
+/// are allocated, and their memory pages touched, once instead of on every image.
+#[derive(Default)]
+pub struct SiftWorkspace {
+    /// `octaves × (layers + 3)` Gaussian images, octave-major.
+    gauss: Vec<Image<f32>>,
+    /// The DoG images of one octave, reused by every octave (each uses the first `w · h` values
+    /// of each buffer); until the pyramid is built, the first holds the doubled image.
+    dog: Vec<Vec<f32>>,
+    /// The blurs' row-pass scratch.
+    rows: Vec<f32>,
+    samples: Samples,
+}
+
+/// [`sift`] with the buffers of `workspace`; the same keypoints and descriptors.
+///
+/// # Errors
+/// As [`sift`].
+pub fn sift_with(image: ImageView<'_, u8>, params: &SiftParams, workspace: &mut SiftWorkspace) -> Result<SiftFeatures> {
     check_params(params)?;
     let (w, h) = (image.width(), image.height());
     if w < 2 * IMG_BORDER || h < 2 * IMG_BORDER {
         return Ok(SiftFeatures::default());
     }
     let layers = params.octave_layers;
-    // The DoG images of one octave, reused by every octave (each uses the first `w · h` values
-    // of each buffer); until the pyramid is built, the first holds the doubled image. `rows` is
-    // the blurs' scratch. Each buffer is allocated (and its pages touched) once per call.
-    let mut dog: Vec<Vec<f32>> = (0..layers + 2).map(|_| vec![0f32; 4 * w * h]).collect();
-    let mut rows = Vec::new();
-    let base = base_image(image, params.sigma, &mut dog[0], &mut rows)?;
+    let SiftWorkspace { gauss, dog, rows, samples } = workspace;
+    dog.resize_with(layers + 2, Vec::new);
+    for d in dog.iter_mut() {
+        // Only grows (zero-filling the new part); every value used is written first.
+        d.resize(d.len().max(4 * w * h), 0.0);
+    }
+    base_image(image, params.sigma, &mut dog[0], rows, level(gauss, 0, 2 * w, 2 * h))?;
     // OpenCV: round(log2(min side of the doubled image) − 2) − first octave.
     let min_side = (2 * w.min(h)) as f64;
     let octaves = (((min_side.log2() - 2.0).round() as i32) - FIRST_OCTAVE).max(1) as usize;
-    let gauss = gaussian_pyramid(base, octaves, layers, params.sigma, &mut rows)?;
-    let mut found = find_extrema(&gauss, &mut dog, octaves, params);
+    gaussian_pyramid(gauss, octaves, layers, params.sigma, rows)?;
+    let gauss = &gauss[..octaves * (layers + 3)];
+    let mut found = find_extrema(gauss, dog, octaves, params);
     // Strongest first; OpenCV's retainBest keeps the n best.
     found.sort_by(|a, b| b.0.score.total_cmp(&a.0.score));
     if params.max_features > 0 && found.len() > params.max_features {
         found.truncate(params.max_features);
     }
-    let mut out = SiftFeatures::default();
+    let mut out =
+        SiftFeatures { keypoints: Vec::with_capacity(found.len()), descriptors: Vec::with_capacity(found.len()) };
     for (kp, gauss_index, xy, scale) in found {
         let g = &gauss[gauss_index];
         let angle = {
@@ -103,10 +130,23 @@ pub fn sift(image: ImageView<'_, u8>, params: &SiftParams) -> Result<SiftFeature
                 a
             }
         };
-        out.descriptors.push(sift_descriptor(g, xy, angle, scale * 0.5));
+        out.descriptors.push(sift_descriptor(g, xy, angle, scale * 0.5, samples));
         out.keypoints.push(kp);
     }
     Ok(out)
+}
+
+/// Image `index` of the pyramid, made `w × h` (kept when it already is: every pixel is written
+/// before it is read).
+fn level(gauss: &mut Vec<Image<f32>>, index: usize, w: usize, h: usize) -> &mut Image<f32> {
+    if gauss.len() <= index {
+        gauss.resize_with(index + 1, || Image::new(0, 0));
+    }
+    let g = &mut gauss[index];
+    if g.width() != w || g.height() != h {
+        *g = Image::new(w, h);
+    }
+    g
 }
 
 fn check_params(p: &SiftParams) -> Result<()> {
@@ -127,8 +167,15 @@ fn check_params(p: &SiftParams) -> Result<()> {
 
 /// The doubled image (bilinear, pixel centres aligned), blurred from σ = 2 · 0.5 to σ₀.
 /// `up` (at least `4 · width · height` values) receives the unblurred doubled image and `rows`
-/// serves first for the doubled rows, then as the blur's scratch.
-fn base_image(image: ImageView<'_, u8>, sigma: f64, up: &mut [f32], rows: &mut Vec<f32>) -> Result<Image<f32>> {
+/// serves first for the doubled rows, then as the blur's scratch; `base` (`2w × 2h`) receives
+/// the result.
+fn base_image(
+    image: ImageView<'_, u8>,
+    sigma: f64,
+    up: &mut [f32],
+    rows: &mut Vec<f32>,
+    base: &mut Image<f32>,
+) -> Result<()> {
     let (w, h) = (image.width(), image.height());
     // Each output pixel 2i or 2i + 1 sits at i ∓ 0.25 in the source: weights 3/4 and 1/4.
     rows.resize(2 * w * h, 0.0);
@@ -158,19 +205,18 @@ fn base_image(image: ImageView<'_, u8>, sigma: f64, up: &mut [f32], rows: &mut V
     }
     let up = ImageView::from_slice(w2, 2 * h, w2, up)?;
     let diff = (sigma * sigma - 4.0 * INIT_SIGMA * INIT_SIGMA).max(0.01).sqrt();
-    let mut base = Image::new(w2, 2 * h);
-    gaussian_blur_f32_into(up, &GaussianParams { sigma: diff, ksize: 0 }, rows, base.as_mut_slice())?;
-    Ok(base)
+    gaussian_blur_f32_into(up, &GaussianParams { sigma: diff, ksize: 0 }, rows, base.as_mut_slice())
 }
 
-/// `octaves × (layers + 3)` Gaussian images, octave-major; `rows` is the blurs' scratch.
+/// The `octaves × (layers + 3)` Gaussian images into `pyr`, octave-major, from the base image
+/// already in `pyr[0]`; `rows` is the blurs' scratch.
 fn gaussian_pyramid(
-    base: Image<f32>,
+    pyr: &mut Vec<Image<f32>>,
     octaves: usize,
     layers: usize,
     sigma: f64,
     rows: &mut Vec<f32>,
-) -> Result<Vec<Image<f32>>> {
+) -> Result<()> {
     let per = layers + 3;
     let k = 2f64.powf(1.0 / layers as f64);
     let mut sig = vec![sigma; per];
@@ -179,29 +225,32 @@ fn gaussian_pyramid(
         let total = prev * k;
         *s = (total * total - prev * prev).sqrt();
     }
-    let mut pyr: Vec<Image<f32>> = Vec::with_capacity(octaves * per);
-    let mut base = Some(base);
     for o in 0..octaves {
         for (i, &s) in sig.iter().enumerate() {
-            let img = if i == 0 {
-                match base.take() {
-                    Some(b) => b,
-                    None => {
-                        let src = &pyr[(o - 1) * per + layers];
-                        let (w, h) = (src.width() / 2, src.height() / 2);
-                        Image::from_fn(w, h, |x, y| src.as_slice()[2 * y * src.width() + 2 * x])
+            let index = o * per + i;
+            if index == 0 {
+                continue;
+            }
+            let from = if i == 0 { (o - 1) * per + layers } else { index - 1 };
+            let (sw, sh) = (pyr[from].width(), pyr[from].height());
+            let (w, h) = if i == 0 { (sw / 2, sh / 2) } else { (sw, sh) };
+            level(pyr, index, w, h);
+            let (done, rest) = pyr.split_at_mut(index);
+            let (src, dst) = (&done[from], &mut rest[0]);
+            if i == 0 && w > 0 {
+                // Every second pixel of every second row.
+                for (y, row) in dst.as_mut_slice().chunks_exact_mut(w).enumerate() {
+                    let src_row = &src.as_slice()[2 * y * sw..];
+                    for (x, v) in row.iter_mut().enumerate() {
+                        *v = src_row[2 * x];
                     }
                 }
-            } else {
-                let src = &pyr[o * per + i - 1];
-                let mut img = Image::new(src.width(), src.height());
-                gaussian_blur_f32_into(src.view(), &GaussianParams { sigma: s, ksize: 0 }, rows, img.as_mut_slice())?;
-                img
-            };
-            pyr.push(img);
+            } else if i > 0 {
+                gaussian_blur_f32_into(src.view(), &GaussianParams { sigma: s, ksize: 0 }, rows, dst.as_mut_slice())?;
+            }
         }
     }
-    Ok(pyr)
+    Ok(())
 }
 
 /// The `layers + 2` DoG images of octave `o` (each `gauss[i + 1] − gauss[i]`) into the first
@@ -411,16 +460,18 @@ fn orientation_histogram(g: &Image<f32>, r: usize, c: usize, radius: i64, sigma:
         *m = (dx * dx + dy * dy).sqrt();
     }
     let mut raw = [0.0f32; ORI_HIST_BINS];
-    for ((&ori, &mag), &a) in ori.iter().zip(&mag).zip(&arg) {
-        let wt = a.exp();
-        let mut bin = ((n as f32 / 360.0) * ori).round() as i64;
+    for (m, &a) in mag.iter_mut().zip(&arg) {
+        *m *= exp_f32(a);
+    }
+    for (&ori, &mag) in ori.iter().zip(&mag) {
+        let mut bin = round_f32((n as f32 / 360.0) * ori) as i64;
         if bin >= n as i64 {
             bin -= n as i64;
         }
         if bin < 0 {
             bin += n as i64;
         }
-        raw[bin as usize] += wt * mag;
+        raw[bin as usize] += mag;
     }
     let mut hist = [0.0f32; ORI_HIST_BINS];
     for i in 0..n {
@@ -468,6 +519,21 @@ mod tests {
             assert!((n - 512.0).abs() < 20.0, "{n}");
             assert!(d.iter().all(|&v| (0.0..=255.0).contains(&v) && v.fract() == 0.0));
         }
+    }
+
+    #[test]
+    fn a_kept_workspace_gives_the_same_features_on_images_of_changing_sizes() {
+        let (a, b) = (blob_image(47.3, 50.6, 4.0), blob_image(40.0, 44.0, 6.0));
+        let b = GrayImage::from_fn(71, 83, |x, y| b.get(x, y).unwrap_or(0));
+        let p = SiftParams::default();
+        let mut ws = SiftWorkspace::default();
+        for img in [&a, &b, &a, &b] {
+            let once = sift(img.view(), &p).unwrap();
+            assert!(!once.keypoints.is_empty());
+            assert_eq!(sift_with(img.view(), &p, &mut ws).unwrap(), once);
+        }
+        let two = SiftParams { octave_layers: 2, ..p };
+        assert_eq!(sift_with(a.view(), &two, &mut ws).unwrap(), sift(a.view(), &two).unwrap());
     }
 
     #[test]

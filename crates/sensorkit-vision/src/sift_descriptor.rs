@@ -15,8 +15,9 @@ const SCL_FCTR: f32 = 3.0;
 const MAG_THR: f32 = 0.2;
 const INT_FCTR: f32 = 512.0;
 
-/// The descriptor of a keypoint at `xy` (pixels of `g`) with orientation `angle_deg` and scale `scale`.
-pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scale: f32) -> [f32; 128] {
+/// The descriptor of a keypoint at `xy` (pixels of `g`) with orientation `angle_deg` and scale
+/// `scale`; `s` is scratch space, reused across keypoints.
+pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scale: f32, s: &mut Samples) -> [f32; 128] {
     let (w, h) = (g.width() as i64, g.height() as i64);
     let data = g.as_slice();
     let (px, py) = (xy[0].round() as i64, xy[1].round() as i64);
@@ -27,47 +28,65 @@ pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scal
     let radius = ((hist_width * std::f32::consts::SQRT_2 * (D as f32 + 1.0) * 0.5).round() as i64)
         .min(((w * w + h * h) as f64).sqrt() as i64);
     let (cos_t, sin_t) = (cos_t / hist_width, sin_t / hist_width);
-    // First the window's samples inside the grid, then their orientations, magnitudes and
-    // weights in straight loops over arrays (vectorizable), then the trilinear votes.
-    let mut s = Samples::default();
+    // A window sample (i, j) counts when its rotated grid coordinates fall inside the grid and
+    // its pixel has four neighbours. Each coordinate is a monotone function of j (a rounded
+    // product plus a constant), so on each row the samples that count form one run of columns:
+    // found from the real-valued bounds widened by a sample, then trimmed with the exact test.
+    let grid = |i: i64, j: i64| -> Option<(f32, f32)> {
+        let (jf, if_) = (j as f32, i as f32);
+        let c_rot = jf * cos_t - if_ * sin_t;
+        let r_rot = jf * sin_t + if_ * cos_t;
+        let rbin = r_rot + D as f32 / 2.0 - 0.5;
+        let cbin = c_rot + D as f32 / 2.0 - 0.5;
+        let c = px + j;
+        (rbin > -1.0 && rbin < D as f32 && cbin > -1.0 && cbin < D as f32 && c > 0 && c < w - 1).then_some((rbin, cbin))
+    };
+    s.clear();
     for i in -radius..=radius {
-        for j in -radius..=radius {
+        let r = py + i;
+        if r <= 0 || r >= h - 1 {
+            continue;
+        }
+        let (mut lo, mut hi) = column_bounds(f64::from(cos_t), f64::from(sin_t), i as f64, radius);
+        lo = lo.max(1 - px);
+        hi = hi.min(w - 2 - px);
+        while lo <= hi && grid(i, lo).is_none() {
+            lo += 1;
+        }
+        while hi >= lo && grid(i, hi).is_none() {
+            hi -= 1;
+        }
+        if lo > hi {
+            continue;
+        }
+        let row = (r * w + px) as usize;
+        let (left, right) = ((row as i64 + lo) as usize, (row as i64 + hi) as usize);
+        let (above, below) = (left - w as usize, left + w as usize);
+        let n = right - left + 1;
+        s.dx.extend(data[left + 1..=right + 1].iter().zip(&data[left - 1..right]).map(|(a, b)| a - b));
+        s.dy.extend(data[above..above + n].iter().zip(&data[below..below + n]).map(|(a, b)| a - b));
+        for j in lo..=hi {
             let (jf, if_) = (j as f32, i as f32);
             let c_rot = jf * cos_t - if_ * sin_t;
             let r_rot = jf * sin_t + if_ * cos_t;
-            let rbin = r_rot + D as f32 / 2.0 - 0.5;
-            let cbin = c_rot + D as f32 / 2.0 - 0.5;
-            let (r, c) = (py + i, px + j);
-            if !(rbin > -1.0
-                && rbin < D as f32
-                && cbin > -1.0
-                && cbin < D as f32
-                && r > 0
-                && r < h - 1
-                && c > 0
-                && c < w - 1)
-            {
-                continue;
-            }
-            let k = (r * w + c) as usize;
-            s.dx.push(data[k + 1] - data[k - 1]);
-            s.dy.push(data[k - w as usize] - data[k + w as usize]);
-            s.rbin.push(rbin);
-            s.cbin.push(cbin);
+            s.rbin.push(r_rot + D as f32 / 2.0 - 0.5);
+            s.cbin.push(c_rot + D as f32 / 2.0 - 0.5);
             s.arg.push((c_rot * c_rot + r_rot * r_rot) * exp_scale);
         }
     }
     let n = s.dx.len();
-    let (mut ori, mut mag) = (vec![0f32; n], vec![0f32; n]);
-    for (((o, m), &dx), &dy) in ori.iter_mut().zip(mag.iter_mut()).zip(&s.dx).zip(&s.dy) {
+    s.ori.resize(n, 0.0);
+    s.mag.resize(n, 0.0);
+    for (((o, m), &dx), &dy) in s.ori.iter_mut().zip(s.mag.iter_mut()).zip(&s.dx).zip(&s.dy) {
         *o = atan2_deg(dy, dx);
         *m = (dx * dx + dy * dy).sqrt();
     }
-    for (m, &a) in mag.iter_mut().zip(&s.arg) {
-        *m *= a.exp();
+    for (m, &a) in s.mag.iter_mut().zip(&s.arg) {
+        *m *= exp_f32(a);
     }
+    let (ori, mag) = (&s.ori, &s.mag);
     let mut hist = [0.0f32; (D + 2) * (D + 2) * (N + 2)];
-    for (((&ori, &mag), &rbin), &cbin) in ori.iter().zip(&mag).zip(&s.rbin).zip(&s.cbin) {
+    for (((&ori, &mag), &rbin), &cbin) in ori.iter().zip(mag).zip(&s.rbin).zip(&s.cbin) {
         {
             let obin = (ori - angle_deg) * bins_per_rad;
             let (r0, c0, o0) = (floor_f32(rbin), floor_f32(cbin), floor_f32(obin));
@@ -124,14 +143,64 @@ pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scal
 }
 
 /// The gradient samples of a descriptor window: differences, grid coordinates and the
-/// exponent of the Gaussian weight.
+/// exponent of the Gaussian weight, then orientations and weighted magnitudes. Kept between
+/// keypoints so that its buffers are allocated once.
 #[derive(Default)]
-struct Samples {
+pub(crate) struct Samples {
     dx: Vec<f32>,
     dy: Vec<f32>,
     rbin: Vec<f32>,
     cbin: Vec<f32>,
     arg: Vec<f32>,
+    ori: Vec<f32>,
+    mag: Vec<f32>,
+}
+
+impl Samples {
+    fn clear(&mut self) {
+        for v in
+            [&mut self.dx, &mut self.dy, &mut self.rbin, &mut self.cbin, &mut self.arg, &mut self.ori, &mut self.mag]
+        {
+            v.clear();
+        }
+    }
+}
+
+/// The columns `j ∈ [−radius, radius]` of window row `i` where both rotated coordinates
+/// `a j + b` (`a = cos θ, b = −i sin θ` for the column, `a = sin θ, b = i cos θ` for the row)
+/// lie in the grid's open interval `(−D/2 − ½, D/2 + ½)`, widened by one column on each side against
+/// rounding; an almost axis-parallel coordinate does not restrict the columns.
+fn column_bounds(cos_t: f64, sin_t: f64, i: f64, radius: i64) -> (i64, i64) {
+    let half = D as f64 / 2.0 + 0.5;
+    let (mut lo, mut hi) = (-radius as f64, radius as f64);
+    for (a, b) in [(cos_t, -i * sin_t), (sin_t, i * cos_t)] {
+        if a.abs() < 1e-6 {
+            continue;
+        }
+        let (p, q) = ((-half - b) / a, (half - b) / a);
+        lo = lo.max(p.min(q).floor() - 1.0);
+        hi = hi.min(p.max(q).ceil() + 1.0);
+    }
+    (lo.max(-radius as f64) as i64, hi.min(radius as f64) as i64)
+}
+
+/// `eˣ` for `x ∈ [−87, 88]` (clamped outside), within 2 units in the last place: `x = n ln 2 + f`
+/// with `n` the nearest integer to `x / ln 2` (by the `1.5 · 2²³` rounding trick, whose sum also
+/// holds `n` in its low bits) and `|f| ≤ ln 2 / 2`, Cephes' degree-6 polynomial for `eᶠ`, and
+/// `2ⁿ` written straight into the exponent bits. Plain arithmetic that vectorizes, unlike the
+/// library call; the Gaussian weights of SIFT need no more.
+#[inline]
+pub(crate) fn exp_f32(x: f32) -> f32 {
+    const MAGIC: f32 = 12_582_912.0;
+    const P: [f32; 6] = [1.987_569_1e-4, 1.398_199_9e-3, 8.333_452e-3, 4.166_579_6e-2, 1.666_666_5e-1, 5e-1];
+    let x = x.clamp(-87.0, 88.0);
+    let t = x * std::f32::consts::LOG2_E + MAGIC;
+    let n = t - MAGIC;
+    let f = x - n * 0.693_359_4 - n * -2.121_944_4e-4;
+    let p = ((((P[0] * f + P[1]) * f + P[2]) * f + P[3]) * f + P[4]) * f + P[5];
+    let e = p * f * f + f + 1.0;
+    let bits = (t.to_bits() as i32).wrapping_sub(MAGIC.to_bits() as i32);
+    e * f32::from_bits(((bits + 127) << 23) as u32)
 }
 
 /// `atan2(y, x)` in degrees in [0, 360], within 0.005°: an odd polynomial of degree 7 for
@@ -160,7 +229,7 @@ pub(crate) fn atan2_deg(y: f32, x: f32) -> f32 {
 
 #[cfg(test)]
 mod tests {
-    use super::atan2_deg;
+    use super::{atan2_deg, column_bounds, exp_f32};
 
     #[test]
     fn the_polynomial_atan2_is_within_0_005_degrees_on_every_octant() {
@@ -182,5 +251,40 @@ mod tests {
         assert_eq!(atan2_deg(0.0, 0.0), 0.0);
         assert_eq!(atan2_deg(0.0, -2.0), 180.0);
         assert_eq!(atan2_deg(3.0, 0.0), 90.0);
+    }
+
+    #[test]
+    fn the_polynomial_exp_is_within_2_ulp_of_the_true_value() {
+        let mut worst = 0.0f64;
+        for i in 0..=200_000 {
+            let x = -87.0 + 175.0 * f64::from(i) / 200_000.0;
+            let got = f64::from(exp_f32(x as f32));
+            let want = f64::from(x as f32).exp();
+            worst = worst.max((got - want).abs() / want);
+        }
+        // 2 ulp of an f32 is 2 · 2⁻²³ ≈ 2.4e-7 relative.
+        assert!(worst < 2.4e-7, "{worst}");
+        assert_eq!(exp_f32(0.0), 1.0);
+        assert_eq!(exp_f32(-1000.0), exp_f32(-87.0));
+    }
+
+    #[test]
+    fn the_column_bounds_hold_every_column_inside_the_grid() {
+        // Against the definition: every j with both rotated coordinates inside the grid lies
+        // within the bounds, for angles including the axis-parallel ones.
+        for deg in [0.0f64, 1e-7, 30.0, 45.0, 90.0, 137.0, 180.0, 270.0, 359.9] {
+            let (s, c) = deg.to_radians().sin_cos();
+            let (s, c) = (s / 4.5, c / 4.5);
+            let radius = 16;
+            for i in -radius..=radius {
+                let (lo, hi) = column_bounds(c, s, i as f64, radius);
+                for j in -radius..=radius {
+                    let (cr, rr) = (j as f64 * c - i as f64 * s, j as f64 * s + i as f64 * c);
+                    if cr.abs() < 2.5 && rr.abs() < 2.5 {
+                        assert!(lo <= j && j <= hi, "{deg}° row {i}: {j} outside {lo}..{hi}");
+                    }
+                }
+            }
+        }
     }
 }

@@ -12,8 +12,8 @@ use sensorkit::sonar::{LineArcVote, PointArcVote};
 use sensorkit::vision::stereo::{block_matching, semi_global_matching, BlockMatchingParams, SgmParams, SgmPaths};
 use sensorkit::vision::Keypoint;
 use sensorkit::vision::{
-    canny, fast, hough_lines, hough_segments, orb, sift, CannyParams, FastParams, GrayImage, HoughLinesParams,
-    HoughSegmentsParams, OrbParams, SiftParams,
+    canny, fast, hough_lines, hough_segments, orb, sift, sift_with, CannyParams, FastParams, GrayImage,
+    HoughLinesParams, HoughSegmentsParams, OrbParams, SiftParams, SiftWorkspace,
 };
 use std::collections::hash_map::DefaultHasher;
 use std::hash::{Hash, Hasher};
@@ -174,16 +174,19 @@ fn main() {
             );
         }
         if on("sift") {
+            let sift_digest = |f: &sensorkit::Result<sensorkit::vision::SiftFeatures>| {
+                f.as_ref().map_or(0, |f| {
+                    let d: Vec<u32> = f.descriptors.iter().flatten().map(|v| v.to_bits()).collect();
+                    digest(&(kp_bits(&f.keypoints), d))
+                })
+            };
+            time_ms("SIFT detect+describe", 7, || sift(v, &SiftParams::default()), sift_digest);
+            let mut workspace = SiftWorkspace::default();
             time_ms(
-                "SIFT detect+describe",
+                "SIFT detect+describe, kept workspace",
                 7,
-                || sift(v, &SiftParams::default()),
-                |f| {
-                    f.as_ref().map_or(0, |f| {
-                        let d: Vec<u32> = f.descriptors.iter().flatten().map(|v| v.to_bits()).collect();
-                        digest(&(kp_bits(&f.keypoints), d))
-                    })
-                },
+                || sift_with(v, &SiftParams::default(), &mut workspace),
+                sift_digest,
             );
         }
         if on("canny") {
