@@ -118,10 +118,14 @@ pub fn sift_with(image: ImageView<'_, u8>, params: &SiftParams, workspace: &mut 
     if params.max_features > 0 && found.len() > params.max_features {
         found.truncate(params.max_features);
     }
-    let mut out =
-        SiftFeatures { keypoints: Vec::with_capacity(found.len()), descriptors: Vec::with_capacity(found.len()) };
-    for (kp, gauss_index, xy, scale) in found {
-        let g = &gauss[gauss_index];
+    // Descriptors are computed image by image, top to bottom (each depends on its keypoint
+    // alone), so that the windows of neighbouring keypoints are still in the cache; they are
+    // returned strongest first.
+    let mut order: Vec<usize> = (0..found.len()).collect();
+    order.sort_by_key(|&i| (found[i].1, found[i].2[1] as usize));
+    let mut descriptors = vec![[0f32; 128]; found.len()];
+    for i in order {
+        let (kp, gauss_index, xy, scale) = &found[i];
         let angle = {
             let a = 360.0 - kp.angle;
             if (a - 360.0).abs() < f32::EPSILON {
@@ -130,10 +134,9 @@ pub fn sift_with(image: ImageView<'_, u8>, params: &SiftParams, workspace: &mut 
                 a
             }
         };
-        out.descriptors.push(sift_descriptor(g, xy, angle, scale * 0.5, samples));
-        out.keypoints.push(kp);
+        descriptors[i] = sift_descriptor(&gauss[*gauss_index], *xy, angle, scale * 0.5, samples);
     }
-    Ok(out)
+    Ok(SiftFeatures { keypoints: found.into_iter().map(|f| f.0).collect(), descriptors })
 }
 
 /// Image `index` of the pyramid, made `w × h` (kept when it already is: every pixel is written
