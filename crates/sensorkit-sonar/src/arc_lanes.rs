@@ -125,8 +125,9 @@ pub(crate) fn append_runs(cells: &[usize], last: &mut usize, out: &mut [usize], 
 /// `out[n..]` as [`append_runs`] does, and returns the new length; `out` needs
 /// `n + len + LANES` slots. `last` is the cell before the first sample, then the last one.
 pub(crate) trait Lanes: Copy {
-    /// Runs a loop in the frame these kernels need (AVX2 enabled, or plain).
-    fn run<R>(self, f: impl FnOnce() -> R) -> R;
+    /// Runs a loop in the frame these kernels need (AVX2 enabled, or plain). A job whose
+    /// `call` is `#[inline(always)]` is compiled into that frame whatever its size.
+    fn run<F: pulp::NullaryFnOnce>(self, f: F) -> F::Output;
     /// The cells of point samples.
     #[allow(clippy::too_many_arguments)]
     fn point_runs(
@@ -160,8 +161,8 @@ pub(crate) struct Portable;
 
 impl Lanes for Portable {
     #[inline(always)]
-    fn run<R>(self, f: impl FnOnce() -> R) -> R {
-        f()
+    fn run<F: pulp::NullaryFnOnce>(self, f: F) -> F::Output {
+        f.call()
     }
 
     #[inline(always)]
@@ -317,7 +318,7 @@ mod avx2 {
 
     impl Lanes for Avx2 {
         #[inline(always)]
-        fn run<R>(self, f: impl FnOnce() -> R) -> R {
+        fn run<F: pulp::NullaryFnOnce>(self, f: F) -> F::Output {
             self.0.vectorize(f)
         }
 

@@ -44,14 +44,21 @@ impl ArcTable {
     }
 
     /// Whether the table is the one of `beam_width` and `arc_step` (bit for bit).
+    #[inline(always)]
     fn fits(&self, beam_width: f64, arc_step: f64) -> bool {
         self.key.0.to_bits() == beam_width.to_bits() && self.key.1.to_bits() == arc_step.to_bits()
     }
 
     /// Rebuilds the table unless it already fits.
+    #[inline(always)]
     pub(crate) fn refit(&mut self, beam_width: f64, arc_step: f64) {
         if !self.fits(beam_width, arc_step) {
-            *self = ArcTable::new(beam_width, arc_step);
+            self.rebuild(beam_width, arc_step);
         }
+    }
+
+    #[cold]
+    fn rebuild(&mut self, beam_width: f64, arc_step: f64) {
+        *self = ArcTable::new(beam_width, arc_step);
     }
 }

@@ -186,11 +186,40 @@ enum Model {
     Line,
 }
 
-/// The point model's coefficients of `ret` on the grid `axes` (doc of [`vote_point_arc_with`]).
+/// The grid's axes and their inverse cell widths, shared by every return of a vote.
+#[derive(Debug, Clone, Copy)]
+struct Grid {
+    axes: [HoughAxis; 2],
+    inv: [f64; 2],
+}
+
+impl Grid {
+    fn new(axes: [HoughAxis; 2]) -> Self {
+        Grid { axes, inv: [1.0 / axes[0].width(), 1.0 / axes[1].width()] }
+    }
+}
+
+/// `v.rem_euclid(n)` for `n > 0`, bit for bit, without the `fmod` call when `−n < v < 2n`
+/// (there `fmod(v, n)` is `v`, or `v − n` exactly, and `rem_euclid` adds `n` to a negative
+/// remainder).
 #[inline(always)]
-fn point_arc(axes: [HoughAxis; 2], ret: &ArcReturn) -> PointArc {
-    let [ax, ay] = axes;
-    let (inv_x, inv_y) = (1.0 / ax.width(), 1.0 / ay.width());
+fn rem_turn(v: f64, n: f64) -> f64 {
+    if v >= 0.0 && v < n {
+        v
+    } else if v >= n && v < 2.0 * n {
+        v - n
+    } else if v < 0.0 && v > -n {
+        v + n
+    } else {
+        v.rem_euclid(n)
+    }
+}
+
+/// The point model's coefficients of `ret` on `grid` (doc of [`vote_point_arc_with`]).
+#[inline(always)]
+fn point_arc(grid: &Grid, ret: &ArcReturn) -> PointArc {
+    let [ax, ay] = grid.axes;
+    let [inv_x, inv_y] = grid.inv;
     let s = ret.frame_from_sonar;
     let (rx, ry) = (ret.range * inv_x, ret.range * inv_y);
     let (sh, ch) = sin_cos(s.theta);
@@ -209,17 +238,16 @@ fn point_arc(axes: [HoughAxis; 2], ret: &ArcReturn) -> PointArc {
     }
 }
 
-/// The line model's coefficients of `ret` on the grid `axes` (doc of [`vote_line_arc_with`]).
+/// The line model's coefficients of `ret` on `grid` (doc of [`vote_line_arc_with`]).
 #[inline(always)]
-fn line_arc(axes: [HoughAxis; 2], ret: &ArcReturn, samples: ArcSampling) -> LineArc {
-    let [arho, aalpha] = axes;
-    let inv_rho = 1.0 / arho.width();
+fn line_arc(grid: &Grid, ret: &ArcReturn, samples: ArcSampling) -> LineArc {
+    let [arho, aalpha] = grid.axes;
+    let [inv_rho, inv_a] = grid.inv;
     let nb = aalpha.bins.min(i32::MAX as usize);
     let nbf = nb as f64;
-    let inv_a = 1.0 / aalpha.width();
     let s = ret.frame_from_sonar;
     // α offset in cells from the axis start, in [0, nb); a flipped line is half a turn on.
-    let a0 = ((s.theta + samples.first - aalpha.min) * inv_a).rem_euclid(nbf);
+    let a0 = rem_turn((s.theta + samples.first - aalpha.min) * inv_a, nbf);
     let a_step = samples.step * inv_a;
     let half_turn = 0.5 * nbf;
     // Offsets below 3 nb wrap with two subtractions; a beam wider than a turn takes the remainder.
@@ -262,9 +290,29 @@ fn vote_arcs_blocked<const N: usize>(
 ) {
     #[cfg(target_arch = "x86_64")]
     if let Some(lanes) = Avx2::detect() {
-        return lanes.run(|| vote_arcs_in::<_, N>(lanes, acc, rets, table, weight, model));
+        return lanes.run(VoteJob::<_, N> { lanes, acc, rets, table, weight, model });
     }
     vote_arcs_in::<_, N>(Portable, acc, rets, table, weight, model)
+}
+
+/// [`vote_arcs_in`] as a job for [`Lanes::run`]: its `call` always inlines, so the whole vote
+/// is compiled in the lanes' frame (a closure of this size would be called from it instead).
+struct VoteJob<'a, L, const N: usize> {
+    lanes: L,
+    acc: &'a mut HoughAccumulator,
+    rets: &'a [ArcReturn],
+    table: &'a mut ArcTable,
+    weight: f64,
+    model: Model,
+}
+
+impl<L: Lanes, const N: usize> pulp::NullaryFnOnce for VoteJob<'_, L, N> {
+    type Output = ();
+
+    #[inline(always)]
+    fn call(self) {
+        vote_arcs_in::<_, N>(self.lanes, self.acc, self.rets, self.table, self.weight, self.model)
+    }
 }
 
 /// Votes the arcs of `rets` with `weight` on `lanes`: per return the model's coefficients,
@@ -280,12 +328,13 @@ fn vote_arcs_in<L: Lanes, const N: usize>(
     model: Model,
 ) {
     let mut block = CellBlock::<N>::new();
+    let grid = Grid::new(acc.axes);
     for ret in rets {
         table.refit(ret.beam_width, table.key.1);
         let count = table.sampling.count;
         let (point, line) = match model {
-            Model::Point => (Some(point_arc(acc.axes, ret)), None),
-            Model::Line => (None, Some(line_arc(acc.axes, ret, table.sampling))),
+            Model::Point => (Some(point_arc(&grid, ret)), None),
+            Model::Line => (None, Some(line_arc(&grid, ret, table.sampling))),
         };
         let mut last = OUTSIDE;
         for k0 in (0..count).step_by(CHUNK) {
@@ -321,6 +370,19 @@ mod tests {
         assert_eq!(arc_sampling(0.0, 0.01).count, 1);
         assert_eq!(arc_sampling(0.4, f64::NAN).count, 1);
         assert_eq!(arc_sampling(0.4, 1e-12).count, MAX_ARC_SAMPLES);
+    }
+
+    #[test]
+    fn rem_turn_is_rem_euclid_bit_for_bit() {
+        let n = 360.0f64;
+        let mut values = vec![0.0, -0.0, n, -n, 2.0 * n, -2.0 * n, 1e-300, -1e-300, 1e-20, -1e-20, f64::NAN];
+        values.extend([f64::INFINITY, f64::NEG_INFINITY, 5e9, -5e9, n - 1e-13, -n + 1e-13, 2.0 * n - 1e-13]);
+        values.extend((0..20_000).map(|i| -800.0 + 0.0771 * i as f64));
+        for &v in &values {
+            for n in [n, 7.0, 1.0] {
+                assert_eq!(rem_turn(v, n).to_bits(), v.rem_euclid(n).to_bits(), "{v} mod {n}");
+            }
+        }
     }
 
     /// The votes by the definition: each sample through `HoughAxis::bin`, once per cell per return.
@@ -460,7 +522,8 @@ mod tests {
                     let mut fast = HoughAccumulator::new(a0, a1);
                     let mut plain = fast.clone();
                     let mut table = ArcTable::new(0.5, step);
-                    lanes.run(|| vote_arcs_in::<_, BLOCK>(lanes, &mut fast, &rets, &mut table, 1.0, model));
+                    let acc = &mut fast;
+                    lanes.run(VoteJob::<_, BLOCK> { lanes, acc, rets: &rets, table: &mut table, weight: 1.0, model });
                     vote_arcs_in::<_, BLOCK>(Portable, &mut plain, &rets, &mut table, 1.0, model);
                     let total: f64 = plain.votes().iter().sum();
                     assert!(total > 5000.0, "seed {seed}: {total} votes");
@@ -468,7 +531,8 @@ mod tests {
                     assert_eq!(fast.peaks(&Default::default()), plain.peaks(&Default::default()));
                     // Taking back every other return (through the small block) leaves the same grid in both.
                     let half: Vec<_> = rets.iter().copied().step_by(2).collect();
-                    lanes.run(|| vote_arcs_in::<_, SMALL_BLOCK>(lanes, &mut fast, &half, &mut table, -1.0, model));
+                    let (acc, rets) = (&mut fast, &half[..]);
+                    lanes.run(VoteJob::<_, SMALL_BLOCK> { lanes, acc, rets, table: &mut table, weight: -1.0, model });
                     vote_arcs_in::<_, SMALL_BLOCK>(Portable, &mut plain, &half, &mut table, -1.0, model);
                     assert_eq!(fast, plain, "seed {seed}, {model:?}, after removal");
                 }

@@ -57,12 +57,16 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     // 1 − z/2 rounded to w, plus what the rounding lost, plus the tail.
     let (hz, w) = (0.5 * z, 1.0 - 0.5 * z);
     let cos = w + (((1.0 - w) - hz) + z * z * cp);
-    match (q as i64).rem_euclid(4) {
-        0 => (sin, cos),
-        1 => (cos, -sin),
-        2 => (-sin, -cos),
-        _ => (-cos, sin),
-    }
+    // The quadrant q mod 4 selects without a branch (headings are random: a branch on it
+    // mispredicts): odd quadrants swap the pair, quadrants 2 and 3 negate the sine's slot,
+    // quadrants 1 and 2 the cosine's (a sign-bit flip is the exact negation).
+    let qi = (q as i64 & 3) as u64;
+    let swap = (qi & 1).wrapping_neg();
+    let (sb, cb) = (sin.to_bits(), cos.to_bits());
+    let first = (sb & !swap) | (cb & swap);
+    let second = (cb & !swap) | (sb & swap);
+    let (neg_first, neg_second) = ((qi >> 1) << 63, (((qi + 1) >> 1) & 1) << 63);
+    (f64::from_bits(first ^ neg_first), f64::from_bits(second ^ neg_second))
 }
 
 #[cfg(test)]
@@ -91,6 +95,12 @@ mod tests {
             }
         }
         assert!(worst > 0.0 && worst <= 2.3e-16, "{worst}");
+        // The quadrant selection without a branch: every quadrant, both signs of x.
+        for q in -9..9 {
+            let x = std::f64::consts::FRAC_PI_2 * q as f64 + 0.3;
+            let (s, c) = sin_cos(x);
+            assert!((s - x.sin()).abs() < 1e-15 && (c - x.cos()).abs() < 1e-15, "q = {q}");
+        }
         let big = 1e7;
         assert_eq!(sin_cos(big), big.sin_cos());
         assert!(sin_cos(f64::NAN).0.is_nan() && sin_cos(f64::INFINITY).1.is_nan());
