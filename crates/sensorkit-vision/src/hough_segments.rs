@@ -14,6 +14,7 @@
 //! The same seed gives the same segments.
 
 use super::hough_lines::{check_resolution, num_rho};
+use super::hough_segment_grid::SegmentGrid;
 use super::hough_vote::round_even;
 use super::image::ImageView;
 use sensorkit_core::error::{Error, Result};
@@ -113,9 +114,7 @@ pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) ->
     // OpenCV's HoughLinesP uses numangle = round(π/Δθ) and no f32 angle accumulation.
     let numangle = ((std::f64::consts::PI / theta).round() as usize).clamp(1, numangle.max(1));
     let numrho = num_rho(w, h, rho)?;
-    let irho = 1.0 / rho;
-    let cos: Vec<f32> = (0..numangle).map(|n| ((n as f64 * theta).cos() * irho) as f32).collect();
-    let sin: Vec<f32> = (0..numangle).map(|n| ((n as f64 * theta).sin() * irho) as f32).collect();
+    let grid = SegmentGrid::new(w, h, theta, 1.0 / rho, numangle, numrho)?;
     let mut mask = vec![0u8; w * h];
     let mut pool: Vec<(i32, i32)> = Vec::new();
     for y in 0..h {
@@ -126,31 +125,36 @@ pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) ->
             }
         }
     }
-    let grid = Grid { cos: &cos, sin: &sin, numrho, w, h };
     let threshold = i32::try_from(threshold).unwrap_or(i32::MAX);
-    let walk = Walk { threshold, max_gap, min_length, max_segments, seed };
+    let walk = Walk { threshold, max_gap, min_length, max_segments, seed, w, h };
     // A cell's count stays within ± the number of edge pixels: below 2¹⁵ pixels i16 counts are
     // exact and halve the grid's footprint (each drawn pixel touches a cell in every angle row).
     if pool.len() < i16::MAX as usize {
-        progressive(&grid, &walk, vec![0i16; numangle * numrho], &mut mask, pool, &mut segments);
+        progressive(&grid, &walk, vec![0i16; grid.len()], &mut mask, pool, &mut segments);
     } else {
-        progressive(&grid, &walk, vec![0i32; numangle * numrho], &mut mask, pool, &mut segments);
+        progressive(&grid, &walk, vec![0i32; grid.len()], &mut mask, pool, &mut segments);
     }
     Ok(HoughSegmentsResult { segments })
 }
 
 /// A signed vote counter, i16 or i32: a segment's pixels withdraw votes they may never have
 /// cast (pixels not drawn yet), so counts go negative, by at most the number of edge pixels.
-trait Count: Copy {
-    fn inc(&mut self) -> i32;
+trait Count: Copy + Ord + Default {
+    /// Adds one vote and gives the new count.
+    fn inc(&mut self) -> Self;
     fn dec(&mut self);
+    fn get(self) -> i32;
 }
 
 impl Count for i16 {
     #[inline(always)]
-    fn inc(&mut self) -> i32 {
+    fn get(self) -> i32 {
+        i32::from(self)
+    }
+    #[inline(always)]
+    fn inc(&mut self) -> i16 {
         *self = self.wrapping_add(1);
-        i32::from(*self)
+        *self
     }
     #[inline(always)]
     fn dec(&mut self) {
@@ -159,6 +163,10 @@ impl Count for i16 {
 }
 
 impl Count for i32 {
+    #[inline(always)]
+    fn get(self) -> i32 {
+        self
+    }
     #[inline(always)]
     fn inc(&mut self) -> i32 {
         *self = self.wrapping_add(1);
@@ -170,26 +178,22 @@ impl Count for i32 {
     }
 }
 
-/// The vote grid's geometry.
-struct Grid<'a> {
-    cos: &'a [f32],
-    sin: &'a [f32],
-    numrho: usize,
-    w: usize,
-    h: usize,
-}
-
-impl Grid<'_> {
-    /// The ρ cell of pixel (x, y) in every angle row, into `rs` (a vectorised loop).
-    #[inline]
-    fn cells(&self, x: i32, y: i32, rs: &mut [u32]) {
-        let (xf, yf) = (x as f32, y as f32);
-        let offset = ((self.numrho - 1) / 2) as i32;
-        let last = self.numrho as i32 - 1;
-        for ((r, &c), &s) in rs.iter_mut().zip(self.cos).zip(self.sin) {
-            *r = (round_even(xf * c + yf * s) + offset).clamp(0, last) as u32;
+/// Adds a vote to each cell `acc[r]` of `rs` (distinct cells) and gives the largest count
+/// (at least 0); eight running maxima keep the increments independent of each other.
+#[inline(always)]
+fn vote<C: Count>(acc: &mut [C], rs: &[u32]) -> C {
+    let mut max = [C::default(); 8];
+    let chunks = rs.chunks_exact(8);
+    let rest = chunks.remainder();
+    for r in chunks {
+        for (m, &r) in max.iter_mut().zip(r) {
+            *m = (*m).max(acc[r as usize].inc());
         }
     }
+    for (m, &r) in max.iter_mut().zip(rest) {
+        *m = (*m).max(acc[r as usize].inc());
+    }
+    max.into_iter().fold(C::default(), C::max)
 }
 
 /// The walk's parameters.
@@ -199,21 +203,21 @@ struct Walk {
     min_length: f64,
     max_segments: usize,
     seed: u64,
+    w: usize,
+    h: usize,
 }
 
 /// The progressive probabilistic Hough loop (module docs), on a counter type `C`.
 fn progressive<C: Count>(
-    grid: &Grid<'_>,
+    grid: &SegmentGrid,
     walk: &Walk,
     mut acc: Vec<C>,
     mask: &mut [u8],
     mut pool: Vec<(i32, i32)>,
     segments: &mut Vec<ImageSegment>,
 ) {
-    let Walk { threshold, max_gap, min_length, max_segments, seed } = *walk;
-    let (cos, sin, numrho) = (grid.cos, grid.sin, grid.numrho);
-    let (w, h) = (grid.w, grid.h);
-    let numangle = cos.len();
+    let Walk { threshold, max_gap, min_length, max_segments, seed, w, h } = *walk;
+    let numangle = grid.numangle();
     let mut rs = vec![0u32; numangle];
     let line_gap = max_gap.round().min(1e9) as i32;
     let line_length = min_length.round().min(1e9) as i32;
@@ -229,21 +233,16 @@ fn progressive<C: Count>(
         if mask[(i * wi + j) as usize] == 0 {
             continue;
         }
-        let (mut max_val, mut max_n) = (threshold - 1, 0usize);
         grid.cells(j, i, &mut rs);
-        for (n, &r) in rs.iter().enumerate() {
-            let v = acc[n * numrho + r as usize].inc();
-            if max_val < v {
-                max_val = v;
-                max_n = n;
-            }
-        }
-        if max_val < threshold {
+        let max_val = vote(&mut acc, &rs);
+        if max_val.get() < threshold {
             continue;
         }
+        // The first angle of the most votes (each row has one of the pixel's cells).
+        let max_n = rs.iter().position(|&r| acc[r as usize] == max_val).unwrap_or(0);
         // Direction of the line (along it), and the fixed-point walk set-up.
-        let a = -sin[max_n];
-        let b = cos[max_n];
+        let (cos, sin) = grid.direction(max_n);
+        let (a, b) = (-sin, cos);
         let (mut x0, mut y0) = (j, i);
         let (dx0, dy0, xflag) = if a.abs() > b.abs() {
             let dy0 = round_even(b * (1 << SHIFT) as f32 / a.abs());
@@ -291,8 +290,8 @@ fn progressive<C: Count>(
                 if *m != 0 {
                     if good {
                         grid.cells(j1, i1, &mut rs);
-                        for (n, &r) in rs.iter().enumerate() {
-                            acc[n * numrho + r as usize].dec();
+                        for &r in &rs {
+                            acc[r as usize].dec();
                         }
                     }
                     *m = 0;

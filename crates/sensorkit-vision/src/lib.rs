@@ -16,6 +16,7 @@ mod fast_lanes;
 pub mod filter;
 mod gftt;
 pub mod hough_lines;
+mod hough_segment_grid;
 pub mod hough_segments;
 mod hough_vote;
 mod image;
