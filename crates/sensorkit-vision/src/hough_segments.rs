@@ -95,8 +95,8 @@ impl MwcRng {
 
 /// Probabilistic Hough segments of a binary edge image (non-zero = edge).
 ///
-/// An empty image or one without edges gives no segments; out-of-range parameters are
-/// [`Error::InvalidInput`].
+/// An empty image or one without edges gives no segments; out-of-range parameters and images
+/// of 2³¹ pixels or more (rounded up to powers of two per side) are [`Error::InvalidInput`].
 pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) -> Result<HoughSegmentsResult> {
     let HoughSegmentsParams { rho, theta, threshold, min_length, max_gap, max_segments, seed } = *params;
     let numangle = check_resolution(rho, theta, 0.0, std::f64::consts::PI)?;
@@ -115,18 +115,26 @@ pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) ->
     let numangle = ((std::f64::consts::PI / theta).round() as usize).clamp(1, numangle.max(1));
     let numrho = num_rho(w, h, rho)?;
     let grid = SegmentGrid::new(w, h, theta, 1.0 / rho, numangle, numrho)?;
+    // The pool holds pixels as `y · 2^xbits + x` in 32 bits: it is read at random, and half the
+    // size of an (x, y) pair leaves more of the cache to the vote grid. Below 2³¹ pixels the
+    // walk's i32 pixel indices cannot overflow either.
+    let bits = |n: usize| usize::BITS - (n - 1).leading_zeros();
+    let xbits = bits(w);
+    if xbits + bits(h) > 31 {
+        return Err(Error::invalid(format!("HoughLinesP image of {w} × {h} pixels is too large")));
+    }
     let mut mask = vec![0u8; w * h];
-    let mut pool: Vec<(i32, i32)> = Vec::new();
+    let mut pool: Vec<u32> = Vec::new();
     for y in 0..h {
         for (x, &v) in edges.row(y).iter().enumerate() {
             if v != 0 {
                 mask[y * w + x] = 1;
-                pool.push((x as i32, y as i32));
+                pool.push(((y << xbits) | x) as u32);
             }
         }
     }
     let threshold = i32::try_from(threshold).unwrap_or(i32::MAX);
-    let walk = Walk { threshold, max_gap, min_length, max_segments, seed, w, h };
+    let walk = Walk { threshold, max_gap, min_length, max_segments, seed, w, h, xbits };
     // A cell's count stays within ± the number of edge pixels: below 2¹⁵ pixels i16 counts are
     // exact and halve the grid's footprint (each drawn pixel touches a cell in every angle row).
     if pool.len() < i16::MAX as usize {
@@ -205,6 +213,8 @@ struct Walk {
     seed: u64,
     w: usize,
     h: usize,
+    /// Bits of x in a pool entry.
+    xbits: u32,
 }
 
 /// The progressive probabilistic Hough loop (module docs), on a counter type `C`.
@@ -213,10 +223,11 @@ fn progressive<C: Count>(
     walk: &Walk,
     mut acc: Vec<C>,
     mask: &mut [u8],
-    mut pool: Vec<(i32, i32)>,
+    mut pool: Vec<u32>,
     segments: &mut Vec<ImageSegment>,
 ) {
-    let Walk { threshold, max_gap, min_length, max_segments, seed, w, h } = *walk;
+    let Walk { threshold, max_gap, min_length, max_segments, seed, w, h, xbits } = *walk;
+    let xmask = (1u32 << xbits) - 1;
     let numangle = grid.numangle();
     let mut rs = vec![0u32; numangle];
     let line_gap = max_gap.round().min(1e9) as i32;
@@ -227,7 +238,7 @@ fn progressive<C: Count>(
     let mut count = pool.len();
     while count > 0 {
         let idx = rng.below(count);
-        let (j, i) = pool[idx];
+        let (j, i) = ((pool[idx] & xmask) as i32, (pool[idx] >> xbits) as i32);
         pool[idx] = pool[count - 1];
         count -= 1;
         if mask[(i * wi + j) as usize] == 0 {
