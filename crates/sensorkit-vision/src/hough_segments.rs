@@ -123,12 +123,12 @@ pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) ->
     if xbits + bits(h) > 31 {
         return Err(Error::invalid(format!("HoughLinesP image of {w} × {h} pixels is too large")));
     }
-    let mut mask = vec![0u8; w * h];
+    let mut mask = EdgeMask(vec![0u64; (w * h).div_ceil(64)]);
     let mut pool: Vec<u32> = Vec::new();
     for y in 0..h {
         for (x, &v) in edges.row(y).iter().enumerate() {
             if v != 0 {
-                mask[y * w + x] = 1;
+                mask.set(y * w + x);
                 pool.push(((y << xbits) | x) as u32);
             }
         }
@@ -143,6 +143,25 @@ pub fn hough_segments(edges: ImageView<'_, u8>, params: &HoughSegmentsParams) ->
         progressive(&grid, &walk, vec![0i32; grid.len()], &mut mask, pool, &mut segments);
     }
     Ok(HoughSegmentsResult { segments })
+}
+
+/// The edge pixels still in the pool, one bit per pixel (row-major): the draws read it at
+/// random, and at 1/8 of a byte mask it leaves the cache to the vote grid.
+struct EdgeMask(Vec<u64>);
+
+impl EdgeMask {
+    #[inline(always)]
+    fn get(&self, i: usize) -> bool {
+        self.0[i / 64] >> (i % 64) & 1 != 0
+    }
+    #[inline(always)]
+    fn set(&mut self, i: usize) {
+        self.0[i / 64] |= 1 << (i % 64);
+    }
+    #[inline(always)]
+    fn clear(&mut self, i: usize) {
+        self.0[i / 64] &= !(1 << (i % 64));
+    }
 }
 
 /// A signed vote counter, i16 or i32: a segment's pixels withdraw votes they may never have
@@ -222,7 +241,7 @@ fn progressive<C: Count>(
     grid: &SegmentGrid,
     walk: &Walk,
     mut acc: Vec<C>,
-    mask: &mut [u8],
+    mask: &mut EdgeMask,
     mut pool: Vec<u32>,
     segments: &mut Vec<ImageSegment>,
 ) {
@@ -241,7 +260,7 @@ fn progressive<C: Count>(
         let (j, i) = ((pool[idx] & xmask) as i32, (pool[idx] >> xbits) as i32);
         pool[idx] = pool[count - 1];
         count -= 1;
-        if mask[(i * wi + j) as usize] == 0 {
+        if !mask.get((i * wi + j) as usize) {
             continue;
         }
         grid.cells(j, i, &mut rs);
@@ -274,7 +293,7 @@ fn progressive<C: Count>(
                 if j1 < 0 || j1 >= wi || i1 < 0 || i1 >= hi {
                     break;
                 }
-                if mask[(i1 * wi + j1) as usize] != 0 {
+                if mask.get((i1 * wi + j1) as usize) {
                     gap = 0;
                     *end = (j1, i1);
                 } else {
@@ -297,15 +316,15 @@ fn progressive<C: Count>(
                 if j1 < 0 || j1 >= wi || i1 < 0 || i1 >= hi {
                     break;
                 }
-                let m = &mut mask[(i1 * wi + j1) as usize];
-                if *m != 0 {
+                let m = (i1 * wi + j1) as usize;
+                if mask.get(m) {
                     if good {
                         grid.cells(j1, i1, &mut rs);
                         for &r in &rs {
                             acc[r as usize].dec();
                         }
                     }
-                    *m = 0;
+                    mask.clear(m);
                 }
                 if (j1, i1) == *end {
                     break;
