@@ -6,9 +6,9 @@
 //! that matching picks the right distance ([`match_descriptors`]).
 
 use crate::{
-    fast, good_features_to_track, match_binary_descriptors, match_float_descriptors, orb, refine_corners, sift,
+    fast, good_features_to_track, match_binary_descriptors, match_float_descriptors, orb, refine_corners, sift_with,
     CornerMeasure, DescriptorMatch, FastParams, GoodFeaturesParams, ImageView, Keypoint, OrbParams, SiftParams,
-    SubPixParams,
+    SiftWorkspace, SubPixParams,
 };
 use sensorkit_core::error::{Error, Result};
 
@@ -177,6 +177,25 @@ pub struct Detection {
 /// assert!(found.descriptors.is_none());
 /// ```
 pub fn detect_keypoints(image: ImageView<'_, u8>, detector: &Detector) -> Result<Detection> {
+    detect_keypoints_with(image, detector, &mut DetectorWorkspace::default())
+}
+
+/// The buffers that [`detect_keypoints_with`] keeps across images (SIFT's pyramid and scratch),
+/// so that a loop over images allocates them once.
+#[derive(Default)]
+pub struct DetectorWorkspace {
+    sift: SiftWorkspace,
+}
+
+/// [`detect_keypoints`] with the buffers of `workspace`; the same result.
+///
+/// # Errors
+/// As [`detect_keypoints`].
+pub fn detect_keypoints_with(
+    image: ImageView<'_, u8>,
+    detector: &Detector,
+    workspace: &mut DetectorWorkspace,
+) -> Result<Detection> {
     let (keypoints, descriptors) = match detector {
         Detector::GoodFeatures { params, subpix } => {
             let mut kps = good_features_to_track(image, params)?;
@@ -200,7 +219,7 @@ pub fn detect_keypoints(image: ImageView<'_, u8>, detector: &Detector) -> Result
             (f.keypoints, Some(Descriptors::Binary(f.descriptors)))
         }
         Detector::Sift(params) => {
-            let f = sift(image, params)?;
+            let f = sift_with(image, params, &mut workspace.sift)?;
             (f.keypoints, Some(Descriptors::Float(f.descriptors)))
         }
     };
@@ -263,6 +282,26 @@ mod tests {
             assert_eq!(found.descriptors.is_some(), kind.has_descriptors(), "{name}");
         }
         assert_eq!(DetectorKind::from_name("surf"), None);
+    }
+
+    #[test]
+    fn a_kept_workspace_gives_the_same_detections_over_images_of_several_sizes() {
+        let blob = |w: usize, h: usize, cx: f64, cy: f64| {
+            GrayImage::from_fn(w, h, |x, y| {
+                let d2 = (x as f64 - cx).powi(2) + (y as f64 - cy).powi(2);
+                (40.0 + 180.0 * (-d2 / 32.0).exp()).round() as u8
+            })
+        };
+        let images = [blob(96, 96, 47.3, 50.6), blob(71, 83, 30.0, 40.0), blob(96, 96, 47.3, 50.6)];
+        let mut ws = DetectorWorkspace::default();
+        for kind in [DetectorKind::Sift, DetectorKind::Orb] {
+            let d = Detector::with_defaults(kind);
+            for img in &images {
+                let once = detect_keypoints(img.view(), &d).unwrap();
+                assert!(kind == DetectorKind::Orb || !once.keypoints.is_empty());
+                assert_eq!(detect_keypoints_with(img.view(), &d, &mut ws).unwrap(), once);
+            }
+        }
     }
 
     #[test]

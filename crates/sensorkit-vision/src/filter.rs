@@ -15,7 +15,7 @@
 //! The kernels are written as row passes over plain slices so that the compiler vectorises
 //! them; the images are small enough (VGA) that a whole intermediate image stays in L2.
 
-use super::image::{GrayImage, GrayImageF32, Image, ImageView};
+use super::image::{grow_scratch, GrayImage, GrayImageF32, Image, ImageView};
 use sensorkit_core::error::{Error, Result};
 
 /// The `BORDER_REFLECT_101` index of `i` in `0..n` (`n > 0`): `−1 → 1`, `n → n − 2`, reflected
@@ -214,8 +214,8 @@ pub fn gaussian_blur_f32(img: ImageView<'_, f32>, params: &GaussianParams) -> Re
 }
 
 /// [`gaussian_blur_f32`] written into `out` (`width · height` values, row-major, every value
-/// overwritten), with `rows` as the row pass's scratch image: resized to `width · height` and
-/// overwritten, so that a caller blurring many images (a scale space) allocates it once.
+/// overwritten), with `rows` as the row pass's scratch image: grown to at least `width · height`
+/// values and overwritten, so that a caller blurring many images (a scale space) allocates it once.
 ///
 /// # Errors
 /// Bad σ or size, or an `out` of the wrong length, is [`Error::InvalidInput`].
@@ -235,8 +235,8 @@ pub fn gaussian_blur_f32_into(
     }
     let r = k.len() / 2;
     let cols = padded_indices(w, r);
-    // Only grows (zero-filling the new part); every value is overwritten below.
-    rows.resize(w * h, 0.0);
+    // Every value of the first `w · h` is overwritten below.
+    grow_scratch(rows, w * h);
     let mut padded = vec![0f32; w + 2 * r];
     for y in 0..h {
         let src = img.row(y);

@@ -223,6 +223,16 @@ impl Image<f32> {
     }
 }
 
+/// Makes `v` hold at least `n` values, for a scratch buffer whose values are all written before
+/// they are read: kept when it is long enough (never shrunk, so that a smaller image in between
+/// does not make the next large one grow it again), otherwise replaced by a zeroed allocation,
+/// which the allocator can hand out as fresh zero pages instead of filling it as `resize` does.
+pub(crate) fn grow_scratch(v: &mut Vec<f32>, n: usize) {
+    if v.len() < n {
+        *v = vec![0.0; n];
+    }
+}
+
 /// `v.floor()` without the library call of the baseline x86-64 target: truncate through an
 /// integer and step down when that went up. The same value for every input, up to the sign of
 /// a zero result; |v| ≥ 2²³, infinities and NaN come back unchanged.

@@ -34,7 +34,8 @@ pub use camera::{Distortion, PinholeCamera, Projection};
 pub use canny::{canny, CannyParams, CannyResult};
 pub use corners::{corner_response, CornerMeasure, CornerResponseParams};
 pub use detect::{
-    detect_keypoints, match_descriptors, Descriptors, Detection, Detector, DetectorKind, DetectorOptions,
+    detect_keypoints, detect_keypoints_with, match_descriptors, Descriptors, Detection, Detector, DetectorKind,
+    DetectorOptions, DetectorWorkspace,
 };
 pub use draw::RgbCanvas;
 pub use fast::{fast, FastParams};

@@ -19,10 +19,10 @@
 //! `KeyPoint`, so that keypoints compare directly; `score` is `|D(x̂)|` (OpenCV's `response`).
 
 use super::filter::{gaussian_blur_f32_into, GaussianParams};
-use super::image::round_f32;
+use super::image::{grow_scratch, round_f32};
 use super::keypoint::Keypoint;
 use super::sift_descriptor::{atan2_deg, exp_f32, sift_descriptor, Samples};
-use super::sift_extrema::row_extrema;
+use super::sift_extrema::{difference, row_extrema};
 use super::{Image, ImageView};
 use sensorkit_core::error::{Error, Result};
 
@@ -87,6 +87,7 @@ pub struct SiftWorkspace {
     /// The blurs' row-pass scratch.
     rows: Vec<f32>,
     samples: Samples,
+    ori: OriSamples,
 }
 
 /// [`sift`] with the buffers of `workspace`; the same keypoints and descriptors.
@@ -100,11 +101,11 @@ pub fn sift_with(image: ImageView<'_, u8>, params: &SiftParams, workspace: &mut 
         return Ok(SiftFeatures::default());
     }
     let layers = params.octave_layers;
-    let SiftWorkspace { gauss, dog, rows, samples } = workspace;
+    let SiftWorkspace { gauss, dog, rows, samples, ori } = workspace;
     dog.resize_with(layers + 2, Vec::new);
     for d in dog.iter_mut() {
-        // Only grows (zero-filling the new part); every value used is written first.
-        d.resize(d.len().max(4 * w * h), 0.0);
+        // Every value used is written first.
+        grow_scratch(d, 4 * w * h);
     }
     base_image(image, params.sigma, &mut dog[0], rows, level(gauss, 0, 2 * w, 2 * h))?;
     // OpenCV: round(log2(min side of the doubled image) − 2) − first octave.
@@ -112,7 +113,7 @@ pub fn sift_with(image: ImageView<'_, u8>, params: &SiftParams, workspace: &mut 
     let octaves = (((min_side.log2() - 2.0).round() as i32) - FIRST_OCTAVE).max(1) as usize;
     gaussian_pyramid(gauss, octaves, layers, params.sigma, rows)?;
     let gauss = &gauss[..octaves * (layers + 3)];
-    let mut found = find_extrema(gauss, dog, octaves, params);
+    let mut found = find_extrema(gauss, dog, octaves, params, ori);
     // Strongest first; OpenCV's retainBest keeps the n best.
     found.sort_by(|a, b| b.0.score.total_cmp(&a.0.score));
     if params.max_features > 0 && found.len() > params.max_features {
@@ -181,7 +182,7 @@ fn base_image(
 ) -> Result<()> {
     let (w, h) = (image.width(), image.height());
     // Each output pixel 2i or 2i + 1 sits at i ∓ 0.25 in the source: weights 3/4 and 1/4.
-    rows.resize(2 * w * h, 0.0);
+    grow_scratch(rows, 2 * w * h);
     let rows_up = &mut rows[..2 * w * h];
     for y in 0..h {
         let src = image.row(y);
@@ -262,10 +263,8 @@ fn dog_octave(gauss: &[Image<f32>], o: usize, layers: usize, dog: &mut [Vec<f32>
     let per = layers + 3;
     for (i, d) in dog.iter_mut().enumerate().take(layers + 2) {
         let (a, b) = (gauss[o * per + i].as_slice(), gauss[o * per + i + 1].as_slice());
-        d.resize(d.len().max(a.len()), 0.0);
-        for ((v, &q), &p) in d.iter_mut().zip(b).zip(a) {
-            *v = q - p;
-        }
+        grow_scratch(d, a.len());
+        difference(d, b, a);
     }
 }
 
@@ -274,7 +273,13 @@ fn dog_octave(gauss: &[Image<f32>], o: usize, layers: usize, dog: &mut [Vec<f32>
 type Found = (Keypoint, usize, [f32; 2], f32);
 
 /// Extrema of every octave's DoG stack, computed octave by octave into the `dog` buffers.
-fn find_extrema(gauss: &[Image<f32>], dog: &mut [Vec<f32>], octaves: usize, p: &SiftParams) -> Vec<Found> {
+fn find_extrema(
+    gauss: &[Image<f32>],
+    dog: &mut [Vec<f32>],
+    octaves: usize,
+    p: &SiftParams,
+    ori: &mut OriSamples,
+) -> Vec<Found> {
     let layers = p.octave_layers;
     let threshold = (0.5 * p.contrast_threshold / layers as f64 * 255.0).floor() as f32;
     let mut out = Vec::new();
@@ -295,7 +300,7 @@ fn find_extrema(gauss: &[Image<f32>], dog: &mut [Vec<f32>], octaves: usize, p: &
                 row_extrema(three, w, r, IMG_BORDER..w - IMG_BORDER, threshold, &mut cols);
                 for &c in &cols {
                     let Some(loc) = localize(&oct, layer, r, c, p) else { continue };
-                    orientations(gauss, o, loc, p, &mut out);
+                    orientations(gauss, o, loc, p, ori, &mut out);
                 }
             }
         }
@@ -391,7 +396,14 @@ fn localize(oct: &DogOctave<'_>, mut layer: usize, mut r: usize, mut c: usize, p
 }
 
 /// Pushes one keypoint per dominant orientation of a localized extremum.
-fn orientations(gauss: &[Image<f32>], o: usize, loc: Located, p: &SiftParams, out: &mut Vec<Found>) {
+fn orientations(
+    gauss: &[Image<f32>],
+    o: usize,
+    loc: Located,
+    p: &SiftParams,
+    s: &mut OriSamples,
+    out: &mut Vec<Found>,
+) {
     let layers = p.octave_layers;
     let octave_scale = 2f32.powi(o as i32 + FIRST_OCTAVE);
     // Size in octave-0 (doubled image) pixels, as OpenCV keeps it before halving.
@@ -404,6 +416,7 @@ fn orientations(gauss: &[Image<f32>], o: usize, loc: Located, p: &SiftParams, ou
         loc.c,
         (ORI_RADIUS * scale_in_octave).round() as i64,
         ORI_SIG_FCTR * scale_in_octave,
+        s,
     );
     let max = hist.iter().copied().fold(0.0f32, f32::max);
     let thr = max * ORI_PEAK_RATIO;
@@ -432,41 +445,57 @@ fn orientations(gauss: &[Image<f32>], o: usize, loc: Located, p: &SiftParams, ou
     }
 }
 
-/// The smoothed 36-bin histogram of gradient orientations around (r, c).
-fn orientation_histogram(g: &Image<f32>, r: usize, c: usize, radius: i64, sigma: f32) -> [f32; ORI_HIST_BINS] {
+/// The gradient samples of an orientation window (differences and the exponent of the
+/// Gaussian weight, then orientations and weighted magnitudes), kept between extrema so that
+/// the buffers are allocated once.
+#[derive(Default)]
+struct OriSamples {
+    gx: Vec<f32>,
+    gy: Vec<f32>,
+    arg: Vec<f32>,
+    ori: Vec<f32>,
+    mag: Vec<f32>,
+}
+
+/// The smoothed 36-bin histogram of gradient orientations around (r, c); `s` is scratch.
+fn orientation_histogram(
+    g: &Image<f32>,
+    r: usize,
+    c: usize,
+    radius: i64,
+    sigma: f32,
+    s: &mut OriSamples,
+) -> [f32; ORI_HIST_BINS] {
     let (w, h) = (g.width() as i64, g.height() as i64);
     let d = g.as_slice();
     let n = ORI_HIST_BINS;
     let expf = -1.0 / (2.0 * sigma * sigma);
     // The window's gradients first, then their orientations, magnitudes and weights in straight
-    // loops over arrays (vectorizable), then the votes.
-    let (mut gx, mut gy, mut arg) = (Vec::new(), Vec::new(), Vec::new());
+    // loops over arrays (vectorizable), then the votes. Each window row inside the image is one
+    // run of columns, gathered with slice arithmetic.
+    let OriSamples { gx, gy, arg, ori, mag } = s;
+    for v in [&mut *gx, &mut *gy, &mut *arg, &mut *ori, &mut *mag] {
+        v.clear();
+    }
+    let (lo, hi) = ((1 - c as i64).max(-radius), (w - 2 - c as i64).min(radius));
     for i in -radius..=radius {
         let y = r as i64 + i;
-        if y <= 0 || y >= h - 1 {
+        if y <= 0 || y >= h - 1 || lo > hi {
             continue;
         }
-        for j in -radius..=radius {
-            let x = c as i64 + j;
-            if x <= 0 || x >= w - 1 {
-                continue;
-            }
-            let k = (y * w + x) as usize;
-            gx.push(d[k + 1] - d[k - 1]);
-            gy.push(d[k - w as usize] - d[k + w as usize]);
-            arg.push(((i * i + j * j) as f32) * expf);
-        }
+        let left = (y * w + c as i64 + lo) as usize;
+        let len = (hi - lo + 1) as usize;
+        let wu = w as usize;
+        gx.extend(d[left + 1..left + 1 + len].iter().zip(&d[left - 1..left - 1 + len]).map(|(a, b)| a - b));
+        gy.extend(d[left - wu..left - wu + len].iter().zip(&d[left + wu..left + wu + len]).map(|(a, b)| a - b));
+        arg.extend((lo..=hi).map(|j| ((i * i + j * j) as f32) * expf));
     }
-    let (mut ori, mut mag) = (vec![0f32; gx.len()], vec![0f32; gx.len()]);
-    for (((o, m), &dx), &dy) in ori.iter_mut().zip(mag.iter_mut()).zip(&gx).zip(&gy) {
-        *o = atan2_deg(dy, dx);
-        *m = (dx * dx + dy * dy).sqrt();
-    }
+    ori.extend(gx.iter().zip(gy.iter()).map(|(&dx, &dy)| atan2_deg(dy, dx)));
+    mag.extend(
+        gx.iter().zip(gy.iter()).zip(arg.iter()).map(|((&dx, &dy), &a)| (dx * dx + dy * dy).sqrt() * exp_f32(a)),
+    );
     let mut raw = [0.0f32; ORI_HIST_BINS];
-    for (m, &a) in mag.iter_mut().zip(&arg) {
-        *m *= exp_f32(a);
-    }
-    for (&ori, &mag) in ori.iter().zip(&mag) {
+    for (&ori, &mag) in ori.iter().zip(mag.iter()) {
         let mut bin = round_f32((n as f32 / 360.0) * ori) as i64;
         if bin >= n as i64 {
             bin -= n as i64;

@@ -74,48 +74,37 @@ pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scal
             s.arg.push((c_rot * c_rot + r_rot * r_rot) * exp_scale);
         }
     }
-    let n = s.dx.len();
-    s.ori.resize(n, 0.0);
-    s.mag.resize(n, 0.0);
-    for (((o, m), &dx), &dy) in s.ori.iter_mut().zip(s.mag.iter_mut()).zip(&s.dx).zip(&s.dy) {
-        *o = atan2_deg(dy, dx);
-        *m = (dx * dx + dy * dy).sqrt();
-    }
-    for (m, &a) in s.mag.iter_mut().zip(&s.arg) {
-        *m *= exp_f32(a);
-    }
-    let (ori, mag) = (&s.ori, &s.mag);
+    s.ori.extend(s.dx.iter().zip(&s.dy).map(|(&dx, &dy)| atan2_deg(dy, dx)));
+    s.mag.extend(s.dx.iter().zip(&s.dy).zip(&s.arg).map(|((&dx, &dy), &a)| (dx * dx + dy * dy).sqrt() * exp_f32(a)));
+    // The bin indices and fractions in straight loops over arrays (vectorizable): the grid
+    // coordinates and orientations are replaced by their fractional parts in place, the index of
+    // each sample's lowest (row, column, orientation) bin goes into `s.idx`.
+    s.idx.clear();
+    s.idx.extend(s.rbin.iter_mut().zip(s.cbin.iter_mut()).zip(s.ori.iter_mut()).map(|((rbin, cbin), ori)| {
+        let obin = (*ori - angle_deg) * bins_per_rad;
+        let (r0, c0, o0) = (floor_f32(*rbin), floor_f32(*cbin), floor_f32(obin));
+        (*rbin, *cbin, *ori) = (*rbin - r0, *cbin - c0, obin - o0);
+        // r0, c0 ≥ −1 (the grid test) and o0 ∈ [−N, N] (orientations in [0°, 360°]).
+        let mut o0 = o0 as i32;
+        o0 += i32::from(o0 < 0) * N as i32;
+        o0 -= i32::from(o0 >= N as i32) * N as i32;
+        (((r0 as i32 + 1) * (D as i32 + 2) + c0 as i32 + 1) * (N as i32 + 2) + o0) as u32
+    }));
     let mut hist = [0.0f32; (D + 2) * (D + 2) * (N + 2)];
-    for (((&ori, &mag), &rbin), &cbin) in ori.iter().zip(mag).zip(&s.rbin).zip(&s.cbin) {
+    for ((((&idx, &mag), &fr), &fc), &fo) in s.idx.iter().zip(&s.mag).zip(&s.rbin).zip(&s.cbin).zip(&s.ori) {
+        let v_r1 = mag * fr;
+        let v_r0 = mag - v_r1;
+        let v_rc11 = v_r1 * fc;
+        let v_rc10 = v_r1 - v_rc11;
+        let v_rc01 = v_r0 * fc;
+        let v_rc00 = v_r0 - v_rc01;
+        let idx = idx as usize;
+        for (base, v) in
+            [(idx, v_rc00), (idx + N + 2, v_rc01), (idx + (D + 2) * (N + 2), v_rc10), (idx + (D + 3) * (N + 2), v_rc11)]
         {
-            let obin = (ori - angle_deg) * bins_per_rad;
-            let (r0, c0, o0) = (floor_f32(rbin), floor_f32(cbin), floor_f32(obin));
-            let (fr, fc, fo) = (rbin - r0, cbin - c0, obin - o0);
-            let mut o0 = o0 as i64;
-            if o0 < 0 {
-                o0 += N as i64;
-            }
-            if o0 >= N as i64 {
-                o0 -= N as i64;
-            }
-            let (r0, c0, o0) = ((r0 as i64 + 1) as usize, (c0 as i64 + 1) as usize, o0 as usize);
-            let v_r1 = mag * fr;
-            let v_r0 = mag - v_r1;
-            let v_rc11 = v_r1 * fc;
-            let v_rc10 = v_r1 - v_rc11;
-            let v_rc01 = v_r0 * fc;
-            let v_rc00 = v_r0 - v_rc01;
-            let idx = (r0 * (D + 2) + c0) * (N + 2) + o0;
-            for (base, v) in [
-                (idx, v_rc00),
-                (idx + N + 2, v_rc01),
-                (idx + (D + 2) * (N + 2), v_rc10),
-                (idx + (D + 3) * (N + 2), v_rc11),
-            ] {
-                let v1 = v * fo;
-                hist[base] += v - v1;
-                hist[base + 1] += v1;
-            }
+            let v1 = v * fo;
+            hist[base] += v - v1;
+            hist[base + 1] += v1;
         }
     }
     let mut out = [0.0f32; 128];
@@ -143,7 +132,8 @@ pub(crate) fn sift_descriptor(g: &Image<f32>, xy: [f32; 2], angle_deg: f32, scal
 }
 
 /// The gradient samples of a descriptor window: differences, grid coordinates and the
-/// exponent of the Gaussian weight, then orientations and weighted magnitudes. Kept between
+/// exponent of the Gaussian weight, then orientations and weighted magnitudes, then bin indices
+/// and fractions. Kept between
 /// keypoints so that its buffers are allocated once.
 #[derive(Default)]
 pub(crate) struct Samples {
@@ -154,6 +144,7 @@ pub(crate) struct Samples {
     arg: Vec<f32>,
     ori: Vec<f32>,
     mag: Vec<f32>,
+    idx: Vec<u32>,
 }
 
 impl Samples {

@@ -7,7 +7,8 @@
 //! `t ≥ 0` splits exactly into these two cases). Where the CPU has AVX2, eight columns are tested
 //! at once in lanes (the same comparisons, so the same candidates), first against the contrast,
 //! then the eight neighbours in the sample's own layer, then the two other layers, each stage
-//! skipped when no lane is left; otherwise one column at a time.
+//! skipped when no lane is left; otherwise one column at a time. The DoG layers themselves
+//! ([`difference`]) are eight subtractions at a time in the same way.
 
 /// Columns `c` of row `r` in `c_lo..c_hi` whose sample of `cd` is an extremum of its
 /// neighbourhood in `pd`, `cd`, `nd` (DoG layers below, at and above, each `w` wide),
@@ -123,6 +124,54 @@ impl pulp::NullaryFnOnce for RowAvx2<'_> {
     }
 }
 
+/// `out[k] = b[k] − a[k]` over the shortest of the three lengths (a DoG layer from two
+/// Gaussian images), eight values at a time in AVX2 lanes where the CPU has them: the same
+/// subtractions, so the same bits as one at a time.
+pub(crate) fn difference(out: &mut [f32], b: &[f32], a: &[f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(simd) = pulp::x86::V3::try_new() {
+        return simd.vectorize(DiffAvx2 { simd, out, b, a });
+    }
+    difference_portable(out, b, a);
+}
+
+fn difference_portable(out: &mut [f32], b: &[f32], a: &[f32]) {
+    for ((v, &q), &p) in out.iter_mut().zip(b).zip(a) {
+        *v = q - p;
+    }
+}
+
+/// [`difference`] in AVX2 lanes, as a call that `pulp` inlines into its AVX2 frame.
+#[cfg(target_arch = "x86_64")]
+struct DiffAvx2<'a> {
+    simd: pulp::x86::V3,
+    out: &'a mut [f32],
+    b: &'a [f32],
+    a: &'a [f32],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl pulp::NullaryFnOnce for DiffAvx2<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn call(self) {
+        let DiffAvx2 { simd, out, b, a } = self;
+        let n = out.len().min(b.len()).min(a.len());
+        let (out, b, a) = (&mut out[..n], &b[..n], &a[..n]);
+        let split = n - n % 8;
+        let lanes = |s: &[f32]| -> [f32; 8] {
+            let mut v = [0f32; 8];
+            v.copy_from_slice(s);
+            v
+        };
+        for ((o, q), p) in out[..split].chunks_exact_mut(8).zip(b.chunks_exact(8)).zip(a.chunks_exact(8)) {
+            let d: [f32; 8] = pulp::cast(simd.avx._mm256_sub_ps(pulp::cast(lanes(q)), pulp::cast(lanes(p))));
+            o.copy_from_slice(&d);
+        }
+        difference_portable(&mut out[split..], &b[split..], &a[split..]);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -152,6 +201,24 @@ mod tests {
                     assert_eq!(got, want, "w {w} row {r} threshold {threshold}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_lane_difference_gives_the_bits_of_one_subtraction_at_a_time() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(16);
+        for n in [0usize, 5, 8, 37, 64] {
+            let b: Vec<f32> = (0..n).map(|_| rng.random_range(-300.0f32..300.0)).collect();
+            let a: Vec<f32> = (0..n + 3).map(|_| rng.random_range(-300.0f32..300.0)).collect();
+            let (mut got, mut want) = (vec![f32::NAN; n + 1], vec![f32::NAN; n + 1]);
+            difference(&mut got, &b, &a);
+            difference_portable(&mut want, &b, &a);
+            assert_eq!(
+                got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                want.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            );
+            assert!(got[n].is_nan(), "only the common length is written");
+            assert!(got[..n].iter().zip(&b).zip(&a).all(|((g, q), p)| *g == q - p));
         }
     }
 

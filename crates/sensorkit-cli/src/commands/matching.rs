@@ -3,7 +3,9 @@
 use super::features::load_gray;
 use super::{emit_json, named, CliError, CliResult};
 use clap::Args;
-use sensorkit::vision::{detect_keypoints, match_descriptors, Detector, DetectorKind, GrayImage, Keypoint};
+use sensorkit::vision::{
+    detect_keypoints_with, match_descriptors, Detector, DetectorKind, DetectorWorkspace, GrayImage, Keypoint,
+};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -47,12 +49,15 @@ pub fn run(args: MatchArgs) -> CliResult {
         Detector::Sift(p) => p.max_features = args.max.unwrap_or(p.max_features),
         _ => {}
     }
-    let detect = |img: &GrayImage| -> Result<(Vec<Keypoint>, _), CliError> {
-        let found = detect_keypoints(img.view(), &detector)?;
+    // One workspace for both images: SIFT allocates its pyramid once.
+    let mut workspace = DetectorWorkspace::default();
+    let mut detect = |img: &GrayImage| -> Result<(Vec<Keypoint>, _), CliError> {
+        let found = detect_keypoints_with(img.view(), &detector, &mut workspace)?;
         let d = found.descriptors.ok_or_else(|| CliError::Usage("the detector has no descriptors".into()))?;
         Ok((found.keypoints, d))
     };
-    let ((ka, da), (kb, db)) = (detect(&load_gray(&args.image1)?)?, detect(&load_gray(&args.image2)?)?);
+    let (ka, da) = detect(&load_gray(&args.image1)?)?;
+    let (kb, db) = detect(&load_gray(&args.image2)?)?;
     let matches = match_descriptors(&da, &db, args.ratio)?;
     let list: Vec<_> = matches
         .iter()
