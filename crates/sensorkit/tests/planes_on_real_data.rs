@@ -11,6 +11,10 @@ use sensorkit::io::cloud_file::read_cloud;
 use sensorkit::io::depth_png::read_depth_png;
 use sensorkit::testdata::dataset;
 
+#[path = "../../sensorkit-sensors/src/cloud/voxel_reference.rs"]
+mod voxel_reference;
+use voxel_reference::plain_voxel_grid;
+
 fn planes(cloud: &PointCloud, threshold: f64, max_planes: usize) -> PlaneExtraction {
     let params = PlaneExtractionParams { threshold, max_planes, ..Default::default() };
     extract_planes(cloud, &params).expect("valid parameters")
@@ -179,26 +183,6 @@ fn rgbd_depth_frames_give_planes_in_the_optical_frame() {
         let twice = same_surface_pairs(&found, 0.02);
         assert!(twice.is_empty(), "{name}: one surface in several planes (i, j, angle °, step m): {twice:?}");
     }
-}
-
-/// The voxel grid as a plain map of cells in first-met order (cells `⌊x · (1/leaf)⌋`, f64 sums in
-/// input order, non-finite points skipped): the output of `voxel_downsample` to the bit.
-fn plain_voxel_grid(points: &[[f32; 3]], leaf: f64) -> Vec<[f32; 3]> {
-    let inv = 1.0 / leaf;
-    let mut order = Vec::new();
-    let mut sums: std::collections::HashMap<[i64; 3], [f64; 4]> = std::collections::HashMap::new();
-    for p in points.iter().filter(|p| p.iter().all(|v| v.is_finite())) {
-        let key = p.map(|v| (f64::from(v) * inv).floor() as i64);
-        let acc = sums.entry(key).or_insert_with(|| {
-            order.push(key);
-            [0.0; 4]
-        });
-        for k in 0..3 {
-            acc[k] += f64::from(p[k]);
-        }
-        acc[3] += 1.0;
-    }
-    order.iter().map(|k| sums[k]).map(|a| [(a[0] / a[3]) as f32, (a[1] / a[3]) as f32, (a[2] / a[3]) as f32]).collect()
 }
 
 #[test]

@@ -110,3 +110,5 @@ pub(crate) fn is_valid(p: &[f32; 3]) -> bool {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod voxel_reference;
